@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(mcakit VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for the framework, the module libraries, parts, tools and tests.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MCA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MCA_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+set(MCA_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (address+undefined) or 'thread'")
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(MCA_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MCA_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT MCA_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "MCA_SANITIZE must be '', 'address' or 'thread', not '${MCA_SANITIZE}'")
+endif()
+
+find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+
+include(GNUInstallDirs)
+
+# Module libraries are static archives whose objects register themselves with the
+# registry; link them with mca_link_modules() so the linker keeps every registration.
+function(mca_link_modules target)
+  foreach(lib ${ARGN})
+    target_link_libraries(${target} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${lib}>")
+  endforeach()
+endfunction()
+
+add_subdirectory(framework)
+add_subdirectory(modules)
+add_subdirectory(tools)
+add_subdirectory(parts)
+
+if(MCA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# CMake package for out-of-tree module libraries: find_package(mcakit) -> mcakit::framework
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/mcakitConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/mcakitConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mcakitConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mcakitConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/mcakitConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)
+install(EXPORT mcakitTargets NAMESPACE mcakit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)

@@ -1,0 +1,38 @@
+# The framework library every module and part links. Shared, so that plugins loaded with
+# dlopen and the executable see one registry.
+add_library(mcakit_framework SHARED
+  src/blackboard.cpp
+  src/builtin_boards.cpp
+  src/command_queue.cpp
+  src/config.cpp
+  src/data_vector.cpp
+  src/edge.cpp
+  src/error.cpp
+  src/group.cpp
+  src/loop.cpp
+  src/module.cpp
+  src/observer.cpp
+  src/parameter.cpp
+  src/part.cpp
+  src/part_main.cpp
+  src/registry.cpp
+  src/stats.cpp
+  src/time.cpp
+)
+add_library(mcakit::framework ALIAS mcakit_framework)
+set_target_properties(mcakit_framework PROPERTIES OUTPUT_NAME mcakit EXPORT_NAME framework
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(mcakit_framework PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_definitions(mcakit_framework PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(mcakit_framework
+  PUBLIC Threads::Threads opencv_core
+  PRIVATE yaml-cpp Boost::program_options ${CMAKE_DL_LIBS})
+
+install(TARGETS mcakit_framework EXPORT mcakitTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/mca DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set_source_files_properties(src/config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")  # yaml-cpp 0.7 headers trip GCC 12

@@ -1,0 +1,74 @@
+// Group: a module made of modules and edges, nested freely. Its sense() runs the children's
+// sense() in an order derived from the sense edges (a topological sort, declaration order
+// among independent children); control() likewise from the control edges. The order is
+// computed once when the part is built; a cycle is a configuration error that lists the
+// whole path. A group's own vectors are its interface: `self.si` / `self.ci` feed its
+// children, `self.so` / `self.co` collect their results.
+#pragma once
+#include <memory>
+#include <string>
+#include <string_view>
+#include <typeinfo>
+#include <vector>
+
+#include "mca/edge.h"
+#include "mca/error.h"
+#include "mca/module.h"
+
+namespace mca {
+
+std::string demangle(const char* mangled);
+// Throws ConfigError unless `name` is an identifier and not a reserved word (si, so, ci, co, self).
+void check_name(const std::string& name, const std::string& what, const SourceLocation& where);
+
+class Group : public Module {
+ public:
+  Group() = default;
+  bool is_group() const override { return true; }
+
+  // ---- building (configuration time) -------------------------------------------------
+  Module& add(const std::string& name, std::unique_ptr<Module> m, const std::string& type_name,
+              const SourceLocation& where = {});
+  template <class M, class... Args>
+  M& add(const std::string& name, Args&&... args) {
+    auto p = std::make_unique<M>(std::forward<Args>(args)...);
+    M& ref = *p;
+    add(name, std::move(p), demangle(typeid(M).name()));
+    return ref;
+  }
+  Group& add_group(const std::string& name, const SourceLocation& where = {});
+  void connect(EdgeSpec spec) { edges_.push_back(std::move(spec)); }
+  void connect(const std::string& from, const std::string& to) { edges_.push_back(EdgeSpec{from, to, {}, false, {}}); }
+  // Declares the group's own interface vector (self.si, self.so, ...).
+  void declare_interface(VectorKind k, std::vector<ElementSpec> elements) { declare(k, std::move(elements)); }
+
+  const std::vector<std::unique_ptr<Module>>& children() const { return children_; }
+  Module* child(std::string_view name) const;
+  std::string child_names() const;
+  const SourceLocation& child_where(size_t i) const { return child_where_[i]; }
+  const std::vector<EdgeSpec>& edge_specs() const { return edges_; }
+
+  const std::vector<Module*>& sense_order() const { return sense_order_; }
+  const std::vector<Module*>& control_order() const { return control_order_; }
+  void set_order(std::vector<Module*> sense, std::vector<Module*> control) {
+    sense_order_ = std::move(sense);
+    control_order_ = std::move(control);
+  }
+
+  // ---- hooks (configure/start/stop of the children are called by the Part, each with
+  //      its own error context) ------------------------------------------------------------
+  void sense() override {
+    for (Module* m : sense_order_) m->run_sense();
+  }
+  void control() override {
+    for (Module* m : control_order_) m->run_control();
+  }
+
+ private:
+  std::vector<std::unique_ptr<Module>> children_;
+  std::vector<SourceLocation> child_where_;
+  std::vector<EdgeSpec> edges_;
+  std::vector<Module*> sense_order_, control_order_;
+};
+
+}  // namespace mca

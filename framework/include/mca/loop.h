@@ -1,0 +1,103 @@
+// Loop: a periodic thread that runs a list of top-level groups. Each cycle:
+//   1. apply queued parameter and value writes (a cycle boundary),
+//   2. take the newest values of incoming cross-loop mailboxes,
+//   3. sense phase of every group, 4. control phase of every group,
+//   5. hand a snapshot to observers (lossy, lock-free), 6. update statistics.
+// Real clock: absolute waits with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME). A cycle
+// that ends after the next period began is an overrun: counted, its lateness recorded, and
+// the missed periods skipped (no burst catch-up). Optionally the loop faults after N
+// consecutive overruns. Simulated clock: the part calls run_cycle() in virtual time.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mca/command_queue.h"
+#include "mca/error.h"
+#include "mca/module.h"
+#include "mca/observer.h"
+#include "mca/stats.h"
+#include "mca/time.h"
+
+namespace mca {
+
+class Group;
+class EdgeCopy;
+
+enum class HookTiming { kOff, kSampled, kAll };  // sampled: every 16th cycle
+
+struct LoopConfig {
+  Duration period{std::chrono::milliseconds(10)};
+  int priority = 0;   // SCHED_FIFO priority (1..99) when real time is requested; 0 = normal
+  int cpu = -1;       // pin to this CPU; -1 = any
+  int max_consecutive_overruns = 0;  // fault the loop after this many in a row; 0 = never
+  HookTiming timing = HookTiming::kSampled;
+  SourceLocation where;
+};
+
+struct LoopStats {
+  uint64_t cycles = 0;
+  uint64_t overruns = 0;
+  uint64_t missed_periods = 0;
+  int64_t max_lateness_ns = 0;  // how far past the next period start the worst cycle ended
+  uint64_t consecutive_overruns = 0;
+  LatencyHistogram wakeup;      // actual wake-up minus scheduled time (real clock only)
+  LatencyHistogram cycle_time;  // duration of the cycle's work (real clock only)
+  uint64_t commands = 0;
+};
+
+class Loop {
+ public:
+  Loop(std::string name, LoopConfig config);
+  ~Loop();
+  Loop(const Loop&) = delete;
+  Loop& operator=(const Loop&) = delete;
+
+  const std::string& name() const { return name_; }
+  const LoopConfig& config() const { return config_; }
+  const CycleContext& context() const { return ctx_; }
+  const LoopStats& stats() const { return stats_; }
+  bool faulted() const { return faulted_.load(); }
+  const std::vector<Group*>& groups() const { return sense_groups_; }  // in sense order
+
+  // Configuration.
+  void set_groups(std::vector<Group*> sense_order, std::vector<Group*> control_order) {
+    sense_groups_ = std::move(sense_order);
+    control_groups_ = std::move(control_order);
+  }
+  void add_incoming(EdgeCopy* e) { incoming_.push_back(e); }
+  void add_observer(Observer* o) { observers_.push_back(o); }
+  CommandQueue& commands() { return commands_; }
+
+  // One full cycle at scheduled time `t` (real-time safe).
+  void run_cycle(TimePoint t);
+
+  // Real clock. start_thread() returns once the thread runs; rt_warning receives one line
+  // if SCHED_FIFO / affinity were requested but not permitted.
+  void start_thread(bool realtime, std::string* rt_warning);
+  void request_stop() { stop_.store(true); }
+  void join();
+  bool running() const { return thread_.joinable(); }
+
+ private:
+  void thread_main(bool realtime);
+
+  std::string name_;
+  LoopConfig config_;
+  CycleContext ctx_;
+  LoopStats stats_;
+  std::vector<Group*> sense_groups_, control_groups_;
+  std::vector<EdgeCopy*> incoming_;
+  std::vector<Observer*> observers_;
+  CommandQueue commands_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> faulted_{false};
+  std::atomic<int> started_{0};
+  std::string rt_problem_;
+};
+
+}  // namespace mca

@@ -1,0 +1,138 @@
+// Module: the unit of an MCA-style controller. Four data vectors (SI, SO, CI, CO),
+// parameters and blackboard ports, all declared in the constructor (or in configure()
+// when sizes depend on static parameters), and five hooks:
+//
+//   configure()  may allocate; parameters are set, blackboards are bound
+//   start()      once before the first cycle
+//   sense()      SI -> SO, every cycle (sensor data flows up)     -- real-time: no alloc/lock/block
+//   control()    CI -> CO, every cycle (commands flow down)       -- real-time: no alloc/lock/block
+//   stop()       once after the last cycle
+//
+// An exception thrown from sense()/control() is a module fault: it is caught, counted and
+// reported with the module's path, the module's outputs are not propagated that cycle
+// (downstream modules keep the last good values) and the part keeps running.
+#pragma once
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mca/blackboard.h"
+#include "mca/data_vector.h"
+#include "mca/parameter.h"
+#include "mca/time.h"
+
+namespace mca {
+
+class Group;
+class EdgeCopy;
+
+// What a loop tells its modules about the current cycle.
+struct CycleContext {
+  TimePoint now{0};      // scheduled time of this cycle (virtual time under the simulated clock)
+  Duration period{0};    // the loop's period
+  uint64_t cycle = 0;    // cycle number, 0-based
+  bool time_hooks = false;
+};
+
+struct HookStats {
+  uint64_t calls = 0;
+  uint64_t timed = 0;       // calls whose duration was measured
+  int64_t total_ns = 0;     // over the timed calls
+  int64_t max_ns = 0;
+};
+
+struct ModuleStats {
+  HookStats sense, control;
+  uint64_t faults = 0;
+  std::string last_fault;   // message of the most recent fault
+};
+
+class Module {
+ public:
+  Module();
+  virtual ~Module();
+  Module(const Module&) = delete;
+  Module& operator=(const Module&) = delete;
+
+  // ---- identity --------------------------------------------------------------------
+  const std::string& name() const { return name_; }
+  const std::string& path() const { return path_; }        // "vision.features"
+  const std::string& type_name() const { return type_name_; }
+  Group* parent() const { return parent_; }
+  virtual bool is_group() const { return false; }
+
+  // ---- data vectors ----------------------------------------------------------------
+  DataVector& si() { return vec_[0]; }
+  DataVector& so() { return vec_[1]; }
+  DataVector& ci() { return vec_[2]; }
+  DataVector& co() { return vec_[3]; }
+  const DataVector& si() const { return vec_[0]; }
+  const DataVector& so() const { return vec_[1]; }
+  const DataVector& ci() const { return vec_[2]; }
+  const DataVector& co() const { return vec_[3]; }
+  DataVector& vec(VectorKind k) { return vec_[int(k)]; }
+  const DataVector& vec(VectorKind k) const { return vec_[int(k)]; }
+  // Whether new values arrived on SI / CI since this module's last sense() / control().
+  bool sensor_input_changed() const { return si_changed_; }
+  bool controller_input_changed() const { return ci_changed_; }
+
+  // ---- time of the running cycle ------------------------------------------------------
+  TimePoint now() const { return ctx_ ? ctx_->now : TimePoint(0); }
+  Duration period() const { return ctx_ ? ctx_->period : Duration(0); }
+  double dt() const { return to_seconds(period()); }
+  uint64_t cycle() const { return ctx_ ? ctx_->cycle : 0; }
+
+  // ---- hooks --------------------------------------------------------------------------
+  virtual void configure() {}
+  virtual void start() {}
+  virtual void sense() {}
+  virtual void control() {}
+  virtual void stop() {}
+  // Optional end-of-run report a part prints after its summary (e.g. a results table).
+  virtual void report(std::ostream& /*out*/) const {}
+
+  // ---- introspection --------------------------------------------------------------------
+  const std::vector<ParameterBase*>& parameters() const { return params_; }
+  ParameterBase* find_parameter(std::string_view name) const;
+  std::string parameter_names() const;
+  const std::vector<BlackboardPortBase*>& blackboard_ports() const { return ports_; }
+  BlackboardPortBase* find_port(std::string_view name) const;
+  const ModuleStats& stats() const { return stats_; }
+
+  // ---- framework internals (used by Group, Part and the graph builder) -------------------
+  void register_parameter(ParameterBase* p);
+  void register_port(BlackboardPortBase* p);
+  void set_identity(std::string name, std::string path, std::string type_name, Group* parent);
+  void set_context(const CycleContext* ctx) { ctx_ = ctx; }
+  const CycleContext* context() const { return ctx_; }
+  void attach_edge(VectorKind source, EdgeCopy* e) { out_[int(source)].push_back(e); }
+  const std::vector<EdgeCopy*>& attached_edges(VectorKind source) const { return out_[int(source)]; }
+  void run_sense();    // sense() with input flags, timing, fault isolation and edge propagation
+  void run_control();  // likewise for control()
+  void freeze_vectors();
+
+ protected:
+  // Declaration helpers, for constructors and configure():
+  //   declare(VectorKind::kSO, {{"position", "m"}, {"velocity", "m/s"}});
+  void declare(VectorKind k, std::vector<ElementSpec> elements) { vec(k).declare(std::move(elements)); }
+
+ private:
+  bool invoke(bool sense_phase);
+  void record_fault(bool sense_phase, const char* what);
+
+  std::string name_, path_, type_name_;
+  Group* parent_ = nullptr;
+  DataVector vec_[kVectorKinds];
+  std::vector<ParameterBase*> params_;
+  std::vector<BlackboardPortBase*> ports_;
+  std::vector<EdgeCopy*> out_[kVectorKinds];
+  const CycleContext* ctx_ = nullptr;
+  ModuleStats stats_;
+  bool si_changed_ = false;
+  bool ci_changed_ = false;
+};
+
+}  // namespace mca

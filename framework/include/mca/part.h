@@ -1,0 +1,145 @@
+// Part: a set of loops running top-level groups, with blackboards and the edges between
+// groups. Build it from a YAML config (mca/config.h) or in code:
+//
+//   mca::Part part("demo");
+//   part.add_loop("fast", {std::chrono::milliseconds(1)});
+//   auto& g = part.add_group("axis", "fast");
+//   g.add<Pid>("pid"); g.add<Plant>("plant");
+//   g.connect("plant.so.position", "pid.si.position");
+//   part.build();                      // validates, configures, orders; throws ConfigError
+//   part.use_sim_clock(true);
+//   part.start(); part.run_for(std::chrono::seconds(1)); part.stop();
+//
+// With the simulated clock everything runs in the calling thread, deterministically:
+// run_for() interleaves the loops by their periods in virtual time. With the real clock
+// every loop is a thread; run_for() sleeps while they run; run_until_signal() waits for
+// SIGINT/SIGTERM.
+#pragma once
+#include <signal.h>
+
+#include <functional>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mca/blackboard.h"
+#include "mca/edge.h"
+#include "mca/group.h"
+#include "mca/loop.h"
+#include "mca/observer.h"
+
+namespace mca {
+
+class Part {
+ public:
+  explicit Part(std::string name = "part");
+  ~Part();
+  Part(const Part&) = delete;
+  Part& operator=(const Part&) = delete;
+
+  const std::string& name() const { return name_; }
+
+  // ---- building ---------------------------------------------------------------------
+  Loop& add_loop(const std::string& name, LoopConfig config);
+  Group& add_group(const std::string& name, const std::string& loop, const SourceLocation& where = {});
+  void add_blackboard(std::unique_ptr<BlackboardBase> board);
+  // Binds a module's blackboard port to a board (default: the board named like the port).
+  void bind_blackboard(const std::string& module_path, const std::string& port,
+                       const std::string& board, const SourceLocation& where = {});
+  void connect(EdgeSpec spec) { root_.connect(std::move(spec)); }  // paths from the part root
+  void connect(const std::string& from, const std::string& to) { root_.connect(from, to); }
+  // Sets a parameter before build() ("group.module.param"); static and runtime alike.
+  void set_initial_parameter(const std::string& path, const std::string& value,
+                             const SourceLocation& where = {});
+  void request_realtime(bool on) { realtime_ = on; }
+  void use_sim_clock(bool on) { sim_clock_ = on; }
+  bool sim_clock() const { return sim_clock_; }
+
+  // Validates, binds blackboards, configures every module, resolves edges and orders
+  // every group. Throws ConfigError with the full diagnostic; the part is unusable then.
+  void build();
+  bool built() const { return built_; }
+
+  // ---- running ------------------------------------------------------------------------
+  void start();
+  void stop();
+  bool running() const { return running_; }
+  void run_for(Duration d);
+  // Real clock: runs until SIGINT/SIGTERM, a faulted loop, or `limit` (0 = none). Returns
+  // true when stopped by a signal or the limit, false when a loop faulted.
+  bool run_until_signal(Duration limit = Duration(0));
+  TimePoint sim_now() const { return sim_now_; }
+
+  // ---- interaction (any thread) --------------------------------------------------------
+  // Parameter change: before start applied at once; while running queued to the module's
+  // loop and applied at its next cycle boundary. Returns "" or the reason it was refused.
+  std::string set_parameter(const std::string& path, const std::string& value);
+  // Writes an input element ("g.m.ci.target") at the next cycle boundary.
+  std::string set_value(const std::string& element_path, double value);
+  // Snapshots of the named elements after every cycle of `loop`.
+  Observer& observe(const std::string& loop, const std::vector<std::string>& elements,
+                    size_t capacity = 4096);
+
+  // ---- introspection -------------------------------------------------------------------
+  Group& root() { return root_; }
+  const Group& root() const { return root_; }
+  Module* find(const std::string& path) const;  // "group.sub.module"
+  Module& get(const std::string& path) const;   // throws ConfigError listing names
+  const double* element(const std::string& element_path) const;  // "g.m.so.x"; throws
+  Loop* loop(const std::string& name) const;
+  const std::vector<std::unique_ptr<Loop>>& loops() const { return loops_; }
+  Loop* loop_of(const Module& m) const;
+  const std::vector<EdgeInfo>& edges() const { return edge_infos_; }
+  const std::map<std::string, std::unique_ptr<BlackboardBase>>& blackboards() const { return boards_; }
+  BlackboardBase* blackboard(const std::string& name) const;
+  template <class T>
+  Blackboard<T>& blackboard_as(const std::string& name) const;
+  std::string rt_warning() const { return rt_warning_; }
+  bool any_loop_faulted() const;
+
+  // Cycles, overruns, wake-up latency p50/p99/max per loop; time and faults per module.
+  void print_summary(std::ostream& out) const;
+
+ private:
+  struct Binding {
+    std::string module, port, board;
+    SourceLocation where;
+  };
+  void bind_all();
+  void resolve_edges(Group& g);
+  void order_groups();
+  void visit(Module& m, const std::function<void(Module&)>& fn);
+
+  std::string name_;
+  Group root_;
+  std::vector<std::unique_ptr<Loop>> loops_;
+  std::map<std::string, std::string> group_loop_;  // top-level group -> loop
+  std::map<std::string, std::unique_ptr<BlackboardBase>> boards_;
+  std::vector<Binding> bindings_;
+  std::vector<std::pair<std::string, std::string>> initial_params_;
+  std::vector<SourceLocation> initial_param_where_;
+  std::vector<std::unique_ptr<EdgeCopy>> copies_;
+  std::vector<EdgeInfo> edge_infos_;
+  std::vector<std::unique_ptr<Observer>> observers_;
+  std::vector<TimePoint> sim_next_;
+  TimePoint sim_now_{0};
+  bool sim_clock_ = false;
+  bool realtime_ = false;
+  bool built_ = false;
+  bool running_ = false;
+  std::string rt_warning_;
+  sigset_t saved_mask_;
+  bool mask_saved_ = false;
+};
+
+template <class T>
+Blackboard<T>& Part::blackboard_as(const std::string& name) const {
+  BlackboardBase* b = blackboard(name);
+  if (!b || b->type() != std::type_index(typeid(T)))
+    throw ConfigError("blackboard '" + name + "' does not exist or has another type");
+  return static_cast<Blackboard<T>&>(*b);
+}
+
+}  // namespace mca

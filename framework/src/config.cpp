@@ -1,0 +1,374 @@
+#include "mca/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <functional>
+#include <set>
+
+#include "mca/registry.h"
+
+namespace fs = std::filesystem;
+
+namespace mca {
+
+#ifndef MCA_SOURCE_DIR
+#define MCA_SOURCE_DIR "."
+#endif
+
+std::string source_dir() { return MCA_SOURCE_DIR; }
+
+std::string resolve_data_path(const std::string& path) {
+  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
+  fs::path alt = fs::path(source_dir()) / path;
+  return fs::exists(alt) ? alt.string() : path;
+}
+
+namespace {
+
+struct Doc {
+  std::string file;
+  YAML::Node root;
+};
+
+struct Loader {
+  std::vector<Doc> docs;  // includes first, the main file last
+  std::set<std::string> active;
+
+  static SourceLocation at(const std::string& file, const YAML::Node& n) {
+    YAML::Mark m = n.Mark();
+    if (m.line < 0) return SourceLocation{file, 0, 0};
+    return SourceLocation{file, m.line + 1, m.column + 1};
+  }
+
+  static std::string kind_of(const YAML::Node& n) {
+    switch (n.Type()) {
+      case YAML::NodeType::Map: return "a mapping";
+      case YAML::NodeType::Sequence: return "a list";
+      case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
+      case YAML::NodeType::Null: return "nothing";
+      default: return "an undefined value";
+    }
+  }
+
+  static void expect_map(const std::string& file, const YAML::Node& n, const std::string& what) {
+    if (!n.IsMap()) throw ConfigError(at(file, n), what + " must be a mapping (key: value), got " + kind_of(n));
+  }
+
+  static std::string scalar(const std::string& file, const YAML::Node& n, const std::string& what) {
+    if (!n.IsScalar()) throw ConfigError(at(file, n), what + " must be a single value, got " + kind_of(n));
+    return n.Scalar();
+  }
+
+  static void check_keys(const std::string& file, const YAML::Node& map, const std::vector<std::string>& known,
+                         const std::string& what) {
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      std::string k = it->first.Scalar();
+      if (std::find(known.begin(), known.end(), k) == known.end())
+        throw ConfigError(at(file, it->first), "unknown key '" + k + "' in " + what + "; known: " + join(known));
+    }
+  }
+
+  void collect(const std::string& file, const SourceLocation& from) {
+    std::string canon = fs::weakly_canonical(fs::path(file)).string();
+    if (!fs::exists(file))
+      throw ConfigError(from, from.known() ? "included file '" + file + "' does not exist"
+                                           : "config file '" + file + "' does not exist");
+    if (active.count(canon)) throw ConfigError(from, "include cycle: '" + file + "' includes itself (directly or not)");
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(file);
+    } catch (const YAML::ParserException& e) {
+      throw ConfigError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
+    } catch (const YAML::BadFile&) {
+      throw ConfigError(from, "cannot read config file '" + file + "'");
+    }
+    if (root.IsNull()) throw ConfigError(SourceLocation{file, 1, 1}, "the file is empty; expected at least 'loops:' and 'groups:'");
+    expect_map(file, root, "the top level of a part config");
+    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges"},
+               "the part config");
+    active.insert(canon);
+    if (YAML::Node inc = root["include"]) {
+      std::vector<YAML::Node> items;
+      if (inc.IsSequence())
+        for (const auto& i : inc) items.push_back(i);
+      else
+        items.push_back(inc);
+      for (const auto& i : items) {
+        std::string p = scalar(file, i, "an include");
+        fs::path full = fs::path(p).is_absolute() ? fs::path(p) : fs::path(file).parent_path() / p;
+        collect(full.string(), at(file, i));
+      }
+    }
+    active.erase(canon);
+    docs.push_back(Doc{file, root});
+  }
+
+  static LoopConfig loop_config(const std::string& file, const YAML::Node& n, const std::string& name) {
+    LoopConfig c;
+    c.where = at(file, n);
+    expect_map(file, n, "loop '" + name + "'");
+    check_keys(file, n, {"period", "priority", "cpu", "max_consecutive_overruns", "timing"}, "loop '" + name + "'");
+    if (!n["period"]) throw ConfigError(c.where, "loop '" + name + "' needs a 'period', e.g. 'period: 5ms'");
+    try {
+      c.period = parse_duration(scalar(file, n["period"], "a period"));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(at(file, n["period"]), "loop '" + name + "' period: " + e.what());
+    }
+    auto integer = [&](const char* key, int& out) {
+      if (YAML::Node v = n[key]) {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kInt, scalar(file, v, key), pv);
+        if (!err.empty()) throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + ": " + err);
+        out = int(pv.i);
+      }
+    };
+    integer("priority", c.priority);
+    integer("cpu", c.cpu);
+    integer("max_consecutive_overruns", c.max_consecutive_overruns);
+    if (c.max_consecutive_overruns < 0)
+      throw ConfigError(at(file, n["max_consecutive_overruns"]), "max_consecutive_overruns must be >= 0 (0 = never fault)");
+    if (YAML::Node t = n["timing"]) {
+      std::string s = scalar(file, t, "timing");
+      if (s == "off") c.timing = HookTiming::kOff;
+      else if (s == "sampled") c.timing = HookTiming::kSampled;
+      else if (s == "all") c.timing = HookTiming::kAll;
+      else throw ConfigError(at(file, t), "loop '" + name + "' timing must be one of: off, sampled, all; got '" + s + "'");
+    }
+    return c;
+  }
+
+  static std::vector<ElementSpec> interface(const std::string& file, const YAML::Node& n, const std::string& what) {
+    if (!n.IsSequence()) throw ConfigError(at(file, n), what + " must be a list of element names, got " + kind_of(n));
+    std::vector<ElementSpec> out;
+    for (const auto& e : n) {
+      ElementSpec s;
+      if (e.IsScalar()) {
+        s.name = e.Scalar();
+      } else if (e.IsMap()) {
+        check_keys(file, e, {"name", "unit", "default", "description"}, "an element of " + what);
+        if (!e["name"]) throw ConfigError(at(file, e), "an element of " + what + " needs a 'name'");
+        s.name = scalar(file, e["name"], "name");
+        if (e["unit"]) s.unit = scalar(file, e["unit"], "unit");
+        if (e["description"]) s.description = scalar(file, e["description"], "description");
+        if (e["default"]) {
+          ParamValue pv;
+          std::string err = parse_param_text(ParamKind::kDouble, scalar(file, e["default"], "default"), pv);
+          if (!err.empty()) throw ConfigError(at(file, e["default"]), "default of '" + s.name + "': " + err);
+          s.default_value = pv.d;
+        }
+      } else {
+        throw ConfigError(at(file, e), "an element of " + what + " must be a name or {name: ..., unit: ...}");
+      }
+      for (const auto& o : out)
+        if (o.name == s.name) throw ConfigError(at(file, e), "duplicate element '" + s.name + "' in " + what);
+      check_name(s.name, "element", at(file, e));
+      out.push_back(s);
+    }
+    return out;
+  }
+
+  static void edges(const std::string& file, const YAML::Node& n, Group& g, const std::string& what) {
+    if (!n.IsSequence()) throw ConfigError(at(file, n), "'edges' of " + what + " must be a list, got " + kind_of(n));
+    for (const auto& e : n) {
+      EdgeSpec spec;
+      spec.where = at(file, e);
+      if (e.IsScalar()) {
+        std::string s = e.Scalar();
+        size_t arrow = s.find("->");
+        if (arrow == std::string::npos)
+          throw ConfigError(spec.where, "edge '" + s + "' must be 'from -> to' or {from: ..., to: ...}");
+        spec.from = s.substr(0, arrow);
+        spec.to = s.substr(arrow + 2);
+      } else if (e.IsMap()) {
+        check_keys(file, e, {"from", "to", "map", "match"}, "an edge");
+        if (!e["from"] || !e["to"]) throw ConfigError(spec.where, "an edge needs both 'from' and 'to'");
+        spec.from = scalar(file, e["from"], "from");
+        spec.to = scalar(file, e["to"], "to");
+        if (YAML::Node m = e["map"]) {
+          expect_map(file, m, "'map' (from-element: to-element)");
+          for (auto it = m.begin(); it != m.end(); ++it)
+            spec.map.emplace_back(it->first.Scalar(), scalar(file, it->second, "a map target"));
+        }
+        if (YAML::Node m = e["match"]) {
+          std::string s = scalar(file, m, "match");
+          if (s != "names") throw ConfigError(at(file, m), "'match' must be 'names', got '" + s + "'");
+          spec.match_names = true;
+        }
+      } else {
+        throw ConfigError(spec.where, "an edge must be 'from -> to' or {from: ..., to: ...}, got " + kind_of(e));
+      }
+      parse_endpoint(spec.from, spec.where);  // syntax errors now, at the right line
+      parse_endpoint(spec.to, spec.where);
+      g.connect(std::move(spec));
+    }
+  }
+
+  void group_body(Part& part, const std::string& file, const YAML::Node& n, Group& g) {
+    const std::string what = "group '" + g.path() + "'";
+    for (int k = 0; k < kVectorKinds; ++k) {
+      const char* key = to_string(VectorKind(k));
+      if (YAML::Node v = n[key]) g.declare_interface(VectorKind(k), interface(file, v, std::string(key) + " of " + what));
+    }
+    if (YAML::Node mods = n["modules"]) {
+      expect_map(file, mods, "'modules' of " + what);
+      for (auto it = mods.begin(); it != mods.end(); ++it) {
+        std::string name = it->first.Scalar();
+        const YAML::Node& m = it->second;
+        SourceLocation w = at(file, it->first);
+        if (m.IsMap() && m["modules"] && !m["type"]) {
+          check_keys(file, m, {"modules", "edges", "si", "so", "ci", "co"}, "nested group '" + name + "'");
+          Group& sub = g.add_group(name, w);
+          group_body(part, file, m, sub);
+          continue;
+        }
+        if (!m.IsMap())
+          throw ConfigError(w, "module '" + name + "' must be a mapping like {type: sim.Axis1D, params: {...}}, got " + kind_of(m));
+        check_keys(file, m, {"type", "params", "blackboards"}, "module '" + name + "'");
+        if (!m["type"]) throw ConfigError(w, "module '" + name + "' needs a 'type' (or 'modules:' for a nested group)");
+        std::string type = scalar(file, m["type"], "type");
+        const ModuleType* t = Registry::instance().find_module(type);
+        if (!t)
+          throw ConfigError(at(file, m["type"]), "unknown module type '" + type + "' for module '" + name +
+                                                     "'; known: " + Registry::instance().module_names() +
+                                                     " (out-of-tree types load with 'plugins:')");
+        Module& mod = g.add(name, t->make(), type, w);
+        if (YAML::Node params = m["params"]) {
+          expect_map(file, params, "'params' of module '" + name + "'");
+          for (auto p = params.begin(); p != params.end(); ++p) {
+            std::string pname = p->first.Scalar();
+            ParameterBase* param = mod.find_parameter(pname);
+            if (!param)
+              throw ConfigError(at(file, p->first), "unknown parameter '" + pname + "' of module '" + mod.path() + "' (" +
+                                                        type + "); known: " + mod.parameter_names());
+            std::string value = scalar(file, p->second, "parameter '" + pname + "'");
+            std::string err = param->set_text(value);
+            if (!err.empty())
+              throw ConfigError(at(file, p->second), "parameter '" + pname + "' of module '" + mod.path() + "' (" + type + "): " + err);
+          }
+        }
+        if (YAML::Node bbs = m["blackboards"]) {
+          expect_map(file, bbs, "'blackboards' of module '" + name + "'");
+          for (auto b = bbs.begin(); b != bbs.end(); ++b)
+            part.bind_blackboard(mod.path(), b->first.Scalar(), scalar(file, b->second, "a blackboard name"), at(file, b->second));
+        }
+      }
+    }
+    if (YAML::Node e = n["edges"]) edges(file, e, g, what);
+  }
+
+  std::unique_ptr<Part> build(const std::string& main_file) {
+    collect(main_file, {});
+    const Doc& main = docs.back();
+    std::string name = "part";
+    if (YAML::Node p = main.root["part"]) name = scalar(main.file, p, "part");
+    auto part = std::make_unique<Part>(name);
+    // plugins first: they add module and blackboard types
+    for (const Doc& d : docs)
+      if (YAML::Node pl = d.root["plugins"]) {
+        if (!pl.IsSequence()) throw ConfigError(at(d.file, pl), "'plugins' must be a list of shared library paths");
+        for (const auto& item : pl) {
+          std::string p = scalar(d.file, item, "a plugin path");
+          fs::path full = fs::path(p).is_absolute() ? fs::path(p) : fs::path(d.file).parent_path() / p;
+          if (!fs::exists(full)) throw ConfigError(at(d.file, item), "plugin '" + full.string() + "' does not exist");
+          try {
+            load_plugin(full.string());
+          } catch (const std::exception& e) {
+            throw ConfigError(at(d.file, item), e.what());
+          }
+        }
+      }
+    for (const Doc& d : docs)
+      if (YAML::Node r = d.root["realtime"]) {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kBool, scalar(d.file, r, "realtime"), pv);
+        if (!err.empty()) throw ConfigError(at(d.file, r), "realtime: " + err);
+        part->request_realtime(pv.b);
+      }
+    for (const Doc& d : docs)
+      if (YAML::Node loops = d.root["loops"]) {
+        expect_map(d.file, loops, "'loops'");
+        for (auto it = loops.begin(); it != loops.end(); ++it) {
+          std::string n = it->first.Scalar();
+          LoopConfig c = loop_config(d.file, it->second, n);
+          c.where = at(d.file, it->first);
+          part->add_loop(n, c);
+        }
+      }
+    for (const Doc& d : docs)
+      if (YAML::Node bbs = d.root["blackboards"]) {
+        expect_map(d.file, bbs, "'blackboards'");
+        for (auto it = bbs.begin(); it != bbs.end(); ++it) {
+          std::string n = it->first.Scalar();
+          SourceLocation w = at(d.file, it->first);
+          const YAML::Node& b = it->second;
+          expect_map(d.file, b, "blackboard '" + n + "'");
+          if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + Registry::instance().blackboard_names());
+          std::string type = scalar(d.file, b["type"], "type");
+          const BlackboardType* t = Registry::instance().find_blackboard(type);
+          if (!t)
+            throw ConfigError(at(d.file, b["type"]), "unknown blackboard type '" + type + "' for blackboard '" + n +
+                                                         "'; known: " + Registry::instance().blackboard_names());
+          BlackboardOptions opts;
+          opts.board_where = w;
+          for (auto o = b.begin(); o != b.end(); ++o) {
+            std::string k = o->first.Scalar();
+            if (k == "type") continue;
+            opts.values[k] = scalar(d.file, o->second, "blackboard option '" + k + "'");
+            opts.where[k] = at(d.file, o->second);
+          }
+          std::unique_ptr<BlackboardBase> board = t->make(n, opts);
+          board->where = w;
+          board->set_type_name(type);
+          part->add_blackboard(std::move(board));
+        }
+      }
+    for (const Doc& d : docs)
+      if (YAML::Node groups = d.root["groups"]) {
+        expect_map(d.file, groups, "'groups'");
+        for (auto it = groups.begin(); it != groups.end(); ++it) {
+          std::string n = it->first.Scalar();
+          SourceLocation w = at(d.file, it->first);
+          const YAML::Node& g = it->second;
+          expect_map(d.file, g, "group '" + n + "'");
+          check_keys(d.file, g, {"loop", "modules", "edges", "si", "so", "ci", "co"}, "group '" + n + "'");
+          std::string loop_name;
+          if (YAML::Node l = g["loop"]) {
+            loop_name = scalar(d.file, l, "loop");
+            w = at(d.file, l);
+          } else if (part->loops().size() == 1) {
+            loop_name = part->loops().front()->name();
+          } else {
+            throw ConfigError(w, "group '" + n + "' needs a 'loop' (the part has several loops)");
+          }
+          Group& grp = part->add_group(n, loop_name, w);
+          group_body(*part, d.file, g, grp);
+        }
+      }
+    for (const Doc& d : docs)
+      if (YAML::Node e = d.root["edges"]) edges(d.file, e, part->root(), "the part");
+    return part;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& options) {
+  Loader l;
+  std::unique_ptr<Part> part;
+  try {
+    part = l.build(file);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, std::string("YAML error: ") + e.msg);
+  }
+  for (const auto& s : options.sets) {
+    size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError(SourceLocation{"--set", 0, 0}, "'" + s + "' must look like group.module.param=value");
+    part->set_initial_parameter(s.substr(0, eq), s.substr(eq + 1), SourceLocation{"--set " + s, 0, 0});
+  }
+  if (options.build) part->build();
+  return part;
+}
+
+}  // namespace mca

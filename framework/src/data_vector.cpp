@@ -1,0 +1,63 @@
+#include "mca/data_vector.h"
+
+#include <stdexcept>
+
+namespace mca {
+
+const char* to_string(VectorKind k) {
+  switch (k) {
+    case VectorKind::kSI: return "si";
+    case VectorKind::kSO: return "so";
+    case VectorKind::kCI: return "ci";
+    case VectorKind::kCO: return "co";
+  }
+  return "?";
+}
+
+std::optional<VectorKind> parse_vector_kind(std::string_view s) {
+  if (s == "si") return VectorKind::kSI;
+  if (s == "so") return VectorKind::kSO;
+  if (s == "ci") return VectorKind::kCI;
+  if (s == "co") return VectorKind::kCO;
+  return std::nullopt;
+}
+
+void DataVector::declare(std::vector<ElementSpec> elements) {
+  if (frozen_) throw std::logic_error("DataVector::declare after configuration");
+  specs_.clear();
+  values_.clear();
+  for (auto& e : elements) add(std::move(e));
+}
+
+size_t DataVector::add(ElementSpec element) {
+  if (frozen_) throw std::logic_error("DataVector::add after configuration");
+  if (element.name.empty()) throw std::invalid_argument("data vector element without a name");
+  if (find(element.name))
+    throw std::invalid_argument("duplicate data vector element '" + element.name + "'");
+  values_.push_back(element.default_value);
+  specs_.push_back(std::move(element));
+  return specs_.size() - 1;
+}
+
+std::optional<size_t> DataVector::find(std::string_view name) const {
+  for (size_t i = 0; i < specs_.size(); ++i)
+    if (specs_[i].name == name) return i;
+  return std::nullopt;
+}
+
+std::string DataVector::names() const {
+  if (specs_.empty()) return "(none: the vector is empty)";
+  std::string s;
+  for (const auto& e : specs_) {
+    if (!s.empty()) s += ", ";
+    s += e.name;
+  }
+  return s;
+}
+
+void DataVector::reset_to_defaults() {
+  for (size_t i = 0; i < specs_.size(); ++i) values_[i] = specs_[i].default_value;
+  changed_ = true;
+}
+
+}  // namespace mca

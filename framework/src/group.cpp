@@ -1,0 +1,61 @@
+#include "mca/group.h"
+
+#include <cxxabi.h>
+
+#include <cctype>
+#include <cstdlib>
+
+namespace mca {
+
+std::string demangle(const char* mangled) {
+  int status = 0;
+  char* s = abi::__cxa_demangle(mangled, nullptr, nullptr, &status);
+  std::string out = (status == 0 && s) ? s : mangled;
+  std::free(s);
+  return out;
+}
+
+void check_name(const std::string& name, const std::string& what, const SourceLocation& where) {
+  bool ok = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) ok = false;
+  if (!ok)
+    throw ConfigError(where, what + " name '" + name +
+                                 "' is not an identifier (letters, digits and '_', not starting with a digit)");
+  if (name == "si" || name == "so" || name == "ci" || name == "co" || name == "self")
+    throw ConfigError(where, what + " name '" + name + "' is reserved (si, so, ci, co and self name vectors)");
+}
+
+Module& Group::add(const std::string& name, std::unique_ptr<Module> m, const std::string& type_name,
+                   const SourceLocation& where) {
+  check_name(name, "module", where);
+  for (size_t i = 0; i < children_.size(); ++i)
+    if (children_[i]->name() == name)
+      throw ConfigError(where, "duplicate module name '" + name + "' in group '" +
+                                   (path().empty() ? std::string("(part)") : path()) + "'" +
+                                   (child_where_[i].known() ? " (first declared at " + child_where_[i].str() + ")" : ""));
+  std::string p = path().empty() ? name : path() + "." + name;
+  m->set_identity(name, p, type_name, this);
+  children_.push_back(std::move(m));
+  child_where_.push_back(where);
+  return *children_.back();
+}
+
+Group& Group::add_group(const std::string& name, const SourceLocation& where) {
+  return static_cast<Group&>(add(name, std::make_unique<Group>(), "group", where));
+}
+
+Module* Group::child(std::string_view name) const {
+  for (const auto& c : children_)
+    if (c->name() == name) return c.get();
+  return nullptr;
+}
+
+std::string Group::child_names() const {
+  if (children_.empty()) return "(none: the group is empty)";
+  std::string s;
+  for (const auto& c : children_) s += (s.empty() ? "" : ", ") + c->name();
+  return s;
+}
+
+}  // namespace mca

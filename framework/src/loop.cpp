@@ -1,0 +1,111 @@
+#include "mca/loop.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <time.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "mca/edge.h"
+#include "mca/group.h"
+
+namespace mca {
+
+Loop::Loop(std::string name, LoopConfig config) : name_(std::move(name)), config_(std::move(config)) {
+  ctx_.period = config_.period;
+}
+
+Loop::~Loop() {
+  request_stop();
+  join();
+}
+
+void Loop::run_cycle(TimePoint t) {
+  ctx_.now = t;
+  ctx_.cycle = stats_.cycles;
+  ctx_.time_hooks = config_.timing == HookTiming::kAll ||
+                    (config_.timing == HookTiming::kSampled && (stats_.cycles & 15u) == 0);
+  stats_.commands += commands_.drain();
+  for (EdgeCopy* e : incoming_) e->receive();
+  for (Group* g : sense_groups_) g->run_sense();
+  for (Group* g : control_groups_) g->run_control();
+  for (Observer* o : observers_) o->capture(ctx_);
+  ++stats_.cycles;
+}
+
+static timespec to_timespec(TimePoint t) {
+  timespec ts;
+  ts.tv_sec = time_t(t.count() / 1000000000LL);
+  ts.tv_nsec = long(t.count() % 1000000000LL);
+  return ts;
+}
+
+void Loop::start_thread(bool realtime, std::string* rt_warning) {
+  stop_.store(false);
+  started_.store(0);
+  thread_ = std::thread([this, realtime] { thread_main(realtime); });
+  while (started_.load() == 0) std::this_thread::yield();
+  if (rt_warning && !rt_problem_.empty()) *rt_warning = rt_problem_;
+}
+
+void Loop::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+void Loop::thread_main(bool realtime) {
+  std::string problem;
+  if (config_.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(config_.cpu, &set);
+    int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    if (rc != 0) problem += "cannot pin loop '" + name_ + "' to CPU " + std::to_string(config_.cpu) + ": " + std::strerror(rc) + ". ";
+  }
+  if (realtime && config_.priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = config_.priority;
+    int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (rc != 0)
+      problem += "SCHED_FIFO priority " + std::to_string(config_.priority) + " for loop '" + name_ +
+                 "' not permitted (" + std::strerror(rc) + "); running with normal scheduling. ";
+  }
+  // Timer slack defaults to 50 us for normal threads; a periodic loop wants its wake-ups on time.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  rt_problem_ = problem;
+  started_.store(1);
+
+  const int64_t period = config_.period.count();
+  TimePoint next = monotonic_now() + Duration(period);
+  while (!stop_.load(std::memory_order_relaxed)) {
+    timespec ts = to_timespec(next);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    TimePoint woke = monotonic_now();
+    stats_.wakeup.record((woke - next).count());
+    run_cycle(next);
+    TimePoint end = monotonic_now();
+    stats_.cycle_time.record((end - woke).count());
+    next += Duration(period);
+    if (end > next) {
+      int64_t late = (end - next).count();
+      ++stats_.overruns;
+      ++stats_.consecutive_overruns;
+      if (late > stats_.max_lateness_ns) stats_.max_lateness_ns = late;
+      int64_t skip = late / period + 1;  // periods whose start already passed: skipped, not caught up
+      stats_.missed_periods += uint64_t(skip);
+      next += Duration(skip * period);
+      if (config_.max_consecutive_overruns > 0 &&
+          stats_.consecutive_overruns >= uint64_t(config_.max_consecutive_overruns)) {
+        faulted_.store(true);
+        break;
+      }
+    } else {
+      stats_.consecutive_overruns = 0;
+    }
+  }
+}
+
+}  // namespace mca

@@ -1,0 +1,117 @@
+#include "mca/module.h"
+
+#include <cstdio>
+#include <exception>
+
+#include "mca/edge.h"
+#include "mca/group.h"
+
+namespace mca {
+
+TimePoint module_now(const Module* m) { return m ? m->now() : TimePoint(0); }
+
+Module::Module() = default;
+Module::~Module() = default;
+
+void Module::register_parameter(ParameterBase* p) {
+  for (auto* q : params_)
+    if (q->name() == p->name())
+      throw std::logic_error("module declares parameter '" + p->name() + "' twice");
+  params_.push_back(p);
+}
+
+void Module::register_port(BlackboardPortBase* p) {
+  for (auto* q : ports_)
+    if (q->name() == p->name())
+      throw std::logic_error("module declares blackboard port '" + p->name() + "' twice");
+  ports_.push_back(p);
+}
+
+ParameterBase* Module::find_parameter(std::string_view name) const {
+  for (auto* p : params_)
+    if (p->name() == name) return p;
+  return nullptr;
+}
+
+std::string Module::parameter_names() const {
+  if (params_.empty()) return "(none: this module has no parameters)";
+  std::string s;
+  for (auto* p : params_) s += (s.empty() ? "" : ", ") + p->name();
+  return s;
+}
+
+BlackboardPortBase* Module::find_port(std::string_view name) const {
+  for (auto* p : ports_)
+    if (p->name() == name) return p;
+  return nullptr;
+}
+
+void Module::set_identity(std::string name, std::string path, std::string type_name, Group* parent) {
+  name_ = std::move(name);
+  path_ = std::move(path);
+  type_name_ = std::move(type_name);
+  parent_ = parent;
+}
+
+void Module::freeze_vectors() {
+  for (auto& v : vec_) v.freeze();
+}
+
+void Module::record_fault(bool sense_phase, const char* what) {
+  ++stats_.faults;
+  stats_.last_fault = what;  // fault path: the exception allocated already
+  uint64_t n = stats_.faults;
+  if ((n & (n - 1)) == 0)  // report the 1st, 2nd, 4th, 8th, ... fault
+    std::fprintf(stderr, "mca: module fault #%llu in %s.%s() [%s]: %s\n", (unsigned long long)n,
+                 path_.c_str(), sense_phase ? "sense" : "control", type_name_.c_str(), what);
+}
+
+bool Module::invoke(bool sense_phase) {
+  HookStats& hs = sense_phase ? stats_.sense : stats_.control;
+  ++hs.calls;
+  const bool timed = ctx_ && ctx_->time_hooks && !is_group();
+  TimePoint t0 = timed ? monotonic_now() : TimePoint(0);
+  try {
+    if (sense_phase) sense();
+    else control();
+  } catch (const std::exception& e) {
+    record_fault(sense_phase, e.what());
+    return false;
+  } catch (...) {
+    record_fault(sense_phase, "unknown exception");
+    return false;
+  }
+  if (timed) {
+    int64_t ns = (monotonic_now() - t0).count();
+    ++hs.timed;
+    hs.total_ns += ns;
+    if (ns > hs.max_ns) hs.max_ns = ns;
+  }
+  return true;
+}
+
+void Module::run_sense() {
+  DataVector& in = vec_[int(VectorKind::kSI)];
+  DataVector& out = vec_[int(VectorKind::kSO)];
+  si_changed_ = in.changed();
+  for (EdgeCopy* e : out_[int(VectorKind::kSI)]) e->run();  // a group's self.si -> children
+  bool ok = invoke(true);
+  in.clear_changed();
+  if (ok)
+    for (EdgeCopy* e : out_[int(VectorKind::kSO)]) e->run();
+  out.clear_changed();
+}
+
+void Module::run_control() {
+  DataVector& in = vec_[int(VectorKind::kCI)];
+  DataVector& out = vec_[int(VectorKind::kCO)];
+  ci_changed_ = in.changed();
+  for (EdgeCopy* e : out_[int(VectorKind::kCI)]) e->run();  // a group's self.ci -> children
+  bool ok = invoke(false);
+  in.clear_changed();
+  if (ok)
+    for (EdgeCopy* e : out_[int(VectorKind::kCO)]) e->run();
+  out.clear_changed();
+}
+
+}  // namespace mca

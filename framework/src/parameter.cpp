@@ -1,0 +1,149 @@
+#include "mca/parameter.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "mca/module.h"
+
+namespace mca {
+
+const char* to_string(ParamKind k) {
+  switch (k) {
+    case ParamKind::kDouble: return "double";
+    case ParamKind::kInt: return "int";
+    case ParamKind::kBool: return "bool";
+    case ParamKind::kString: return "string";
+    case ParamKind::kEnum: return "enum";
+  }
+  return "?";
+}
+
+std::string format_param(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  // prefer the shortest representation that round-trips
+  for (int prec = 1; prec <= 17; ++prec) {
+    char b2[40];
+    std::snprintf(b2, sizeof b2, "%.*g", prec, v);
+    if (std::strtod(b2, nullptr) == v) return b2;
+  }
+  return buf;
+}
+
+ParameterBase::ParameterBase(Module* owner, std::string name, ParamKind kind, ParamInfo info)
+    : owner_(owner), name_(std::move(name)), kind_(kind), info_(std::move(info)) {
+  if (owner_) owner_->register_parameter(this);
+}
+
+std::string ParameterBase::constraint_text() const {
+  if (!info_.min_ && !info_.max_) return "";
+  std::string s = "[";
+  s += info_.min_ ? format_param(*info_.min_) : "-inf";
+  s += ", ";
+  s += info_.max_ ? format_param(*info_.max_) : "inf";
+  return s + "]";
+}
+
+std::string ParameterBase::check_bounds(double v) const {
+  if (info_.min_ && v < *info_.min_)
+    return "value " + format_param(v) + " is below the minimum " + format_param(*info_.min_) +
+           (info_.unit_.empty() ? "" : " " + info_.unit_);
+  if (info_.max_ && v > *info_.max_)
+    return "value " + format_param(v) + " is above the maximum " + format_param(*info_.max_) +
+           (info_.unit_.empty() ? "" : " " + info_.unit_);
+  return "";
+}
+
+std::string ParameterBase::set_text(const std::string& text) {
+  ParamValue v;
+  std::string err = parse(text, v);
+  if (!err.empty()) return err;
+  apply(v);
+  return "";
+}
+
+std::string parse_param_text(ParamKind kind, const std::string& text, ParamValue& out) {
+  switch (kind) {
+    case ParamKind::kDouble: {
+      const char* s = text.c_str();
+      char* end = nullptr;
+      errno = 0;
+      double v = std::strtod(s, &end);
+      if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        return "expects a finite number (double), got '" + text + "'";
+      out.d = v;
+      return "";
+    }
+    case ParamKind::kInt: {
+      const char* s = text.c_str();
+      char* end = nullptr;
+      errno = 0;
+      long long v = std::strtoll(s, &end, 10);
+      if (text.empty() || *end != '\0' || errno == ERANGE)
+        return "expects an integer (int), got '" + text + "'";
+      out.i = v;
+      return "";
+    }
+    case ParamKind::kBool: {
+      if (text == "true" || text == "yes" || text == "on" || text == "1" || text == "True") {
+        out.b = true;
+        return "";
+      }
+      if (text == "false" || text == "no" || text == "off" || text == "0" || text == "False") {
+        out.b = false;
+        return "";
+      }
+      return "expects a boolean (true/false), got '" + text + "'";
+    }
+    case ParamKind::kString:
+      out.s = text;
+      return "";
+    case ParamKind::kEnum:
+      return "internal: enum parsed by its parameter";
+  }
+  return "unknown parameter kind";
+}
+
+EnumParameterBase::EnumParameterBase(Module* owner, std::string name, int default_value,
+                                     std::vector<std::pair<std::string, int>> choices, ParamInfo info)
+    : ParameterBase(owner, std::move(name), ParamKind::kEnum, std::move(info)),
+      choices_(std::move(choices)),
+      value_(default_value),
+      default_(default_value) {}
+
+const std::string& EnumParameterBase::value_name() const {
+  for (const auto& c : choices_)
+    if (c.second == value_) return c.first;
+  static const std::string unknown = "?";
+  return unknown;
+}
+
+std::string EnumParameterBase::default_text() const {
+  for (const auto& c : choices_)
+    if (c.second == default_) return c.first;
+  return "?";
+}
+
+std::string EnumParameterBase::constraint_text() const {
+  std::string s = "one of: ";
+  for (size_t i = 0; i < choices_.size(); ++i) s += (i ? ", " : "") + choices_[i].first;
+  return s;
+}
+
+std::string EnumParameterBase::parse(const std::string& text, ParamValue& out) const {
+  for (const auto& c : choices_)
+    if (c.first == text) {
+      out.i = c.second;
+      return "";
+    }
+  return "expects " + constraint_text() + "; got '" + text + "'";
+}
+
+void EnumParameterBase::apply(ParamValue& v) {
+  value_ = int(v.i);
+  bump();
+}
+
+}  // namespace mca

@@ -1,0 +1,101 @@
+#include "mca/registry.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "mca/group.h"
+
+namespace mca {
+
+Registry& Registry::instance() {
+  static Registry r;
+  return r;
+}
+
+void Registry::add_module(ModuleType t) {
+  for (auto& m : modules_)
+    if (m.name == t.name) {
+      m = std::move(t);  // a plugin may replace a type; the last registration wins
+      return;
+    }
+  modules_.push_back(std::move(t));
+}
+
+void Registry::add_blackboard(BlackboardType t) {
+  for (auto& b : blackboards_)
+    if (b.name == t.name) {
+      b = std::move(t);
+      return;
+    }
+  blackboards_.push_back(std::move(t));
+}
+
+const ModuleType* Registry::find_module(const std::string& name) const {
+  for (const auto& m : modules_)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+const BlackboardType* Registry::find_blackboard(const std::string& name) const {
+  for (const auto& b : blackboards_)
+    if (b.name == name) return &b;
+  return nullptr;
+}
+
+const BlackboardType* Registry::find_blackboard(std::type_index t) const {
+  for (const auto& b : blackboards_)
+    if (b.type == t) return &b;
+  return nullptr;
+}
+
+std::vector<const ModuleType*> Registry::modules() const {
+  std::vector<const ModuleType*> v;
+  for (const auto& m : modules_) v.push_back(&m);
+  std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->name < b->name; });
+  return v;
+}
+
+std::vector<const BlackboardType*> Registry::blackboards() const {
+  std::vector<const BlackboardType*> v;
+  for (const auto& b : blackboards_) v.push_back(&b);
+  std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->name < b->name; });
+  return v;
+}
+
+std::string Registry::module_names() const {
+  std::vector<std::string> n;
+  for (auto* m : modules()) n.push_back(m->name);
+  return n.empty() ? "(none registered)" : join(n);
+}
+
+std::string Registry::blackboard_names() const {
+  std::vector<std::string> n;
+  for (auto* b : blackboards()) n.push_back(b->name);
+  return n.empty() ? "(none registered)" : join(n);
+}
+
+std::string Registry::type_label(std::type_index t) const {
+  if (auto* b = find_blackboard(t)) return b->name;
+  return demangle(t.name());
+}
+
+void load_plugin(const std::string& path) {
+  void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL);
+  if (!h) {
+    const char* e = dlerror();
+    throw std::runtime_error("cannot load plugin '" + path + "': " + (e ? e : "unknown dlopen error"));
+  }
+  // The handle is kept open for the life of the process: registered factories point into it.
+}
+
+namespace detail {
+ModuleRegistrar::ModuleRegistrar(const char* name, const char* description,
+                                 std::function<std::unique_ptr<Module>()> make) {
+  Registry::instance().add_module(ModuleType{name, description, std::move(make)});
+}
+BlackboardRegistrar::BlackboardRegistrar(BlackboardType t) { Registry::instance().add_blackboard(std::move(t)); }
+}  // namespace detail
+
+}  // namespace mca

@@ -1,0 +1,21 @@
+#include "mca/stats.h"
+
+#include <algorithm>
+
+namespace mca {
+
+int64_t LatencyHistogram::quantile(double q) const {
+  if (count_ == 0) return 0;
+  q = std::clamp(q, 0.0, 1.0);
+  uint64_t rank = uint64_t(q * double(count_) + 0.5);
+  if (rank < 1) rank = 1;
+  if (rank > count_) rank = count_;
+  uint64_t seen = 0;
+  for (int i = 0; i < kSub * kOctaves; ++i) {
+    seen += counts_[i];
+    if (seen >= rank) return std::min<int64_t>(int64_t(upper(i)), max_);
+  }
+  return max_;
+}
+
+}  // namespace mca

@@ -1,0 +1,50 @@
+#include "control/waypoints.h"
+
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "mca/registry.h"
+
+namespace mca::control {
+
+Waypoints::Waypoints() {
+  declare(VectorKind::kSO, {{"index", "", 0, "index of the current target"}});
+  declare(VectorKind::kCO, {{"target", "", 0, "current target"}});
+}
+
+void Waypoints::configure() {
+  list_.clear();
+  std::stringstream ss(targets());
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    double v = std::strtod(item.c_str(), &end);
+    while (end && *end == ' ') ++end;
+    if (end == item.c_str() || (end && *end != '\0'))
+      throw std::invalid_argument("parameter 'targets': '" + item + "' is not a number (\"" + targets() + "\")");
+    list_.push_back(v);
+  }
+  if (list_.empty()) throw std::invalid_argument("parameter 'targets' lists no target");
+}
+
+void Waypoints::start() {
+  index_ = 0;
+  since_ = TimePoint(-1);
+}
+
+void Waypoints::sense() { so().set(kIndex, double(index_)); }
+
+void Waypoints::control() {
+  if (since_ < TimePoint(0)) since_ = now();
+  if (to_seconds(now() - since_) >= dwell() - 1e-12) {
+    since_ = now();
+    if (index_ + 1 < list_.size()) ++index_;
+    else if (mode() == Mode::kLoop) index_ = 0;
+  }
+  co().set(kTarget, list_[index_]);
+}
+
+}  // namespace mca::control
+
+MCA_REGISTER_MODULE(mca::control::Waypoints, "control.Waypoints", "steps through a list of targets with a dwell time")

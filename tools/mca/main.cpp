@@ -1,0 +1,135 @@
+// mca: the command line of mcakit.
+//   mca run CONFIG [options]     run a part (see `mca run --help`)
+//   mca check CONFIG [--set ..]  validate a config without running it
+//   mca graph CONFIG [-o FILE]   Graphviz DOT of groups, modules, edges, mailboxes
+//   mca modules [TYPE]           registered module types with vectors, parameters, blackboards
+#include <boost/program_options.hpp>
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "mca/config.h"
+#include "mca/part_main.h"
+
+namespace po = boost::program_options;
+
+static const char* kUsage =
+    "Usage: mca COMMAND [ARGS]\n"
+    "Commands:\n"
+    "  run CONFIG [options]       run a part (mca run --help for the options)\n"
+    "  check CONFIG [--set p=v]   load and validate a config, print what it contains\n"
+    "  graph CONFIG [-o FILE]     write the part's graph as Graphviz DOT (stdout by default)\n"
+    "  modules [TYPE]             list module types with vectors, parameters and blackboards\n"
+    "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
+
+static int check_or_graph(int argc, char** argv, bool graph) {
+  const std::string cmd = graph ? "mca graph" : "mca check";
+  po::options_description opts("Options");
+  std::vector<std::string> sets;
+  std::string output;
+  opts.add_options()("help,h", "show this help")("set,s", po::value(&sets)->composing(), "override a parameter: group.module.param=value");
+  if (graph) opts.add_options()("output,o", po::value(&output), "write the DOT text to this file");
+  std::string config;
+  po::options_description hidden;
+  hidden.add_options()("config", po::value(&config));
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("config", 1);
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << cmd << ": " << e.what() << "\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << "Usage: " << cmd << " CONFIG [options]\n"
+              << (graph ? "Writes the part as Graphviz DOT: groups as clusters, modules, edges labelled with element\n"
+                          "names, cross-loop mailboxes in red. Render with: dot -Tsvg part.dot -o part.svg\n\n"
+                        : "Loads, validates and builds a part without running it.\n\n")
+              << opts;
+    return 0;
+  }
+  if (config.empty()) {
+    std::cerr << cmd << ": no config file given\n";
+    return 2;
+  }
+  try {
+    mca::LoadOptions lo;
+    lo.sets = sets;
+    auto part = mca::load_part(mca::resolve_data_path(config), lo);
+    if (graph) {
+      if (output.empty()) {
+        mca::tool::write_dot(*part, std::cout);
+      } else {
+        std::ofstream f(output);
+        if (!f) {
+          std::cerr << cmd << ": cannot write '" << output << "'\n";
+          return 2;
+        }
+        mca::tool::write_dot(*part, f);
+      }
+      return 0;
+    }
+    size_t modules = 0, groups = 0, cross = 0;
+    std::function<void(const mca::Module&)> count = [&](const mca::Module& m) {
+      if (auto* g = dynamic_cast<const mca::Group*>(&m)) {
+        ++groups;
+        for (const auto& c : g->children()) count(*c);
+      } else {
+        ++modules;
+      }
+    };
+    count(part->root());
+    for (const auto& e : part->edges()) cross += e.cross_loop;
+    std::cout << "OK: part '" << part->name() << "': " << part->loops().size() << " loop(s), " << groups - 1
+              << " group(s), " << modules << " module(s), " << part->edges().size() << " edge(s) (" << cross
+              << " cross-loop), " << part->blackboards().size() << " blackboard(s)\n";
+    for (const auto& l : part->loops()) {
+      std::cout << "  loop " << l->name() << " (" << mca::format_duration(l->config().period) << "): ";
+      std::string sep;
+      for (auto* g : l->groups()) {
+        std::cout << sep << g->name();
+        sep = ", ";
+      }
+      std::cout << "\n";
+    }
+    return 0;
+  } catch (const mca::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (cmd == "run") return mca::part_main(argc - 1, argv + 1, "mca run", "");
+  if (cmd == "check") return check_or_graph(argc - 1, argv + 1, false);
+  if (cmd == "graph") return check_or_graph(argc - 1, argv + 1, true);
+  if (cmd == "modules") {
+    if (argc > 2 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h")) {
+      std::cout << "Usage: mca modules [TYPE]\nLists every registered module type (or one) with its vectors, "
+                   "parameters and blackboard ports, then the blackboard types.\n";
+      return 0;
+    }
+    try {
+      mca::tool::list_modules(std::cout, argc > 2 ? argv[2] : "");
+      return 0;
+    } catch (const mca::ConfigError& e) {
+      std::cerr << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "mca: unknown command '" << cmd << "'\n" << kUsage;
+  return 2;
+}
