@@ -178,8 +178,12 @@ struct Loader {
         size_t arrow = s.find("->");
         if (arrow == std::string::npos)
           throw ConfigError(spec.where, "edge '" + s + "' must be 'from -> to' or {from: ..., to: ...}");
-        spec.from = s.substr(0, arrow);
-        spec.to = s.substr(arrow + 2);
+        auto trim = [](std::string t) {
+          size_t a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+          return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+        };
+        spec.from = trim(s.substr(0, arrow));
+        spec.to = trim(s.substr(arrow + 2));
       } else if (e.IsMap()) {
         check_keys(file, e, {"from", "to", "map", "match"}, "an edge");
         if (!e["from"] || !e["to"]) throw ConfigError(spec.where, "an edge needs both 'from' and 'to'");

@@ -22,13 +22,8 @@ const char* to_string(ParamKind k) {
 
 std::string format_param(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  // prefer the shortest representation that round-trips
-  for (int prec = 1; prec <= 17; ++prec) {
-    char b2[40];
-    std::snprintf(b2, sizeof b2, "%.*g", prec, v);
-    if (std::strtod(b2, nullptr) == v) return b2;
-  }
+  std::snprintf(buf, sizeof buf, "%.15g", v);  // plain for everyday values: 10, 0.1, 5000
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 

@@ -18,6 +18,7 @@ void Waypoints::configure() {
   std::stringstream ss(targets());
   std::string item;
   while (std::getline(ss, item, ',')) {
+    item.erase(0, item.find_first_not_of(' '));
     char* end = nullptr;
     double v = std::strtod(item.c_str(), &end);
     while (end && *end == ' ') ++end;

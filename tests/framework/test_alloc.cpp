@@ -1,0 +1,117 @@
+// After warm-up, 1000 cycles of a 50-module graph allocate nothing: every operator new
+// in this test binary is counted.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include "control/pid.h"
+#include "mca/part.h"
+#include "mocks.h"
+#include "sim/axis_plant.h"
+
+namespace {
+std::atomic<uint64_t> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace mca;
+using namespace mca::test;
+using std::chrono::milliseconds;
+
+namespace {
+class ImgWriter : public Module {
+ public:
+  BlackboardWriter<cv::Mat> out{this, "img"};
+  void sense() override {
+    cv::Mat& m = out.begin_write();
+    // (cv::Mat::setTo allocates a temporary; a camera driver would copy its frame in)
+    std::memset(m.data, int(cycle() & 0xff), m.total() * m.elemSize());
+    out.commit();
+  }
+};
+class ImgReader : public Module {
+ public:
+  BlackboardReader<cv::Mat> in{this, "img"};
+  Parameter<double> gain{this, "gain", 1.0, ParamInfo().runtime()};
+  double sum = 0;
+  void sense() override {
+    auto r = in.read();
+    if (r) sum += r->at<uchar>(1, 1) * gain();
+  }
+};
+}  // namespace
+
+TEST(Allocation, FiftyModuleGraphCyclesWithoutHeapAllocation) {
+  Part part("alloc");
+  part.add_loop("fast", LoopConfig{milliseconds(1)});
+  part.add_loop("slow", LoopConfig{milliseconds(4)});
+  Group& a = part.add_group("a", "fast");
+  Group& b = part.add_group("b", "slow");
+  // a: a counter, a 20-stage chain of 4-element pass modules, a PID servo with a plant
+  a.add<Counter>("src");
+  for (int i = 0; i < 20; ++i) a.add<Pass>("p" + std::to_string(i), nullptr, 4, 1.0, false);
+  a.connect("src.so", "p0.si[0]");
+  for (int i = 0; i + 1 < 20; ++i) a.connect("p" + std::to_string(i) + ".so", "p" + std::to_string(i + 1) + ".si");
+  for (int i = 0; i + 1 < 20; ++i) a.connect("p" + std::to_string(i + 1) + ".co", "p" + std::to_string(i) + ".ci");
+  a.add<control::Pid>("pid");
+  a.add<sim::AxisPlant>("plant");
+  a.connect("plant.so", "pid.si");
+  a.connect("pid.co.output", "plant.ci.force");
+  a.connect("p19.so[0]", "pid.ci.setpoint");
+  a.add<ImgWriter>("cam");
+  // b: nested groups and blackboard readers in another loop, fed through a mailbox
+  Group& inner = b.add_group("inner");
+  inner.declare_interface(VectorKind::kSI, {{"in", "", 0, ""}});
+  for (int i = 0; i < 20; ++i) inner.add<Pass>("q" + std::to_string(i), nullptr, 1, 0.5, false);
+  inner.connect("self.si", "q0.si");
+  for (int i = 0; i + 1 < 20; ++i) inner.connect("q" + std::to_string(i) + ".so", "q" + std::to_string(i + 1) + ".si");
+  b.add<ImgReader>("r1");
+  b.add<ImgReader>("r2");
+  for (int i = 0; i < 4; ++i) b.add<Counter>("c" + std::to_string(i));
+  b.add<Pass>("tail", nullptr, 1, 0.0, false);
+  b.connect("inner.q19.so", "tail.si");
+  part.connect("a.p19.so[1]", "b.inner.si");
+  auto board = std::make_unique<Blackboard<cv::Mat>>("img", [](cv::Mat& m) { m.create(480, 640, CV_8UC1); });
+  part.add_blackboard(std::move(board));
+  part.use_sim_clock(true);
+  part.build();
+  size_t modules = 0;
+  std::function<void(const Module&)> count = [&](const Module& m) {
+    if (auto* g = dynamic_cast<const Group*>(&m)) {
+      for (const auto& c : g->children()) count(*c);
+    } else {
+      ++modules;
+    }
+  };
+  count(part.root());
+  ASSERT_GE(modules, 50u);
+  part.start();
+  part.run_for(milliseconds(100));  // warm-up
+  // a runtime parameter change queued before the measured window is applied inside it
+  ASSERT_EQ(part.set_parameter("b.r1.gain", "2.0"), "");
+  ASSERT_EQ(part.set_value("a.pid.ci.setpoint_rate", 0.5), "");
+  uint64_t before = g_allocations.load();
+  part.run_for(milliseconds(1000));  // 1000 cycles of loop a, 250 of loop b
+  uint64_t during = g_allocations.load() - before;
+  EXPECT_EQ(part.loop("fast")->stats().cycles, 1100u);
+  EXPECT_EQ(during, 0u) << "heap allocations during 1000 cycles";
+  EXPECT_GT(static_cast<ImgReader&>(part.get("b.r1")).sum, 0.0);
+}

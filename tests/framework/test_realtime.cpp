@@ -1,0 +1,190 @@
+// Real-clock tests: overrun detection and skipping, fault after consecutive overruns,
+// threads exchanging data through mailboxes and blackboards, and a part executable
+// stopped with SIGINT.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <thread>
+
+#include "mca/part.h"
+#include "mocks.h"
+
+using namespace mca;
+using namespace mca::test;
+using std::chrono::milliseconds;
+
+namespace {
+class Slow : public Module {
+ public:
+  Parameter<double> busy_ms{this, "busy_ms", 3.0, ParamInfo().runtime()};
+  void sense() override {
+    // burn CPU rather than sleep: a slow computation, not a blocked one
+    TimePoint end = monotonic_now() + Duration(int64_t(busy_ms() * 1e6));
+    while (monotonic_now() < end) {
+    }
+  }
+};
+}  // namespace
+
+TEST(RealClock, OverrunsAreCountedWithLatenessAndMissedPeriodsSkipped) {
+  Part part("t");
+  part.add_loop("l", LoopConfig{milliseconds(1)});
+  part.add_group("g", "l").add<Slow>("slow");
+  part.start();
+  part.run_for(milliseconds(200));
+  part.stop();
+  const LoopStats& s = part.loop("l")->stats();
+  ASSERT_GT(s.cycles, 10u);
+  EXPECT_GE(s.overruns, s.cycles - 2) << "a 3 ms cycle in a 1 ms loop overruns every time";
+  EXPECT_GE(s.max_lateness_ns, 1500000) << "each overrun ends about 2 ms after the next period began";
+  EXPECT_GE(s.missed_periods, 2 * s.overruns - 2) << "missed periods are skipped, not caught up";
+  EXPECT_LE(s.cycles, 80u) << "no burst catch-up: about 200 ms / 3 ms cycles";
+  EXPECT_FALSE(part.any_loop_faulted());
+}
+
+TEST(RealClock, LoopFaultsAfterConsecutiveOverruns) {
+  Part part("t");
+  LoopConfig c{milliseconds(1)};
+  c.max_consecutive_overruns = 5;
+  part.add_loop("l", c);
+  part.add_group("g", "l").add<Slow>("slow");
+  part.start();
+  bool ok = part.run_until_signal(std::chrono::seconds(5));
+  part.stop();
+  EXPECT_FALSE(ok);
+  EXPECT_TRUE(part.any_loop_faulted());
+  EXPECT_EQ(part.loop("l")->stats().consecutive_overruns, 5u);
+  std::ostringstream out;
+  part.print_summary(out);
+  EXPECT_NE(out.str().find("FAULTED"), std::string::npos);
+}
+
+TEST(RealClock, LoopsOnTimeHaveNoOverrunsAndMeasureWakeups) {
+  Part part("t");
+  part.add_loop("l", LoopConfig{milliseconds(2)});
+  part.add_group("g", "l").add<Counter>("c");
+  part.start();
+  part.run_for(milliseconds(300));
+  part.stop();
+  const LoopStats& s = part.loop("l")->stats();
+  EXPECT_GE(s.cycles, 100u);
+  EXPECT_LE(s.cycles, 151u);
+  EXPECT_EQ(s.wakeup.count(), s.cycles);
+  EXPECT_GT(s.wakeup.max(), 0);
+}
+
+TEST(RealClock, ThreadsExchangeThroughMailboxesAndBlackboards) {
+  Part part("t");
+  part.add_loop("fast", LoopConfig{milliseconds(1)});
+  part.add_loop("slow", LoopConfig{milliseconds(7)});
+  part.add_group("p", "fast").add<Counter>("c");
+  auto& rec = part.add_group("q", "slow").add<Recorder>("r");
+  part.connect("p.c.so", "q.r.si");
+  part.start();
+  part.run_for(milliseconds(300));
+  part.stop();
+  ASSERT_GT(rec.si_values.size(), 20u);
+  double prev = -1;
+  for (const auto& v : rec.si_values) {
+    EXPECT_GE(v[0], prev) << "values arrive whole and in order";
+    EXPECT_EQ(v[0], double(int64_t(v[0]))) << "never a torn value";
+    prev = v[0];
+  }
+  EXPECT_GT(prev, 100.0);
+}
+
+TEST(Blackboard, ManyReaderThreadsAlwaysSeeCompleteVersions) {
+  struct Frame {
+    uint64_t a[64];
+  };
+  Blackboard<Frame> bb("frames");
+  bb.allocate(4);
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> reads{0}, torn{0}, backwards{0};
+  std::vector<std::thread> readers;
+  for (int r = 0; r < 3; ++r)
+    readers.emplace_back([&] {
+      uint64_t last = 0;
+      while (!stop.load()) {
+        auto v = bb.read();
+        if (!v) continue;
+        for (int i = 1; i < 64; ++i)
+          if (v->a[i] != v->a[0]) ++torn;
+        if (v.sequence() < last) ++backwards;
+        if (v->a[0] + 1 != v.sequence()) ++torn;
+        last = v.sequence();
+        ++reads;
+      }
+    });
+  for (uint64_t k = 0; k < 200000; ++k) {
+    Frame& f = bb.begin_write();
+    for (auto& x : f.a) x = k;
+    bb.commit(TimePoint(int64_t(k)));
+  }
+  stop.store(true);
+  for (auto& t : readers) t.join();
+  EXPECT_GT(reads.load(), 0u);
+  EXPECT_EQ(torn.load(), 0u);
+  EXPECT_EQ(backwards.load(), 0u);
+  EXPECT_EQ(bb.dropped_writes(), 0u) << "with readers + 2 slots the writer always finds a free one";
+  EXPECT_EQ(bb.sequence(), 200000u);
+}
+
+TEST(Blackboard, ReadIsZeroCopyAndPinsTheSlot) {
+  Blackboard<cv::Mat> bb("img", [](cv::Mat& m) { m.create(480, 640, CV_8UC1); });
+  bb.allocate(1);
+  EXPECT_FALSE(bb.read().valid());
+  cv::Mat& w = bb.begin_write();
+  const uchar* buffer = w.data;
+  w.setTo(7);
+  bb.commit(TimePoint(5));
+  auto r = bb.read();
+  ASSERT_TRUE(r.valid());
+  EXPECT_EQ(r->data, buffer) << "the reader sees the writer's buffer, no copy";
+  EXPECT_EQ(r.timestamp(), TimePoint(5));
+  // while r pins its slot, the next writes go elsewhere and never touch it
+  for (int k = 0; k < 10; ++k) {
+    cv::Mat& w2 = bb.begin_write();
+    EXPECT_NE(w2.data, buffer);
+    w2.setTo(100 + k);
+    bb.commit(TimePoint(10 + k));
+  }
+  EXPECT_EQ(r->at<uchar>(0, 0), 7);
+  r.release();
+  auto newest = bb.read();
+  EXPECT_EQ(newest->at<uchar>(0, 0), 109);
+  EXPECT_EQ(newest.sequence(), 11u);
+}
+
+#ifdef MCA_AXIS_PART
+TEST(PartExecutable, StopsCleanlyOnSigintWithSummary) {
+  int out[2];
+  ASSERT_EQ(pipe(out), 0);
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    dup2(out[1], 1);
+    close(out[0]);
+    execl(MCA_AXIS_PART, MCA_AXIS_PART, static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  std::this_thread::sleep_for(milliseconds(700));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  std::string text;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(out[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
+  close(out[0]);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_NE(text.find("=== part 'axis' summary (real clock) ==="), std::string::npos) << text;
+  EXPECT_NE(text.find("servo"), std::string::npos);
+  EXPECT_NE(text.find("tracking error RMS"), std::string::npos);
+}
+#endif
