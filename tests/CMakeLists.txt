@@ -1,6 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_subdirectory(framework)
+add_subdirectory(tools)
 if(MCA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The installed SDK: an out-of-tree module library with find_package(mcakit), loaded with plugins:
+add_test(NAME sdk.OutOfTreePluginBuildsAndRuns
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT 300)

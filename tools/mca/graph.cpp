@@ -15,10 +15,11 @@ static std::string node_id(const std::string& path) {
   return s;
 }
 
-static std::string esc(const std::string& s) {
+// Escapes for a quoted DOT string; record labels also need their field characters escaped.
+static std::string esc(const std::string& s, bool record = false) {
   std::string o;
   for (char c : s) {
-    if (c == '"' || c == '{' || c == '}' || c == '|' || c == '<' || c == '>') o += '\\';
+    if (c == '"' || c == '\\' || (record && (c == '{' || c == '}' || c == '|' || c == '<' || c == '>'))) o += '\\';
     o += c;
   }
   return o;
@@ -47,7 +48,7 @@ void write_dot(const Part& part, std::ostream& out) {
         emit(*cg, depth + 1);
         out << ind << "}\n";
       } else {
-        out << ind << node_id(c->path()) << " [label=\"{" << esc(c->name()) << "|" << esc(c->type_name()) << "}\"];\n";
+        out << ind << node_id(c->path()) << " [label=\"{" << esc(c->name(), true) << "|" << esc(c->type_name(), true) << "}\"];\n";
       }
     }
   };

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "mca/config.h"
 #include "mca/part_main.h"
+#include "mca/registry.h"
 
 namespace po = boost::program_options;
 
@@ -19,7 +20,7 @@ static const char* kUsage =
     "  run CONFIG [options]       run a part (mca run --help for the options)\n"
     "  check CONFIG [--set p=v]   load and validate a config, print what it contains\n"
     "  graph CONFIG [-o FILE]     write the part's graph as Graphviz DOT (stdout by default)\n"
-    "  modules [TYPE]             list module types with vectors, parameters and blackboards\n"
+    "  modules [--plugin LIB] [TYPE]  list module types with vectors, parameters and blackboards\n"
     "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
 
 static int check_or_graph(int argc, char** argv, bool graph) {
@@ -117,13 +118,34 @@ int main(int argc, char** argv) {
   if (cmd == "check") return check_or_graph(argc - 1, argv + 1, false);
   if (cmd == "graph") return check_or_graph(argc - 1, argv + 1, true);
   if (cmd == "modules") {
-    if (argc > 2 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h")) {
-      std::cout << "Usage: mca modules [TYPE]\nLists every registered module type (or one) with its vectors, "
-                   "parameters and blackboard ports, then the blackboard types.\n";
-      return 0;
+    std::string only;
+    for (int i = 2; i < argc; ++i) {
+      std::string a = argv[i];
+      if (a == "--help" || a == "-h") {
+        std::cout << "Usage: mca modules [--plugin LIB.so]... [TYPE]\nLists every registered module type (or one) with "
+                     "its vectors, parameters and blackboard ports, then the blackboard types.\n";
+        return 0;
+      }
+      if (a == "--plugin") {
+        if (i + 1 >= argc) {
+          std::cerr << "mca modules: --plugin needs a path\n";
+          return 2;
+        }
+        try {
+          mca::load_plugin(argv[++i]);
+        } catch (const std::exception& e) {
+          std::cerr << "mca modules: " << e.what() << "\n";
+          return 1;
+        }
+      } else if (only.empty() && a[0] != '-') {
+        only = a;
+      } else {
+        std::cerr << "mca modules: unexpected argument '" << a << "'\n";
+        return 2;
+      }
     }
     try {
-      mca::tool::list_modules(std::cout, argc > 2 ? argv[2] : "");
+      mca::tool::list_modules(std::cout, only);
       return 0;
     } catch (const mca::ConfigError& e) {
       std::cerr << e.what() << "\n";

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs mcakit from the build tree into a temporary prefix, builds an out-of-tree module
+# library with find_package(mcakit), and runs it from a config through `plugins:`.
+set -euo pipefail
+build_dir="$1"; src_dir="$2"
+work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
+cmake -S "$src_dir/tests/sdk/example_plugin" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/cfg.log" 2>&1 || { cat "$work/cfg.log"; exit 1; }
+cmake --build "$work/build" > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
+cat > "$work/part.yaml" <<YAML
+part: sdk
+plugins: [build/libexample_plugin.so]
+loops: {main: {period: 10ms}}
+groups:
+  g:
+    modules:
+      src:   {type: control.Waypoints, params: {targets: "3"}}
+      scale: {type: example.Scale, params: {factor: 1.5}}
+    edges:
+      - src.co.target -> scale.si.x
+YAML
+"$work/prefix/bin/mca" modules --plugin "$work/build/libexample_plugin.so" example.Scale | tee "$work/modules.txt"
+grep -q "param factor: double = 2 (runtime) - gain" "$work/modules.txt" || { echo "FAIL: mca modules does not list the plugin type"; exit 1; }
+"$work/prefix/bin/mca" run "$work/part.yaml" --sim-clock --duration 1s | tee "$work/run.txt"
+grep -q "g.scale: plugin ran 100 times, y = 4.5" "$work/run.txt" || { echo "FAIL: plugin output missing"; exit 1; }
+echo "sdk test passed"

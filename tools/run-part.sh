@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Quick start 1: set up, build and run the main part on its default (simulated) sensors.
+# Arguments go to the part, e.g.  tools/run-part.sh --duration 10s --set axis.trajectory.max_velocity=0.5
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools/setup.sh
+tools/build.sh > build.log 2>&1 || { tail -50 build.log; exit 1; }
+if [ $# -eq 0 ]; then set -- --duration 5s; fi
+exec build/parts/axis_part config/axis_part.yaml "$@"
