@@ -25,6 +25,8 @@ set_target_properties(mcakit_framework PROPERTIES OUTPUT_NAME mcakit EXPORT_NAME
 target_include_directories(mcakit_framework PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# direct (not PLT) calls inside the library
+target_compile_options(mcakit_framework PRIVATE -fno-semantic-interposition)
 target_compile_definitions(mcakit_framework PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mcakit_framework
   PUBLIC Threads::Threads opencv_core

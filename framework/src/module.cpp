@@ -66,11 +66,17 @@ void Module::record_fault(bool sense_phase, const char* what) {
                  path_.c_str(), sense_phase ? "sense" : "control", type_name_.c_str(), what);
 }
 
-bool Module::invoke(bool sense_phase) {
-  HookStats& hs = sense_phase ? stats_.sense : stats_.control;
-  ++hs.calls;
-  const bool timed = ctx_ && ctx_->time_hooks && !is_group();
-  TimePoint t0 = timed ? monotonic_now() : TimePoint(0);
+void Module::record_current_fault(bool sense_phase) {
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    record_fault(sense_phase, e.what());
+  } catch (...) {
+    record_fault(sense_phase, "unknown exception");
+  }
+}
+
+bool Module::invoke_guarded(bool sense_phase) {
   try {
     if (sense_phase) sense();
     else control();
@@ -81,37 +87,19 @@ bool Module::invoke(bool sense_phase) {
     record_fault(sense_phase, "unknown exception");
     return false;
   }
-  if (timed) {
-    int64_t ns = (monotonic_now() - t0).count();
-    ++hs.timed;
-    hs.total_ns += ns;
-    if (ns > hs.max_ns) hs.max_ns = ns;
-  }
   return true;
 }
 
-void Module::run_sense() {
-  DataVector& in = vec_[int(VectorKind::kSI)];
-  DataVector& out = vec_[int(VectorKind::kSO)];
-  si_changed_ = in.changed();
-  for (EdgeCopy* e : out_[int(VectorKind::kSI)]) e->run();  // a group's self.si -> children
-  bool ok = invoke(true);
-  in.clear_changed();
-  if (ok)
-    for (EdgeCopy* e : out_[int(VectorKind::kSO)]) e->run();
-  out.clear_changed();
-}
-
-void Module::run_control() {
-  DataVector& in = vec_[int(VectorKind::kCI)];
-  DataVector& out = vec_[int(VectorKind::kCO)];
-  ci_changed_ = in.changed();
-  for (EdgeCopy* e : out_[int(VectorKind::kCI)]) e->run();  // a group's self.ci -> children
-  bool ok = invoke(false);
-  in.clear_changed();
-  if (ok)
-    for (EdgeCopy* e : out_[int(VectorKind::kCO)]) e->run();
-  out.clear_changed();
+bool Module::invoke_timed(bool sense_phase) {
+  if (is_group()) return invoke_guarded(sense_phase);  // a group's time is its children's
+  TimePoint t0 = monotonic_now();
+  bool ok = invoke_guarded(sense_phase);
+  HookStats& hs = sense_phase ? stats_.sense : stats_.control;
+  int64_t ns = (monotonic_now() - t0).count();
+  ++hs.timed;
+  hs.total_ns += ns;
+  if (ns > hs.max_ns) hs.max_ns = ns;
+  return ok;
 }
 
 }  // namespace mca

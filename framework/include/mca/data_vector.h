@@ -60,10 +60,10 @@ class DataVector {
   void reset_to_defaults();
 
  private:
-  std::vector<ElementSpec> specs_;
-  std::vector<double> values_;
+  std::vector<double> values_;  // hot: first
   bool changed_ = false;
   bool frozen_ = false;
+  std::vector<ElementSpec> specs_;
 };
 
 }  // namespace mca

@@ -11,6 +11,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <utility>
@@ -83,7 +84,9 @@ class EdgeCopy {
     if (contiguous_) {
       const double* s = src_->data() + src_off_;
       double* d = dst_->mutable_data() + dst_off_;
-      for (size_t k = 0; k < n_; ++k) d[k] = s[k];
+      if (n_ > 16) std::memcpy(d, s, n_ * sizeof(double));
+      else
+        for (size_t k = 0; k < n_; ++k) d[k] = s[k];  // small: cheaper than a call
     } else {
       const double* s = src_->data();
       double* d = dst_->mutable_data();

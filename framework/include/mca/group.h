@@ -11,7 +11,7 @@
 #include <typeinfo>
 #include <vector>
 
-#include "mca/edge.h"
+#include "mca/edge.h"  // EdgeCopy::run, inlined into the phase loops
 #include "mca/error.h"
 #include "mca/module.h"
 

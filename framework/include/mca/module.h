@@ -21,6 +21,7 @@
 
 #include "mca/blackboard.h"
 #include "mca/data_vector.h"
+#include "mca/edge.h"
 #include "mca/parameter.h"
 #include "mca/time.h"
 
@@ -37,8 +38,7 @@ struct CycleContext {
   bool time_hooks = false;
 };
 
-struct HookStats {
-  uint64_t calls = 0;
+struct HookStats {           // (every hook runs once per cycle of its loop)
   uint64_t timed = 0;       // calls whose duration was measured
   int64_t total_ns = 0;     // over the timed calls
   int64_t max_ns = 0;
@@ -110,8 +110,9 @@ class Module {
   const CycleContext* context() const { return ctx_; }
   void attach_edge(VectorKind source, EdgeCopy* e) { out_[int(source)].push_back(e); }
   const std::vector<EdgeCopy*>& attached_edges(VectorKind source) const { return out_[int(source)]; }
-  void run_sense();    // sense() with input flags, timing, fault isolation and edge propagation
-  void run_control();  // likewise for control()
+  // sense() with input flags, timing, fault isolation and edge propagation; control() likewise.
+  inline void run_sense();
+  inline void run_control();
   void freeze_vectors();
 
  protected:
@@ -120,19 +121,53 @@ class Module {
   void declare(VectorKind k, std::vector<ElementSpec> elements) { vec(k).declare(std::move(elements)); }
 
  private:
-  bool invoke(bool sense_phase);
+  template <bool kSense>
+  inline void run_phase();
+  bool invoke_timed(bool sense_phase);  // out of line: hook with timing (sampled cycles)
+  bool invoke_guarded(bool sense_phase);
   void record_fault(bool sense_phase, const char* what);
+  void record_current_fault(bool sense_phase);
 
-  std::string name_, path_, type_name_;
-  Group* parent_ = nullptr;
+  // hot in the loop first: vectors, edges, context, flags
   DataVector vec_[kVectorKinds];
-  std::vector<ParameterBase*> params_;
-  std::vector<BlackboardPortBase*> ports_;
   std::vector<EdgeCopy*> out_[kVectorKinds];
   const CycleContext* ctx_ = nullptr;
-  ModuleStats stats_;
   bool si_changed_ = false;
   bool ci_changed_ = false;
+  ModuleStats stats_;
+  std::string name_, path_, type_name_;
+  Group* parent_ = nullptr;
+  std::vector<ParameterBase*> params_;
+  std::vector<BlackboardPortBase*> ports_;
 };
+
+template <bool kSense>
+inline void Module::run_phase() {
+  constexpr int kIn = kSense ? int(VectorKind::kSI) : int(VectorKind::kCI);
+  constexpr int kOut = kSense ? int(VectorKind::kSO) : int(VectorKind::kCO);
+  DataVector& in = vec_[kIn];
+  DataVector& out = vec_[kOut];
+  (kSense ? si_changed_ : ci_changed_) = in.changed();
+  for (EdgeCopy* e : out_[kIn]) e->run();  // a group's self.si / self.ci -> its children
+  bool ok = true;
+  if (ctx_ && ctx_->time_hooks) {
+    ok = invoke_timed(kSense);
+  } else {
+    try {
+      if constexpr (kSense) sense();
+      else control();
+    } catch (...) {
+      record_current_fault(kSense);  // zero cost unless thrown
+      ok = false;
+    }
+  }
+  in.clear_changed();
+  if (ok)
+    for (EdgeCopy* e : out_[kOut]) e->run();
+  out.clear_changed();
+}
+
+inline void Module::run_sense() { run_phase<true>(); }
+inline void Module::run_control() { run_phase<false>(); }
 
 }  // namespace mca
