@@ -339,7 +339,12 @@ struct Loader {
           std::string loop_name;
           if (YAML::Node l = g["loop"]) {
             loop_name = scalar(d.file, l, "loop");
-            w = at(d.file, l);
+            if (!part->loop(loop_name)) {
+              std::vector<std::string> names;
+              for (const auto& lp : part->loops()) names.push_back(lp->name());
+              throw ConfigError(at(d.file, l), "unknown loop '" + loop_name + "' for group '" + n + "'; known: " +
+                                                   (names.empty() ? std::string("(none: declare one under 'loops:')") : join(names)));
+            }
           } else if (part->loops().size() == 1) {
             loop_name = part->loops().front()->name();
           } else {

@@ -282,9 +282,7 @@ void Part::bind_all() {
 
 void Part::resolve_edges(Group& g) {
   const bool at_root = &g == &root_;
-  std::map<std::pair<const DataVector*, uint32_t>, const EdgeSpec*> written;
-  for (const auto& e : copies_) (void)e;
-  // constraints[group][phase] : (from child index, to child index, edge text)
+  std::map<std::pair<const DataVector*, uint32_t>, const EdgeSpec*>& written = written_;
   for (const EdgeSpec& spec : g.edge_specs()) {
     const SourceLocation& w = spec.where;
     Endpoint from = parse_endpoint(spec.from, w);

@@ -5,7 +5,8 @@ gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120
 
 add_executable(framework_realtime_tests test_realtime.cpp)
 target_link_libraries(framework_realtime_tests PRIVATE mcakit::framework GTest::gtest_main)
-target_compile_definitions(framework_realtime_tests PRIVATE MCA_AXIS_PART="$<TARGET_FILE:axis_part>")
+target_compile_definitions(framework_realtime_tests PRIVATE MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
+                                                         MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(framework_realtime_tests axis_part)
 gtest_discover_tests(framework_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 

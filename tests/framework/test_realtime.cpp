@@ -160,31 +160,71 @@ TEST(Blackboard, ReadIsZeroCopyAndPinsTheSlot) {
 }
 
 #ifdef MCA_AXIS_PART
-TEST(PartExecutable, StopsCleanlyOnSigintWithSummary) {
-  int out[2];
-  ASSERT_EQ(pipe(out), 0);
+namespace {
+struct Child {
+  int status = 0;
+  std::string out, err;
+};
+// Runs the axis part with `args`; sends `sig` after `after` (0 = none); optionally as nobody.
+Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool as_nobody = false) {
+  int out[2], err[2];
+  EXPECT_EQ(pipe(out), 0);
+  EXPECT_EQ(pipe(err), 0);
   pid_t pid = fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
     dup2(out[1], 1);
+    dup2(err[1], 2);
     close(out[0]);
-    execl(MCA_AXIS_PART, MCA_AXIS_PART, static_cast<char*>(nullptr));
+    close(err[0]);
+    if (as_nobody && getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(MCA_AXIS_PART)};
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(MCA_AXIS_PART, argv.data());
     _exit(127);
   }
   close(out[1]);
-  std::this_thread::sleep_for(milliseconds(700));
-  kill(pid, SIGINT);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  std::string text;
+  close(err[1]);
+  if (sig) {
+    std::this_thread::sleep_for(after);
+    kill(pid, sig);
+  }
+  Child c;
   char buf[4096];
   ssize_t n;
-  while ((n = read(out[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
+  while ((n = read(out[0], buf, sizeof buf)) > 0) c.out.append(buf, size_t(n));
+  while ((n = read(err[0], buf, sizeof buf)) > 0) c.err.append(buf, size_t(n));
   close(out[0]);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  EXPECT_NE(text.find("=== part 'axis' summary (real clock) ==="), std::string::npos) << text;
-  EXPECT_NE(text.find("servo"), std::string::npos);
-  EXPECT_NE(text.find("tracking error RMS"), std::string::npos);
+  close(err[0]);
+  waitpid(pid, &c.status, 0);
+  return c;
+}
+}  // namespace
+
+class StopSignal : public ::testing::TestWithParam<int> {};
+
+TEST_P(StopSignal, PartExecutableStopsCleanlyWithSummary) {
+  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml"}, GetParam(), milliseconds(700));
+  ASSERT_TRUE(WIFEXITED(c.status)) << "killed by signal " << WTERMSIG(c.status);
+  EXPECT_EQ(WEXITSTATUS(c.status), 0) << c.err;
+  EXPECT_NE(c.out.find("=== part 'axis' summary (real clock) ==="), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("servo"), std::string::npos);
+  EXPECT_NE(c.out.find("tracking error RMS"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, StopSignal, ::testing::Values(SIGINT, SIGTERM),
+                         [](const ::testing::TestParamInfo<int>& i) { return std::string(i.param == SIGINT ? "SIGINT" : "SIGTERM"); });
+
+TEST(PartExecutable, SaysOnceWhenRealTimeIsNotPermitted) {
+  // An unprivileged user may not use SCHED_FIFO (RLIMIT_RTPRIO is 0 by default).
+  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml", "--realtime", "--duration", "300ms"}, 0, milliseconds(0), true);
+  ASSERT_TRUE(WIFEXITED(c.status));
+  ASSERT_NE(WEXITSTATUS(c.status), 126) << "could not drop privileges";
+  EXPECT_EQ(WEXITSTATUS(c.status), 0) << c.err;
+  size_t first = c.err.find("warning:");
+  ASSERT_NE(first, std::string::npos) << "no warning on stderr: " << c.err;
+  EXPECT_EQ(c.err.find("warning:", first + 1), std::string::npos) << "said more than once: " << c.err;
+  EXPECT_NE(c.err.find("SCHED_FIFO priority 30 for loop 'servo' not permitted"), std::string::npos) << c.err;
+  EXPECT_NE(c.out.find("summary (real clock)"), std::string::npos) << "and the part still ran";
 }
 #endif

@@ -30,6 +30,8 @@ class EdgeCopy;
 enum class HookTiming { kOff, kSampled, kAll };  // sampled: every 16th cycle
 
 struct LoopConfig {
+  LoopConfig() = default;
+  explicit LoopConfig(Duration period_, int priority_ = 0) : period(period_), priority(priority_) {}
   Duration period{std::chrono::milliseconds(10)};
   int priority = 0;   // SCHED_FIFO priority (1..99) when real time is requested; 0 = normal
   int cpu = -1;       // pin to this CPU; -1 = any

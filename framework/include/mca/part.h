@@ -122,6 +122,7 @@ class Part {
   std::vector<SourceLocation> initial_param_where_;
   std::vector<std::unique_ptr<EdgeCopy>> copies_;
   std::vector<EdgeInfo> edge_infos_;
+  std::map<std::pair<const DataVector*, uint32_t>, const EdgeSpec*> written_;  // input element -> its edge
   std::vector<std::unique_ptr<Observer>> observers_;
   std::vector<TimePoint> sim_next_;
   TimePoint sim_now_{0};
