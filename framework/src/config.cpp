@@ -218,7 +218,7 @@ struct Loader {
       expect_map(file, mods, "'modules' of " + what);
       for (auto it = mods.begin(); it != mods.end(); ++it) {
         std::string name = it->first.Scalar();
-        const YAML::Node& m = it->second;
+        const YAML::Node m = it->second;  // a copy: the iterator value is a temporary
         SourceLocation w = at(file, it->first);
         if (m.IsMap() && m["modules"] && !m["type"]) {
           check_keys(file, m, {"modules", "edges", "si", "so", "ci", "co"}, "nested group '" + name + "'");
@@ -305,7 +305,7 @@ struct Loader {
         for (auto it = bbs.begin(); it != bbs.end(); ++it) {
           std::string n = it->first.Scalar();
           SourceLocation w = at(d.file, it->first);
-          const YAML::Node& b = it->second;
+          const YAML::Node b = it->second;  // a copy: the iterator value is a temporary
           expect_map(d.file, b, "blackboard '" + n + "'");
           if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + Registry::instance().blackboard_names());
           std::string type = scalar(d.file, b["type"], "type");
@@ -333,7 +333,7 @@ struct Loader {
         for (auto it = groups.begin(); it != groups.end(); ++it) {
           std::string n = it->first.Scalar();
           SourceLocation w = at(d.file, it->first);
-          const YAML::Node& g = it->second;
+          const YAML::Node g = it->second;  // a copy: the iterator value is a temporary
           expect_map(d.file, g, "group '" + n + "'");
           check_keys(d.file, g, {"loop", "modules", "edges", "si", "so", "ci", "co"}, "group '" + n + "'");
           std::string loop_name;
