@@ -35,12 +35,12 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 include(GNUInstallDirs)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-# Module libraries are static archives whose objects register themselves with the
-# registry; link them with mca_link_modules() so the linker keeps every registration.
+# Module libraries are CMake OBJECT libraries: their objects register module types with
+# the registry at load, so every object must reach the executable (an archive would let
+# the linker drop them). An executable lists every module library it uses, including the
+# ones those depend on (objects reach only direct consumers).
 function(mca_link_modules target)
-  foreach(lib ${ARGN})
-    target_link_libraries(${target} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${lib}>")
-  endforeach()
+  target_link_libraries(${target} PRIVATE ${ARGN})
 endfunction()
 
 add_subdirectory(framework)

@@ -1,4 +1,5 @@
-# Module libraries: static archives whose objects register their types; executables link
-# them with mca_link_modules() so every registration is kept.
+# Module libraries: OBJECT libraries whose objects register their types; executables link
+# them with mca_link_modules() (see the top-level CMakeLists.txt).
 add_subdirectory(control)
+add_subdirectory(vision)
 add_subdirectory(sim)

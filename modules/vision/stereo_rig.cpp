@@ -1,0 +1,230 @@
+#include "vision/stereo_rig.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include "mca/error.h"
+
+namespace mca::vision {
+
+namespace {
+
+cv::Matx33d skew(const cv::Vec3d& t) { return {0, -t[2], t[1], t[2], 0, -t[0], -t[1], t[0], 0}; }
+
+cv::Vec3d null_vector(const cv::Matx33d& A) {
+  cv::SVD svd(cv::Mat(A), cv::SVD::FULL_UV);
+  cv::Mat v = svd.vt.row(2).t();
+  cv::Vec3d e(v.at<double>(0), v.at<double>(1), v.at<double>(2));
+  if (std::abs(e[2]) > 1e-12) e /= e[2];
+  return e;
+}
+
+cv::Vec3d normalise_line(const cv::Vec3d& l) {
+  double n = std::hypot(l[0], l[1]);
+  return n > 0 ? l / n : l;
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& key, const std::string& what) {
+  throw ConfigError(SourceLocation{file, 0, 0}, "calibration key '" + key + "': " + what);
+}
+
+cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& file, const std::string& key, bool required) {
+  cv::FileNode n = fs[key];
+  if (n.empty()) {
+    if (required) fail(file, key, "missing (a calibration file has M1, D1, M2, D2, R, T)");
+    return {};
+  }
+  cv::Mat m;
+  try {
+    n >> m;
+  } catch (const cv::Exception& e) {
+    fail(file, key, "not a matrix (" + std::string(e.what()) + ")");
+  }
+  if (m.empty()) fail(file, key, "empty matrix");
+  m.convertTo(m, CV_64F);
+  for (int i = 0; i < int(m.total()); ++i)
+    if (!std::isfinite(m.ptr<double>()[i])) fail(file, key, "contains a value that is not finite");
+  return m;
+}
+
+std::string shape(const cv::Mat& m) { return std::to_string(m.rows) + "x" + std::to_string(m.cols); }
+
+cv::Matx33d camera_matrix(const cv::Mat& m, const std::string& file, const std::string& key) {
+  if (m.rows != 3 || m.cols != 3) fail(file, key, "expected a 3x3 camera matrix, got " + shape(m));
+  cv::Matx33d K(m);
+  if (!(K(0, 0) > 0 && K(1, 1) > 0)) fail(file, key, "focal lengths fx, fy must be > 0");
+  if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || std::abs(K(2, 2) - 1) > 1e-9)
+    fail(file, key, "expected [fx s cx; 0 fy cy; 0 0 1]");
+  return K;
+}
+
+cv::Mat distortion(const cv::Mat& m, const std::string& file, const std::string& key) {
+  if (m.empty()) return {};
+  cv::Mat d = m.reshape(1, 1);
+  if (m.rows != 1 && m.cols != 1) fail(file, key, "expected a 1xN distortion vector, got " + shape(m));
+  int n = d.cols;
+  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+    fail(file, key, "expected 4, 5, 8, 12 or 14 distortion coefficients, got " + std::to_string(n));
+  return d.clone();
+}
+
+void check_extrinsics(StereoRig& rig, const cv::Mat& R, const cv::Mat& T, const std::string& file) {
+  if (R.rows != 3 || R.cols != 3) fail(file, "R", "expected a 3x3 rotation matrix, got " + shape(R));
+  rig.R = cv::Matx33d(R);
+  cv::Matx33d should_be_eye = rig.R * rig.R.t();
+  if (cv::norm(should_be_eye - cv::Matx33d::eye()) > 1e-6 || cv::determinant(rig.R) < 0)
+    fail(file, "R", "not a rotation (R R^T != I or det(R) < 0)");
+  if (T.total() != 3) fail(file, "T", "expected a 3-vector, got " + shape(T));
+  rig.T = cv::Vec3d(T.ptr<double>()[0], T.ptr<double>()[1], T.ptr<double>()[2]);
+  if (cv::norm(rig.T) < 1e-9) fail(file, "T", "baseline is zero");
+}
+
+cv::Size read_size(const cv::FileStorage& fs) {
+  int w = 0, h = 0;
+  if (!fs["image_width"].empty()) fs["image_width"] >> w;
+  if (!fs["image_height"].empty()) fs["image_height"] >> h;
+  if (!fs["imageSize"].empty()) {
+    std::vector<int> s;
+    fs["imageSize"] >> s;
+    if (s.size() == 2) w = s[0], h = s[1];
+  }
+  return {w, h};
+}
+
+cv::FileStorage open(const std::string& path) {
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file");
+  } catch (const cv::Exception& e) {
+    throw ConfigError(SourceLocation{path, 0, 0}, std::string("cannot parse calibration file: ") + e.what());
+  }
+  return fs;
+}
+
+}  // namespace
+
+void StereoRig::derive() {
+  E = skew(T) * R;                                   // eq. 7 (general form)
+  F = M2.inv().t() * E * M1.inv();                   // eq. 6
+  double n = cv::norm(F);
+  if (n > 0) F *= 1.0 / n;
+  if (F(2, 2) < 0) F *= -1.0;
+  P1 = cv::Matx34d(M1(0, 0), M1(0, 1), M1(0, 2), 0, M1(1, 0), M1(1, 1), M1(1, 2), 0, M1(2, 0), M1(2, 1), M1(2, 2), 0);
+  cv::Matx34d Rt(R(0, 0), R(0, 1), R(0, 2), T[0], R(1, 0), R(1, 1), R(1, 2), T[1], R(2, 0), R(2, 1), R(2, 2), T[2]);
+  P2 = M2 * Rt;
+  epipole_left = null_vector(F);
+  epipole_right = null_vector(F.t());
+}
+
+bool StereoRig::has_distortion() const {
+  auto nz = [](const cv::Mat& d) { return !d.empty() && cv::countNonZero(d != 0) > 0; };
+  return nz(D1) || nz(D2);
+}
+
+StereoRig StereoRig::from_head(cv::Size size, double f, cv::Point2d c, double b, double beta, const cv::Mat& dist) {
+  StereoRig r;
+  r.image_size = size;
+  r.M1 = r.M2 = cv::Matx33d(f, 0, c.x, 0, f, c.y, 0, 0, 1);
+  if (!dist.empty()) {
+    r.D1 = dist.clone();
+    r.D2 = dist.clone();
+  }
+  // R_y(beta) as written in eq. 7; the right camera centre sits at (b, 0, 0) in the left frame.
+  r.R = cv::Matx33d(std::cos(beta), 0, -std::sin(beta), 0, 1, 0, std::sin(beta), 0, std::cos(beta));
+  r.T = -(r.R * cv::Vec3d(b, 0, 0));  // T = (t_x, 0, t_z)
+  r.derive();
+  return r;
+}
+
+StereoRig StereoRig::load(const std::string& path) {
+  cv::FileStorage fs = open(path);
+  StereoRig r;
+  r.M1 = camera_matrix(read_matrix(fs, path, "M1", true), path, "M1");
+  r.M2 = camera_matrix(read_matrix(fs, path, "M2", true), path, "M2");
+  r.D1 = distortion(read_matrix(fs, path, "D1", false), path, "D1");
+  r.D2 = distortion(read_matrix(fs, path, "D2", false), path, "D2");
+  check_extrinsics(r, read_matrix(fs, path, "R", true), read_matrix(fs, path, "T", true), path);
+  r.image_size = read_size(fs);
+  if (r.image_size.width < 0 || r.image_size.height < 0) fail(path, "image_width", "negative image size");
+  r.derive();
+  return r;
+}
+
+StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extrinsics) {
+  cv::FileStorage fi = open(intrinsics), fe = open(extrinsics);
+  StereoRig r;
+  r.M1 = camera_matrix(read_matrix(fi, intrinsics, "M1", true), intrinsics, "M1");
+  r.M2 = camera_matrix(read_matrix(fi, intrinsics, "M2", true), intrinsics, "M2");
+  r.D1 = distortion(read_matrix(fi, intrinsics, "D1", false), intrinsics, "D1");
+  r.D2 = distortion(read_matrix(fi, intrinsics, "D2", false), intrinsics, "D2");
+  check_extrinsics(r, read_matrix(fe, extrinsics, "R", true), read_matrix(fe, extrinsics, "T", true), extrinsics);
+  r.image_size = read_size(fi);
+  r.derive();
+  return r;
+}
+
+void StereoRig::save(const std::string& path) const {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) throw std::runtime_error("cannot write calibration file '" + path + "'");
+  fs << "image_width" << image_size.width << "image_height" << image_size.height;
+  fs << "M1" << cv::Mat(M1) << "D1" << (D1.empty() ? cv::Mat::zeros(1, 5, CV_64F) : D1);
+  fs << "M2" << cv::Mat(M2) << "D2" << (D2.empty() ? cv::Mat::zeros(1, 5, CV_64F) : D2);
+  fs << "R" << cv::Mat(R) << "T" << cv::Mat(T) << "E" << cv::Mat(E) << "F" << cv::Mat(F);
+}
+
+static cv::Point2d undistort(cv::Point2d p, const cv::Matx33d& K, const cv::Mat& D) {
+  if (D.empty()) return p;
+  std::vector<cv::Point2d> in{p}, out;
+  cv::undistortPoints(in, out, cv::Mat(K), D, cv::noArray(), cv::Mat(K));
+  return out[0];
+}
+
+cv::Point2d StereoRig::undistort_left(cv::Point2d p) const { return undistort(p, M1, D1); }
+cv::Point2d StereoRig::undistort_right(cv::Point2d p) const { return undistort(p, M2, D2); }
+
+cv::Vec3d StereoRig::line_in_right(cv::Point2d l) const { return normalise_line(F * cv::Vec3d(l.x, l.y, 1)); }
+cv::Vec3d StereoRig::line_in_left(cv::Point2d r) const { return normalise_line(F.t() * cv::Vec3d(r.x, r.y, 1)); }
+
+cv::Point3d StereoRig::triangulate(cv::Point2d l, cv::Point2d r) const {
+  // Linear triangulation (DLT): the null vector of the 4x4 system from both projections.
+  cv::Matx44d A;
+  for (int j = 0; j < 4; ++j) {
+    A(0, j) = l.x * P1(2, j) - P1(0, j);
+    A(1, j) = l.y * P1(2, j) - P1(1, j);
+    A(2, j) = r.x * P2(2, j) - P2(0, j);
+    A(3, j) = r.y * P2(2, j) - P2(1, j);
+  }
+  cv::SVD svd(cv::Mat(A), cv::SVD::FULL_UV);
+  cv::Mat X = svd.vt.row(3);
+  double w = X.at<double>(3);
+  return {X.at<double>(0) / w, X.at<double>(1) / w, X.at<double>(2) / w};
+}
+
+static cv::Point2d project(const cv::Point3d& p, const cv::Matx33d& K, const cv::Mat& D) {
+  if (!D.empty() && D.cols > 5) {  // rational / thin-prism models: OpenCV's full model
+    std::vector<cv::Point3d> in{p};
+    std::vector<cv::Point2d> out;
+    cv::projectPoints(in, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv::Mat(K), D, out);
+    return out[0];
+  }
+  double x = p.x / p.z, y = p.y / p.z;
+  if (!D.empty()) {
+    const double* d = D.ptr<double>();
+    int n = D.cols;
+    double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = n > 4 ? d[4] : 0;
+    double r2 = x * x + y * y;
+    double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+    double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    x = xd;
+    y = yd;
+  }
+  return {K(0, 0) * x + K(0, 1) * y + K(0, 2), K(1, 1) * y + K(1, 2)};
+}
+
+cv::Point2d StereoRig::project_left(const cv::Point3d& p) const { return project(p, M1, D1); }
+cv::Point2d StereoRig::project_right(const cv::Point3d& p) const {
+  cv::Vec3d q = R * cv::Vec3d(p.x, p.y, p.z) + T;
+  return project({q[0], q[1], q[2]}, M2, D2);
+}
+
+}  // namespace mca::vision
