@@ -1,0 +1,325 @@
+#include "vision/features.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mca::vision {
+
+void ObjectFeatures::reserve(size_t contour_points, size_t vertices) {
+  contour.reserve(contour_points);
+  polygon.reserve(vertices);
+  regions.reserve(vertices);
+}
+
+void ObjectFeatures::clear() {
+  found = false;
+  bbox = cv::Rect();
+  area = 0;
+  com = cv::Point2d();
+  contour.clear();
+  polygon.clear();
+  regions.clear();
+}
+
+double polygon_area(const std::vector<cv::Point2d>& p) {
+  double s = 0;
+  for (size_t i = 0, j = p.size() - 1; i < p.size(); j = i++) s += p[j].x * p[i].y - p[i].x * p[j].y;
+  return 0.5 * s;
+}
+
+bool point_in_polygon(const std::vector<cv::Point2d>& p, cv::Point2d q) {
+  bool in = false;
+  for (size_t i = 0, j = p.size() - 1; i < p.size(); j = i++)
+    if ((p[i].y > q.y) != (p[j].y > q.y) && q.x < (p[j].x - p[i].x) * (q.y - p[i].y) / (p[j].y - p[i].y) + p[i].x) in = !in;
+  return in;
+}
+
+// Grasp regions from the polygon: one per edge of at least `min_len` pixels (eq. 1's glist).
+static void make_regions(ObjectFeatures& f, double min_len) {
+  f.regions.clear();
+  const auto& P = f.polygon;
+  const size_t n = P.size();
+  const double s = polygon_area(P) > 0 ? 1.0 : -1.0;  // orientation of the vertex order
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point2d a = P[i], b = P[(i + 1) % n];
+    cv::Point2d e = b - a;
+    double len = std::hypot(e.x, e.y);
+    if (len < min_len || len <= 0) continue;
+    GraspRegion g;
+    g.p0 = a;
+    g.p1 = b;
+    g.mid = 0.5 * (a + b);
+    g.length = len;
+    // for a positively oriented (shoelace > 0) vertex order, (e_y, -e_x) points outwards
+    g.normal = s * cv::Point2d(e.y, -e.x) * (1.0 / len);
+    g.phi = std::atan2(g.mid.y - f.com.y, g.mid.x - f.com.x);
+    f.regions.push_back(g);
+  }
+}
+
+ObjectFeatures features_from_polygon(const std::vector<cv::Point2d>& polygon, double min_region_px) {
+  ObjectFeatures f;
+  f.polygon = polygon;
+  double a = 0, cx = 0, cy = 0;
+  for (size_t k = 0, j = polygon.size() - 1; k < polygon.size(); j = k++) {
+    double cr = polygon[j].x * polygon[k].y - polygon[k].x * polygon[j].y;
+    a += cr;
+    cx += (polygon[j].x + polygon[k].x) * cr;
+    cy += (polygon[j].y + polygon[k].y) * cr;
+  }
+  f.area = std::abs(a / 2);
+  f.com = cv::Point2d(cx / (3 * a), cy / (3 * a));
+  double minx = 1e300, miny = 1e300, maxx = -1e300, maxy = -1e300;
+  for (auto& p : polygon) {
+    minx = std::min(minx, p.x), miny = std::min(miny, p.y), maxx = std::max(maxx, p.x), maxy = std::max(maxy, p.y);
+  }
+  f.bbox = cv::Rect(int(std::floor(minx)), int(std::floor(miny)), int(std::ceil(maxx - minx)), int(std::ceil(maxy - miny)));
+  f.found = true;
+  make_regions(f, min_region_px);
+  return f;
+}
+
+int FeatureExtractor::otsu(const cv::Mat& g) {
+  int hist[256] = {0};
+  for (int v = 0; v < g.rows; ++v) {
+    const uchar* r = g.ptr<uchar>(v);
+    for (int u = 0; u < g.cols; ++u) ++hist[r[u]];
+  }
+  double total = double(g.total()), sum = 0;
+  for (int i = 0; i < 256; ++i) sum += i * double(hist[i]);
+  double wb = 0, sb = 0, best = -1;
+  int first = 128, last = 128;
+  for (int t = 0; t < 256; ++t) {
+    wb += hist[t];
+    if (wb == 0) continue;
+    double wf = total - wb;
+    if (wf == 0) break;
+    sb += t * double(hist[t]);
+    double mb = sb / wb, mf = (sum - sb) / wf;
+    double between = wb * wf * (mb - mf) * (mb - mf);
+    if (between > best * (1 + 1e-12)) {
+      best = between;
+      first = last = t;
+    } else if (between >= best * (1 - 1e-12)) {
+      last = t;  // a plateau (empty bins between the modes): take its middle
+    }
+  }
+  return (first + last) / 2;
+}
+
+// Douglas-Peucker on a closed chain: indices of the kept points, in order.
+void FeatureExtractor::simplify(const std::vector<cv::Point>& c, double eps, std::vector<int>& keep) {
+  const int n = int(c.size());
+  keep.clear();
+  marks_.assign(size_t(n), 0);
+  // split the closed chain at the point farthest from point 0
+  int far = 0;
+  double best = -1;
+  for (int i = 0; i < n; ++i) {
+    double d = double(c[i].x - c[0].x) * (c[i].x - c[0].x) + double(c[i].y - c[0].y) * (c[i].y - c[0].y);
+    if (d > best) best = d, far = i;
+  }
+  marks_[0] = marks_[size_t(far)] = 1;
+  dp_stack_.clear();
+  dp_stack_.push_back(0), dp_stack_.push_back(far);
+  dp_stack_.push_back(far), dp_stack_.push_back(n);  // n stands for index 0 again
+  while (!dp_stack_.empty()) {
+    int b = dp_stack_.back();
+    dp_stack_.pop_back();
+    int a = dp_stack_.back();
+    dp_stack_.pop_back();
+    const cv::Point pa = c[size_t(a)], pb = c[size_t(b % n)];
+    double dx = pb.x - pa.x, dy = pb.y - pa.y, len = std::hypot(dx, dy);
+    int idx = -1;
+    double dmax = 0;
+    for (int i = a + 1; i < b; ++i) {
+      double d = len > 0 ? std::abs(dy * (c[size_t(i)].x - pa.x) - dx * (c[size_t(i)].y - pa.y)) / len
+                         : std::hypot(c[size_t(i)].x - pa.x, c[size_t(i)].y - pa.y);
+      if (d > dmax) dmax = d, idx = i;
+    }
+    if (idx >= 0 && dmax > eps) {
+      marks_[size_t(idx)] = 1;
+      dp_stack_.push_back(a), dp_stack_.push_back(idx);
+      dp_stack_.push_back(idx), dp_stack_.push_back(b);
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    if (marks_[size_t(i)]) keep.push_back(i);
+}
+
+bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, ObjectFeatures& out) {
+  CV_Assert(gray.type() == CV_8UC1);
+  out.clear();
+  const int W = gray.cols, H = gray.rows;
+  const int thr = p.threshold > 0 ? p.threshold : otsu(gray);
+  out.threshold = thr;
+  // 1. threshold and connected components (4-connected); keep the largest
+  labels_.assign(size_t(W) * size_t(H), 0);
+  stack_.resize(size_t(W) * size_t(H));
+  int best_label = 0, label = 0;
+  double best_area = 0;
+  double best_sx = 0, best_sy = 0;
+  int bx0 = 0, by0 = 0, bx1 = 0, by1 = 0;
+  auto fg = [&](int u, int v) { return p.dark_object ? gray.at<uchar>(v, u) <= thr : gray.at<uchar>(v, u) > thr; };
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      size_t i0 = size_t(v) * size_t(W) + size_t(u);
+      if (labels_[i0] || !fg(u, v)) continue;
+      ++label;
+      size_t top = 0;
+      stack_[top++] = int(i0);
+      labels_[i0] = label;
+      double area = 0, sx = 0, sy = 0;
+      int x0 = u, y0 = v, x1 = u, y1 = v;
+      while (top) {
+        int i = stack_[--top];
+        int x = i % W, y = i / W;
+        area += 1, sx += x, sy += y;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+        for (const auto& d : nb) {
+          int xx = x + d[0], yy = y + d[1];
+          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+          size_t j = size_t(yy) * size_t(W) + size_t(xx);
+          if (!labels_[j] && fg(xx, yy)) {
+            labels_[j] = label;
+            stack_[top++] = int(j);
+          }
+        }
+      }
+      // objects touching the image border are clipped: prefer those that do not
+      bool border = x0 == 0 || y0 == 0 || x1 == W - 1 || y1 == H - 1;
+      double score = border ? area * 1e-3 : area;
+      if (score > best_area) {
+        best_area = score;
+        best_label = label;
+        best_sx = sx, best_sy = sy;
+        bx0 = x0, by0 = y0, bx1 = x1, by1 = y1;
+        out.area = area;
+      }
+    }
+  if (!best_label || out.area < p.min_area_px) {
+    out.area = 0;
+    return false;
+  }
+  out.bbox = cv::Rect(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
+  out.com = cv::Point2d(best_sx / out.area, best_sy / out.area);
+  // 2. Moore boundary tracing from the top-left pixel of the component
+  auto is_obj = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < W && y < H && labels_[size_t(y) * size_t(W) + size_t(x)] == best_label;
+  };
+  int sx = -1, sy = by0;
+  for (int x = bx0; x <= bx1; ++x)
+    if (is_obj(x, by0)) {
+      sx = x;
+      break;
+    }
+  // 8 directions clockwise on screen starting east: E, SE, S, SW, W, NW, N, NE. Moore
+  // tracing keeps the background on the left (clockwise on screen); after a step in
+  // direction d the search starts next to the back-tracked neighbour, at d + 5. It stops
+  // when the start pixel is about to be left the same way as the first time (Jacob's rule).
+  static const int dx[8] = {1, 1, 0, -1, -1, -1, 0, 1}, dy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+  int cx = sx, cy = sy, dir = 0;
+  int first_x = -1, first_y = -1;
+  const size_t limit = size_t(W) * size_t(H);
+  out.contour.emplace_back(cx, cy);
+  for (;;) {
+    int k = 0, d = 0;
+    for (; k < 8; ++k) {
+      d = (dir + 5 + k) % 8;
+      if (is_obj(cx + dx[d], cy + dy[d])) break;
+    }
+    if (k == 8) break;  // a single pixel
+    int nx = cx + dx[d], ny = cy + dy[d];
+    if (first_x < 0) {
+      first_x = nx, first_y = ny;
+    } else if (cx == sx && cy == sy && nx == first_x && ny == first_y) {
+      out.contour.pop_back();  // the start pixel is already the first entry
+      break;
+    }
+    cx = nx, cy = ny, dir = d;
+    out.contour.emplace_back(cx, cy);
+    if (out.contour.size() > limit) break;
+  }
+  if (out.contour.size() < 3) return false;
+  // 3. polygon: Douglas-Peucker on the traced chain
+  simplify(out.contour, p.epsilon_px, keep_);
+  for (int i : keep_) out.polygon.emplace_back(out.contour[size_t(i)].x, out.contour[size_t(i)].y);
+  if (out.polygon.size() < 3) return false;
+  // 4. sub-pixel edges: fit each edge to where the grey level crosses the threshold, then
+  //    intersect neighbouring edge lines for the vertices
+  if (p.refine) {
+    const size_t n = out.polygon.size();
+    lines_.resize(n);
+    const double s = polygon_area(out.polygon) > 0 ? 1.0 : -1.0;
+    for (size_t i = 0; i < n; ++i) {
+      cv::Point2d a = out.polygon[i], b = out.polygon[(i + 1) % n], e = b - a;
+      double len = std::hypot(e.x, e.y);
+      cv::Point2d t = e * (1.0 / len), nrm = s * cv::Point2d(t.y, -t.x);  // outward
+      // samples along the edge, away from the corners; each searches the crossing along the normal
+      double sw = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
+      int samples = std::max(2, int(len / 2));
+      for (int k = 0; k < samples; ++k) {
+        double tt = 0.2 + 0.6 * (k + 0.5) / samples;
+        cv::Point2d q = a + tt * e;
+        // grey-level profile from 3 px inside to 3 px outside in 0.25 px steps (bilinear);
+        // the edge is where it crosses half-way between the inside and outside levels
+        double prof[25];
+        bool ok = true;
+        for (int o = 0; o < 25 && ok; ++o) {
+          cv::Point2d r = q + (-3.0 + 0.25 * o) * nrm;
+          if (r.x < 0 || r.y < 0 || r.x >= W - 1 || r.y >= H - 1) {
+            ok = false;
+            break;
+          }
+          int x0 = int(r.x), y0 = int(r.y);
+          double fx = r.x - x0, fy = r.y - y0;
+          const uchar* r0 = gray.ptr<uchar>(y0);
+          const uchar* r1 = gray.ptr<uchar>(y0 + 1);
+          prof[o] = (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+        }
+        if (!ok) continue;
+        const double mid_level = 0.5 * (0.5 * (prof[0] + prof[1]) + 0.5 * (prof[23] + prof[24]));
+        const double sign = p.dark_object ? -1.0 : 1.0;
+        if (sign * (prof[0] - prof[24]) < 8) continue;  // no clear edge here
+        bool have = false;
+        for (int o = 1; o < 25 && !have; ++o) {
+          double g0 = sign * (prof[o - 1] - mid_level), g1 = sign * (prof[o] - mid_level);
+          if (g0 > 0 && g1 <= 0) {
+            double f = g0 / (g0 - g1);
+            cv::Point2d c = q + (-3.0 + 0.25 * (o - 1 + f)) * nrm;
+            sw += 1, su += c.x, sv += c.y, suu += c.x * c.x, svv += c.y * c.y, suv += c.x * c.y;
+            have = true;
+          }
+        }
+      }
+      if (sw >= 2) {
+        // total least squares line through the crossings
+        double mu = su / sw, mv = sv / sw;
+        double cuu = suu / sw - mu * mu, cvv = svv / sw - mv * mv, cuv = suv / sw - mu * mv;
+        double ang = 0.5 * std::atan2(2 * cuv, cuu - cvv);  // direction of the line
+        cv::Point2d dir(std::cos(ang), std::sin(ang));
+        if (dir.dot(t) < 0) dir = -dir;
+        cv::Point2d nn(-dir.y, dir.x);
+        lines_[i] = cv::Vec3d(nn.x, nn.y, -(nn.x * mu + nn.y * mv));
+      } else {
+        cv::Point2d nn(-t.y, t.x);
+        lines_[i] = cv::Vec3d(nn.x, nn.y, -(nn.x * a.x + nn.y * a.y));
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const cv::Vec3d &l0 = lines_[(i + n - 1) % n], &l1 = lines_[i];
+      cv::Vec3d x = l0.cross(l1);
+      cv::Point2d old = out.polygon[i];
+      if (std::abs(x[2]) > 1e-9) {
+        cv::Point2d v(x[0] / x[2], x[1] / x[2]);
+        if (std::hypot(v.x - old.x, v.y - old.y) < 3.0) out.polygon[i] = v;  // nearly parallel edges: keep
+      }
+    }
+  }
+  make_regions(out, p.min_region_px);
+  out.found = true;
+  return true;
+}
+
+}  // namespace mca::vision
