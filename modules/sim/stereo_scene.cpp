@@ -235,6 +235,41 @@ cv::Point3d StereoScene::on_top_plane(size_t i, cv::Point2d l) const {
   return {X[0], X[1], X[2]};
 }
 
+static cv::Point3d ray_plane(const cv::Matx33d& R_wl, const cv::Vec3d& t_wl, const cv::Matx33d& K, cv::Point2d l, double z) {
+  cv::Vec3d d_c((l.x - K(0, 2)) / K(0, 0), (l.y - K(1, 2)) / K(1, 1), 1.0);
+  cv::Vec3d n_c = R_wl * cv::Vec3d(0, 0, 1);
+  cv::Vec3d p0 = R_wl * cv::Vec3d(0, 0, z) + t_wl;
+  double t = n_c.dot(p0) / n_c.dot(d_c);
+  cv::Vec3d X = t * d_c;
+  return {X[0], X[1], X[2]};
+}
+
+cv::Point3d StereoScene::on_table(cv::Point2d l) const { return ray_plane(R_wl_, t_wl_, rig_.M1, l, 0.0); }
+
+cv::Point3d StereoScene::silhouette_point(size_t i, cv::Point2d l) const {
+  const SceneObject& ob = spec_.objects.at(i);
+  const double cs = std::cos(ob.yaw), sn = std::sin(ob.yaw);
+  cv::Point3d best;
+  double best_d = 1e300;
+  for (double z : {0.0, ob.height}) {
+    cv::Point3d X = ray_plane(R_wl_, t_wl_, rig_.M1, l, z);
+    cv::Vec3d w = R_wl_.t() * (cv::Vec3d(X.x, X.y, X.z) - t_wl_);  // table frame
+    double x = w[0] - ob.x, y = w[1] - ob.y;
+    cv::Point2d q(cs * x + sn * y, -sn * x + cs * y);
+    const auto& P = ob.polygon;
+    for (size_t k = 0; k < P.size(); ++k) {
+      cv::Point2d a = P[k], b = P[(k + 1) % P.size()], e = b - a;
+      double t = std::clamp((q - a).dot(e) / e.dot(e), 0.0, 1.0);
+      double d = cv::norm(q - (a + t * e));
+      if (d < best_d) {
+        best_d = d;
+        best = X;
+      }
+    }
+  }
+  return best;
+}
+
 SceneSpec SceneSpec::load(const std::string& path) {
   SceneSpec s;
   YAML::Node root;

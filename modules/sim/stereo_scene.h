@@ -67,6 +67,11 @@ class StereoScene {
   cv::Point3d centroid_top(size_t object) const;
   // Where the ray of an undistorted left pixel meets the plane of an object's top face.
   cv::Point3d on_top_plane(size_t object, cv::Point2d left_undistorted) const;
+  // The 3-D outline point (top or bottom edge) whose image is this silhouette pixel of the
+  // left image: where the pixel's ray passes closest to either outline.
+  cv::Point3d silhouette_point(size_t object, cv::Point2d left_undistorted) const;
+  // Where the ray of an undistorted left pixel meets the table (z = 0).
+  cv::Point3d on_table(cv::Point2d left_undistorted) const;
   cv::Matx33d table_to_head_rotation() const { return R_wl_; }
   cv::Vec3d table_to_head_translation() const { return t_wl_; }
 

@@ -228,3 +228,14 @@ cv::Point2d StereoRig::project_right(const cv::Point3d& p) const {
 }
 
 }  // namespace mca::vision
+
+namespace mca::vision {
+static cv::Point2d distort(cv::Point2d u, const cv::Matx33d& K, const cv::Mat& D) {
+  if (D.empty()) return u;
+  double y = (u.y - K(1, 2)) / K(1, 1);
+  double x = (u.x - K(0, 2) - K(0, 1) * y) / K(0, 0);
+  return project({x, y, 1.0}, K, D);
+}
+cv::Point2d StereoRig::distort_left(cv::Point2d u) const { return distort(u, M1, D1); }
+cv::Point2d StereoRig::distort_right(cv::Point2d u) const { return distort(u, M2, D2); }
+}  // namespace mca::vision

@@ -50,6 +50,9 @@ struct StereoRig {
   cv::Vec3d line_in_left(cv::Point2d right_undistorted) const;
   // Triangulates undistorted pixels to a point in the head (left camera) frame.
   cv::Point3d triangulate(cv::Point2d left_undistorted, cv::Point2d right_undistorted) const;
+  // Undistorted pixel -> pixel of the (distorted) image, for either camera.
+  cv::Point2d distort_left(cv::Point2d undistorted) const;
+  cv::Point2d distort_right(cv::Point2d undistorted) const;
   // Projects a head-frame point into either image, with distortion.
   cv::Point2d project_left(const cv::Point3d& p) const;
   cv::Point2d project_right(const cv::Point3d& p) const;

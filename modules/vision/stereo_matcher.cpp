@@ -1,0 +1,223 @@
+#include "vision/stereo_matcher.h"
+
+#include <cmath>
+#include <limits>
+
+namespace mca::vision {
+
+const char* to_string(MatchStatus s) {
+  switch (s) {
+    case MatchStatus::kOk: return "ok";
+    case MatchStatus::kOutsideImage: return "epipolar line outside the image";
+    case MatchStatus::kNoRegion: return "no matching grasp region";
+    case MatchStatus::kLowScore: return "correlation below min_score";
+    case MatchStatus::kLeftRightMismatch: return "left-right check failed";
+    case MatchStatus::kDeviation: return "deviation above threshold";
+  }
+  return "?";
+}
+
+namespace {
+double bilinear(const cv::Mat& img, double x, double y) {
+  int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  double fx = x - x0, fy = y - y0;
+  const uchar* r0 = img.ptr<uchar>(y0);
+  const uchar* r1 = img.ptr<uchar>(y0 + 1);
+  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+}
+
+// Zero-mean, unit-norm window so that NCC is a dot product; false if flat.
+bool normalise(std::vector<double>& v) {
+  double m = 0;
+  for (double x : v) m += x;
+  m /= double(v.size());
+  double ss = 0;
+  for (double& x : v) {
+    x -= m;
+    ss += x * x;
+  }
+  if (ss < 1e-9) return false;
+  double inv = 1.0 / std::sqrt(ss);
+  for (double& x : v) x *= inv;
+  return true;
+}
+}  // namespace
+
+bool StereoMatcher::sample(const cv::Mat& img, cv::Point2d c, int w, std::vector<double>& out) const {
+  const int h = w / 2;
+  if (c.x - h < 0 || c.y - h < 0 || c.x + h >= img.cols - 1 || c.y + h >= img.rows - 1) return false;
+  out.resize(size_t(w) * size_t(w));
+  size_t k = 0;
+  for (int j = -h; j <= h; ++j)
+    for (int i = -h; i <= h; ++i) out[k++] = bilinear(img, c.x + i, c.y + j);
+  return true;
+}
+
+bool StereoMatcher::clip(const cv::Vec3d& l, cv::Size size, cv::Point2d& base, cv::Point2d& dir, double& lo,
+                         double& hi) const {
+  // the line as base + s * dir, |dir| = 1, base the foot of the image centre
+  dir = cv::Point2d(-l[1], l[0]);
+  cv::Point2d c(size.width / 2.0, size.height / 2.0);
+  double dist = l[0] * c.x + l[1] * c.y + l[2];
+  base = c - dist * cv::Point2d(l[0], l[1]);
+  lo = -1e9, hi = 1e9;
+  auto bound = [&](double b, double d, double min, double max) {
+    if (std::abs(d) < 1e-12) return b >= min && b <= max;
+    double s1 = (min - b) / d, s2 = (max - b) / d;
+    lo = std::max(lo, std::min(s1, s2));
+    hi = std::min(hi, std::max(s1, s2));
+    return true;
+  };
+  if (!bound(base.x, dir.x, 0, size.width - 1) || !bound(base.y, dir.y, 0, size.height - 1)) return false;
+  return hi > lo;
+}
+
+double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool right_camera, double s_lo, double s_hi,
+                             const std::vector<double>& tmpl, int w, double& score, cv::Point2d& base, cv::Point2d& dir) {
+  double lo, hi;
+  if (!clip(line, img.size(), base, dir, lo, hi)) return std::nan("");
+  lo = std::max(lo, s_lo);
+  hi = std::min(hi, s_hi);
+  if (hi < lo) return std::nan("");
+  const int n = int(std::floor(hi - lo)) + 1;
+  scores_.assign(size_t(n), -2.0);
+  int best = -1;
+  for (int k = 0; k < n; ++k) {
+    cv::Point2d q = base + (lo + k) * dir;
+    cv::Point2d qd = right_camera ? rig_.distort_right(q) : rig_.distort_left(q);
+    if (!sample(img, qd, w, cand_) || !normalise(cand_)) continue;
+    double s = 0;
+    for (size_t i = 0; i < tmpl.size(); ++i) s += tmpl[i] * cand_[i];
+    scores_[size_t(k)] = s;
+    if (best < 0 || s > scores_[size_t(best)]) best = k;
+  }
+  if (best < 0) return std::nan("");
+  score = scores_[size_t(best)];
+  double delta = 0;
+  if (best > 0 && best + 1 < n && scores_[size_t(best - 1)] > -2 && scores_[size_t(best + 1)] > -2) {
+    double a = scores_[size_t(best - 1)], b = scores_[size_t(best)], c = scores_[size_t(best + 1)];
+    double den = a - 2 * b + c;
+    if (den < 0) delta = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+  }
+  return lo + best + delta;
+}
+
+PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::Point2d left_px, const MatchParams& p) {
+  PointMatch m;
+  m.left = left_px;
+  const int w = std::max(3, p.window | 1);
+  if (!sample(L, left_px, w, tmpl_) || !normalise(tmpl_)) {
+    m.status = MatchStatus::kOutsideImage;
+    return m;
+  }
+  const cv::Point2d ul = rig_.undistort_left(left_px);
+  const cv::Vec3d Lr = rig_.line_in_right(ul);
+  double s_lo = -1e9, s_hi = 1e9;
+  cv::Point2d base, dir;
+  if (p.zmax > p.zmin && p.zmin > 0) {
+    // the left ray at zmin and zmax, seen from the right camera, bounds the search
+    double lo, hi;
+    clip(Lr, R.size(), base, dir, lo, hi);
+    cv::Vec3d ray = rig_.M1.inv() * cv::Vec3d(ul.x, ul.y, 1.0);
+    double s[2];
+    for (int k = 0; k < 2; ++k) {
+      double z = k ? p.zmax : p.zmin;
+      cv::Vec3d X = ray * (z / ray[2]);
+      cv::Vec3d q = rig_.M2 * (rig_.R * X + rig_.T);
+      cv::Point2d qp(q[0] / q[2], q[1] / q[2]);
+      s[k] = (qp - base).dot(dir);
+    }
+    s_lo = std::min(s[0], s[1]) - w;
+    s_hi = std::max(s[0], s[1]) + w;
+  }
+  double score = 0;
+  double s = search(R, Lr, true, s_lo, s_hi, tmpl_, w, score, base, dir);
+  if (std::isnan(s)) {
+    m.status = MatchStatus::kOutsideImage;
+    return m;
+  }
+  cv::Point2d ur = base + s * dir;
+  m.right = rig_.distort_right(ur);
+  m.score = score;
+  if (score < p.min_score) m.status = MatchStatus::kLowScore;
+  if (p.lr_check && m.status == MatchStatus::kOk) {
+    std::vector<double> rt;
+    if (sample(R, m.right, w, rt) && normalise(rt)) {
+      const cv::Vec3d Ll = rig_.line_in_left(ur);
+      double sc2 = 0;
+      cv::Point2d b2, d2;
+      // search back in a band around G_l's position on L_l
+      double lo2, hi2;
+      clip(Ll, L.size(), b2, d2, lo2, hi2);
+      double s0 = (ul - b2).dot(d2);
+      double s2 = search(L, Ll, false, s0 - 4 * w, s0 + 4 * w, rt, w, sc2, b2, d2);
+      if (std::isnan(s2)) {
+        m.status = MatchStatus::kLeftRightMismatch;
+      } else {
+        cv::Point2d back = rig_.distort_left(b2 + s2 * d2);
+        m.lr_error = std::hypot(back.x - left_px.x, back.y - left_px.y);
+        if (m.lr_error > p.lr_tolerance) m.status = MatchStatus::kLeftRightMismatch;
+      }
+    }
+  }
+  finish(m, p);
+  return m;
+}
+
+PointMatch StereoMatcher::match_contour(const ObjectFeatures& lf, const ObjectFeatures& rf, cv::Point2d left_px,
+                                        int left_region, const MatchParams& p) {
+  PointMatch m;
+  m.left = left_px;
+  if (!rf.found || left_region < 0 || left_region >= int(lf.regions.size())) {
+    m.status = MatchStatus::kNoRegion;
+    return m;
+  }
+  const GraspRegion& gl = lf.regions[size_t(left_region)];
+  const cv::Point2d ul = rig_.undistort_left(left_px);
+  const cv::Vec3d Lr = rig_.line_in_right(ul);
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < rf.regions.size(); ++i) {
+    const GraspRegion& g = rf.regions[i];
+    double turn = std::acos(std::clamp(g.normal.dot(gl.normal), -1.0, 1.0));
+    if (turn > p.max_region_angle) continue;
+    // the region in undistorted coordinates; where does L_r meet it?
+    cv::Point2d a = rig_.undistort_right(g.p0), b = rig_.undistort_right(g.p1);
+    double da = Lr[0] * a.x + Lr[1] * a.y + Lr[2], db = Lr[0] * b.x + Lr[1] * b.y + Lr[2];
+    cv::Point2d hit;
+    double miss;
+    if (da * db <= 0 && da != db) {
+      hit = a + (da / (da - db)) * (b - a);
+      miss = 0;
+    } else {
+      hit = std::abs(da) < std::abs(db) ? a : b;
+      miss = std::min(std::abs(da), std::abs(db));
+    }
+    double dphi = std::abs(std::remainder(g.phi - gl.phi, 2 * CV_PI));
+    double cost = miss + 0.1 * turn + 0.05 * dphi;  // the line must reach the region first
+    if (cost < best) {
+      best = cost;
+      m.right = rig_.distort_right(hit);
+      m.right_region = int(i);
+      m.score = 1.0 - turn / CV_PI;
+    }
+  }
+  if (m.right_region < 0) m.status = MatchStatus::kNoRegion;
+  finish(m, p);
+  return m;
+}
+
+void StereoMatcher::finish(PointMatch& m, const MatchParams& p) const {
+  if (m.status == MatchStatus::kOutsideImage || m.status == MatchStatus::kNoRegion) {
+    m.accepted = false;
+    return;
+  }
+  const cv::Point2d ul = rig_.undistort_left(m.left), ur = rig_.undistort_right(m.right);
+  m.d_r = line_distance(rig_.line_in_right(ul), ur);  // eq. 12
+  m.d_l = line_distance(rig_.line_in_left(ur), ul);
+  m.cost = m.d_l * m.d_l + m.d_r * m.d_r;             // eq. 13
+  if (m.status == MatchStatus::kOk && (m.d_l > p.threshold || m.d_r > p.threshold)) m.status = MatchStatus::kDeviation;
+  m.accepted = m.status == MatchStatus::kOk;
+  m.X = rig_.triangulate(ul, ur);
+}
+
+}  // namespace mca::vision
