@@ -11,3 +11,6 @@ objects:
   # obj1: an L-shaped plate (non-convex), 9 x 7 cm, 2 cm thick
   - {polygon: [[-0.045, -0.035], [0.045, -0.035], [0.045, 0.0], [0.0, 0.0], [0.0, 0.035], [-0.045, 0.035]],
      height: 0.02, x: -0.01, y: 0.0, yaw_deg: 15, albedo: 0.9, texture: 0.15}
+  # obj2: a small triangular plate to the right (smaller: the features take the largest object)
+  - {polygon: [[-0.025, -0.02], [0.03, -0.015], [0.0, 0.03]], height: 0.015, x: 0.11, y: 0.04, yaw_deg: -10,
+     albedo: 0.8, texture: 0.1}

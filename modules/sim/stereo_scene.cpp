@@ -57,7 +57,15 @@ StereoScene::StereoScene(SceneSpec spec) : spec_(std::move(spec)) {
   const HeadSpec& h = spec_.head;
   const double f = h.focal_mm * 1e-3 / (h.pixel_um * 1e-6);
   const cv::Point2d c((h.size.width - 1) / 2.0, (h.size.height - 1) / 2.0);
-  rig_ = vision::StereoRig::from_head(h.size, f, c, h.baseline_m, -h.vergence_deg * kPi / 180.0, h.distortion);
+  if (spec_.use_rig) {
+    rig_ = spec_.rig;
+    rig_.derive();
+    if (rig_.image_size.width > 0 && rig_.image_size != h.size)
+      throw std::invalid_argument("the calibration's image size differs from the scene head's");
+    rig_.image_size = h.size;
+  } else {
+    rig_ = vision::StereoRig::from_head(h.size, f, c, h.baseline_m, -h.vergence_deg * kPi / 180.0, h.distortion);
+  }
   // Left camera: looks at the table origin from distance D at the elevation angle.
   const double el = h.elevation_deg * kPi / 180.0, D = h.distance_m;
   cv::Vec3d C(0, -D * std::cos(el), D * std::sin(el));

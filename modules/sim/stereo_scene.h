@@ -45,6 +45,10 @@ struct SceneSpec {
   double noise_sigma = 0.0;         // grey levels
   int supersampling = 4;
   std::vector<SceneObject> objects;
+  // Cameras from a calibration file instead of the head's nominal pinhole (the pose of the
+  // head over the table still comes from `head`).
+  bool use_rig = false;
+  vision::StereoRig rig;
 
   // YAML scene file (see config/scenes/); throws mca::ConfigError with file and line.
   static SceneSpec load(const std::string& path);
@@ -57,6 +61,7 @@ class StereoScene {
   const vision::StereoRig& rig() const { return rig_; }
   const cv::Mat& clean_left() const { return clean_[0]; }
   const cv::Mat& clean_right() const { return clean_[1]; }
+  void set_noise(double sigma) { spec_.noise_sigma = sigma; }
 
   // Clean images plus fresh noise into preallocated 8-bit images (no allocation when
   // `left`/`right` already have the size and type).

@@ -123,7 +123,7 @@ TEST(StereoScene, LensDistortionMovesEdgesAsTheModelSays) {
 
 TEST(StereoScene, LoadsSceneFilesAndReportsErrors) {
   SceneSpec s = SceneSpec::load(resolve_data_path("config/scenes/two_objects.yaml"));
-  EXPECT_EQ(s.objects.size(), 1u);
+  EXPECT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].polygon.size(), 6u);
   EXPECT_NEAR(s.head.baseline_m, 0.09, 1e-12);
   EXPECT_THROW(SceneSpec::load("/nonexistent.yaml"), ConfigError);

@@ -21,6 +21,7 @@ static const char* kUsage =
     "  check CONFIG [--set p=v]   load and validate a config, print what it contains\n"
     "  graph CONFIG [-o FILE]     write the part's graph as Graphviz DOT (stdout by default)\n"
     "  modules [--plugin LIB] [TYPE]  list module types with vectors, parameters and blackboards\n"
+    "  render-scene SCENE --out DIR   render a synthetic stereo scene to PNG pairs\n"
     "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
 
 static int check_or_graph(int argc, char** argv, bool graph) {
@@ -117,6 +118,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return mca::part_main(argc - 1, argv + 1, "mca run", "");
   if (cmd == "check") return check_or_graph(argc - 1, argv + 1, false);
   if (cmd == "graph") return check_or_graph(argc - 1, argv + 1, true);
+  if (cmd == "render-scene") return mca::tool::render_scene(argc - 1, argv + 1);
   if (cmd == "modules") {
     std::string only;
     for (int i = 2; i < argc; ++i) {

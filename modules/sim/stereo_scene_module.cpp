@@ -1,0 +1,49 @@
+// sim.StereoScene: the synthetic stereo head as a source module. Renders the scene once at
+// configuration and publishes both images every cycle with fresh noise.
+#include "mca/config.h"
+#include "mca/registry.h"
+#include "sim/stereo_scene.h"
+
+namespace mca::sim {
+
+class StereoSceneModule : public Module {
+ public:
+  enum SO : size_t { kFrame, kObjects };
+  BlackboardWriter<cv::Mat> left{this, "left", "left camera image (8-bit grey)"};
+  BlackboardWriter<cv::Mat> right{this, "right", "right camera image (8-bit grey)"};
+  Parameter<std::string> scene{this, "scene", "config/scenes/two_objects.yaml", ParamInfo().describe("scene file (objects, head pose)")};
+  Parameter<std::string> rig{this, "rig", "", ParamInfo().describe("calibration file for the cameras; empty = the scene head's nominal pinhole")};
+  Parameter<double> noise_sigma{this, "noise_sigma", -1, ParamInfo().min(-1).unit("grey levels").describe("image noise; -1 = as in the scene file").runtime()};
+
+  StereoSceneModule() { declare(VectorKind::kSO, {{"frame", "", 0, "frames published"}, {"objects", "", 0, "objects in the scene"}}); }
+  void configure() override {
+    SceneSpec spec = SceneSpec::load(resolve_data_path(scene()));
+    if (!rig().empty()) {
+      spec.rig = vision::StereoRig::load(resolve_data_path(rig()));
+      spec.use_rig = true;
+    }
+    scene_ = std::make_unique<StereoScene>(std::move(spec));
+    file_noise_ = scene_->spec().noise_sigma;
+    const cv::Size s = scene_->spec().head.size;
+    left.for_each_buffer([s](cv::Mat& m) { m.create(s, CV_8UC1); });
+    right.for_each_buffer([s](cv::Mat& m) { m.create(s, CV_8UC1); });
+  }
+  void sense() override {
+    scene_->set_noise(noise_sigma() >= 0 ? noise_sigma() : file_noise_);
+    scene_->frame(left.begin_write(), right.begin_write(), cycle());
+    left.commit();
+    right.commit();
+    so().set(kFrame, double(cycle() + 1));
+    so().set(kObjects, double(scene_->spec().objects.size()));
+  }
+  const StereoScene& scene_model() const { return *scene_; }
+
+ private:
+  std::unique_ptr<StereoScene> scene_;
+  double file_noise_ = 0;
+};
+
+}  // namespace mca::sim
+
+MCA_REGISTER_MODULE(mca::sim::StereoSceneModule, "sim.StereoScene",
+                    "synthetic stereo head over planar objects on a table (mock cameras)")

@@ -1,0 +1,26 @@
+// Blackboard payloads of the vision layer (registered as blackboard types):
+//   object_features   ObjectFeatures (eq. 1's V)
+//   grasp_candidates  GraspList: planned grasps, best first
+//   stereo_matches    StereoMatches: one PointMatch per finger of the best grasp
+#pragma once
+#include <vector>
+
+#include "vision/features.h"
+#include "vision/grasp_planner.h"
+#include "vision/stereo_matcher.h"
+
+namespace mca::vision {
+
+struct GraspList {
+  uint64_t frame = 0;  // left image sequence number
+  std::vector<GraspCandidate> grasps;
+};
+
+struct StereoMatches {
+  uint64_t frame = 0;
+  int grasp_index = -1;            // which candidate of the GraspList
+  std::vector<PointMatch> points;  // per finger
+  double threshold = 0;
+};
+
+}  // namespace mca::vision

@@ -1,0 +1,276 @@
+// The vision layer as modules: vision.ObjectFeatures, vision.GraspPlanner and
+// vision.StereoMatcher, and the blackboard types they exchange. Each keeps its buffers
+// between frames: after the first frame nothing is allocated per cycle.
+#include <iomanip>
+#include <opencv2/imgproc.hpp>
+#include <ostream>
+
+#include "mca/config.h"
+#include "mca/registry.h"
+#include "vision/boards.h"
+
+namespace mca::vision {
+
+// ---- vision.ObjectFeatures ------------------------------------------------------------
+
+class ObjectFeaturesModule : public Module {
+ public:
+  enum SO : size_t { kFound, kComU, kComV, kArea, kBoxU, kBoxV, kBoxW, kBoxH, kRegions, kThreshold, kFrame };
+  BlackboardReader<cv::Mat> image{this, "image", "8-bit grey or BGR image"};
+  BlackboardWriter<ObjectFeatures> features{this, "features", "V = {glist, gparam, com} (eq. 1)"};
+  Parameter<int> threshold{this, "threshold", 0, ParamInfo().range(0, 255).describe("grey level; 0 = Otsu per image").runtime()};
+  Parameter<bool> dark_object{this, "dark_object", false, ParamInfo().describe("object darker than the background").runtime()};
+  Parameter<double> min_area_px{this, "min_area_px", 400, ParamInfo().min(1).unit("px").describe("smallest object").runtime()};
+  Parameter<double> epsilon_px{this, "epsilon_px", 1.5, ParamInfo().range(0.1, 20).unit("px").describe("polygon tolerance (Douglas-Peucker)").runtime()};
+  Parameter<double> min_region_px{this, "min_region_px", 10, ParamInfo().min(0).unit("px").describe("shortest grasp region").runtime()};
+  Parameter<bool> refine{this, "refine", true, ParamInfo().describe("sub-pixel edges from the grey levels").runtime()};
+
+  ObjectFeaturesModule() {
+    declare(VectorKind::kSO, {{"found", "", 0, "1 when an object was segmented"},
+                              {"com_u", "px", 0, "centre of mass"},
+                              {"com_v", "px", 0, ""},
+                              {"area", "px", 0, ""},
+                              {"bbox_u", "px", 0, "bounding box"},
+                              {"bbox_v", "px", 0, ""},
+                              {"bbox_w", "px", 0, ""},
+                              {"bbox_h", "px", 0, ""},
+                              {"regions", "", 0, "number of grasp regions"},
+                              {"threshold", "", 0, "grey level used"},
+                              {"frame", "", 0, "image sequence number"}});
+  }
+  void configure() override {
+    features.for_each_buffer([](ObjectFeatures& f) { f.reserve(16384, 512); });
+  }
+  void sense() override {
+    auto img = image.read();
+    if (!img || img.sequence() == last_) return;
+    last_ = img.sequence();
+    const cv::Mat* g = &*img;
+    if (img->type() == CV_8UC3) {
+      cv::cvtColor(*img, gray_, cv::COLOR_BGR2GRAY);
+      g = &gray_;
+    } else if (img->type() != CV_8UC1) {
+      throw std::runtime_error("image blackboard holds neither 8-bit grey nor BGR");
+    }
+    FeatureParams p;
+    p.threshold = threshold();
+    p.dark_object = dark_object();
+    p.min_area_px = min_area_px();
+    p.epsilon_px = epsilon_px();
+    p.min_region_px = min_region_px();
+    p.refine = refine();
+    ObjectFeatures& f = features.begin_write();
+    extractor_.extract(*g, p, f);
+    f.frame = last_;
+    features.commit(img.timestamp());
+    so().set(kFound, f.found);
+    so().set(kComU, f.com.x);
+    so().set(kComV, f.com.y);
+    so().set(kArea, f.area);
+    so().set(kBoxU, f.bbox.x);
+    so().set(kBoxV, f.bbox.y);
+    so().set(kBoxW, f.bbox.width);
+    so().set(kBoxH, f.bbox.height);
+    so().set(kRegions, double(f.regions.size()));
+    so().set(kThreshold, f.threshold);
+    so().set(kFrame, double(last_));
+  }
+
+ private:
+  FeatureExtractor extractor_;
+  cv::Mat gray_;
+  uint64_t last_ = 0;
+};
+
+// ---- vision.GraspPlanner ---------------------------------------------------------------
+
+class GraspPlannerModule : public Module {
+ public:
+  enum SO : size_t { kValid, kQuality, kFingers, kU0, kV0, kU1, kV1, kU2, kV2, kCandidates, kTheta };
+  BlackboardReader<ObjectFeatures> features{this, "features", "features of the left image"};
+  BlackboardWriter<GraspList> grasps{this, "grasps", "valid grasps, best first"};
+  Parameter<int> fingers{this, "fingers", 2, ParamInfo().range(2, 3).describe("k: 2 or 3 fingers").runtime()};
+  Parameter<double> mu{this, "mu", 0.4, ParamInfo().range(0, 5).describe("Coulomb friction coefficient").runtime()};
+  Parameter<int> samples{this, "samples", 9, ParamInfo().range(1, 64).describe("contact positions tried per region").runtime()};
+  Parameter<double> edge_margin{this, "edge_margin", 0.1, ParamInfo().range(0, 0.45).describe("fraction of a region kept free at its ends").runtime()};
+  Parameter<int> max_candidates{this, "max_candidates", 64, ParamInfo().range(1, 4096).describe("candidates kept")};
+
+  GraspPlannerModule() {
+    declare(VectorKind::kSO, {{"valid", "", 0, "1 when a valid grasp exists"},
+                              {"quality", "", 0, "quality of the best grasp (0..1)"},
+                              {"fingers", "", 0, ""},
+                              {"u0", "px", 0, "contact points of the best grasp"},
+                              {"v0", "px", 0, ""},
+                              {"u1", "px", 0, ""},
+                              {"v1", "px", 0, ""},
+                              {"u2", "px", 0, ""},
+                              {"v2", "px", 0, ""},
+                              {"candidates", "", 0, "number of valid grasps"},
+                              {"theta", "rad", 0, "worst force angle of the best grasp"}});
+  }
+  void configure() override {
+    const size_t n = size_t(max_candidates());
+    grasps.for_each_buffer([n](GraspList& g) { g.grasps.reserve(n); });
+  }
+  void sense() override {
+    auto f = features.read();
+    if (!f || f.sequence() == last_) return;
+    last_ = f.sequence();
+    PlannerParams p;
+    p.fingers = fingers();
+    p.mu = mu();
+    p.samples = samples();
+    p.edge_margin = edge_margin();
+    p.max_candidates = size_t(max_candidates());
+    GraspList& out = grasps.begin_write();
+    plan_grasps(*f, p, out.grasps);
+    out.frame = f->frame;
+    grasps.commit(f.timestamp());
+    const bool ok = !out.grasps.empty();
+    so().set(kValid, ok);
+    so().set(kCandidates, double(out.grasps.size()));
+    so().set(kFingers, p.fingers);
+    if (ok) {
+      const GraspCandidate& b = out.grasps.front();
+      so().set(kQuality, b.quality);
+      so().set(kTheta, b.theta);
+      for (int i = 0; i < 3; ++i) {
+        so().set(kU0 + 2 * size_t(i), i < b.k ? b.points[i].x : 0.0);
+        so().set(kV0 + 2 * size_t(i), i < b.k ? b.points[i].y : 0.0);
+      }
+    }
+  }
+
+ private:
+  uint64_t last_ = 0;
+};
+
+// ---- vision.StereoMatcher --------------------------------------------------------------
+
+class StereoMatcherModule : public Module {
+ public:
+  enum SO : size_t { kAccepted, kTotalCost, kFrame, kPerFinger };  // then 9 per finger
+  static constexpr size_t kFields = 9;  // ur vr d_l d_r cost ok X Y Z
+  BlackboardReader<cv::Mat> left_image{this, "left_image"};
+  BlackboardReader<cv::Mat> right_image{this, "right_image"};
+  BlackboardReader<ObjectFeatures> left_features{this, "left_features"};
+  BlackboardReader<ObjectFeatures> right_features{this, "right_features"};
+  BlackboardReader<GraspList> grasps{this, "grasps"};
+  BlackboardWriter<StereoMatches> matches{this, "matches", "correspondences of the best grasp"};
+  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().describe("stereo calibration file (M1 D1 M2 D2 R T)")};
+  EnumParameter<MatchMode> mode{this, "mode", MatchMode::kContour, {{"contour", MatchMode::kContour}, {"window", MatchMode::kWindow}},
+                                ParamInfo().describe("contour: L_r meets the right contour (the paper); window: NCC along L_r").runtime()};
+  Parameter<int> window{this, "window", 7, ParamInfo().range(3, 51).unit("px").describe("NCC window size (odd)").runtime()};
+  Parameter<double> threshold{this, "threshold", 2.0, ParamInfo().min(0).unit("px").describe("t: largest accepted d_l, d_r").runtime()};
+  Parameter<bool> lr_check{this, "lr_check", true, ParamInfo().describe("window mode: left-right consistency").runtime()};
+  Parameter<double> lr_tolerance{this, "lr_tolerance", 1.0, ParamInfo().min(0).unit("px").runtime()};
+  Parameter<double> zmin{this, "zmin", 0.0, ParamInfo().min(0).unit("m").describe("depth range start; 0 = unbounded").runtime()};
+  Parameter<double> zmax{this, "zmax", 0.0, ParamInfo().min(0).unit("m").describe("depth range end").runtime()};
+  Parameter<double> min_score{this, "min_score", 0.5, ParamInfo().range(-1, 1).describe("lowest accepted NCC").runtime()};
+
+  StereoMatcherModule() {
+    std::vector<ElementSpec> e = {{"accepted", "", 0, "accepted grasp points"},
+                                  {"total_cost", "px^2", 0, "sum of C over the points (eq. 13)"},
+                                  {"frame", "", 0, "image sequence number"}};
+    for (int i = 0; i < 3; ++i) {
+      std::string s = std::to_string(i);
+      for (const char* f : {"ur", "vr", "d_l", "d_r", "cost", "ok", "X", "Y", "Z"})
+        e.push_back({std::string(f) + s, f[0] == 'X' || f[0] == 'Y' || f[0] == 'Z' ? "m" : "px", 0, ""});
+    }
+    declare(VectorKind::kSO, e);
+  }
+  void configure() override {
+    if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (a stereo calibration file)");
+    matcher_.set_rig(StereoRig::load(resolve_data_path(calibration())));
+    matches.for_each_buffer([](StereoMatches& m) { m.points.reserve(3); });
+  }
+  void sense() override {
+    auto g = grasps.read();
+    if (!g || g.sequence() == last_) return;
+    auto lf = left_features.read();
+    auto rf = right_features.read();
+    if (!lf || !rf || lf->frame != g->frame || rf->frame != g->frame) return;  // wait for a consistent pair
+    last_ = g.sequence();
+    MatchParams p;
+    p.mode = mode();
+    p.window = window();
+    p.threshold = threshold();
+    p.lr_check = lr_check();
+    p.lr_tolerance = lr_tolerance();
+    p.zmin = zmin();
+    p.zmax = zmax();
+    p.min_score = min_score();
+    StereoMatches& out = matches.begin_write();
+    out.points.clear();
+    out.frame = g->frame;
+    out.threshold = p.threshold;
+    out.grasp_index = g->grasps.empty() ? -1 : 0;
+    if (!g->grasps.empty()) {
+      const GraspCandidate& best = g->grasps.front();
+      BlackboardRead<cv::Mat> li, ri;
+      if (p.mode == MatchMode::kWindow) {
+        li = left_image.read();
+        ri = right_image.read();
+      }
+      for (int i = 0; i < best.k; ++i) {
+        if (p.mode == MatchMode::kWindow && li && ri)
+          out.points.push_back(matcher_.match_window(*li, *ri, best.points[i], p));
+        else
+          out.points.push_back(matcher_.match_contour(*lf, *rf, best.points[i], best.regions[i], p));
+      }
+    }
+    matches.commit(g.timestamp());
+    double accepted = 0, total = 0;
+    for (size_t i = 0; i < 3; ++i) {
+      const size_t b = kPerFinger + i * kFields;
+      if (i < out.points.size()) {
+        const PointMatch& m = out.points[i];
+        accepted += m.accepted;
+        total += m.cost;
+        const double v[kFields] = {m.right.x, m.right.y, m.d_l, m.d_r, m.cost, double(m.accepted), m.X.x, m.X.y, m.X.z};
+        for (size_t k = 0; k < kFields; ++k) so().set(b + k, v[k]);
+      } else {
+        for (size_t k = 0; k < kFields; ++k) so().set(b + k, 0.0);
+      }
+    }
+    so().set(kAccepted, accepted);
+    so().set(kTotalCost, total);
+    so().set(kFrame, double(out.frame));
+  }
+  // The paper's Table 1 for the last matched frame.
+  void report(std::ostream& out) const override {
+    auto m = matches.typed()->read();
+    if (!m) {
+      out << path() << ": no stereo pair was matched\n";
+      return;
+    }
+    out << "\n" << path() << ": grasp point correspondences (paper Table 1), frame " << m->frame
+        << ", threshold t = " << m->threshold << " px (maximum deviation), mode " << mode.value_text() << "\n";
+    out << "  point  left grasp (x_l, y_l)      d_l   right grasp (x_r, y_r)      d_r         C  accepted  3-D point (m)\n";
+    for (size_t i = 0; i < m->points.size(); ++i) {
+      const PointMatch& p = m->points[i];
+      out << "  G" << i + 1 << "    " << std::fixed << std::setprecision(3) << std::setw(8) << p.left.x << " " << std::setw(8)
+          << p.left.y << "  " << std::setw(7) << p.d_l << "    " << std::setw(8) << p.right.x << " " << std::setw(8) << p.right.y
+          << "  " << std::setw(7) << p.d_r << "  " << std::setw(8) << std::setprecision(4) << p.cost << "  "
+          << (p.accepted ? "yes     " : "no      ") << std::setprecision(4) << "(" << p.X.x << ", " << p.X.y << ", " << p.X.z
+          << ")" << (p.accepted ? "" : std::string("  ") + to_string(p.status)) << "\n";
+    }
+    out << std::defaultfloat;
+  }
+
+ private:
+  StereoMatcher matcher_;
+  uint64_t last_ = 0;
+};
+
+}  // namespace mca::vision
+
+MCA_REGISTER_MODULE(mca::vision::ObjectFeaturesModule, "vision.ObjectFeatures",
+                    "segmentation, contour and grasp regions of one object: V = {glist, gparam, com} (eq. 1)")
+MCA_REGISTER_MODULE(mca::vision::GraspPlannerModule, "vision.GraspPlanner",
+                    "k-finger grasps by force closure with friction mu, ranked by quality (section 4.1)")
+MCA_REGISTER_MODULE(mca::vision::StereoMatcherModule, "vision.StereoMatcher",
+                    "grasp point correspondences along epipolar lines, d_l, d_r, C, 3-D points (eqs. 11-13)")
+MCA_REGISTER_BLACKBOARD_TYPE(mca::vision::ObjectFeatures, "object_features", "vision::ObjectFeatures (eq. 1's V)")
+MCA_REGISTER_BLACKBOARD_TYPE(mca::vision::GraspList, "grasp_candidates", "vision::GraspList: planned grasps, best first")
+MCA_REGISTER_BLACKBOARD_TYPE(mca::vision::StereoMatches, "stereo_matches", "vision::StereoMatches: correspondences per finger")
