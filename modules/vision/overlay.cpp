@@ -56,7 +56,7 @@ class Overlay : public Module {
     last_frame_ = frame;
     ++seen_;
     const int n = every_n();
-    if (n > 0 && (seen_ - 1) % uint64_t(n) != 0) return;
+    if (n == 0 || (seen_ - 1) % uint64_t(n) != 0) return;  // 0: only the last frame, at stop()
     if (pending_.load(std::memory_order_acquire) >= 0) {  // the writer is still busy
       so().set(kSkipped, so()[kSkipped] + 1);
       return;

@@ -141,7 +141,7 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   m.score = score;
   if (score < p.min_score) m.status = MatchStatus::kLowScore;
   if (p.lr_check && m.status == MatchStatus::kOk) {
-    std::vector<double> rt;
+    std::vector<double>& rt = back_tmpl_;
     if (sample(R, m.right, w, rt) && normalise(rt)) {
       const cv::Vec3d Ll = rig_.line_in_left(ur);
       double sc2 = 0;

@@ -66,7 +66,7 @@ class StereoMatcher {
   bool clip(const cv::Vec3d& line, cv::Size size, cv::Point2d& base, cv::Point2d& dir, double& lo, double& hi) const;
 
   StereoRig rig_;
-  std::vector<double> tmpl_, cand_, scores_;
+  std::vector<double> tmpl_, back_tmpl_, cand_, scores_;
 };
 
 }  // namespace mca::vision

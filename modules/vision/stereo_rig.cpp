@@ -1,5 +1,6 @@
 #include "vision/stereo_rig.h"
 
+#include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
 #include "mca/error.h"
@@ -171,11 +172,30 @@ void StereoRig::save(const std::string& path) const {
   fs << "R" << cv::Mat(R) << "T" << cv::Mat(T) << "E" << cv::Mat(E) << "F" << cv::Mat(F);
 }
 
+// Inverse of the distortion model by fixed-point iteration (as OpenCV does), without
+// allocating; rational and thin-prism models (more than 5 coefficients) use OpenCV.
 static cv::Point2d undistort(cv::Point2d p, const cv::Matx33d& K, const cv::Mat& D) {
   if (D.empty()) return p;
-  std::vector<cv::Point2d> in{p}, out;
-  cv::undistortPoints(in, out, cv::Mat(K), D, cv::noArray(), cv::Mat(K));
-  return out[0];
+  const double* d = D.ptr<double>();
+  if (D.cols > 5) {
+    std::vector<cv::Point2d> in{p}, out;
+    cv::undistortPoints(in, out, cv::Mat(K), D, cv::noArray(), cv::Mat(K));
+    return out[0];
+  }
+  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = D.cols > 4 ? d[4] : 0;
+  if (k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0) return p;
+  const double y0 = (p.y - K(1, 2)) / K(1, 1);
+  const double x0 = (p.x - K(0, 2) - K(0, 1) * y0) / K(0, 0);
+  double x = x0, y = y0;
+  for (int i = 0; i < 20; ++i) {
+    double r2 = x * x + y * y;
+    double icdist = 1.0 / (1 + ((k3 * r2 + k2) * r2 + k1) * r2);
+    double dx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    double dy = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    x = (x0 - dx) * icdist;
+    y = (y0 - dy) * icdist;
+  }
+  return {K(0, 0) * x + K(0, 1) * y + K(0, 2), K(1, 1) * y + K(1, 2)};
 }
 
 cv::Point2d StereoRig::undistort_left(cv::Point2d p) const { return undistort(p, M1, D1); }
@@ -185,18 +205,18 @@ cv::Vec3d StereoRig::line_in_right(cv::Point2d l) const { return normalise_line(
 cv::Vec3d StereoRig::line_in_left(cv::Point2d r) const { return normalise_line(F.t() * cv::Vec3d(r.x, r.y, 1)); }
 
 cv::Point3d StereoRig::triangulate(cv::Point2d l, cv::Point2d r) const {
-  // Linear triangulation (DLT): the null vector of the 4x4 system from both projections.
-  cv::Matx44d A;
+  // Linear triangulation (DLT): the null vector of the 4x4 system from both projections
+  // (fixed-size Eigen: no allocation in the loop).
+  Eigen::Matrix4d A;
   for (int j = 0; j < 4; ++j) {
     A(0, j) = l.x * P1(2, j) - P1(0, j);
     A(1, j) = l.y * P1(2, j) - P1(1, j);
     A(2, j) = r.x * P2(2, j) - P2(0, j);
     A(3, j) = r.y * P2(2, j) - P2(1, j);
   }
-  cv::SVD svd(cv::Mat(A), cv::SVD::FULL_UV);
-  cv::Mat X = svd.vt.row(3);
-  double w = X.at<double>(3);
-  return {X.at<double>(0) / w, X.at<double>(1) / w, X.at<double>(2) / w};
+  Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+  Eigen::Vector4d X = svd.matrixV().col(3);
+  return {X(0) / X(3), X(1) / X(3), X(2) / X(3)};
 }
 
 static cv::Point2d project(const cv::Point3d& p, const cv::Matx33d& K, const cv::Mat& D) {
