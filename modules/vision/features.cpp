@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
 
 namespace mca::vision {
 
@@ -80,11 +82,21 @@ ObjectFeatures features_from_polygon(const std::vector<cv::Point2d>& polygon, do
 }
 
 int FeatureExtractor::otsu(const cv::Mat& g) {
-  int hist[256] = {0};
+  // four partial histograms: consecutive equal pixels do not wait on each other's counts
+  int h4[4][256] = {{0}};
   for (int v = 0; v < g.rows; ++v) {
     const uchar* r = g.ptr<uchar>(v);
-    for (int u = 0; u < g.cols; ++u) ++hist[r[u]];
+    int u = 0;
+    for (; u + 4 <= g.cols; u += 4) {
+      ++h4[0][r[u]];
+      ++h4[1][r[u + 1]];
+      ++h4[2][r[u + 2]];
+      ++h4[3][r[u + 3]];
+    }
+    for (; u < g.cols; ++u) ++h4[0][r[u]];
   }
+  int hist[256];
+  for (int i = 0; i < 256; ++i) hist[i] = h4[0][i] + h4[1][i] + h4[2][i] + h4[3][i];
   double total = double(g.total()), sum = 0;
   for (int i = 0; i < 256; ++i) sum += i * double(hist[i]);
   double wb = 0, sb = 0, best = -1;
@@ -153,61 +165,65 @@ bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, Obje
   const int W = gray.cols, H = gray.rows;
   const int thr = p.threshold > 0 ? p.threshold : otsu(gray);
   out.threshold = thr;
-  // 1. threshold and connected components (4-connected); keep the largest
-  labels_.assign(size_t(W) * size_t(H), 0);
+  // 1. threshold and connected components (4-connected); keep the largest. The flood fill
+  //    clears the pixels it visits in binary_, so no label image is needed; the winner is
+  //    flooded once more into mask_.
+  cv::threshold(gray, binary_, thr, 1, p.dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY);
   stack_.resize(size_t(W) * size_t(H));
-  int best_label = 0, label = 0;
-  double best_area = 0;
-  double best_sx = 0, best_sy = 0;
-  int bx0 = 0, by0 = 0, bx1 = 0, by1 = 0;
-  auto fg = [&](int u, int v) { return p.dark_object ? gray.at<uchar>(v, u) <= thr : gray.at<uchar>(v, u) > thr; };
-  for (int v = 0; v < H; ++v)
+  double best_score = 0;
+  int best_seed = -1;
+  auto flood = [&](cv::Mat& img, int seed, uchar set_to, double& area, double& sx, double& sy, int& x0, int& y0, int& x1,
+                   int& y1) {
+    size_t top = 0;
+    stack_[top++] = seed;
+    uchar* d = img.data;
+    const uchar want = d[seed];
+    d[seed] = set_to;
+    area = sx = sy = 0;
+    x0 = x1 = seed % W, y0 = y1 = seed / W;
+    while (top) {
+      const int i = stack_[--top];
+      const int x = i % W, y = i / W;
+      area += 1, sx += x, sy += y;
+      if (x < x0) x0 = x;
+      if (x > x1) x1 = x;
+      if (y < y0) y0 = y;
+      if (y > y1) y1 = y;
+      if (x + 1 < W && d[i + 1] == want) d[i + 1] = set_to, stack_[top++] = i + 1;
+      if (x > 0 && d[i - 1] == want) d[i - 1] = set_to, stack_[top++] = i - 1;
+      if (y + 1 < H && d[i + W] == want) d[i + W] = set_to, stack_[top++] = i + W;
+      if (y > 0 && d[i - W] == want) d[i - W] = set_to, stack_[top++] = i - W;
+    }
+  };
+  CV_Assert(binary_.isContinuous());
+  double area, sxx, syy;
+  int x0, y0, x1, y1;
+  for (int v = 0; v < H; ++v) {
+    const uchar* row = binary_.ptr<uchar>(v);
     for (int u = 0; u < W; ++u) {
-      size_t i0 = size_t(v) * size_t(W) + size_t(u);
-      if (labels_[i0] || !fg(u, v)) continue;
-      ++label;
-      size_t top = 0;
-      stack_[top++] = int(i0);
-      labels_[i0] = label;
-      double area = 0, sx = 0, sy = 0;
-      int x0 = u, y0 = v, x1 = u, y1 = v;
-      while (top) {
-        int i = stack_[--top];
-        int x = i % W, y = i / W;
-        area += 1, sx += x, sy += y;
-        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-        const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-        for (const auto& d : nb) {
-          int xx = x + d[0], yy = y + d[1];
-          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
-          size_t j = size_t(yy) * size_t(W) + size_t(xx);
-          if (!labels_[j] && fg(xx, yy)) {
-            labels_[j] = label;
-            stack_[top++] = int(j);
-          }
-        }
-      }
+      // skip background eight pixels at a time
+      uint64_t word;
+      while (u + 8 <= W && (std::memcpy(&word, row + u, 8), word == 0)) u += 8;
+      if (u >= W) break;
+      if (!row[u]) continue;
+      const int seed = v * W + u;
+      flood(binary_, seed, 0, area, sxx, syy, x0, y0, x1, y1);
       // objects touching the image border are clipped: prefer those that do not
       bool border = x0 == 0 || y0 == 0 || x1 == W - 1 || y1 == H - 1;
       double score = border ? area * 1e-3 : area;
-      if (score > best_area) {
-        best_area = score;
-        best_label = label;
-        best_sx = sx, best_sy = sy;
-        bx0 = x0, by0 = y0, bx1 = x1, by1 = y1;
-        out.area = area;
-      }
+      if (score > best_score) best_score = score, best_seed = seed;
     }
-  if (!best_label || out.area < p.min_area_px) {
-    out.area = 0;
-    return false;
   }
-  out.bbox = cv::Rect(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
-  out.com = cv::Point2d(best_sx / out.area, best_sy / out.area);
+  if (best_seed < 0) return false;
+  cv::threshold(gray, mask_, thr, 1, p.dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY);
+  flood(mask_, best_seed, 2, area, sxx, syy, x0, y0, x1, y1);  // the object is 2 in mask_
+  if (area < p.min_area_px) return false;
+  out.area = area;
+  out.bbox = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  out.com = cv::Point2d(sxx / area, syy / area);
+  const int bx0 = x0, bx1 = x1, by0 = y0;
   // 2. Moore boundary tracing from the top-left pixel of the component
-  auto is_obj = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < W && y < H && labels_[size_t(y) * size_t(W) + size_t(x)] == best_label;
-  };
+  auto is_obj = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && mask_.data[y * W + x] == 2; };
   int sx = -1, sy = by0;
   for (int x = bx0; x <= bx1; ++x)
     if (is_obj(x, by0)) {

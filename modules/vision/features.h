@@ -52,8 +52,8 @@ class FeatureExtractor {
  private:
   int otsu(const cv::Mat& gray);
   void simplify(const std::vector<cv::Point>& c, double eps, std::vector<int>& keep);
-  cv::Mat binary_;
-  std::vector<int> labels_, stack_, keep_, dp_stack_;
+  cv::Mat binary_, mask_;
+  std::vector<int> stack_, keep_, dp_stack_;
   std::vector<char> marks_;
   std::vector<cv::Vec3d> lines_;
 };

@@ -82,12 +82,31 @@ double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool rig
   const int n = int(std::floor(hi - lo)) + 1;
   scores_.assign(size_t(n), -2.0);
   int best = -1;
+  const int h = w / 2;
+  const double count = double(w) * double(w);
   for (int k = 0; k < n; ++k) {
     cv::Point2d q = base + (lo + k) * dir;
     cv::Point2d qd = right_camera ? rig_.distort_right(q) : rig_.distort_left(q);
-    if (!sample(img, qd, w, cand_) || !normalise(cand_)) continue;
-    double s = 0;
-    for (size_t i = 0; i < tmpl.size(); ++i) s += tmpl[i] * cand_[i];
+    if (qd.x - h < 0 || qd.y - h < 0 || qd.x + h >= img.cols - 1 || qd.y + h >= img.rows - 1) continue;
+    // one pass: the template is zero-mean and unit-norm, so NCC = sum(t c) / sqrt(var(c) * n)
+    const int x0 = int(std::floor(qd.x)) - h, y0 = int(std::floor(qd.y)) - h;
+    const double fx = qd.x - std::floor(qd.x), fy = qd.y - std::floor(qd.y);
+    const double w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+    double stc = 0, sc = 0, scc = 0;
+    size_t i = 0;
+    for (int j = 0; j < w; ++j) {
+      const uchar* r0 = img.ptr<uchar>(y0 + j) + x0;
+      const uchar* r1 = r0 + img.step[0];
+      for (int u = 0; u < w; ++u, ++i) {
+        const double c = w00 * r0[u] + w01 * r0[u + 1] + w10 * r1[u] + w11 * r1[u + 1];
+        stc += tmpl[i] * c;
+        sc += c;
+        scc += c * c;
+      }
+    }
+    const double var = scc - sc * sc / count;
+    if (var < 1e-9) continue;
+    const double s = stc / std::sqrt(var);
     scores_[size_t(k)] = s;
     if (best < 0 || s > scores_[size_t(best)]) best = k;
   }

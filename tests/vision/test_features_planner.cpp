@@ -196,7 +196,9 @@ TEST(Planner, NonConvexShapesNeverGraspAcrossTheNotch) {
       plan_grasps(f, p, g);
       ASSERT_FALSE(g.empty()) << k;
       for (const auto& c : g) {
-        if (k == 2) EXPECT_TRUE(segment_inside(poly, c.points[0], c.points[1]));
+        if (k == 2) {
+          EXPECT_TRUE(segment_inside(poly, c.points[0], c.points[1]));
+        }
         for (int i = 0; k == 3 && i < 3; ++i) EXPECT_TRUE(segment_inside(poly, c.points[i], c.focus));
       }
     }

@@ -172,7 +172,9 @@ TEST(ContourMatching, MiscalibrationShowsInTheDeviations) {
     PointMatch pm = m.match_contour(lf, rf, g.p0 + 0.9 * (g.p1 - g.p0), int(r), mp);
     ++total;
     rejected += !pm.accepted;
-    if (!pm.accepted) EXPECT_EQ(pm.status, MatchStatus::kDeviation);
+    if (!pm.accepted) {
+      EXPECT_EQ(pm.status, MatchStatus::kDeviation);
+    }
   }
   EXPECT_GT(total, 0);
   EXPECT_GT(rejected, 0) << "a 40 px calibration error must push some points beyond t = 2 px";
