@@ -1,4 +1,4 @@
-add_executable(tools_tests test_mca_cli.cpp)
+add_executable(tools_tests test_mca_cli.cpp test_vision_cli.cpp)
 target_link_libraries(tools_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
                                                MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

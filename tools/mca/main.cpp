@@ -22,6 +22,9 @@ static const char* kUsage =
     "  graph CONFIG [-o FILE]     write the part's graph as Graphviz DOT (stdout by default)\n"
     "  modules [--plugin LIB] [TYPE]  list module types with vectors, parameters and blackboards\n"
     "  render-scene SCENE --out DIR   render a synthetic stereo scene to PNG pairs\n"
+    "  stereo-match --calib F --left L --right R (--points P | --detect N) --csv OUT\n"
+    "                             match points along epipolar lines (eqs. 11-13)\n"
+    "  calibrate (--list F | --left G --right G) --out F   stereo calibration from chessboards\n"
     "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
 
 static int check_or_graph(int argc, char** argv, bool graph) {
@@ -119,6 +122,8 @@ int main(int argc, char** argv) {
   if (cmd == "check") return check_or_graph(argc - 1, argv + 1, false);
   if (cmd == "graph") return check_or_graph(argc - 1, argv + 1, true);
   if (cmd == "render-scene") return mca::tool::render_scene(argc - 1, argv + 1);
+  if (cmd == "stereo-match") return mca::tool::stereo_match(argc - 1, argv + 1);
+  if (cmd == "calibrate") return mca::tool::calibrate(argc - 1, argv + 1);
   if (cmd == "modules") {
     std::string only;
     for (int i = 2; i < argc; ++i) {
