@@ -54,6 +54,9 @@ TEST(Calibrate, OpenCVChessboardPairsMatchOrBeatTheStereoCalibSample) {
   EXPECT_GT(epi, 0.0);
   EXPECT_LE(epi, 0.445);
   EXPECT_NE(r.out.find("pairs used 13, rejected 0"), std::string::npos);
+  double fdiff = number_after(r.out, "F (eqs. 6-8) vs stereoCalibrate's F: largest difference ");
+  EXPECT_GE(fdiff, 0.0);
+  EXPECT_LT(fdiff, 1e-9) << "our F from the calibration equals OpenCV's";
   for (const char* row : {"   d_l", "   d_r", "     C"}) EXPECT_NE(r.out.find(row), std::string::npos) << row;
   // the written file loads as a rig with a 9 cm-class baseline? (these pairs: about 3.3 squares)
   std::ifstream f(t.dir / "c.yml");

@@ -149,3 +149,32 @@ TEST(VisionPart, ImageSourceLoopsAndStops) {
     }
   }
 }
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+TEST(VisionPart, VideoFileSource) {
+  TempDir t;
+  ASSERT_EQ(run(std::string(MCA_TOOL) + " render-scene config/scenes/two_objects.yaml --frames 1 --out " + (t.dir / "p").string() +
+                " 2> /dev/null"), 0);
+  // an MJPEG AVI (OpenCV's built-in writer and reader) of 4 frames, each the left image
+  cv::Mat img = cv::imread((t.dir / "p" / "left_01.png").string(), cv::IMREAD_COLOR);
+  cv::VideoWriter w((t.dir / "clip.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, img.size());
+  ASSERT_TRUE(w.isOpened());
+  for (int i = 0; i < 4; ++i) w.write(img);
+  w.release();
+  LoadOptions o;
+  o.sets = {"vision.left.source=" + (t.dir / "clip.avi").string(), "vision.left.end=stop",
+            "vision.right.source=" + (t.dir / "clip.avi").string(), "vision.overlay.output_dir=" + (t.dir / "ov").string()};
+  auto part = load_part(resolve_data_path("config/stereo_files.yaml"), o);
+  part->use_sim_clock(true);
+  part->start();
+  part->run_for(std::chrono::milliseconds(700));
+  part->stop();
+  const Module& left = part->get("vision.left");
+  EXPECT_EQ(left.so()[*left.so().find("frame")], 4.0);
+  EXPECT_EQ(left.so()[*left.so().find("ended")], 1.0);
+  EXPECT_EQ(left.so()[*left.so().find("width")], 640.0);
+  const Module& lf = part->get("vision.left_features");
+  EXPECT_EQ(lf.so()[*lf.so().find("found")], 1.0) << "the decoded frames show the object";
+}

@@ -320,6 +320,11 @@ int calibrate(int argc, char** argv) {
     rig.T = cv::Vec3d(T.at<double>(0), T.at<double>(1), T.at<double>(2));
     rig.derive();  // F from eqs. 6-8
     rig.save(out);
+    // F of eqs. 6-8 against stereoCalibrate's own F (both scaled to unit norm, same sign)
+    cv::Matx33d Fcv(F);
+    Fcv *= 1.0 / cv::norm(Fcv);
+    if (Fcv(2, 2) < 0) Fcv *= -1.0;
+    const double f_diff = cv::norm(Fcv - rig.F, cv::NORM_INF);
     // epipolar distances of all corners, on undistorted points (eq. 12, 13)
     std::vector<double> dl, dr, cost, sum;
     int over = 0;
@@ -350,7 +355,9 @@ int calibrate(int argc, char** argv) {
     row("d_l", dl);
     row("d_r", dr);
     row("C", cost);
-    std::cout << over << " corners with d_l or d_r above " << threshold << " px\nwrote " << out << "\n";
+    std::cout << over << " corners with d_l or d_r above " << threshold << " px\n";
+    std::cout << std::scientific << std::setprecision(2) << "F (eqs. 6-8) vs stereoCalibrate's F: largest difference "
+              << f_diff << " (unit-norm matrices)\nwrote " << out << "\n";
     return 0;
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
