@@ -545,6 +545,7 @@ void Part::start() {
     }
   });
   running_ = true;
+  for (auto& l : loops_) l->set_simulated(sim_clock_);
   if (sim_clock_) {
     sim_next_.assign(loops_.size(), sim_now_);
     return;

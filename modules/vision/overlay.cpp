@@ -2,7 +2,8 @@
 // contour, grasp regions, the centre of mass, grasp points, their epipolar lines in the
 // right image and the matched right points. The loop thread only draws into preallocated
 // canvases; a writer thread of the module encodes and writes the files, so the loop never
-// waits for the disk (a frame is skipped, and counted, while the writer is busy).
+// waits for the disk (a frame is skipped, and counted, while the writer is busy). Under
+// the simulated clock the files are written synchronously, every selected frame.
 #include <atomic>
 #include <condition_variable>
 #include <filesystem>
@@ -57,6 +58,12 @@ class Overlay : public Module {
     ++seen_;
     const int n = every_n();
     if (n == 0 || (seen_ - 1) % uint64_t(n) != 0) return;  // 0: only the last frame, at stop()
+    if (simulated_clock()) {  // virtual time: write now, so that no frame depends on the disk's speed
+      draw(canvas_[0], frame);
+      write(canvas_[0], frame);
+      so().set(kWritten, so()[kWritten] + 1);
+      return;
+    }
     if (pending_.load(std::memory_order_acquire) >= 0) {  // the writer is still busy
       so().set(kSkipped, so()[kSkipped] + 1);
       return;
@@ -93,11 +100,15 @@ class Overlay : public Module {
         wake_.wait_for(l, std::chrono::milliseconds(50));
         continue;
       }
-      char name[64];
-      std::snprintf(name, sizeof name, "overlay_%06llu.png", (unsigned long long)numbers_[k]);
-      cv::imwrite((fs::path(dir_) / name).string(), canvas_[k]);
+      write(canvas_[k], numbers_[k]);
       pending_.store(-1, std::memory_order_release);
     }
+  }
+
+  void write(const cv::Mat& canvas, uint64_t frame) {
+    char name[64];
+    std::snprintf(name, sizeof name, "overlay_%06llu.png", (unsigned long long)frame);
+    cv::imwrite((fs::path(dir_) / name).string(), canvas);
   }
 
   void draw(cv::Mat& canvas, uint64_t frame) {

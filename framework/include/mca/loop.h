@@ -73,6 +73,7 @@ class Loop {
   void add_incoming(EdgeCopy* e) { incoming_.push_back(e); }
   void add_observer(Observer* o) { observers_.push_back(o); }
   CommandQueue& commands() { return commands_; }
+  void set_simulated(bool on) { ctx_.simulated = on; }
 
   // One full cycle at scheduled time `t` (real-time safe).
   void run_cycle(TimePoint t);

@@ -36,6 +36,7 @@ struct CycleContext {
   Duration period{0};    // the loop's period
   uint64_t cycle = 0;    // cycle number, 0-based
   bool time_hooks = false;
+  bool simulated = false;  // virtual time: the part runs single-threaded and deterministically
 };
 
 struct HookStats {           // (every hook runs once per cycle of its loop)
@@ -84,6 +85,9 @@ class Module {
   Duration period() const { return ctx_ ? ctx_->period : Duration(0); }
   double dt() const { return to_seconds(period()); }
   uint64_t cycle() const { return ctx_ ? ctx_->cycle : 0; }
+  // True under the simulated clock: a module doing I/O may then work synchronously, so
+  // that results do not depend on the speed of the machine.
+  bool simulated_clock() const { return ctx_ && ctx_->simulated; }
 
   // ---- hooks --------------------------------------------------------------------------
   virtual void configure() {}
