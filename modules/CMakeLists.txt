@@ -2,4 +2,6 @@
 # them with mca_link_modules() (see the top-level CMakeLists.txt).
 add_subdirectory(control)
 add_subdirectory(vision)
+add_subdirectory(tactile)
+add_subdirectory(grasp)
 add_subdirectory(sim)

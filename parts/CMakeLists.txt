@@ -1,5 +1,9 @@
 # Part executables: thin mains that link the module libraries and default to a config.
+set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 add_executable(axis_part axis_part.cpp)
 target_link_libraries(axis_part PRIVATE mcakit::framework)
-mca_link_modules(axis_part mcakit_control mcakit_vision mcakit_sim)
-install(TARGETS axis_part RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+mca_link_modules(axis_part ${MCA_ALL_MODULES})
+add_executable(grasp_part grasp_part.cpp)
+target_link_libraries(grasp_part PRIVATE mcakit::framework)
+mca_link_modules(grasp_part ${MCA_ALL_MODULES})
+install(TARGETS axis_part grasp_part RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

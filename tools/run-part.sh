@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 tools/setup.sh
 tools/build.sh > build.log 2>&1 || { tail -50 build.log; exit 1; }
 if [ $# -eq 0 ]; then set -- --duration 5s; fi
-exec build/parts/axis_part config/axis_part.yaml "$@"
+exec build/parts/grasp_part config/grasp_part.yaml "$@"

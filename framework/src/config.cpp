@@ -85,7 +85,7 @@ struct Loader {
     }
     if (root.IsNull()) throw ConfigError(SourceLocation{file, 1, 1}, "the file is empty; expected at least 'loops:' and 'groups:'");
     expect_map(file, root, "the top level of a part config");
-    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges"},
+    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params"},
                "the part config");
     active.insert(canon);
     if (YAML::Node inc = root["include"]) {
@@ -356,6 +356,13 @@ struct Loader {
       }
     for (const Doc& d : docs)
       if (YAML::Node e = d.root["edges"]) edges(d.file, e, part->root(), "the part");
+    // part-level parameter settings ("group.module.param": value), e.g. for included groups
+    for (const Doc& d : docs)
+      if (YAML::Node ps = d.root["params"]) {
+        expect_map(d.file, ps, "'params' (group.module.param: value)");
+        for (auto it = ps.begin(); it != ps.end(); ++it)
+          part->set_initial_parameter(it->first.Scalar(), scalar(d.file, it->second, "a parameter value"), at(d.file, it->second));
+      }
     return part;
   }
 };

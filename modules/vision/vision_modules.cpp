@@ -149,7 +149,7 @@ class GraspPlannerModule : public Module {
 
 class StereoMatcherModule : public Module {
  public:
-  enum SO : size_t { kAccepted, kTotalCost, kFrame, kPerFinger };  // then 9 per finger
+  enum SO : size_t { kAccepted, kTotalCost, kFrame, kWidth, kPerFinger };  // then 9 per finger
   static constexpr size_t kFields = 9;  // ur vr d_l d_r cost ok X Y Z
   BlackboardReader<cv::Mat> left_image{this, "left_image"};
   BlackboardReader<cv::Mat> right_image{this, "right_image"};
@@ -171,7 +171,8 @@ class StereoMatcherModule : public Module {
   StereoMatcherModule() {
     std::vector<ElementSpec> e = {{"accepted", "", 0, "accepted grasp points"},
                                   {"total_cost", "px^2", 0, "sum of C over the points (eq. 13)"},
-                                  {"frame", "", 0, "image sequence number"}};
+                                  {"frame", "", 0, "image sequence number"},
+                                  {"width", "m", 0, "distance of the first two 3-D grasp points"}};
     for (int i = 0; i < 3; ++i) {
       std::string s = std::to_string(i);
       for (const char* f : {"ur", "vr", "d_l", "d_r", "cost", "ok", "X", "Y", "Z"})
@@ -234,6 +235,7 @@ class StereoMatcherModule : public Module {
       }
     }
     so().set(kAccepted, accepted);
+    so().set(kWidth, out.points.size() >= 2 ? cv::norm(out.points[0].X - out.points[1].X) : 0.0);
     so().set(kTotalCost, total);
     so().set(kFrame, double(out.frame));
   }

@@ -102,6 +102,17 @@ TEST(Config, SetOverridesParameters) {
   EXPECT_EQ(part->find("axis.pid")->find_parameter("kp")->value_text(), "7");
 }
 
+TEST(Config, PartLevelParamsSetIncludedModules) {
+  TempDir t;
+  t.write("base.yaml", kGood);
+  auto part = load_part(t.write("p.yaml", "include: base.yaml\nparams: {axis.plant.mass: 4.5}\n"));
+  EXPECT_EQ(part->find("axis.plant")->find_parameter("mass")->value_text(), "4.5");
+  LoadOptions o;
+  o.sets = {"axis.plant.mass=5.5"};  // --set comes last
+  auto p2 = load_part((t.dir / "p.yaml").string(), o);
+  EXPECT_EQ(p2->find("axis.plant")->find_parameter("mass")->value_text(), "5.5");
+}
+
 TEST(Config, IncludesMergeSectionsRelativeToTheFile) {
   TempDir t;
   fs::create_directories(t.dir / "sub");
@@ -228,6 +239,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"empty_file", "", {"part.yaml:1:1", "the file is empty"}},
         BadCase{"unknown_top_level_key", "loops: {l: {period: 1ms}}\ngropus: {}\n",
                 {"part.yaml:2:", "unknown key 'gropus' in the part config; known: part, include"}},
+        BadCase{"part_params_unknown", std::string(kGood) + "params: {axis.plant.weight: 3}\n",
+                {"part.yaml:13:", "unknown parameter 'weight' of module 'axis.plant' (sim.Axis1D)"}},
         BadCase{"include_cycle", "include: a.yaml\n", {"include cycle"}, {}, {{"a.yaml", "include: part.yaml\n"}}},
         BadCase{"input_as_source",
                 with_groups("  g:\n    loop: fast\n    modules:\n      a: {type: control.Pid}\n      b: {type: control.Pid}\n"

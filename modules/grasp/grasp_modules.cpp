@@ -1,0 +1,328 @@
+// The grasp layer as modules:
+//  - grasp.TactileVisualMatcher (section 4.2): on request, back-projects each pad's contact
+//    cells S through TtoH (eqs. 9-10, from the frames) into the left image and matches them
+//    with the visual grasp region V around the planned grasp point by the Hausdorff distance
+//    (eq. 14), searching the offset over a 7 x 7 window; the offset is the grasp error.
+//  - grasp.Controller (section 4.3, conclusion): a small state machine that closes the
+//    gripper, verifies the contacts, corrects the finger positions while the error exceeds
+//    the tolerance, re-measures when the match is outside the margin, holds or fails.
+#include <iomanip>
+#include <ostream>
+
+#include "grasp/frames.h"
+#include "grasp/hausdorff.h"
+#include "grasp/similarity.h"
+#include "mca/config.h"
+#include "mca/registry.h"
+#include "vision/stereo_rig.h"
+
+namespace mca::grasp {
+
+constexpr int kPadRows = 7, kPadCols = 8, kPadCells = kPadRows * kPadCols;
+
+// ---- grasp.TactileVisualMatcher ------------------------------------------------------------
+
+class TactileVisualMatcher : public Module {
+ public:
+  // SI: 112 cells (finger 0 then 1, row-major), then the plan from the vision loop.
+  enum SI : size_t { kCells = 0, kPlanOk = 2 * kPadCells, kMeasure, kPlan };  // kPlan: 7 per finger: gu gv X Y Z (2 unused)
+  static constexpr size_t kPlanFields = 5;
+  enum SO : size_t { kValid, kSeq, kCu, kCv, kError, kFinger0 };  // then 6 per finger
+  static constexpr size_t kFingerFields = 6;  // cu cv error hausdorff at_border contact
+
+  Parameter<std::string> calibration{this, "calibration", "config/calib/sim_rig.yaml", ParamInfo().describe("stereo calibration (for K of the left camera)")};
+  Parameter<std::string> frames{this, "frames", "config/frames/grasp_frames.yaml", ParamInfo().describe("frames file: WCS->HCS, GCS->TCS")};
+  Parameter<int> window{this, "window", 7, ParamInfo().range(3, 31).describe("search window (odd, px)").runtime()};
+  Parameter<double> threshold{this, "threshold", 50, ParamInfo().range(0, 4095).describe("contact threshold (counts)").runtime()};
+  Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
+
+  TactileVisualMatcher() {
+    std::vector<ElementSpec> si;
+    for (int f = 0; f < 2; ++f)
+      for (int r = 0; r < kPadRows; ++r)
+        for (int c = 0; c < kPadCols; ++c) si.push_back({"f" + std::to_string(f) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+    si.push_back({"plan_ok", "", 0, "grasp points matched in both images"});
+    si.push_back({"measure", "", 0, "measurement request counter"});
+    for (int f = 0; f < 2; ++f)
+      for (const char* n : {"gu", "gv", "X", "Y", "Z"}) si.push_back({std::string(n) + std::to_string(f), "", 0, ""});
+    declare(VectorKind::kSI, si);
+    std::vector<ElementSpec> so = {{"valid", "", 0, "1 when both pads matched"},
+                                   {"seq", "", 0, "measurements done (answers 'measure')"},
+                                   {"cu", "mm", 0, "mean contact offset along the object (pad x)"},
+                                   {"cv", "mm", 0, "mean contact offset downwards (pad y)"},
+                                   {"error", "mm", 0, "grasp error: |mean contact offset|"}};
+    for (int f = 0; f < 2; ++f)
+      for (const char* n : {"cu", "cv", "error", "hausdorff", "at_border", "contact"})
+        so.push_back({std::string(n) + std::to_string(f), n[0] == 'h' ? "px" : (n[0] == 'a' || n[1] == 'o' ? "" : "mm"), 0, ""});
+    declare(VectorKind::kSO, so);
+  }
+  void configure() override {
+    K_ = vision::StereoRig::load(resolve_data_path(calibration())).M1;
+    frames_ = Frames::load(resolve_data_path(frames()));
+  }
+  void sense() override {
+    const double request = si()[kMeasure];
+    if (request == last_request_) return;
+    last_request_ = request;
+    bool valid = si()[kPlanOk] >= 2;
+    double su = 0, sv = 0;
+    Eigen::Vector3d P[2];
+    for (int f = 0; f < 2; ++f) {
+      const size_t b = kPlan + size_t(f) * kPlanFields;
+      P[f] = Eigen::Vector3d(si()[b + 2], si()[b + 3], si()[b + 4]);
+    }
+    // the gripper frame from the plan: x closing line (horizontal), z the table normal
+    const Eigen::Vector3d z = frames_.table_normal_in_head();
+    Eigen::Vector3d x = P[1] - P[0];
+    x -= x.dot(z) * z;
+    if (x.norm() < 1e-6) valid = false;
+    x.normalize();
+    const Eigen::Vector3d y = z.cross(x);
+    for (int f = 0; f < 2 && valid; ++f) {
+      Eigen::Isometry3d hcs_gcs = Eigen::Isometry3d::Identity();
+      hcs_gcs.linear().col(0) = x;
+      hcs_gcs.linear().col(1) = y;
+      hcs_gcs.linear().col(2) = z;
+      hcs_gcs.translation() = P[f];
+      const Similarity2 tth = tactile_to_image(frames_.hcs_tcs(hcs_gcs, f), K_);  // TtoH, eq. 10
+      // S: contact cells in the image; V: the grasp region around the planned point
+      size_t ns = 0;
+      cv::Point2d mean;
+      for (int r = 0; r < kPadRows; ++r)
+        for (int c = 0; c < kPadCols; ++c) {
+          if (!(si()[size_t(f * kPadCells + r * kPadCols + c)] > threshold())) continue;
+          cv::Point2d pad((c - (kPadCols - 1) / 2.0) * pitch_mm(), (r - (kPadRows - 1) / 2.0) * pitch_mm());
+          S_[ns] = tth.apply(pad);
+          mean += S_[ns++];
+        }
+      const size_t o = kFinger0 + size_t(f) * kFingerFields;
+      so().set(o + 5, ns > 0);
+      if (!ns) {
+        valid = false;
+        break;
+      }
+      mean *= 1.0 / double(ns);
+      const cv::Point2d g(si()[kPlan + size_t(f) * kPlanFields], si()[kPlan + size_t(f) * kPlanFields + 1]);
+      const cv::Point2d dir = tth.apply_vector({1, 0}) * (1.0 / tth.s);  // pad x in the image
+      double extent = 0;
+      for (size_t i = 0; i < ns; ++i) extent = std::max(extent, std::abs((S_[i] - mean).dot(dir)));
+      extent = std::max(extent, 0.5 * pitch_mm() * tth.s);
+      size_t nv = 0;
+      const int kmax = int(std::min<double>(extent / 0.5, double(kMaxV / 2 - 1)));
+      for (int k = -kmax; k <= kmax; ++k) V_[nv++] = g + (0.5 * k) * dir;
+      OffsetMatch m = search_offset(S_, ns, V_, nv, window() / 2, 1.0);
+      // S + offset = V: the contact sits at -offset from the planned point, in pad mm
+      const Similarity2 inv = tth.inverse();
+      const cv::Point2d c = inv.apply_vector(-m.offset);
+      so().set(o + 0, c.x);
+      so().set(o + 1, c.y);
+      so().set(o + 2, std::hypot(c.x, c.y));
+      so().set(o + 3, m.distance);
+      so().set(o + 4, m.at_border);
+      su += c.x;
+      sv += c.y;
+    }
+    so().set(kValid, valid);
+    if (valid) {
+      so().set(kCu, su / 2);
+      so().set(kCv, sv / 2);
+      so().set(kError, std::hypot(su / 2, sv / 2));
+    }
+    so().set(kSeq, request);
+  }
+
+ private:
+  static constexpr size_t kMaxV = 512;
+  cv::Matx33d K_;
+  Frames frames_;
+  cv::Point2d S_[kPadCells];
+  cv::Point2d V_[kMaxV];
+  double last_request_ = 0;
+};
+
+// ---- grasp.Controller --------------------------------------------------------------------
+
+class Controller : public Module {
+ public:
+  enum class State { kWaitPlan = 0, kApproach, kContact, kVerify, kCorrect, kHold, kFail };
+  static const char* name_of(State s) {
+    static const char* n[] = {"wait-plan", "approach", "contact", "verify", "correct", "hold", "fail"};
+    return n[int(s)];
+  }
+  enum SI : size_t { kPlanOk, kWidth, kForce0, kForce1, kContact0, kContact1, kOpening, kPosU, kPosV,
+                     kMatchValid, kMatchSeq, kCu, kCv, kError, kBorder0, kBorder1, kHd0, kHd1 };
+  enum CO : size_t { kOpeningCmd, kPosUCmd, kPosVCmd, kMeasureCmd };
+  enum SO : size_t { kState, kGraspError, kCorrections, kRemeasures, kStateTime };
+
+  Parameter<double> target_force{this, "target_force", 3.0, ParamInfo().min(0).unit("N").describe("grip force to hold").runtime()};
+  Parameter<double> contact_force{this, "contact_force", 0.3, ParamInfo().min(0).unit("N").describe("force that counts as contact").runtime()};
+  Parameter<double> tolerance_mm{this, "tolerance_mm", 1.0, ParamInfo().min(0).unit("mm").describe("grasp error to accept").runtime()};
+  Parameter<double> margin_px{this, "margin_px", 6.0, ParamInfo().min(0).unit("px").describe("a match worse than this is re-measured").runtime()};
+  Parameter<double> max_step_mm{this, "max_step_mm", 4.0, ParamInfo().min(0.1).unit("mm").describe("largest correction per step").runtime()};
+  Parameter<double> clearance_mm{this, "clearance_mm", 10.0, ParamInfo().min(0).unit("mm").describe("pre-grasp opening beyond the object").runtime()};
+  Parameter<double> release_mm{this, "release_mm", 1.5, ParamInfo().min(0).unit("mm").describe("opening while correcting").runtime()};
+  Parameter<double> close_speed{this, "close_speed", 40.0, ParamInfo().min(0.1).unit("mm/s").describe("approach speed").runtime()};
+  Parameter<double> force_gain{this, "force_gain", 10.0, ParamInfo().min(0).unit("mm/(N s)").describe("opening change per force error").runtime()};
+  Parameter<double> settle_s{this, "settle_s", 0.05, ParamInfo().min(0).unit("s").describe("contact settling before measuring").runtime()};
+  Parameter<double> max_overtravel_mm{this, "max_overtravel_mm", 8.0, ParamInfo().min(0).unit("mm").describe("closing this far past the object without contact fails").runtime()};
+  Parameter<int> max_remeasures{this, "max_remeasures", 5, ParamInfo().min(0).describe("failed measurements before 'fail'").runtime()};
+  Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
+
+  Controller() {
+    declare(VectorKind::kSI, {{"plan_ok", "", 0, "accepted stereo grasp points"},
+                              {"width", "m", 0, "object width along the grasp line (vision)"},
+                              {"force0", "N", 0, ""}, {"force1", "N", 0, ""},
+                              {"contact0", "", 0, ""}, {"contact1", "", 0, ""},
+                              {"opening", "mm", 0, "measured opening"},
+                              {"pos_u", "mm", 0, "measured lateral position"},
+                              {"pos_v", "mm", 0, "measured vertical position"},
+                              {"match_valid", "", 0, ""}, {"match_seq", "", 0, ""},
+                              {"cu", "mm", 0, "contact offset along the object"},
+                              {"cv", "mm", 0, "contact offset downwards"},
+                              {"error", "mm", 0, "measured grasp error"},
+                              {"at_border0", "", 0, ""}, {"at_border1", "", 0, ""},
+                              {"hausdorff0", "px", 0, ""}, {"hausdorff1", "px", 0, ""}});
+    declare(VectorKind::kCO, {{"opening", "mm", 110, "opening command"},
+                              {"pos_u", "mm", 0, "lateral position command"},
+                              {"pos_v", "mm", 0, "vertical position command"},
+                              {"measure", "", 0, "measurement request counter"}});
+    declare(VectorKind::kSO, {{"state", "", 0, "0 wait-plan 1 approach 2 contact 3 verify 4 correct 5 hold 6 fail"},
+                              {"grasp_error", "mm", 0, "last measured grasp error"},
+                              {"corrections", "", 0, ""},
+                              {"remeasures", "", 0, ""},
+                              {"state_time", "s", 0, "time in the current state"}});
+  }
+  void configure() override { trace_.reserve(kTraceMax); }
+  void start() override {
+    state_ = State::kWaitPlan;
+    opening_ = max_opening_mm();
+    pos_u_ = pos_v_ = 0;
+    measure_ = 0;
+    corrections_ = remeasures_ = 0;
+    since_ = now();
+    trace_.clear();
+    error_ = -1;
+    started_ = false;
+  }
+  void sense() override {
+    so().set(kState, double(int(state_)));
+    so().set(kStateTime, to_seconds(now() - since_));
+  }
+  void control() override {
+    if (!started_) {
+      started_ = true;
+      t0_ = now();
+      since_ = now();
+    }
+    const double h = dt();
+    const double force = 0.5 * (si()[kForce0] + si()[kForce1]);
+    const bool both = si()[kContact0] > 0 && si()[kContact1] > 0 && si()[kForce0] >= contact_force() && si()[kForce1] >= contact_force();
+    const double width_mm = si()[kWidth] * 1000.0;
+    auto regulate = [&] { opening_ -= force_gain() * (target_force() - force) * h; };
+    switch (state_) {
+      case State::kWaitPlan:
+        opening_ = max_opening_mm();
+        if (si()[kPlanOk] >= 2 && width_mm > 1) {
+          opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
+          go(State::kApproach);
+        }
+        break;
+      case State::kApproach:
+        opening_ -= close_speed() * h;
+        if (both) go(State::kContact);
+        else if (opening_ < width_mm - max_overtravel_mm() || opening_ <= 0) go(State::kFail);
+        break;
+      case State::kContact:
+        regulate();
+        if (!both && to_seconds(now() - since_) > 0.5) go(State::kFail);
+        else if (std::abs(force - target_force()) < 0.2 * target_force() && to_seconds(now() - since_) >= settle_s()) {
+          measure_ += 1;
+          go(State::kVerify);
+        }
+        break;
+      case State::kVerify:
+        regulate();
+        if (si()[kMatchSeq] != measure_) break;  // waiting for the answer
+        if (si()[kMatchValid] < 1) {
+          if (++remeasures_ > max_remeasures()) go(State::kFail);
+          else go(State::kContact);
+          break;
+        }
+        error_ = si()[kError];
+        record();
+        if (error_ <= tolerance_mm()) {
+          go(State::kHold);
+        } else if (si()[kHd0] > margin_px() || si()[kHd1] > margin_px()) {
+          if (++remeasures_ > max_remeasures()) go(State::kFail);
+          else go(State::kContact);  // the match is outside the margin: measure again
+        } else {
+          // move the pads onto the contacts (bounded step), released a little
+          double du = si()[kCu], dv = si()[kCv], n = std::hypot(du, dv);
+          double k = n > max_step_mm() ? max_step_mm() / n : 1.0;
+          target_u_ = pos_u_ + k * du;
+          target_v_ = pos_v_ + k * dv;
+          opening_ += release_mm();
+          ++corrections_;
+          go(State::kCorrect);
+        }
+        break;
+      case State::kCorrect: {
+        pos_u_ = target_u_;
+        pos_v_ = target_v_;
+        if (std::abs(si()[kPosU] - target_u_) < 0.05 && std::abs(si()[kPosV] - target_v_) < 0.05) go(State::kApproach);
+        break;
+      }
+      case State::kHold:
+        regulate();
+        if (!both) go(State::kFail);
+        break;
+      case State::kFail:
+        opening_ = max_opening_mm();
+        break;
+    }
+    opening_ = std::clamp(opening_, 0.0, max_opening_mm());
+    co().set(kOpeningCmd, opening_);
+    co().set(kPosUCmd, pos_u_);
+    co().set(kPosVCmd, pos_v_);
+    co().set(kMeasureCmd, measure_);
+    so().set(kGraspError, error_);
+    so().set(kCorrections, corrections_);
+    so().set(kRemeasures, remeasures_);
+  }
+  void report(std::ostream& out) const override {
+    out << "\n" << path() << ": grasp controller ended in '" << name_of(state_) << "' after " << corrections_
+        << " correction(s) and " << remeasures_ << " re-measurement(s)\n  grasp error over time:\n";
+    out << "     time (s)   error (mm)   contact offset u, v (mm)\n";
+    for (const auto& t : trace_)
+      out << std::fixed << std::setprecision(3) << "  " << std::setw(10) << t.time << "  " << std::setw(10) << t.error
+          << "    " << std::setw(7) << t.cu << ", " << std::setw(7) << t.cv << "\n";
+    out << std::defaultfloat;
+  }
+  State state() const { return state_; }
+
+ private:
+  void go(State s) {
+    state_ = s;
+    since_ = now();
+  }
+  void record() {
+    if (trace_.size() < kTraceMax) trace_.push_back({to_seconds(now() - t0_), error_, si()[kCu], si()[kCv]});
+  }
+  struct TracePoint {
+    double time, error, cu, cv;
+  };
+  static constexpr size_t kTraceMax = 256;
+  State state_ = State::kWaitPlan;
+  double opening_ = 0, pos_u_ = 0, pos_v_ = 0, target_u_ = 0, target_v_ = 0, measure_ = 0, error_ = -1;
+  int corrections_ = 0, remeasures_ = 0;
+  TimePoint since_{0}, t0_{0};
+  bool started_ = false;
+  std::vector<TracePoint> trace_;
+};
+
+}  // namespace mca::grasp
+
+MCA_REGISTER_MODULE(mca::grasp::TactileVisualMatcher, "grasp.TactileVisualMatcher",
+                    "Hausdorff matching (eq. 14) of back-projected tactile contacts with the visual grasp region")
+MCA_REGISTER_MODULE(mca::grasp::Controller, "grasp.Controller",
+                    "grasp state machine: approach, contact, verify, correct, hold, fail")

@@ -1,0 +1,84 @@
+#include "grasp/hausdorff.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace mca::grasp {
+
+namespace {
+double d2(cv::Point2d a, cv::Point2d b) {
+  double x = a.x - b.x, y = a.y - b.y;
+  return x * x + y * y;
+}
+}  // namespace
+
+double directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d off) {
+  if (ns == 0) return 0;
+  if (nv == 0) return std::numeric_limits<double>::infinity();
+  double worst = 0;  // squared
+  for (size_t i = 0; i < ns; ++i) {
+    const cv::Point2d s = S[i] + off;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < nv; ++j) {
+      double d = d2(s, V[j]);
+      if (d < best) {
+        best = d;
+        if (best <= worst) break;  // early exit: this s cannot raise the maximum
+      }
+    }
+    worst = std::max(worst, best);
+  }
+  return std::sqrt(worst);
+}
+
+double hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d off) {
+  return std::max(directed_hausdorff(S, ns, V, nv, off), directed_hausdorff(V, nv, S, ns, -off));
+}
+
+double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, double fraction,
+                                  double* scratch, cv::Point2d off) {
+  if (ns == 0) return 0;
+  if (nv == 0) return std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < ns; ++i) {
+    const cv::Point2d s = S[i] + off;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < nv; ++j) best = std::min(best, d2(s, V[j]));
+    scratch[i] = best;
+  }
+  size_t k = size_t(std::ceil(std::clamp(fraction, 0.0, 1.0) * double(ns)));
+  k = std::clamp<size_t>(k, 1, ns);
+  std::nth_element(scratch, scratch + (k - 1), scratch + ns);
+  return std::sqrt(scratch[k - 1]);
+}
+
+OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half, double step) {
+  OffsetMatch best;
+  best.distance = std::numeric_limits<double>::infinity();
+  int bi = 0, bj = 0;
+  for (int j = -half; j <= half; ++j)
+    for (int i = -half; i <= half; ++i) {
+      cv::Point2d off(i * step, j * step);
+      double h = hausdorff(S, ns, V, nv, off);
+      if (h < best.distance - 1e-12) {
+        best.distance = h;
+        best.offset = off;
+        bi = i, bj = j;
+      }
+    }
+  best.at_border = std::abs(bi) == half || std::abs(bj) == half;
+  // refine in quarter steps around the best grid offset
+  const cv::Point2d c = best.offset;
+  for (int j = -4; j <= 4; ++j)
+    for (int i = -4; i <= 4; ++i) {
+      cv::Point2d off = c + cv::Point2d(i * step / 4, j * step / 4);
+      double h = hausdorff(S, ns, V, nv, off);
+      if (h < best.distance - 1e-12) {
+        best.distance = h;
+        best.offset = off;
+      }
+    }
+  return best;
+}
+
+}  // namespace mca::grasp

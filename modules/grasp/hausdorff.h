@@ -1,0 +1,31 @@
+// Hausdorff distances between point sets (paper section 4.2, eq. 14, after Huttenlocher,
+// Klanderman and Rucklidge 1993):
+//   directed   h(S, V) = max_{s in S} min_{v in V} ||s - v||
+//   symmetric  H(S, V) = max(h(S, V), h(V, S))
+//   partial    h_f(S, V) = the K-th smallest of the min-distances, K = ceil(f |S|): robust to
+//              a fraction 1 - f of outliers (f = 1 gives h)
+// All exact by definition (with Huttenlocher's early exit, which never changes the result),
+// and a search of the offset t of S over a window that minimises H(S + t, V).
+#pragma once
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace mca::grasp {
+
+double directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d offset = {});
+double hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d offset = {});
+// `scratch` must hold at least ns doubles (no allocation).
+double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, double fraction,
+                                  double* scratch, cv::Point2d offset = {});
+
+struct OffsetMatch {
+  cv::Point2d offset;    // added to S
+  double distance = 0;   // H(S + offset, V)
+  bool at_border = false;  // the best offset lies on the window's edge: the true one may be outside
+};
+
+// Tries offsets k * step for k in [-half, half] in both axes (half = 3, step = 1: the paper's
+// 7 x 7 window), then refines around the best in steps of step / 4.
+OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half = 3, double step = 1.0);
+
+}  // namespace mca::grasp

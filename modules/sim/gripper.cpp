@@ -1,0 +1,120 @@
+// sim.Gripper: the simulated parallel two-finger gripper of the paper (Fig. 3) with its
+// tactile sensors: two modules of 4 x 7 cells per finger (a pad of 8 columns x 7 rows, 3.8 mm
+// pitch), 12-bit values, 112 cells in all. The mock plant of the hand loop.
+//
+// Model (documented in README, "The simulated gripper"): the opening and the gripper's
+// position along the object (pad x: lateral, pad y: downwards, mm, relative to the planned
+// grasp) follow their commands with rate limits; the fingers land with a systematic
+// positioning error (error_u_mm, error_v_mm) on top. The object, as wide as the vision
+// measured it (SI width), touches each pad in a compliant, locally convex contact at the
+// planned grasp point: so the contact appears on the pad at -(position + error), as a
+// pressure patch whose spread grows with the grip force (sigma ~ F^(1/3), Hertz-like) and
+// whose cells sum to F / newton_per_count; each finger is a spring of `stiffness` N/mm.
+// Noise is Gaussian per cell; values are clamped to 0..4095.
+#include <cmath>
+
+#include "mca/registry.h"
+
+namespace mca::sim {
+
+class Gripper : public Module {
+ public:
+  static constexpr int kRows = 7, kCols = 8, kCells = kRows * kCols;
+  enum CI : size_t { kOpeningCmd, kPosUCmd, kPosVCmd };
+  enum SI : size_t { kWidth };
+  enum SO : size_t { kOpening = 2 * kCells, kPosU, kPosV, kForce0, kForce1, kTrueError, kContact };
+
+  Parameter<double> error_u_mm{this, "error_u_mm", 6.0, ParamInfo().unit("mm").describe("systematic finger positioning error along the object").runtime()};
+  Parameter<double> error_v_mm{this, "error_v_mm", 0.0, ParamInfo().unit("mm").describe("systematic error downwards").runtime()};
+  Parameter<double> open_speed{this, "open_speed", 60.0, ParamInfo().min(0.1).unit("mm/s").describe("opening rate limit").runtime()};
+  Parameter<double> move_speed{this, "move_speed", 40.0, ParamInfo().min(0.1).unit("mm/s").describe("position rate limit").runtime()};
+  Parameter<double> stiffness{this, "stiffness", 1.5, ParamInfo().min(0.01).unit("N/mm").describe("contact stiffness per finger").runtime()};
+  Parameter<double> newton_per_count{this, "newton_per_count", 0.001, ParamInfo().min(1e-9).unit("N").describe("sensor calibration").runtime()};
+  Parameter<double> sigma_mm{this, "sigma_mm", 2.5, ParamInfo().min(0.1).unit("mm").describe("patch spread at 3 N").runtime()};
+  Parameter<double> noise_counts{this, "noise_counts", 8.0, ParamInfo().min(0).describe("cell noise (sigma, counts)").runtime()};
+  Parameter<bool> object_present{this, "object_present", true, ParamInfo().describe("false: the object was removed").runtime()};
+  Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
+  Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm")};
+
+  Gripper() {
+    declare(VectorKind::kCI, {{"opening", "mm", 110, "opening command"}, {"pos_u", "mm", 0, "position along the object"}, {"pos_v", "mm", 0, "position downwards"}});
+    declare(VectorKind::kSI, {{"width", "m", 0, "object width along the grasp line"}});
+    std::vector<ElementSpec> so;
+    for (int f = 0; f < 2; ++f)
+      for (int r = 0; r < kRows; ++r)
+        for (int c = 0; c < kCols; ++c) so.push_back({"f" + std::to_string(f) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+    for (auto e : std::vector<ElementSpec>{{"opening", "mm", 0, "measured opening"},
+                                           {"pos_u", "mm", 0, "measured position along the object"},
+                                           {"pos_v", "mm", 0, "measured position downwards"},
+                                           {"force0", "N", 0, "true grip force, finger 0"},
+                                           {"force1", "N", 0, "finger 1"},
+                                           {"true_error", "mm", 0, "true distance of the contact from the pad centre"},
+                                           {"contact", "", 0, "1 while the fingers touch the object"}})
+      so.push_back(e);
+    declare(VectorKind::kSO, so);
+  }
+  void start() override {
+    opening_ = max_opening_mm();
+    u_ = v_ = 0;
+    rng_ = 0x9E3779B97F4A7C15ull;
+  }
+  void control() override {
+    const double h = dt();
+    auto approach = [h](double x, double target, double rate) {
+      double d = target - x, m = rate * h;
+      return x + std::clamp(d, -m, m);
+    };
+    opening_ = approach(opening_, std::clamp(ci()[kOpeningCmd], 0.0, max_opening_mm()), open_speed());
+    u_ = approach(u_, ci()[kPosUCmd], move_speed());
+    v_ = approach(v_, ci()[kPosVCmd], move_speed());
+  }
+  void sense() override {
+    const double width = si()[kWidth] * 1000.0;
+    const bool present = object_present() && width > 0;
+    double pen = present ? std::max(0.0, 0.5 * (width - opening_)) : 0.0;
+    // a finger cannot close through the object: the plant stops where the contact force balances
+    const double F = stiffness() * pen;
+    const double cu = -(u_ + error_u_mm()), cv = -(v_ + error_v_mm());  // contact in pad coordinates
+    const double sigma = sigma_mm() * std::cbrt(std::max(F, 1e-6) / 3.0);
+    const double total = F / newton_per_count();
+    const double cell_area = pitch_mm() * pitch_mm();
+    for (int f = 0; f < 2; ++f)
+      for (int r = 0; r < kRows; ++r)
+        for (int c = 0; c < kCols; ++c) {
+          const double x = (c - (kCols - 1) / 2.0) * pitch_mm(), y = (r - (kRows - 1) / 2.0) * pitch_mm();
+          double val = 0;
+          if (F > 0) {
+            double d2 = (x - cu) * (x - cu) + (y - cv) * (y - cv);
+            val = total * cell_area / (2 * M_PI * sigma * sigma) * std::exp(-0.5 * d2 / (sigma * sigma));
+          }
+          val += noise_counts() * gaussian();
+          so().set(size_t(f * kCells + r * kCols + c), std::clamp(std::round(val), 0.0, 4095.0));
+        }
+    so().set(kOpening, opening_);
+    so().set(kPosU, u_);
+    so().set(kPosV, v_);
+    so().set(kForce0, F);
+    so().set(kForce1, F);
+    so().set(kTrueError, F > 0 ? std::hypot(cu, cv) : -1.0);
+    so().set(kContact, F > 0);
+  }
+
+ private:
+  double gaussian() {  // Box-Muller on a xorshift generator: deterministic, no allocation
+    auto next = [this] {
+      rng_ ^= rng_ << 13;
+      rng_ ^= rng_ >> 7;
+      rng_ ^= rng_ << 17;
+      return (double(rng_ >> 11) + 0.5) / 9007199254740992.0;
+    };
+    double a = next(), b = next();
+    return std::sqrt(-2 * std::log(a)) * std::cos(2 * M_PI * b);
+  }
+  double opening_ = 110, u_ = 0, v_ = 0;
+  uint64_t rng_ = 1;
+};
+
+}  // namespace mca::sim
+
+MCA_REGISTER_MODULE(mca::sim::Gripper, "sim.Gripper",
+                    "simulated parallel gripper with 2 x 2 tactile modules of 4x7 cells (mock hand)")

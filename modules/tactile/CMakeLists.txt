@@ -1,0 +1,3 @@
+add_library(mcakit_tactile OBJECT moments.cpp tactile_modules.cpp heatmap.cpp)
+target_include_directories(mcakit_tactile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(mcakit_tactile PUBLIC mcakit::framework opencv_imgproc opencv_imgcodecs)

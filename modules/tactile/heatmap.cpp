@@ -1,0 +1,65 @@
+// tactile.HeatMap: PNG heat maps of the tactile pads with the cell values, like the paper's
+// Fig. 6 (a, b). Under the simulated clock every n-th cycle is written synchronously; on the
+// real clock only the last frame is written, at stop (file I/O stays out of the loop).
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "mca/config.h"
+#include "mca/registry.h"
+
+namespace fs = std::filesystem;
+
+namespace mca::tactile {
+
+class HeatMap : public Module {
+ public:
+  Parameter<std::string> output_dir{this, "output_dir", "out/tactile", ParamInfo().describe("folder for the PNGs (created)")};
+  Parameter<int> every_n{this, "every_n", 0, ParamInfo().min(0).describe("simulated clock: every n-th cycle; 0 = the last only").runtime()};
+  Parameter<int> pads{this, "pads", 2, ParamInfo().range(1, 8).describe("pads side by side")};
+  Parameter<int> rows{this, "rows", 7, ParamInfo().range(1, 64)};
+  Parameter<int> cols{this, "cols", 8, ParamInfo().range(1, 64)};
+  Parameter<int> cell_px{this, "cell_px", 48, ParamInfo().range(8, 200).describe("pixels per cell")};
+
+  void configure() override {
+    std::vector<ElementSpec> in;
+    for (int p = 0; p < pads(); ++p)
+      for (int r = 0; r < rows(); ++r)
+        for (int c = 0; c < cols(); ++c) in.push_back({"f" + std::to_string(p) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+    declare(VectorKind::kSI, in);
+    std::error_code ec;
+    fs::create_directories(output_dir(), ec);
+    if (ec || !fs::is_directory(output_dir())) throw ConfigError("cannot create the heat map folder '" + output_dir() + "'");
+  }
+  void sense() override {
+    const int n = every_n();
+    if (simulated_clock() && n > 0 && cycle() % uint64_t(n) == 0) write("tactile_" + std::to_string(cycle()) + ".png");
+  }
+  void stop() override { write("tactile_last.png"); }
+
+ private:
+  void write(const std::string& name) {
+    const int R = rows(), C = cols(), P = pads(), k = cell_px(), gap = k / 2;
+    cv::Mat gray(R * k, P * C * k + (P - 1) * gap, CV_8UC1, cv::Scalar(0));
+    for (int p = 0; p < P; ++p)
+      for (int r = 0; r < R; ++r)
+        for (int c = 0; c < C; ++c) {
+          double v = si()[size_t((p * R + r) * C + c)];
+          cv::rectangle(gray, cv::Rect(p * (C * k + gap) + c * k, r * k, k, k), cv::Scalar(std::clamp(v / 4095.0 * 255.0 * 2.0, 0.0, 255.0)), cv::FILLED);
+        }
+    cv::Mat img;
+    cv::applyColorMap(gray, img, cv::COLORMAP_JET);
+    for (int p = 0; p < P; ++p)
+      for (int r = 0; r < R; ++r)
+        for (int c = 0; c < C; ++c) {
+          int v = int(si()[size_t((p * R + r) * C + c)]);
+          cv::putText(img, std::to_string(v), cv::Point(p * (C * k + gap) + c * k + 3, r * k + k / 2 + 4), cv::FONT_HERSHEY_PLAIN,
+                      0.8, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        }
+    cv::imwrite((fs::path(output_dir()) / name).string(), img);
+  }
+};
+
+}  // namespace mca::tactile
+
+MCA_REGISTER_MODULE(mca::tactile::HeatMap, "tactile.HeatMap", "PNG heat maps of the tactile pads with their cell values (Fig. 6 a, b)")

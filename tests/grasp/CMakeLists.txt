@@ -1,0 +1,11 @@
+set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+add_executable(grasp_tests test_hausdorff_similarity.cpp test_grasp_part.cpp)
+target_link_libraries(grasp_tests PRIVATE mcakit::framework GTest::gtest_main)
+mca_link_modules(grasp_tests ${MCA_ALL_MODULES})
+gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+add_executable(hand_alloc_tests test_hand_alloc.cpp)
+target_link_libraries(hand_alloc_tests PRIVATE mcakit::framework GTest::gtest_main)
+mca_link_modules(hand_alloc_tests ${MCA_ALL_MODULES})
+target_compile_options(hand_alloc_tests PRIVATE -Wno-mismatched-new-delete)
+gtest_discover_tests(hand_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

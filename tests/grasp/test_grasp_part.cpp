@@ -1,0 +1,118 @@
+// The grasp part end to end on the simulated clock: from a 6 mm finger positioning error the
+// grasp error falls below 1 mm within 2 s and the controller holds; with the object removed it
+// fails without crashing; the output a person reads.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "mca/config.h"
+
+using namespace mca;
+namespace fs = std::filesystem;
+
+namespace {
+std::unique_ptr<Part> grasp_part(std::vector<std::string> sets, const fs::path& out) {
+  LoadOptions o;
+  o.sets = std::move(sets);
+  o.sets.push_back("vision.overlay.output_dir=" + (out / "ov").string());
+  o.sets.push_back("hand.heatmap.output_dir=" + (out / "hm").string());
+  auto part = load_part(resolve_data_path("config/grasp_part.yaml"), o);
+  part->use_sim_clock(true);
+  return part;
+}
+double so(const Part& p, const std::string& module, const std::string& element) {
+  const Module& m = p.get(module);
+  auto i = m.so().find(element);
+  EXPECT_TRUE(i.has_value()) << element;
+  return m.so()[*i];
+}
+struct Tmp {
+  fs::path dir = fs::temp_directory_path() / ("mca_grasp_" + std::to_string(getpid()) + "_" + std::to_string(n()++));
+  Tmp() { fs::create_directories(dir); }
+  ~Tmp() { fs::remove_all(dir); }
+  static int& n() {
+    static int k = 0;
+    return k;
+  }
+};
+}  // namespace
+
+TEST(GraspPart, SixMillimetreErrorIsCorrectedBelowOneWithinTwoSeconds) {
+  Tmp t;
+  auto part = grasp_part({"hand.gripper.error_u_mm=6.0"}, t.dir);
+  Observer& obs = part->observe("hand", {"hand.controller.so.state", "hand.controller.so.grasp_error", "hand.gripper.so.true_error"}, 1 << 12);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  // the trace: first measured error near 6 mm, then below 1 mm, in 'hold' (state 5) by 2 s
+  uint64_t cycle;
+  TimePoint time;
+  std::vector<double> v;
+  double first_error = -1, hold_time = -1, true_error = -1;
+  while (obs.pop(cycle, time, v)) {
+    if (first_error < 0 && v[1] > 0) first_error = v[1];
+    if (hold_time < 0 && v[0] == 5) hold_time = to_seconds(time);
+    true_error = v[2];
+  }
+  std::cout << "[ figures  ] first measured error " << first_error << " mm, hold at " << hold_time
+            << " s, true error " << true_error << " mm\n";
+  EXPECT_GT(first_error, 4.0) << "the 6 mm error is seen";
+  EXPECT_GT(hold_time, 0.0);
+  EXPECT_LT(hold_time, 2.0);
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "hold";
+  EXPECT_LT(so(*part, "hand.controller", "grasp_error"), 1.0);
+  EXPECT_GE(so(*part, "hand.controller", "grasp_error"), 0.0);
+  EXPECT_LT(true_error, 1.0) << "and the fingers really sit on the planned points";
+  EXPECT_GE(so(*part, "hand.controller", "corrections"), 1.0);
+  EXPECT_GT(so(*part, "hand.features0", "force"), 2.0) << "holding with about the target force";
+  part->run_for(std::chrono::seconds(1));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "still holding";
+  part->stop();
+  EXPECT_TRUE(fs::exists(t.dir / "hm" / "tactile_last.png"));
+  EXPECT_TRUE(fs::exists(t.dir / "ov" / "overlay_last.png"));
+}
+
+TEST(GraspPart, WithoutTheObjectItFailsCleanly) {
+  Tmp t;
+  auto part = grasp_part({"hand.gripper.object_present=false"}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 6.0) << "fail";
+  EXPECT_EQ(so(*part, "hand.gripper", "contact"), 0.0);
+  EXPECT_NEAR(so(*part, "hand.gripper", "opening"), 110.0, 1e-6) << "opened again";
+  part->run_for(std::chrono::seconds(1));
+  part->stop();
+  for (const char* m : {"hand.controller", "hand.matcher", "hand.gripper"}) EXPECT_EQ(part->get(m).stats().faults, 0u) << m;
+}
+
+TEST(GraspPart, ObjectRemovedWhileHoldingFails) {
+  Tmp t;
+  auto part = grasp_part({}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  ASSERT_EQ(so(*part, "hand.controller", "state"), 5.0);
+  ASSERT_EQ(part->set_parameter("hand.gripper.object_present", "false"), "");
+  part->run_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 6.0);
+  part->stop();
+}
+
+TEST(GraspPart, ReportsTableOneFeaturesAndTheErrorTrace) {
+  Tmp t;
+  auto part = grasp_part({}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  part->stop();
+  std::ostringstream out;
+  std::function<void(const Module&)> all = [&](const Module& m) {
+    m.report(out);
+    if (auto* g = dynamic_cast<const Group*>(&m))
+      for (auto& c : g->children()) all(*c);
+  };
+  all(part->root());
+  std::string r = out.str();
+  EXPECT_NE(r.find("(paper Table 1)"), std::string::npos) << r;
+  EXPECT_NE(r.find("grasp controller ended in 'hold'"), std::string::npos) << r;
+  EXPECT_NE(r.find("grasp error over time"), std::string::npos) << r;
+  EXPECT_NE(r.find("tactile features"), std::string::npos) << r;
+}
