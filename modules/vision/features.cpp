@@ -258,7 +258,15 @@ bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, Obje
     if (out.contour.size() > limit) break;
   }
   if (out.contour.size() < 3) return false;
-  // 3. polygon: Douglas-Peucker on the traced chain
+  // 3. polygon: Douglas-Peucker on the traced chain. Its buffers are sized for the longest
+  //    contour seen so far, with room to spare, so that noise-driven length changes do not
+  //    reallocate every other frame.
+  const size_t room = std::max<size_t>(out.contour.capacity(), 2 * out.contour.size());
+  if (marks_.capacity() < room) {
+    marks_.reserve(room);
+    keep_.reserve(room);
+    dp_stack_.reserve(2 * room);
+  }
   simplify(out.contour, p.epsilon_px, keep_);
   for (int i : keep_) out.polygon.emplace_back(out.contour[size_t(i)].x, out.contour[size_t(i)].y);
   if (out.polygon.size() < 3) return false;
