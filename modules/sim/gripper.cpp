@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "mca/registry.h"
+#include "tactile/patch.h"
 
 namespace mca::sim {
 
@@ -75,21 +76,11 @@ class Gripper : public Module {
     // a finger cannot close through the object: the plant stops where the contact force balances
     const double F = stiffness() * pen;
     const double cu = -(u_ + error_u_mm()), cv = -(v_ + error_v_mm());  // contact in pad coordinates
-    const double sigma = sigma_mm() * std::cbrt(std::max(F, 1e-6) / 3.0);
-    const double total = F / newton_per_count();
-    const double cell_area = pitch_mm() * pitch_mm();
+    tactile::PatchModel model{pitch_mm(), sigma_mm(), newton_per_count()};
+    tactile::render_patch(patch_, kRows, kCols, cu, cv, F, model);  // both pads: same contact model
     for (int f = 0; f < 2; ++f)
-      for (int r = 0; r < kRows; ++r)
-        for (int c = 0; c < kCols; ++c) {
-          const double x = (c - (kCols - 1) / 2.0) * pitch_mm(), y = (r - (kRows - 1) / 2.0) * pitch_mm();
-          double val = 0;
-          if (F > 0) {
-            double d2 = (x - cu) * (x - cu) + (y - cv) * (y - cv);
-            val = total * cell_area / (2 * M_PI * sigma * sigma) * std::exp(-0.5 * d2 / (sigma * sigma));
-          }
-          val += noise_counts() * gaussian();
-          so().set(size_t(f * kCells + r * kCols + c), std::clamp(std::round(val), 0.0, 4095.0));
-        }
+      for (int i = 0; i < kCells; ++i)
+        so().set(size_t(f * kCells + i), std::clamp(std::round(patch_[i] + noise_counts() * gaussian()), 0.0, 4095.0));
     so().set(kOpening, opening_);
     so().set(kPosU, u_);
     so().set(kPosV, v_);
@@ -110,6 +101,7 @@ class Gripper : public Module {
     double a = next(), b = next();
     return std::sqrt(-2 * std::log(a)) * std::cos(2 * M_PI * b);
   }
+  double patch_[kCells] = {};
   double opening_ = 110, u_ = 0, v_ = 0;
   uint64_t rng_ = 1;
 };

@@ -1,0 +1,274 @@
+#include "tactile/dsacon_sim.h"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <pty.h>
+#include <sys/socket.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include "tactile/dsacon_protocol.h"
+
+namespace mca::tactile {
+
+const char* to_string(Fault f) {
+  switch (f) {
+    case Fault::kNone: return "none";
+    case Fault::kCrc: return "crc";
+    case Fault::kTruncate: return "truncate";
+    case Fault::kGarbage: return "garbage";
+    case Fault::kLength: return "length";
+    case Fault::kSilence: return "silence";
+    case Fault::kDisconnect: return "disconnect";
+  }
+  return "?";
+}
+
+bool parse_fault(const std::string& s, Fault& f) {
+  for (Fault x : {Fault::kNone, Fault::kCrc, Fault::kTruncate, Fault::kGarbage, Fault::kLength, Fault::kSilence, Fault::kDisconnect})
+    if (s == to_string(x)) {
+      f = x;
+      return true;
+    }
+  return false;
+}
+
+Dsacon32Simulator::Dsacon32Simulator(SimulatorConfig c) : cfg_(c) {}
+Dsacon32Simulator::~Dsacon32Simulator() { stop(); }
+
+void Dsacon32Simulator::set_contact(double force, double cu, double cv) {
+  std::lock_guard<std::mutex> l(m_);
+  cfg_.force_n = force;
+  cfg_.cu_mm = cu;
+  cfg_.cv_mm = cv;
+}
+
+void Dsacon32Simulator::set_fault(Fault f, int every) {
+  std::lock_guard<std::mutex> l(m_);
+  cfg_.fault = f;
+  cfg_.fault_every = std::max(1, every);
+}
+
+std::string Dsacon32Simulator::address() const {
+  return cfg_.use_pty ? pty_name_ : "tcp:127.0.0.1:" + std::to_string(port_);
+}
+
+void Dsacon32Simulator::cells(uint16_t* out) const {
+  SimulatorConfig c;
+  {
+    std::lock_guard<std::mutex> l(m_);
+    c = cfg_;
+  }
+  double pad[kCellsY * 2 * kCellsX];
+  render_patch(pad, kCellsY, 2 * kCellsX, c.cu_mm, c.cv_mm, c.force_n, c.model);
+  // matrix 2f: pad columns 0..3 of finger f, matrix 2f + 1: columns 4..7; each row-major
+  size_t k = 0;
+  for (int f = 0; f < 2; ++f)
+    for (int half = 0; half < 2; ++half)
+      for (int r = 0; r < kCellsY; ++r)
+        for (int x = 0; x < kCellsX; ++x)
+          out[k++] = uint16_t(std::clamp(std::round(pad[r * 2 * kCellsX + half * kCellsX + x]), 0.0, 4095.0));
+}
+
+void Dsacon32Simulator::start() {
+  if (cfg_.use_pty) {
+    int slave = -1;
+    char name[256];
+    if (openpty(&pty_master_, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error(std::string("openpty: ") + std::strerror(errno));
+    termios t;
+    tcgetattr(slave, &t);
+    cfmakeraw(&t);
+    tcsetattr(slave, TCSANOW, &t);
+    close(slave);  // the driver opens it by name
+    pty_name_ = name;
+  } else {
+    listen_fd_ = socket(AF_INET, SOCK_STREAM, 0);
+    int one = 1;
+    setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(uint16_t(cfg_.port));
+    if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(listen_fd_, 1) != 0)
+      throw std::runtime_error("cannot listen on 127.0.0.1:" + std::to_string(cfg_.port) + ": " + std::strerror(errno));
+    socklen_t len = sizeof a;
+    getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
+  }
+  stop_ = false;
+  thread_ = std::thread([this] { run(); });
+}
+
+void Dsacon32Simulator::stop() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  if (listen_fd_ >= 0) close(listen_fd_);
+  if (pty_master_ >= 0) close(pty_master_);
+  listen_fd_ = pty_master_ = -1;
+}
+
+void Dsacon32Simulator::run() {
+  while (!stop_) {
+    if (cfg_.use_pty) {
+      serve(pty_master_);
+      continue;
+    }
+    pollfd p{listen_fd_, POLLIN, 0};
+    if (poll(&p, 1, 50) <= 0) continue;
+    int fd = accept(listen_fd_, nullptr, nullptr);
+    if (fd < 0) continue;
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    ++connections_;
+    serve(fd);
+    close(fd);
+  }
+}
+
+// One connection: answer commands, stream frames, inject faults. Returns on disconnect.
+void Dsacon32Simulator::serve(int fd) {
+  using clock = std::chrono::steady_clock;
+  dsa::Decoder dec;
+  std::vector<uint8_t> out, payload;
+  bool streaming = false, rle = false;
+  double rate = 0;
+  auto next_frame = clock::now();
+  auto silent_until = clock::now();
+  const auto t0 = clock::now();
+  uint64_t sent_here = 0;
+  auto send_all = [&](const std::vector<uint8_t>& b) {
+    size_t off = 0;
+    while (off < b.size()) {
+      ssize_t n = write(fd, b.data() + off, b.size() - off);
+      if (n <= 0) return false;
+      off += size_t(n);
+    }
+    return true;
+  };
+  auto reply = [&](uint8_t id, const std::vector<uint8_t>& body) {
+    out.clear();
+    dsa::encode_packet(id, body.data(), body.size(), out);
+    return send_all(out);
+  };
+  while (!stop_) {
+    pollfd p{fd, POLLIN, 0};
+    int r = poll(&p, 1, 2);
+    if (r > 0) {
+      uint8_t buf[512];
+      ssize_t n = read(fd, buf, sizeof buf);
+      if (n <= 0) {
+        if (cfg_.use_pty) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          continue;
+        }
+        return;  // the client left
+      }
+      dec.push(buf, size_t(n));
+      uint8_t id;
+      const uint8_t* pl;
+      size_t len;
+      while (dec.next(id, pl, len)) {
+        std::vector<uint8_t> body;
+        dsa::put_u16(body, 0);  // error code: success
+        switch (id) {
+          case dsa::kQueryController:
+            dsa::put_u16(body, 0x0102);  // firmware version
+            body.push_back(1);           // serial interface
+            break;
+          case dsa::kQuerySensor:
+            dsa::put_u16(body, kMatrices);
+            break;
+          case dsa::kQueryMatrix: {
+            if (len < 1 || pl[0] >= kMatrices) {
+              body.clear();
+              dsa::put_u16(body, 1);  // error: no such matrix
+              break;
+            }
+            dsa::put_f32(body, float(cfg_.model.pitch_mm));
+            dsa::put_f32(body, float(cfg_.model.pitch_mm));
+            dsa::put_u16(body, kCellsX);
+            dsa::put_u16(body, kCellsY);
+            body.push_back(pl[0]);
+            break;
+          }
+          case dsa::kAcquisition:
+            if (len >= 3) {
+              const uint8_t flags = pl[0];
+              rle = flags & dsa::kRleFlag;
+              rate = dsa::get_u16(pl + 1);
+              streaming = (flags & dsa::kStartFlag) != 0;
+              next_frame = clock::now();
+              if (streaming && rate == 0) {  // a single frame
+                streaming = false;
+                next_frame = clock::now() - std::chrono::seconds(1);
+                rate = -1;
+              }
+            }
+            break;
+          default:
+            body.clear();
+            dsa::put_u16(body, 2);  // unknown command
+        }
+        if (!reply(id, body)) return;
+      }
+    }
+    const auto now = clock::now();
+    if ((streaming || rate < 0) && now >= next_frame && now >= silent_until) {
+      uint16_t cells[kCells];
+      this->cells(cells);
+      uint32_t ts = uint32_t(std::chrono::duration_cast<std::chrono::milliseconds>(now - t0).count());
+      dsa::encode_frame(ts, cells, kCells, rle, payload);
+      out.clear();
+      dsa::encode_packet(dsa::kFrame, payload.data(), payload.size(), out);
+      Fault fault;
+      int every;
+      {
+        std::lock_guard<std::mutex> l(m_);
+        fault = cfg_.fault;
+        every = cfg_.fault_every;
+      }
+      ++sent_here;
+      bool inject = fault != Fault::kNone && sent_here % uint64_t(every) == 0;
+      if (inject) {
+        ++faults_;
+        switch (fault) {
+          case Fault::kCrc: out[out.size() - 1] ^= 0x5A; break;
+          case Fault::kTruncate: out.resize(out.size() / 2); break;
+          case Fault::kGarbage: {
+            std::vector<uint8_t> g = {0x13, 0xAA, 0x37, 0xAA, 0xAA, 0x00, 0xFF, 0x42, 0xAA};
+            out.insert(out.begin(), g.begin(), g.end());
+            break;
+          }
+          case Fault::kLength: {
+            std::vector<uint8_t> bad = {0xAA, 0xAA, 0xAA, 0x00, 0xFF, 0xFF, 0x01, 0x02};
+            out.insert(out.begin(), bad.begin(), bad.end());
+            break;
+          }
+          case Fault::kSilence:
+            silent_until = now + std::chrono::milliseconds(cfg_.silence_ms);
+            break;
+          case Fault::kDisconnect:
+            if (!cfg_.use_pty) return;
+            break;
+          case Fault::kNone: break;
+        }
+      }
+      if (!send_all(out)) return;
+      ++frames_;
+      if (rate > 0) next_frame += std::chrono::microseconds(int64_t(1e6 / rate));
+      else rate = 0;
+    }
+  }
+}
+
+}  // namespace mca::tactile
