@@ -2,4 +2,7 @@ add_executable(mca mca/main.cpp mca/graph.cpp mca/modules_list.cpp mca/render_sc
 target_include_directories(mca PRIVATE mca)
 target_link_libraries(mca PRIVATE mcakit::framework Boost::program_options)
 mca_link_modules(mca mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-install(TARGETS mca RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_executable(dsacon32_sim dsacon32_sim.cpp)
+target_link_libraries(dsacon32_sim PRIVATE mcakit::framework Boost::program_options)
+mca_link_modules(dsacon32_sim mcakit_tactile)
+install(TARGETS mca dsacon32_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

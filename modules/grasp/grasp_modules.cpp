@@ -108,8 +108,8 @@ class TactileVisualMatcher : public Module {
       for (size_t i = 0; i < ns; ++i) extent = std::max(extent, std::abs((S_[i] - mean).dot(dir)));
       extent = std::max(extent, 0.5 * pitch_mm() * tth.s);
       size_t nv = 0;
-      const int kmax = int(std::min<double>(extent / 0.5, double(kMaxV / 2 - 1)));
-      for (int k = -kmax; k <= kmax; ++k) V_[nv++] = g + (0.5 * k) * dir;
+      const int kmax = int(std::min<double>(extent, double(kMaxV / 2 - 1)));  // 1 px spacing
+      for (int k = -kmax; k <= kmax; ++k) V_[nv++] = g + double(k) * dir;
       OffsetMatch m = search_offset(S_, ns, V_, nv, window() / 2, 1.0);
       // S + offset = V: the contact sits at -offset from the planned point, in pad mm
       const Similarity2 inv = tth.inverse();

@@ -67,17 +67,20 @@ OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V,
       }
     }
   best.at_border = std::abs(bi) == half || std::abs(bj) == half;
-  // refine in quarter steps around the best grid offset
-  const cv::Point2d c = best.offset;
-  for (int j = -4; j <= 4; ++j)
-    for (int i = -4; i <= 4; ++i) {
-      cv::Point2d off = c + cv::Point2d(i * step / 4, j * step / 4);
-      double h = hausdorff(S, ns, V, nv, off);
-      if (h < best.distance - 1e-12) {
-        best.distance = h;
-        best.offset = off;
+  // refine around the best grid offset: 5 x 5 at half steps, then 5 x 5 at eighth steps
+  for (double sub : {step / 2, step / 8}) {
+    const cv::Point2d c = best.offset;
+    for (int j = -2; j <= 2; ++j)
+      for (int i = -2; i <= 2; ++i) {
+        if (!i && !j) continue;
+        cv::Point2d off = c + cv::Point2d(i * sub, j * sub);
+        double h = hausdorff(S, ns, V, nv, off);
+        if (h < best.distance - 1e-12) {
+          best.distance = h;
+          best.offset = off;
+        }
       }
-    }
+  }
   return best;
 }
 

@@ -25,7 +25,7 @@ struct OffsetMatch {
 };
 
 // Tries offsets k * step for k in [-half, half] in both axes (half = 3, step = 1: the paper's
-// 7 x 7 window), then refines around the best in steps of step / 4.
+// 7 x 7 window), then refines around the best in steps of step / 2 and step / 8.
 OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half = 3, double step = 1.0);
 
 }  // namespace mca::grasp

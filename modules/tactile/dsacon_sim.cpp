@@ -140,8 +140,8 @@ void Dsacon32Simulator::serve(int fd) {
   using clock = std::chrono::steady_clock;
   dsa::Decoder dec;
   std::vector<uint8_t> out, payload;
-  bool streaming = false, rle = false;
-  double rate = 0;
+  bool streaming = cfg_.stream_on_connect, rle = false;
+  double rate = cfg_.stream_on_connect ? cfg_.stream_rate : 0;
   auto next_frame = clock::now();
   auto silent_until = clock::now();
   const auto t0 = clock::now();

@@ -27,6 +27,8 @@ struct SimulatorConfig {
   Fault fault = Fault::kNone;
   int fault_every = 10;     // frames between faults
   int silence_ms = 1500;
+  bool stream_on_connect = false;  // push frames before being asked (the host must skip them)
+  int stream_rate = 100;           // frames/s for stream_on_connect
 };
 
 class Dsacon32Simulator {

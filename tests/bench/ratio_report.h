@@ -17,6 +17,7 @@ struct Ratio {
   double target;        // ratio subject/floor must stay at or below this; 0 = report only
   double divide_subject = 1.0;  // e.g. N modules: report per module
   double divide_floor = 1.0;
+  double floor_constant_ns = 0;  // > 0: compare with this fixed time instead (e.g. a loop period)
 };
 
 class CollectingReporter : public benchmark::ConsoleReporter {
@@ -62,8 +63,9 @@ inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& rati
   int missed = 0;
   for (const auto& r : ratios) {
     auto s = rep.ns.find(r.subject), f = rep.ns.find(r.floor);
-    if (s == rep.ns.end() || f == rep.ns.end()) continue;  // filtered out
-    double sv = s->second / r.divide_subject, fv = f->second / r.divide_floor;
+    if (s == rep.ns.end() || (r.floor_constant_ns <= 0 && f == rep.ns.end())) continue;  // filtered out
+    double sv = s->second / r.divide_subject;
+    double fv = r.floor_constant_ns > 0 ? r.floor_constant_ns : f->second / r.divide_floor;
     double ratio = sv / fv;
     bool ok = r.target <= 0 || ratio <= r.target;
     if (!ok) ++missed;

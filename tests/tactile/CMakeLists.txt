@@ -1,4 +1,6 @@
-add_executable(tactile_tests test_moments.cpp)
+add_executable(tactile_tests test_moments.cpp test_dsacon.cpp)
 target_link_libraries(tactile_tests PRIVATE mcakit::framework GTest::gtest_main)
 mca_link_modules(tactile_tests mcakit_tactile)
-gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+target_compile_definitions(tactile_tests PRIVATE MCA_DSACON_SIM="$<TARGET_FILE:dsacon32_sim>")
+add_dependencies(tactile_tests dsacon32_sim)
+gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
