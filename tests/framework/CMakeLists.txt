@@ -12,8 +12,6 @@ gtest_discover_tests(framework_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TI
 
 # Its own binary: it replaces the global operator new to count allocations.
 add_executable(framework_alloc_tests test_alloc.cpp)
-target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
 mca_link_modules(framework_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
-# GCC 12 warns on free() in replaced operator delete although malloc allocated it.
-target_compile_options(framework_alloc_tests PRIVATE -Wno-mismatched-new-delete)

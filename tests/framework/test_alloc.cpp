@@ -1,5 +1,5 @@
 // After warm-up, 1000 cycles of a 50-module graph allocate nothing: every operator new
-// in this test binary is counted.
+// on the loop's thread (the simulated clock runs it on this one) is counted.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -11,26 +11,7 @@
 #include "mca/part.h"
 #include "mocks.h"
 #include "sim/axis_plant.h"
-
-namespace {
-std::atomic<uint64_t> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/alloc_counter.h"
 
 using namespace mca;
 using namespace mca::test;
@@ -58,6 +39,17 @@ class ImgReader : public Module {
   }
 };
 }  // namespace
+
+TEST(Allocation, TheCounterSeesAllocations) {
+  // direct calls of operator new (a new-expression may be elided by the compiler)
+  test::start_counting_allocations();
+  void* a = ::operator new(24);
+  void* b = ::operator new[](8);
+  uint64_t n = test::stop_counting_allocations();
+  ::operator delete(a);
+  ::operator delete[](b);
+  EXPECT_EQ(n, 2u);
+}
 
 TEST(Allocation, FiftyModuleGraphCyclesWithoutHeapAllocation) {
   Part part("alloc");
@@ -108,9 +100,9 @@ TEST(Allocation, FiftyModuleGraphCyclesWithoutHeapAllocation) {
   // a runtime parameter change queued before the measured window is applied inside it
   ASSERT_EQ(part.set_parameter("b.r1.gain", "2.0"), "");
   ASSERT_EQ(part.set_value("a.pid.ci.setpoint_rate", 0.5), "");
-  uint64_t before = g_allocations.load();
+  test::start_counting_allocations();
   part.run_for(milliseconds(1000));  // 1000 cycles of loop a, 250 of loop b
-  uint64_t during = g_allocations.load() - before;
+  uint64_t during = test::stop_counting_allocations();
   EXPECT_EQ(part.loop("fast")->stats().cycles, 1100u);
   EXPECT_EQ(during, 0u) << "heap allocations during 1000 cycles";
   EXPECT_GT(static_cast<ImgReader&>(part.get("b.r1")).sum, 0.0);

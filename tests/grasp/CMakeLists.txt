@@ -5,7 +5,6 @@ mca_link_modules(grasp_tests ${MCA_ALL_MODULES})
 gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(hand_alloc_tests test_hand_alloc.cpp)
-target_link_libraries(hand_alloc_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_link_libraries(hand_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
 mca_link_modules(hand_alloc_tests ${MCA_ALL_MODULES})
-target_compile_options(hand_alloc_tests PRIVATE -Wno-mismatched-new-delete)
 gtest_discover_tests(hand_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

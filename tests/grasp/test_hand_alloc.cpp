@@ -7,21 +7,7 @@
 #include <new>
 
 #include "mca/config.h"
-
-namespace {
-std::atomic<uint64_t> g_allocs{0};
-std::atomic<bool> g_count{false};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_count.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/alloc_counter.h"
 
 using namespace mca;
 
@@ -34,12 +20,10 @@ TEST(HandAllocation, HandLoopCyclesAllocateNothing) {
   part->run_for(std::chrono::milliseconds(200));  // vision warm-up, first plan
   Loop& hand = *part->loop("hand");
   // run the hand loop alone through approach, measurement, corrections and hold
-  uint64_t before = g_allocs.load();
-  g_count = true;
+  test::start_counting_allocations();
   TimePoint t = part->sim_now();
   for (int k = 0; k < 600; ++k) hand.run_cycle(t + std::chrono::milliseconds(5 * k));
-  g_count = false;
-  EXPECT_EQ(g_allocs.load() - before, 0u) << "allocations in 600 hand cycles";
+  EXPECT_EQ(test::stop_counting_allocations(), 0u) << "allocations in 600 hand cycles";
   const Module& c = part->get("hand.controller");
   EXPECT_EQ(c.so()[0], 5.0) << "the cycles did the whole grasp (hold)";
   EXPECT_GE(c.so()[2], 1.0) << "including corrections";

@@ -139,6 +139,9 @@ struct DriverRig {
     part.set_initial_parameter("hand.tactile.address", address);
     part.set_initial_parameter("hand.tactile.timeout_ms", std::to_string(timeout_ms));
     part.set_initial_parameter("hand.tactile.backoff_ms", "20");
+    // The loop runs on the simulated clock in this thread, so the test reads the modules'
+    // vectors from the loop's own thread; the driver's I/O thread runs in real time.
+    part.use_sim_clock(true);
     part.build();
   }
   double so(const std::string& name) const { return driver->so()[*driver->so().find(name)]; }
@@ -146,8 +149,9 @@ struct DriverRig {
   template <class P>
   bool run_until(P pred, int ms = 3000) {
     if (!part.running()) part.start();
-    for (int t = 0; t < ms; t += 20) {
-      part.run_for(milliseconds(20));
+    for (int t = 0; t < ms; t += 10) {
+      std::this_thread::sleep_for(milliseconds(10));
+      part.run_for(milliseconds(10));
       if (pred()) return true;
     }
     return pred();
@@ -281,10 +285,15 @@ TEST(DsaconPart, HandLoopAgainstTheSimulatorExecutable) {
   LoadOptions o;
   o.sets = {"hand.tactile.address=" + line.substr(at), "hand.heatmap.output_dir=" + std::string("/tmp/mca_dsacon_hm_") + std::to_string(getpid())};
   auto part = load_part(resolve_data_path("config/grasp_dsacon.yaml"), o);
+  part->use_sim_clock(true);  // the loop in this thread (see DriverRig); the driver's I/O in real time
   part->start();
   const Module& f0 = part->get("hand.features0");
-  for (int i = 0; i < 150 && f0.so()[*f0.so().find("contact")] < 1; ++i) part->run_for(milliseconds(20));
-  part->run_for(milliseconds(100));
+  for (int i = 0; i < 300 && f0.so()[*f0.so().find("contact")] < 1; ++i) {
+    std::this_thread::sleep_for(milliseconds(10));
+    part->run_for(milliseconds(10));
+  }
+  std::this_thread::sleep_for(milliseconds(50));
+  part->run_for(milliseconds(50));
   part->stop();
   kill(pid, SIGTERM);
   int status = 0;

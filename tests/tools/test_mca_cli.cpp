@@ -1,6 +1,8 @@
 // The command line as a user meets it: `mca` sub-commands and the part executable, their
 // help, outputs and exit codes.
 #include <gtest/gtest.h>
+
+#include "cli_support.h"
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -12,21 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result run(const std::string& cmd) {
-  std::string full = "cd " + std::string(MCA_SOURCE_DIR) + " && " + cmd + " 2>&1";
-  FILE* p = popen(full.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using mca::test::run;
 
 const std::string kMca = MCA_TOOL;
 const std::string kPart = MCA_AXIS_PART;

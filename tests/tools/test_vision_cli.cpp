@@ -1,6 +1,8 @@
 // `mca calibrate` on the chessboard pairs that Debian's opencv-doc ships, against the
 // figures of OpenCV's own stereo_calib sample on the same data, and `mca stereo-match`.
 #include <gtest/gtest.h>
+
+#include "cli_support.h"
 #include <sys/wait.h>
 
 #include <filesystem>
@@ -11,20 +13,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& cmd) {
-  std::string full = "cd " + std::string(MCA_SOURCE_DIR) + " && " + cmd + " 2>&1";
-  FILE* p = popen(full.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using mca::test::run;
 double number_after(const std::string& text, const std::string& label) {
   size_t i = text.find(label);
   if (i == std::string::npos) return -1;

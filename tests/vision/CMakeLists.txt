@@ -6,7 +6,6 @@ add_dependencies(vision_tests mca)
 gtest_discover_tests(vision_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(vision_alloc_tests test_vision_alloc.cpp)
-target_link_libraries(vision_alloc_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_link_libraries(vision_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
 mca_link_modules(vision_alloc_tests mcakit_vision mcakit_sim mcakit_control mcakit_tactile mcakit_grasp)
-target_compile_options(vision_alloc_tests PRIVATE -Wno-mismatched-new-delete)
 gtest_discover_tests(vision_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
