@@ -6,6 +6,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <linux/capability.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+
 #include <atomic>
 #include <thread>
 
@@ -166,7 +171,24 @@ struct Child {
   std::string out, err;
 };
 // Runs the axis part with `args`; sends `sig` after `after` (0 = none); optionally as nobody.
-Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool as_nobody = false) {
+// Takes real-time scheduling away from this process: RLIMIT_RTPRIO 0 and, for root, no
+// CAP_SYS_NICE (which would override the limit). The process keeps its user and files.
+bool drop_realtime_privileges() {
+  rlimit rl{0, 0};
+  if (setrlimit(RLIMIT_RTPRIO, &rl) != 0) return false;
+  // root regains its capabilities at exec from the bounding set: drop it there first
+  if (prctl(PR_CAPBSET_READ, CAP_SYS_NICE, 0, 0, 0) == 1 && prctl(PR_CAPBSET_DROP, CAP_SYS_NICE, 0, 0, 0) != 0) return false;
+  __user_cap_header_struct h{_LINUX_CAPABILITY_VERSION_3, 0};
+  __user_cap_data_struct d[2] = {};
+  if (syscall(SYS_capget, &h, d) != 0) return false;
+  const int bit = CAP_SYS_NICE;
+  d[bit / 32].effective &= ~(1u << (bit % 32));
+  d[bit / 32].permitted &= ~(1u << (bit % 32));
+  d[bit / 32].inheritable &= ~(1u << (bit % 32));
+  return syscall(SYS_capset, &h, d) == 0;
+}
+
+Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool unprivileged = false) {
   int out[2], err[2];
   EXPECT_EQ(pipe(out), 0);
   EXPECT_EQ(pipe(err), 0);
@@ -176,7 +198,7 @@ Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool 
     dup2(err[1], 2);
     close(out[0]);
     close(err[0]);
-    if (as_nobody && getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(126);
+    if (unprivileged && !drop_realtime_privileges()) _exit(126);
     std::vector<char*> argv{const_cast<char*>(MCA_AXIS_PART)};
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -216,10 +238,10 @@ INSTANTIATE_TEST_SUITE_P(Signals, StopSignal, ::testing::Values(SIGINT, SIGTERM)
                          [](const ::testing::TestParamInfo<int>& i) { return std::string(i.param == SIGINT ? "SIGINT" : "SIGTERM"); });
 
 TEST(PartExecutable, SaysOnceWhenRealTimeIsNotPermitted) {
-  // An unprivileged user may not use SCHED_FIFO (RLIMIT_RTPRIO is 0 by default).
+  // Without CAP_SYS_NICE and with RLIMIT_RTPRIO 0 a process may not use SCHED_FIFO.
   Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml", "--realtime", "--duration", "300ms"}, 0, milliseconds(0), true);
   ASSERT_TRUE(WIFEXITED(c.status));
-  ASSERT_NE(WEXITSTATUS(c.status), 126) << "could not drop privileges";
+  ASSERT_NE(WEXITSTATUS(c.status), 126) << "could not drop the real-time privileges";
   EXPECT_EQ(WEXITSTATUS(c.status), 0) << c.err;
   size_t first = c.err.find("warning:");
   ASSERT_NE(first, std::string::npos) << "no warning on stderr: " << c.err;
