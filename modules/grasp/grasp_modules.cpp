@@ -57,7 +57,7 @@ class TactileVisualMatcher : public Module {
     declare(VectorKind::kSO, so);
   }
   void configure() override {
-    K_ = vision::StereoRig::load(resolve_data_path(calibration())).M1;
+    K_ = vision::load_calibration(calibration()).M1;
     frames_ = Frames::load(resolve_data_path(frames()));
   }
   void sense() override {

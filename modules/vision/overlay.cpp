@@ -41,7 +41,7 @@ class Overlay : public Module {
     fs::create_directories(dir_, ec);
     if (ec || !fs::is_directory(dir_)) throw ConfigError("cannot create the overlay folder '" + dir_ + "': " + ec.message());
     if (!calibration().empty()) {
-      rig_ = StereoRig::load(resolve_data_path(calibration()));
+      rig_ = load_calibration(calibration());
       has_rig_ = true;
     }
   }

@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
+#include "mca/config.h"
 #include "mca/error.h"
 
 namespace mca::vision {
@@ -161,6 +162,16 @@ StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extr
   r.image_size = read_size(fi);
   r.derive();
   return r;
+}
+
+StereoRig load_calibration(const std::string& spec) {
+  size_t comma = spec.find(',');
+  if (comma == std::string::npos) return StereoRig::load(resolve_data_path(spec));
+  auto trim = [](std::string t) {
+    size_t a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+  };
+  return StereoRig::load(resolve_data_path(trim(spec.substr(0, comma))), resolve_data_path(trim(spec.substr(comma + 1))));
 }
 
 void StereoRig::save(const std::string& path) const {

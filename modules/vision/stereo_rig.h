@@ -58,6 +58,10 @@ struct StereoRig {
   cv::Point2d project_right(const cv::Point3d& p) const;
 };
 
+// A calibration parameter's value: one file or "intrinsics.yml,extrinsics.yml", each path
+// resolved like other data paths (as given, else relative to the source folder).
+StereoRig load_calibration(const std::string& spec);
+
 // Distance of a point from a line (a, b, c) normalised to a^2 + b^2 = 1: the deviation
 // d of eq. 12.
 inline double line_distance(const cv::Vec3d& l, cv::Point2d p) { return std::abs(l[0] * p.x + l[1] * p.y + l[2]); }

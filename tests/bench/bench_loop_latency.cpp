@@ -1,5 +1,5 @@
-// Wake-up latency of a 1 kHz framework loop over 10 s against a bare clock_nanosleep
-// loop over 10 s, in the same run (--seconds N to change the length).
+// Wake-up latency of a 1 kHz framework loop against a bare clock_nanosleep loop, 10 s each
+// in alternating 1 s rounds of the same run (--seconds N to change the length).
 #include <sys/prctl.h>
 #include <time.h>
 
@@ -22,8 +22,7 @@ class Tick : public Module {
   void sense() override { so().set(0, double(cycle())); }
 };
 
-LatencyHistogram bare_loop(Duration period, Duration length) {
-  LatencyHistogram h;
+void bare_loop(Duration period, Duration length, LatencyHistogram& h) {
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);  // as the framework's loop threads do
   TimePoint next = monotonic_now() + period;
   const TimePoint end = next + length;
@@ -34,8 +33,9 @@ LatencyHistogram bare_loop(Duration period, Duration length) {
     h.record((monotonic_now() - next).count());
     next += period;
   }
-  return h;
 }
+
+
 
 void row(const char* name, const LatencyHistogram& h) {
   std::printf("%-26s %10llu %10.1f %10.1f %10.1f %10.1f\n", name, (unsigned long long)h.count(), h.quantile(0.5) / 1e3,
@@ -54,23 +54,28 @@ int main(int argc, char** argv) {
     }
   }
   const Duration period = std::chrono::milliseconds(1);
-  const Duration length = Duration(int64_t(seconds * 1e9));
-  std::printf("1 kHz loops, %.0f s each; latency = wake-up time - scheduled time\n", seconds);
-  std::fprintf(stderr, "running the bare clock_nanosleep loop ...\n");
-  LatencyHistogram bare = bare_loop(period, length);
-  std::fprintf(stderr, "running the framework loop ...\n");
-  Part part("latency");
-  part.add_loop("l", LoopConfig{period});
-  part.add_group("g", "l").add<Tick>("tick");
-  part.start();
-  part.run_for(length);
-  part.stop();
-  const LoopStats& s = part.loop("l")->stats();
+  std::printf("1 kHz loops, %.0f s each, in 1 s rounds that alternate (both see the same machine);\n"
+              "latency = wake-up time - scheduled time\n", seconds);
+  LatencyHistogram bare, framework;
+  uint64_t overruns = 0;
+  const int rounds = std::max(1, int(seconds + 0.5));
+  for (int r = 0; r < rounds; ++r) {
+    std::fprintf(stderr, "round %d/%d\n", r + 1, rounds);
+    bare_loop(period, std::chrono::seconds(1), bare);
+    Part part("latency");
+    part.add_loop("l", LoopConfig{period});
+    part.add_group("g", "l").add<Tick>("tick");
+    part.start();
+    part.run_for(std::chrono::seconds(1));
+    part.stop();
+    framework.merge(part.loop("l")->stats().wakeup);
+    overruns += part.loop("l")->stats().overruns;
+  }
   std::printf("%-26s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "p99.9 us", "max us");
   row("bare clock_nanosleep", bare);
-  row("mcakit Loop", s.wakeup);
-  double ratio = double(s.wakeup.quantile(0.99)) / double(bare.quantile(0.99));
+  row("mcakit Loop", framework);
+  double ratio = double(framework.quantile(0.99)) / double(bare.quantile(0.99));
   std::printf("p99 ratio (mcakit / bare): %.3fx (target <= 1.20x: %s); overruns %llu\n", ratio,
-              ratio <= 1.2 ? "ok" : "MISSED", (unsigned long long)s.overruns);
+              ratio <= 1.2 ? "ok" : "MISSED", (unsigned long long)overruns);
   return 0;
 }

@@ -40,16 +40,19 @@ class CollectingReporter : public benchmark::ConsoleReporter {
   }
 };
 
-// Defaults to 5 repetitions, reporting medians (the machine's noise is real); any
-// --benchmark_* flag given on the command line takes precedence.
+// Defaults to 5 repetitions in random interleaving (a measurement and its floor see the
+// same noise of the machine), reporting medians; --benchmark_repetitions on the command line
+// replaces these defaults.
 inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& ratios) {
   std::vector<char*> args(argv, argv + argc);
   static char reps[] = "--benchmark_repetitions=5";
   static char aggr[] = "--benchmark_report_aggregates_only=true";
+  static char interleave[] = "--benchmark_enable_random_interleaving=true";  // floors share the noise
   bool user_reps = false;
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]).rfind("--benchmark_repetitions", 0) == 0) user_reps = true;
   if (!user_reps) {
+    args.insert(args.begin() + 1, interleave);
     args.insert(args.begin() + 1, aggr);
     args.insert(args.begin() + 1, reps);
   }

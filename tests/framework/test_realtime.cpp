@@ -3,6 +3,7 @@
 // stopped with SIGINT.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -79,6 +80,28 @@ TEST(RealClock, LoopsOnTimeHaveNoOverrunsAndMeasureWakeups) {
   EXPECT_LE(s.cycles, 151u);
   EXPECT_EQ(s.wakeup.count(), s.cycles);
   EXPECT_GT(s.wakeup.max(), 0);
+}
+
+namespace {
+class WhereAmI : public Module {
+ public:
+  std::atomic<int> cpu{-1};
+  void sense() override { cpu.store(sched_getcpu()); }
+};
+}  // namespace
+
+TEST(RealClock, LoopIsPinnedToItsCpu) {
+  const int last = int(std::thread::hardware_concurrency()) - 1;
+  Part part("t");
+  LoopConfig c{milliseconds(2)};
+  c.cpu = last;
+  part.add_loop("l", c);
+  auto& w = part.add_group("g", "l").add<WhereAmI>("w");
+  part.start();
+  part.run_for(milliseconds(100));
+  part.stop();
+  EXPECT_EQ(w.cpu.load(), last);
+  EXPECT_TRUE(part.rt_warning().empty()) << part.rt_warning();
 }
 
 TEST(RealClock, ThreadsExchangeThroughMailboxesAndBlackboards) {

@@ -178,3 +178,23 @@ TEST(VisionPart, VideoFileSource) {
   const Module& lf = part->get("vision.left_features");
   EXPECT_EQ(lf.so()[*lf.so().find("found")], 1.0) << "the decoded frames show the object";
 }
+
+TEST(VisionPart, CalibrationAsTheStereoCalibSamplesFilePair) {
+  TempDir t;
+  vision::StereoRig rig = vision::load_calibration("config/calib/sim_rig.yaml");
+  {
+    cv::FileStorage a((t.dir / "intrinsics.yml").string(), cv::FileStorage::WRITE);
+    a << "M1" << cv::Mat(rig.M1) << "D1" << rig.D1 << "M2" << cv::Mat(rig.M2) << "D2" << rig.D2;
+    cv::FileStorage b((t.dir / "extrinsics.yml").string(), cv::FileStorage::WRITE);
+    b << "R" << cv::Mat(rig.R) << "T" << cv::Mat(rig.T);
+  }
+  LoadOptions o;
+  o.sets = {"vision.matcher.calibration=" + (t.dir / "intrinsics.yml").string() + "," + (t.dir / "extrinsics.yml").string(),
+            "vision.overlay.output_dir=" + (t.dir / "ov").string()};
+  auto part = load_part(resolve_data_path("config/stereo_grasp.yaml"), o);
+  part->use_sim_clock(true);
+  part->start();
+  part->run_for(std::chrono::milliseconds(200));
+  part->stop();
+  EXPECT_EQ(part->get("vision.matcher").so()[0], 2.0) << "both grasp points matched with the file pair";
+}

@@ -56,7 +56,7 @@ int stereo_match(int argc, char** argv) {
   std::string calib, left, right, points, csv, depth;
   int detect = 0, window = 7;
   double threshold = 2.0, min_score = 0.5;
-  opts.add_options()("help,h", "show this help")("calib", po::value(&calib), "stereo calibration file (M1 D1 M2 D2 R T)")(
+  opts.add_options()("help,h", "show this help")("calib", po::value(&calib), "stereo calibration file (M1 D1 M2 D2 R T), or intrinsics.yml,extrinsics.yml")(
       "left", po::value(&left), "left image")("right", po::value(&right), "right image")(
       "points", po::value(&points), "file with one 'u v' per line (left image pixels)")(
       "detect", po::value(&detect), "instead of --points: the N strongest corners of the left image")(
@@ -104,7 +104,7 @@ int stereo_match(int argc, char** argv) {
   }
   try {
     vision::StereoMatcher m;
-    m.set_rig(vision::StereoRig::load(calib));
+    m.set_rig(vision::load_calibration(calib));
     cv::Mat L = read_gray(left), R = read_gray(right);
     std::vector<cv::Point2d> pts;
     if (!points.empty()) {

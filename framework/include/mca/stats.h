@@ -23,6 +23,12 @@ class LatencyHistogram {
   // Value at quantile q in [0, 1] (upper edge of the bucket, clamped to max).
   int64_t quantile(double q) const;
   void reset() { *this = LatencyHistogram(); }
+  void merge(const LatencyHistogram& o) {
+    for (int i = 0; i < kSub * kOctaves; ++i) counts_[i] += o.counts_[i];
+    count_ += o.count_;
+    sum_ += o.sum_;
+    if (o.max_ > max_) max_ = o.max_;
+  }
 
  private:
   // Octave o >= 1 holds values whose leading one is bit o + 5; the next 6 bits pick the bucket.
