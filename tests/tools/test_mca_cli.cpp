@@ -32,6 +32,12 @@ TEST(Cli, HelpEverywhere) {
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_TRUE(has(r.out, "Usage: mca")) << sub << ": " << r.out;
   }
+  for (const std::string& exe : {std::string(MCA_GRASP_PART), std::string(MCA_DSACON_SIM)}) {
+    auto h = run(exe + " --help");
+    EXPECT_EQ(h.code, 0) << exe;
+    EXPECT_TRUE(has(h.out, "Usage: ")) << exe << ": " << h.out;
+  }
+  EXPECT_EQ(run(std::string(MCA_DSACON_SIM) + " --fault sparks").code, 2);
   auto p = run(kPart + " --help");
   EXPECT_EQ(p.code, 0);
   EXPECT_TRUE(has(p.out, "--duration")) << p.out;

@@ -1,10 +1,20 @@
 // Sub-commands of the `mca` tool.
 #pragma once
+#include <boost/program_options.hpp>
+#include <functional>
 #include <iosfwd>
+#include <string>
 
 #include "mca/part.h"
 
 namespace mca::tool {
+
+// The command line of a sub-command: options plus at most one positional argument. Prints
+// "CMD: what is wrong" and returns false on a bad command line (exit code 2).
+bool parse_args(int argc, char** argv, const boost::program_options::options_description& opts, const char* positional_name,
+                std::string* positional, boost::program_options::variables_map& vm, const std::string& cmd);
+// Runs `body`; a ConfigError or other exception becomes its message on stderr and exit code 1.
+int guarded(const std::string& cmd, const std::function<int()>& body);
 
 void write_dot(const Part& part, std::ostream& out);
 void list_modules(std::ostream& out, const std::string& only);

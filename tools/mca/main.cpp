@@ -35,20 +35,8 @@ static int check_or_graph(int argc, char** argv, bool graph) {
   opts.add_options()("help,h", "show this help")("set,s", po::value(&sets)->composing(), "override a parameter: group.module.param=value");
   if (graph) opts.add_options()("output,o", po::value(&output), "write the DOT text to this file");
   std::string config;
-  po::options_description hidden;
-  hidden.add_options()("config", po::value(&config));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("config", 1);
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << cmd << ": " << e.what() << "\n";
-    return 2;
-  }
+  if (!mca::tool::parse_args(argc, argv, opts, "config", &config, vm, cmd)) return 2;
   if (vm.count("help")) {
     std::cout << "Usage: " << cmd << " CONFIG [options]\n"
               << (graph ? "Writes the part as Graphviz DOT: groups as clusters, modules, edges labelled with element\n"

@@ -24,20 +24,8 @@ int render_scene(int argc, char** argv) {
       "frames,n", po::value(&frames), "number of pairs (fresh noise each), default 1")(
       "noise", po::value(&noise), "noise sigma in grey levels (default: the scene file's)")(
       "write-rig", po::value(&write_rig), "write the cameras' calibration (M1 D1 M2 D2 R T) to this file");
-  po::options_description hidden;
-  hidden.add_options()("scene", po::value(&scene));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("scene", 1);
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "mca render-scene: " << e.what() << "\n";
-    return 2;
-  }
+  if (!parse_args(argc, argv, opts, "scene", &scene, vm, "mca render-scene")) return 2;
   if (vm.count("help")) {
     std::cout << "Usage: mca render-scene SCENE.yaml [--out DIR] [--frames N] [--rig CALIB] [--write-rig CALIB]\n"
                  "Renders the synthetic stereo scene (see config/scenes/) to PNG pairs.\n\n"
@@ -52,7 +40,7 @@ int render_scene(int argc, char** argv) {
     std::cerr << "mca render-scene: --frames must be >= 1\n";
     return 2;
   }
-  try {
+  return guarded("mca render-scene", [&] {
     sim::SceneSpec spec = sim::SceneSpec::load(resolve_data_path(scene));
     if (!rig.empty()) {
       spec.rig = vision::StereoRig::load(resolve_data_path(rig));
@@ -82,13 +70,7 @@ int render_scene(int argc, char** argv) {
       }
     }
     return 0;
-  } catch (const ConfigError& e) {
-    std::cerr << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "mca render-scene: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
 
 }  // namespace mca::tool

@@ -23,17 +23,6 @@ namespace mca::tool {
 
 namespace {
 
-bool parse_args(int argc, char** argv, po::options_description& opts, po::variables_map& vm, const char* cmd) {
-  try {
-    po::store(po::command_line_parser(argc, argv).options(opts).run(), vm);
-    po::notify(vm);
-    return true;
-  } catch (const po::error& e) {
-    std::cerr << cmd << ": " << e.what() << "\n(see " << cmd << " --help)\n";
-    return false;
-  }
-}
-
 cv::Mat read_gray(const std::string& path) {
   if (!fs::exists(path)) throw std::runtime_error("image '" + path + "' does not exist");
   cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
@@ -66,7 +55,7 @@ int stereo_match(int argc, char** argv) {
       "min-score", po::value(&min_score), "lowest accepted NCC (default 0.5)")("no-lr-check", "skip the left-right check")(
       "csv", po::value(&csv), "output CSV: ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z, a row per point in input order");
   po::variables_map vm;
-  if (!parse_args(argc, argv, opts, vm, cmd)) return 2;
+  if (!parse_args(argc, argv, opts, nullptr, nullptr, vm, cmd)) return 2;
   if (vm.count("help")) {
     std::cout << "Usage: " << cmd << " --calib FILE --left IMG --right IMG (--points FILE | --detect N) --csv OUT [options]\n"
               << "Matches left-image points along their epipolar lines L_r = F G_l (eq. 11) by normalised\n"
@@ -102,7 +91,7 @@ int stereo_match(int argc, char** argv) {
       return 2;
     }
   }
-  try {
+  return guarded(cmd, [&] {
     vision::StereoMatcher m;
     m.set_rig(vision::load_calibration(calib));
     cv::Mat L = read_gray(left), R = read_gray(right);
@@ -152,13 +141,7 @@ int stereo_match(int argc, char** argv) {
     std::cout << pts.size() << " points, " << accepted << " accepted (t = " << threshold << " px), median d_l "
               << quantile(dl, 0.5) << " px, median d_r " << quantile(dr, 0.5) << " px; wrote " << csv << "\n";
     return 0;
-  } catch (const ConfigError& e) {
-    std::cerr << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << cmd << ": " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
 
 namespace {
@@ -227,7 +210,7 @@ int calibrate(int argc, char** argv) {
       "right", po::value(&right_glob), "glob of right images")("out,o", po::value(&out), "write the calibration here (YAML)")(
       "threshold", po::value(&threshold), "count corners whose d_l or d_r exceed this (px, default 1)");
   po::variables_map vm;
-  if (!parse_args(argc, argv, opts, vm, cmd)) return 2;
+  if (!parse_args(argc, argv, opts, nullptr, nullptr, vm, cmd)) return 2;
   if (vm.count("help")) {
     std::cout << "Usage: " << cmd << " (--list FILE | --left GLOB --right GLOB) [--board 9x6] [--square 0.025] --out FILE\n"
               << "Stereo calibration from chessboard pairs. Prints progress per pair, names rejected pairs with the\n"
@@ -255,7 +238,7 @@ int calibrate(int argc, char** argv) {
     std::cerr << cmd << ": give --list FILE or both --left GLOB and --right GLOB, and --out FILE\n";
     return 2;
   }
-  try {
+  return guarded(cmd, [&] {
     std::vector<std::pair<std::string, std::string>> pairs;
     if (!list.empty()) {
       pairs = read_list(list);
@@ -359,13 +342,7 @@ int calibrate(int argc, char** argv) {
     std::cout << std::scientific << std::setprecision(2) << "F (eqs. 6-8) vs stereoCalibrate's F: largest difference "
               << f_diff << " (unit-norm matrices)\nwrote " << out << "\n";
     return 0;
-  } catch (const ConfigError& e) {
-    std::cerr << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << cmd << ": " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
 
 }  // namespace mca::tool
