@@ -102,6 +102,9 @@ EdgeCopy::EdgeCopy(const DataVector* src, DataVector* dst, std::vector<uint32_t>
 void EdgeCopy::make_cross_loop() { mailbox_ = std::make_unique<Mailbox>(n_); }
 
 std::string EdgeInfo::label() const {
+  auto pair = [](const std::pair<std::string, std::string>& p) { return p.first == p.second ? p.first : p.first + "->" + p.second; };
+  if (elements.size() > 6)  // long vectors (tactile pads): the ends and the count
+    return std::to_string(elements.size()) + " elements: " + pair(elements.front()) + " .. " + pair(elements.back());
   std::string s;
   for (const auto& p : elements) {
     if (!s.empty()) s += ", ";

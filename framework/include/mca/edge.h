@@ -127,7 +127,7 @@ struct EdgeInfo {
   bool cross_loop = false;
   std::string from_loop, to_loop;
   EdgeCopy* copy = nullptr;
-  std::string label() const;  // "x->y, a" style element label
+  std::string label() const;  // "x->y, a"; beyond 6 elements "56 elements: a->b .. y->z"
 };
 
 }  // namespace mca
