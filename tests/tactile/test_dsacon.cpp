@@ -188,6 +188,10 @@ TEST(DsaconDriver, SameFeaturesAsTheSimulatedSensorsForTheSameContact) {
   sim.stop();
 }
 
+namespace mca::tactile {
+void PrintTo(Fault f, std::ostream* os) { *os << to_string(f); }
+}  // namespace mca::tactile
+
 class DsaconFaults : public ::testing::TestWithParam<Fault> {};
 
 TEST_P(DsaconFaults, CountedReportedAndSurvived) {
