@@ -14,6 +14,7 @@
 #include "grasp/similarity.h"
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "tactile/patch.h"
 #include "vision/stereo_rig.h"
 
 namespace mca::grasp {
@@ -37,10 +38,7 @@ class TactileVisualMatcher : public Module {
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
 
   TactileVisualMatcher() {
-    std::vector<ElementSpec> si;
-    for (int f = 0; f < 2; ++f)
-      for (int r = 0; r < kPadRows; ++r)
-        for (int c = 0; c < kPadCols; ++c) si.push_back({"f" + std::to_string(f) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+    std::vector<ElementSpec> si = tactile::pad_cells(2, kPadRows, kPadCols);
     si.push_back({"plan_ok", "", 0, "grasp points matched in both images"});
     si.push_back({"measure", "", 0, "measurement request counter"});
     for (int f = 0; f < 2; ++f)

@@ -40,10 +40,7 @@ class Gripper : public Module {
   Gripper() {
     declare(VectorKind::kCI, {{"opening", "mm", 110, "opening command"}, {"pos_u", "mm", 0, "position along the object"}, {"pos_v", "mm", 0, "position downwards"}});
     declare(VectorKind::kSI, {{"width", "m", 0, "object width along the grasp line"}});
-    std::vector<ElementSpec> so;
-    for (int f = 0; f < 2; ++f)
-      for (int r = 0; r < kRows; ++r)
-        for (int c = 0; c < kCols; ++c) so.push_back({"f" + std::to_string(f) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+    std::vector<ElementSpec> so = tactile::pad_cells(2, kRows, kCols);
     for (auto e : std::vector<ElementSpec>{{"opening", "mm", 0, "measured opening"},
                                            {"pos_u", "mm", 0, "measured position along the object"},
                                            {"pos_v", "mm", 0, "measured position downwards"},

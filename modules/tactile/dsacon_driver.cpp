@@ -25,6 +25,7 @@
 #include "mca/edge.h"
 #include "mca/registry.h"
 #include "tactile/dsacon_protocol.h"
+#include "tactile/patch.h"
 
 namespace mca::tactile {
 
@@ -43,10 +44,7 @@ class Dsacon32Driver : public Module {
   Parameter<int> max_backoff_ms{this, "max_backoff_ms", 2000, ParamInfo().range(1, 600000).unit("ms")};
 
   Dsacon32Driver() : mailbox_(kCells + 1) {
-    std::vector<ElementSpec> so;
-    for (int f = 0; f < 2; ++f)
-      for (int r = 0; r < kCellsY; ++r)
-        for (int c = 0; c < 2 * kCellsX; ++c) so.push_back({"f" + std::to_string(f) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+    std::vector<ElementSpec> so = pad_cells(2, kCellsY, 2 * kCellsX);
     for (auto e : std::vector<ElementSpec>{{"connected", "", 0, "1 while frames arrive"},
                                            {"frames", "", 0, "frames decoded"},
                                            {"crc_errors", "", 0, "packets with a bad CRC (also truncated ones)"},

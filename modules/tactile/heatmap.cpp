@@ -7,6 +7,7 @@
 
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "tactile/patch.h"
 
 namespace fs = std::filesystem;
 
@@ -22,11 +23,7 @@ class HeatMap : public Module {
   Parameter<int> cell_px{this, "cell_px", 48, ParamInfo().range(8, 200).describe("pixels per cell")};
 
   void configure() override {
-    std::vector<ElementSpec> in;
-    for (int p = 0; p < pads(); ++p)
-      for (int r = 0; r < rows(); ++r)
-        for (int c = 0; c < cols(); ++c) in.push_back({"f" + std::to_string(p) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
-    declare(VectorKind::kSI, in);
+    declare(VectorKind::kSI, pad_cells(pads(), rows(), cols()));
     std::error_code ec;
     fs::create_directories(output_dir(), ec);
     if (ec || !fs::is_directory(output_dir())) throw ConfigError("cannot create the heat map folder '" + output_dir() + "'");

@@ -5,6 +5,16 @@
 
 namespace mca::tactile {
 
+std::vector<ElementSpec> pad_cells(int pads, int rows, int cols) {
+  std::vector<ElementSpec> e;
+  e.reserve(size_t(pads * rows * cols));
+  for (int f = 0; f < pads; ++f)
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        e.push_back({"f" + std::to_string(f) + "_" + std::to_string(r) + "_" + std::to_string(c), "counts", 0, ""});
+  return e;
+}
+
 void render_patch(double* cells, int rows, int cols, double cu, double cv, double F, const PatchModel& m) {
   const double sigma = m.sigma3_mm * std::cbrt(std::max(F, 1e-6) / 3.0);
   const double total = F / m.newton_per_count;

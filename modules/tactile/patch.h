@@ -3,8 +3,16 @@
 // grows with the force (sigma = sigma3 * (F / 3 N)^(1/3), Hertz-like) and whose cells sum to
 // F / newton_per_count (12-bit counts, clamped).
 #pragma once
+#include <string>
+#include <vector>
+
+#include "mca/data_vector.h"
 
 namespace mca::tactile {
+
+// Data vector elements of `pads` tactile pads, row-major, named f<pad>_<row>_<col> (counts):
+// the one naming that the gripper, the driver, the matcher and the heat map share.
+std::vector<ElementSpec> pad_cells(int pads, int rows, int cols);
 
 struct PatchModel {
   double pitch_mm = 3.8;

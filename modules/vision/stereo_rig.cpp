@@ -137,22 +137,9 @@ StereoRig StereoRig::from_head(cv::Size size, double f, cv::Point2d c, double b,
   return r;
 }
 
-StereoRig StereoRig::load(const std::string& path) {
-  cv::FileStorage fs = open(path);
-  StereoRig r;
-  r.M1 = camera_matrix(read_matrix(fs, path, "M1", true), path, "M1");
-  r.M2 = camera_matrix(read_matrix(fs, path, "M2", true), path, "M2");
-  r.D1 = distortion(read_matrix(fs, path, "D1", false), path, "D1");
-  r.D2 = distortion(read_matrix(fs, path, "D2", false), path, "D2");
-  check_extrinsics(r, read_matrix(fs, path, "R", true), read_matrix(fs, path, "T", true), path);
-  r.image_size = read_size(fs);
-  if (r.image_size.width < 0 || r.image_size.height < 0) fail(path, "image_width", "negative image size");
-  r.derive();
-  return r;
-}
-
-StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extrinsics) {
-  cv::FileStorage fi = open(intrinsics), fe = open(extrinsics);
+// Intrinsics from one file, extrinsics from another (or the same), validated the same way.
+static StereoRig read_rig(const cv::FileStorage& fi, const std::string& intrinsics, const cv::FileStorage& fe,
+                          const std::string& extrinsics) {
   StereoRig r;
   r.M1 = camera_matrix(read_matrix(fi, intrinsics, "M1", true), intrinsics, "M1");
   r.M2 = camera_matrix(read_matrix(fi, intrinsics, "M2", true), intrinsics, "M2");
@@ -160,8 +147,19 @@ StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extr
   r.D2 = distortion(read_matrix(fi, intrinsics, "D2", false), intrinsics, "D2");
   check_extrinsics(r, read_matrix(fe, extrinsics, "R", true), read_matrix(fe, extrinsics, "T", true), extrinsics);
   r.image_size = read_size(fi);
+  if (r.image_size.width < 0 || r.image_size.height < 0) fail(intrinsics, "image_width", "negative image size");
   r.derive();
   return r;
+}
+
+StereoRig StereoRig::load(const std::string& path) {
+  cv::FileStorage fs = open(path);
+  return read_rig(fs, path, fs, path);
+}
+
+StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extrinsics) {
+  cv::FileStorage fi = open(intrinsics), fe = open(extrinsics);
+  return read_rig(fi, intrinsics, fe, extrinsics);
 }
 
 StereoRig load_calibration(const std::string& spec) {

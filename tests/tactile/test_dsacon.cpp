@@ -74,7 +74,7 @@ TEST(DsaconDecoder, ResynchronisesAfterEveryKindOfDamage) {
   std::vector<uint8_t> stream = {0x00, 0x13, 0xAA, 0x37};  // garbage
   stream.insert(stream.end(), good.begin(), good.end());
   std::vector<uint8_t> bad_crc = good;
-  bad_crc.back() ^= 1;
+  bad_crc.at(bad_crc.size() - 1) ^= 1;  // (at(): GCC 12 misreads back() here)
   stream.insert(stream.end(), bad_crc.begin(), bad_crc.end());
   stream.insert(stream.end(), {0xAA, 0xAA, 0xAA, 0x00, 0xFF, 0xFF});  // impossible length
   stream.insert(stream.end(), good.begin(), good.begin() + 7);       // truncated
