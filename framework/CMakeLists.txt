@@ -7,6 +7,7 @@ add_library(mcakit_framework SHARED
   src/config.cpp
   src/data_vector.cpp
   src/edge.cpp
+  src/element.cpp
   src/error.cpp
   src/group.cpp
   src/loop.cpp

@@ -22,10 +22,18 @@ std::optional<VectorKind> parse_vector_kind(std::string_view s) {
   return std::nullopt;
 }
 
+namespace detail {
+void index_out_of_range(size_t i, size_t size, const char* what) {
+  throw std::out_of_range(std::string(what) + " index " + std::to_string(i) + " out of range (size " +
+                          std::to_string(size) + ")");
+}
+}  // namespace detail
+
 void DataVector::declare(std::vector<ElementSpec> elements) {
   if (frozen_) throw std::logic_error("DataVector::declare after configuration");
   specs_.clear();
   values_.clear();
+  blocks_.clear();
   for (auto& e : elements) add(std::move(e));
 }
 
@@ -37,6 +45,13 @@ size_t DataVector::add(ElementSpec element) {
   values_.push_back(element.default_value);
   specs_.push_back(std::move(element));
   return specs_.size() - 1;
+}
+
+size_t DataVector::add_block(const std::string& name, std::vector<ElementSpec> elements) {
+  const size_t first = values_.size(), n = elements.size();
+  for (auto& e : elements) add(std::move(e));
+  if (!name.empty() && n > 1) blocks_.push_back(BlockSpec{name, first, n});
+  return first;
 }
 
 std::optional<size_t> DataVector::find(std::string_view name) const {

@@ -9,12 +9,6 @@
 
 namespace mca::control {
 
-Pid::Pid() {
-  declare(VectorKind::kSI, {{"measured", "", 0, "measured value"}, {"measured_rate", "1/s", 0, "measured rate"}});
-  declare(VectorKind::kCI, {{"setpoint", "", 0, "desired value"}, {"setpoint_rate", "1/s", 0, "desired rate (feed-forward)"}});
-  declare(VectorKind::kCO, {{"output", "", 0, "command"}, {"error", "", 0, "setpoint - measured"}});
-}
-
 void Pid::start() {
   integral_ = 0;
   sum_sq_ = max_abs_ = 0;
@@ -22,8 +16,8 @@ void Pid::start() {
 }
 
 void Pid::control() {
-  const double e = ci()[kSetpoint] - si()[kMeasured];
-  const double de = ci()[kSetpointRate] - si()[kMeasuredRate];
+  const double e = setpoint() - measured();
+  const double de = setpoint_rate() - measured_rate();
   const double lim = output_limit();
   double u_p = kp() * e + kd() * de;
   double next_integral = integral_ + e * dt();
@@ -31,8 +25,8 @@ void Pid::control() {
   // Anti-windup: integrate only while the output is not saturated in the error's direction.
   if (std::fabs(u) <= lim || (u > 0) != (e > 0)) integral_ = next_integral;
   u = std::clamp(u_p + ki() * integral_, -lim, lim);
-  co().set(kOutput, u);
-  co().set(kError, e);
+  output.set(u);
+  error.set(e);
   sum_sq_ += e * e;
   max_abs_ = std::max(max_abs_, std::fabs(e));
   ++samples_;

@@ -8,11 +8,13 @@ namespace mca::control {
 
 class Pid : public Module {
  public:
-  enum SI : size_t { kMeasured, kMeasuredRate };
-  enum CI : size_t { kSetpoint, kSetpointRate };
-  enum CO : size_t { kOutput, kError };
+  SiElement measured{this, "measured", "", 0, "measured value"};
+  SiElement measured_rate{this, "measured_rate", "1/s", 0, "measured rate"};
+  CiElement setpoint{this, "setpoint", "", 0, "desired value"};
+  CiElement setpoint_rate{this, "setpoint_rate", "1/s", 0, "desired rate (feed-forward)"};
+  CoElement output{this, "output", "", 0, "command"};
+  CoElement error{this, "error", "", 0, "setpoint - measured"};
 
-  Pid();
   void start() override;
   void control() override;
   void report(std::ostream& out) const override;

@@ -7,13 +7,6 @@
 
 namespace mca::control {
 
-Trajectory::Trajectory() {
-  declare(VectorKind::kCI, {{"target", "", 0, "where to go"}});
-  declare(VectorKind::kCO, {{"position", "", 0, "position setpoint"},
-                            {"velocity", "1/s", 0, "velocity setpoint"},
-                            {"acceleration", "1/s^2", 0, "acceleration setpoint"}});
-}
-
 void Trajectory::start() {
   pos_ = initial_position();
   vel_ = 0;
@@ -22,7 +15,7 @@ void Trajectory::start() {
 void Trajectory::control() {
   const double h = dt();
   const double a = max_acceleration(), vmax = max_velocity();
-  const double d = ci()[kTarget] - pos_;
+  const double d = target() - pos_;
   // Velocity that still allows stopping at the target: v^2 = 2 a |d| (braking distance),
   // taken half a step ahead so the discrete profile does not overshoot.
   double stop_v = std::sqrt(std::max(0.0, 2.0 * a * std::fabs(d) + 0.25 * a * a * h * h)) - 0.5 * a * h;
@@ -31,15 +24,15 @@ void Trajectory::control() {
   double v_new = vel_ + dv;
   double p_new = pos_ + 0.5 * (vel_ + v_new) * h;
   if (std::fabs(d) <= std::fabs(v_new) * h && std::fabs(v_new) <= a * h) {  // arrive
-    p_new = ci()[kTarget];
+    p_new = target();
     v_new = 0;
   }
   double acc = h > 0 ? (v_new - vel_) / h : 0.0;
   pos_ = p_new;
   vel_ = v_new;
-  co().set(kPosition, pos_);
-  co().set(kVelocity, vel_);
-  co().set(kAcceleration, acc);
+  position.set(pos_);
+  velocity.set(vel_);
+  acceleration.set(acc);
 }
 
 }  // namespace mca::control

@@ -7,10 +7,11 @@ namespace mca::control {
 
 class Trajectory : public Module {
  public:
-  enum CI : size_t { kTarget };
-  enum CO : size_t { kPosition, kVelocity, kAcceleration };
+  CiElement target{this, "target", "", 0, "where to go"};
+  CoElement position{this, "position", "", 0, "position setpoint"};
+  CoElement velocity{this, "velocity", "1/s", 0, "velocity setpoint"};
+  CoElement acceleration{this, "acceleration", "1/s^2", 0, "acceleration setpoint"};
 
-  Trajectory();
   void start() override;
   void control() override;
 

@@ -8,11 +8,6 @@
 
 namespace mca::control {
 
-Waypoints::Waypoints() {
-  declare(VectorKind::kSO, {{"index", "", 0, "index of the current target"}});
-  declare(VectorKind::kCO, {{"target", "", 0, "current target"}});
-}
-
 void Waypoints::configure() {
   list_.clear();
   std::stringstream ss(targets());
@@ -34,7 +29,7 @@ void Waypoints::start() {
   since_ = TimePoint(-1);
 }
 
-void Waypoints::sense() { so().set(kIndex, double(index_)); }
+void Waypoints::sense() { index.set(double(index_)); }
 
 void Waypoints::control() {
   if (since_ < TimePoint(0)) since_ = now();
@@ -43,7 +38,7 @@ void Waypoints::control() {
     if (index_ + 1 < list_.size()) ++index_;
     else if (mode() == Mode::kLoop) index_ = 0;
   }
-  co().set(kTarget, list_[index_]);
+  target.set(list_[index_]);
 }
 
 }  // namespace mca::control

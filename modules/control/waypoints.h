@@ -9,11 +9,10 @@ namespace mca::control {
 
 class Waypoints : public Module {
  public:
-  enum SO : size_t { kIndex };
-  enum CO : size_t { kTarget };
+  SoElement index{this, "index", "", 0, "index of the current target"};
+  CoElement target{this, "target", "", 0, "current target"};
   enum class Mode { kLoop, kHold };
 
-  Waypoints();
   void configure() override;
   void start() override;
   void sense() override;

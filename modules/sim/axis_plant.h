@@ -8,10 +8,10 @@ namespace mca::sim {
 
 class AxisPlant : public Module {
  public:
-  enum CI : size_t { kForce };
-  enum SO : size_t { kPosition, kVelocity };
+  CiElement force{this, "force", "N", 0, "applied force"};
+  SoElement position_out{this, "position", "m", 0, "axis position"};
+  SoElement velocity_out{this, "velocity", "m/s", 0, "axis velocity"};
 
-  AxisPlant();
   void start() override;
   void sense() override;
   void control() override;

@@ -20,24 +20,22 @@ struct Log {
 class Pass : public Module {
  public:
   explicit Pass(Log* log = nullptr, size_t n = 1, double offset = 0.0, bool record = true)
-      : log_(log), offset_(offset), record_(record) {
-    std::vector<ElementSpec> e;
-    for (size_t i = 0; i < n; ++i) e.push_back({"x" + std::to_string(i), "", 0.0, ""});
-    declare(VectorKind::kSI, e);
-    declare(VectorKind::kSO, e);
-    declare(VectorKind::kCI, e);
-    declare(VectorKind::kCO, e);
-  }
+      : in_s(this, "x", n), out_s(this, "x", n), in_c(this, "x", n), out_c(this, "x", n),
+        log_(log), offset_(offset), record_(record) {}
   void sense() override {
     if (log_) log_->add(name() + ".sense");
     if (record_) sense_changed.push_back(sensor_input_changed());
-    for (size_t i = 0; i < si().size(); ++i) so().set(i, si()[i] + offset_);
+    for (size_t i = 0; i < in_s.size(); ++i) out_s.set(i, in_s[i] + offset_);
   }
   void control() override {
     if (log_) log_->add(name() + ".control");
     if (record_) control_changed.push_back(controller_input_changed());
-    for (size_t i = 0; i < ci().size(); ++i) co().set(i, ci()[i] + offset_);
+    for (size_t i = 0; i < in_c.size(); ++i) out_c.set(i, in_c[i] + offset_);
   }
+  SiBlock in_s;
+  SoBlock out_s;
+  CiBlock in_c;
+  CoBlock out_c;
   std::vector<bool> sense_changed, control_changed;
 
  private:
@@ -49,12 +47,11 @@ class Pass : public Module {
 // Writes the cycle number (plus `base`) to so.value and co.value every cycle.
 class Counter : public Module {
  public:
-  explicit Counter(double base = 0.0) : base_(base) {
-    declare(VectorKind::kSO, {{"value", "", 0, ""}});
-    declare(VectorKind::kCO, {{"value", "", 0, ""}});
-  }
-  void sense() override { so().set(0, base_ + double(cycle())); }
-  void control() override { co().set(0, base_ + double(cycle())); }
+  explicit Counter(double base = 0.0) : base_(base) {}
+  void sense() override { so_value.set(base_ + double(cycle())); }
+  void control() override { co_value.set(base_ + double(cycle())); }
+  SoElement so_value{this, "value"};
+  CoElement co_value{this, "value"};
 
  private:
   double base_;
@@ -63,18 +60,14 @@ class Counter : public Module {
 // Records what arrives on si[0] and ci[0] each cycle, with the time.
 class Recorder : public Module {
  public:
-  explicit Recorder(size_t n = 1) {
-    std::vector<ElementSpec> e;
-    for (size_t i = 0; i < n; ++i) e.push_back({"x" + std::to_string(i), "", -1.0, ""});
-    declare(VectorKind::kSI, e);
-    declare(VectorKind::kCI, e);
-  }
+  explicit Recorder(size_t n = 1) : in_s(this, "x", n, "", -1.0), in_c(this, "x", n, "", -1.0) {}
   void sense() override {
-    std::vector<double> v(si().data(), si().data() + si().size());
-    si_values.push_back(v);
+    si_values.push_back(std::vector<double>(in_s.data(), in_s.data() + in_s.size()));
     times.push_back(now());
   }
-  void control() override { ci_values.push_back(std::vector<double>(ci().data(), ci().data() + ci().size())); }
+  void control() override { ci_values.push_back(std::vector<double>(in_c.data(), in_c.data() + in_c.size())); }
+  SiBlock in_s;
+  CiBlock in_c;
   std::vector<std::vector<double>> si_values, ci_values;
   std::vector<TimePoint> times;
 };

@@ -9,7 +9,18 @@
 #include <string_view>
 #include <vector>
 
+// Index checks on element access: on in builds without NDEBUG (Debug) and in sanitizer
+// builds (CMake option MCA_BOUNDS_CHECK), off in Release where the loop must stay lean.
+#if !defined(NDEBUG) && !defined(MCA_BOUNDS_CHECK)
+#define MCA_BOUNDS_CHECK 1
+#endif
+
 namespace mca {
+
+namespace detail {
+// Throws std::out_of_range("<what> index i out of range (size n)").
+[[noreturn]] void index_out_of_range(size_t i, size_t size, const char* what);
+}  // namespace detail
 
 // The four vectors of every module. Sensor data flows up (SI -> sense() -> SO), commands
 // flow down (CI -> control() -> CO).
@@ -17,36 +28,55 @@ enum class VectorKind : unsigned char { kSI = 0, kSO = 1, kCI = 2, kCO = 3 };
 inline constexpr int kVectorKinds = 4;
 const char* to_string(VectorKind k);  // "si", "so", "ci", "co"
 std::optional<VectorKind> parse_vector_kind(std::string_view s);
-inline bool is_sense_side(VectorKind k) { return k == VectorKind::kSI || k == VectorKind::kSO; }
-inline bool is_output(VectorKind k) { return k == VectorKind::kSO || k == VectorKind::kCO; }
+inline constexpr bool is_sense_side(VectorKind k) { return k == VectorKind::kSI || k == VectorKind::kSO; }
+inline constexpr bool is_output(VectorKind k) { return k == VectorKind::kSO || k == VectorKind::kCO; }
 
+// What a module declares about one element of a vector.
 struct ElementSpec {
+  std::string name;           // unique in its vector; configs and tools address it by this
+  std::string unit;           // SI-style unit text ("m", "N", "px", "mm"); "" = dimensionless
+  double default_value = 0.0; // value before anything arrives, and after reset_to_defaults()
+  std::string description;    // one line for `mca modules` and docs/modules.md
+};
+
+// A named run of adjacent elements declared together (an ElementBlock): for tools that
+// show 112 tactile cells as one line instead of 112.
+struct BlockSpec {
   std::string name;
-  std::string unit;
-  double default_value = 0.0;
-  std::string description;
+  size_t offset = 0;
+  size_t size = 0;
 };
 
 class DataVector {
  public:
-  // Declaration (configuration time only; throws std::logic_error once frozen).
+  // ---- declaration (configuration time only; throws std::logic_error once frozen) --------
+  // Replaces all elements (generic code; modules declare with element handles, element.h).
   void declare(std::vector<ElementSpec> elements);
-  size_t add(ElementSpec element);  // returns the new element's index
+  // Appends one element and returns its index; throws std::invalid_argument on an empty or
+  // duplicate name.
+  size_t add(ElementSpec element);
+  // Appends elements as one named block (name may be ""); returns the first index.
+  size_t add_block(const std::string& name, std::vector<ElementSpec> elements);
+  // Called by the part after configure(): the layout is final from then on.
   void freeze() { frozen_ = true; }
   bool frozen() const { return frozen_; }
 
+  // ---- introspection (any time; not for the loop) --------------------------------------
   size_t size() const { return values_.size(); }
   bool empty() const { return values_.empty(); }
   const ElementSpec& element(size_t i) const { return specs_[i]; }
   const std::vector<ElementSpec>& elements() const { return specs_; }
-  std::optional<size_t> find(std::string_view name) const;
+  const std::vector<BlockSpec>& blocks() const { return blocks_; }
+  std::optional<size_t> find(std::string_view name) const;  // index of the element named so
   std::string names() const;  // "a, b, c" for error messages
 
-  // Real-time access. set() marks the vector changed when the value differs.
-  double operator[](size_t i) const { return values_[i]; }
-  double get(size_t i) const { return values_[i]; }
+  // ---- real-time access: inline, no allocation, no lock --------------------------------
+  // Value of element i (checked under MCA_BOUNDS_CHECK).
+  double operator[](size_t i) const { return values_[check(i)]; }
+  double get(size_t i) const { return values_[check(i)]; }
+  // Writes element i; marks the vector changed when the value differs.
   void set(size_t i, double v) {
-    double& slot = values_[i];
+    double& slot = values_[check(i)];
     if (!(slot == v)) {  // also true for NaN, which then always counts as new
       slot = v;
       changed_ = true;
@@ -55,15 +85,25 @@ class DataVector {
   const double* data() const { return values_.data(); }
   double* mutable_data() { return values_.data(); }  // bulk writes: call mark_changed() after
   void mark_changed() { changed_ = true; }
+  // Whether a value changed since the last clear_changed() (the loop clears it after each hook).
   bool changed() const { return changed_; }
   void clear_changed() { changed_ = false; }
+  // Every element back to its default; marks changed. Not real-time safe in general use.
   void reset_to_defaults();
 
  private:
+  size_t check(size_t i) const {
+#ifdef MCA_BOUNDS_CHECK
+    if (i >= values_.size()) detail::index_out_of_range(i, values_.size(), "data vector");
+#endif
+    return i;
+  }
+
   std::vector<double> values_;  // hot: first
   bool changed_ = false;
   bool frozen_ = false;
   std::vector<ElementSpec> specs_;
+  std::vector<BlockSpec> blocks_;
 };
 
 }  // namespace mca

@@ -120,8 +120,8 @@ class Module {
   void freeze_vectors();
 
  protected:
-  // Declaration helpers, for constructors and configure():
-  //   declare(VectorKind::kSO, {{"position", "m"}, {"velocity", "m/s"}});
+  // Generic declaration of a whole vector (code whose layout is data, e.g. test mocks);
+  // modules declare their elements with handles (mca/element.h) instead.
   void declare(VectorKind k, std::vector<ElementSpec> elements) { vec(k).declare(std::move(elements)); }
 
  private:
@@ -175,3 +175,5 @@ inline void Module::run_sense() { run_phase<true>(); }
 inline void Module::run_control() { run_phase<false>(); }
 
 }  // namespace mca
+
+#include "mca/element.h"  // element handles: what modules declare their vectors with

@@ -6,15 +6,13 @@
 class Scale : public mca::Module {
  public:
   mca::Parameter<double> factor{this, "factor", 2.0, mca::ParamInfo().runtime().describe("gain")};
-  Scale() {
-    declare(mca::VectorKind::kSI, {{"x", "", 0, ""}});
-    declare(mca::VectorKind::kSO, {{"y", "", 0, ""}});
-  }
+  mca::SiElement x{this, "x", "", 0, "input"};
+  mca::SoElement y{this, "y", "", 0, "factor * x"};
   void sense() override {
-    so().set(0, factor() * si()[0]);
+    y.set(factor() * x());
     ++calls_;
   }
-  void report(std::ostream& out) const override { out << path() << ": plugin ran " << calls_ << " times, y = " << so()[0] << "\n"; }
+  void report(std::ostream& out) const override { out << path() << ": plugin ran " << calls_ << " times, y = " << y() << "\n"; }
 
  private:
   long calls_ = 0;
