@@ -15,8 +15,14 @@ add_library(mcakit_framework SHARED
   src/observer.cpp
   src/parameter.cpp
   src/part.cpp
-  src/part_main.cpp
+  src/part_commands.cpp
+  src/part_graph.cpp
+  src/part_order.cpp
+  src/part_run.cpp
+  src/part_summary.cpp
+  src/paths.cpp
   src/registry.cpp
+  src/resolve.cpp
   src/stats.cpp
   src/time.cpp
 )
@@ -29,9 +35,11 @@ target_include_directories(mcakit_framework PUBLIC
 # direct (not PLT) calls inside the library
 target_compile_options(mcakit_framework PRIVATE -fno-semantic-interposition)
 target_compile_definitions(mcakit_framework PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Public: only threads. yaml-cpp is an implementation detail (no framework header names it);
+# OpenCV and Boost are not used by the framework at all.
 target_link_libraries(mcakit_framework
-  PUBLIC Threads::Threads opencv_core
-  PRIVATE yaml-cpp Boost::program_options ${CMAKE_DL_LIBS})
+  PUBLIC Threads::Threads
+  PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 
 install(TARGETS mcakit_framework EXPORT mcakitTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

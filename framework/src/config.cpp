@@ -6,7 +6,9 @@
 #include <functional>
 #include <set>
 
+#include "mca/paths.h"
 #include "mca/registry.h"
+#include "part_internal.h"
 
 namespace fs = std::filesystem;
 
@@ -15,9 +17,7 @@ namespace mca {
 #ifndef MCA_SOURCE_DIR
 #define MCA_SOURCE_DIR "."
 #endif
-
 std::string source_dir() { return MCA_SOURCE_DIR; }
-
 std::string resolve_data_path(const std::string& path) {
   if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
   fs::path alt = fs::path(source_dir()) / path;
@@ -39,6 +39,12 @@ struct Loader {
     YAML::Mark m = n.Mark();
     if (m.line < 0) return SourceLocation{file, 0, 0};
     return SourceLocation{file, m.line + 1, m.column + 1};
+  }
+
+  // Two libraries registering one type name is an error, never a silent replacement.
+  static void check_registry(const SourceLocation& where) {
+    const auto& c = Registry::instance().conflicts();
+    if (!c.empty()) throw ConfigError(where, join(c, "; "));
   }
 
   static std::string kind_of(const YAML::Node& n) {
@@ -65,7 +71,7 @@ struct Loader {
     for (auto it = map.begin(); it != map.end(); ++it) {
       std::string k = it->first.Scalar();
       if (std::find(known.begin(), known.end(), k) == known.end())
-        throw ConfigError(at(file, it->first), "unknown key '" + k + "' in " + what + "; known: " + join(known));
+        throw ConfigError(at(file, it->first), unknown_message("key", k, " in " + what, join(known)));
     }
   }
 
@@ -233,22 +239,19 @@ struct Loader {
         std::string type = scalar(file, m["type"], "type");
         const ModuleType* t = Registry::instance().find_module(type);
         if (!t)
-          throw ConfigError(at(file, m["type"]), "unknown module type '" + type + "' for module '" + name +
-                                                     "'; known: " + Registry::instance().module_names() +
+          throw ConfigError(at(file, m["type"]), unknown_message("module type", type, " for module '" + name + "'",
+                                                                 Registry::instance().module_names()) +
                                                      " (out-of-tree types load with 'plugins:')");
-        Module& mod = g.add(name, t->make(), type, w);
+        const std::string label = g.path().empty() ? name : g.path() + "." + name;
+        Module& mod = g.add(name, Registry::instance().create(*t, label, w), type, w);
         if (YAML::Node params = m["params"]) {
           expect_map(file, params, "'params' of module '" + name + "'");
           for (auto p = params.begin(); p != params.end(); ++p) {
-            std::string pname = p->first.Scalar();
-            ParameterBase* param = mod.find_parameter(pname);
-            if (!param)
-              throw ConfigError(at(file, p->first), "unknown parameter '" + pname + "' of module '" + mod.path() + "' (" +
-                                                        type + "); known: " + mod.parameter_names());
-            std::string value = scalar(file, p->second, "parameter '" + pname + "'");
-            std::string err = param->set_text(value);
-            if (!err.empty())
-              throw ConfigError(at(file, p->second), "parameter '" + pname + "' of module '" + mod.path() + "' (" + type + "): " + err);
+            const std::string pname = p->first.Scalar();
+            std::string why;
+            if (!detail::lookup_parameter(mod, pname, why)) throw ConfigError(at(file, p->first), why);
+            detail::set_parameter_text(mod, pname, scalar(file, p->second, "parameter '" + pname + "'"),
+                                       at(file, p->second), directory_of(file));
           }
         }
         if (YAML::Node bbs = m["blackboards"]) {
@@ -267,6 +270,7 @@ struct Loader {
     std::string name = "part";
     if (YAML::Node p = main.root["part"]) name = scalar(main.file, p, "part");
     auto part = std::make_unique<Part>(name);
+    check_registry({});
     // plugins first: they add module and blackboard types
     for (const Doc& d : docs)
       if (YAML::Node pl = d.root["plugins"]) {
@@ -311,8 +315,8 @@ struct Loader {
           std::string type = scalar(d.file, b["type"], "type");
           const BlackboardType* t = Registry::instance().find_blackboard(type);
           if (!t)
-            throw ConfigError(at(d.file, b["type"]), "unknown blackboard type '" + type + "' for blackboard '" + n +
-                                                         "'; known: " + Registry::instance().blackboard_names());
+            throw ConfigError(at(d.file, b["type"]), unknown_message("blackboard type", type, " for blackboard '" + n + "'",
+                                                                     Registry::instance().blackboard_names()));
           BlackboardOptions opts;
           opts.board_where = w;
           for (auto o = b.begin(); o != b.end(); ++o) {
@@ -342,8 +346,8 @@ struct Loader {
             if (!part->loop(loop_name)) {
               std::vector<std::string> names;
               for (const auto& lp : part->loops()) names.push_back(lp->name());
-              throw ConfigError(at(d.file, l), "unknown loop '" + loop_name + "' for group '" + n + "'; known: " +
-                                                   (names.empty() ? std::string("(none: declare one under 'loops:')") : join(names)));
+              throw ConfigError(at(d.file, l), unknown_message("loop", loop_name, " for group '" + n + "'", join(names),
+                                                               "(none: declare one under 'loops:')"));
             }
           } else if (part->loops().size() == 1) {
             loop_name = part->loops().front()->name();
@@ -361,7 +365,8 @@ struct Loader {
       if (YAML::Node ps = d.root["params"]) {
         expect_map(d.file, ps, "'params' (group.module.param: value)");
         for (auto it = ps.begin(); it != ps.end(); ++it)
-          part->set_initial_parameter(it->first.Scalar(), scalar(d.file, it->second, "a parameter value"), at(d.file, it->second));
+          part->set_initial_parameter(it->first.Scalar(), scalar(d.file, it->second, "a parameter value"),
+                                      at(d.file, it->second), directory_of(d.file));
       }
     return part;
   }

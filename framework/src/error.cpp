@@ -16,4 +16,9 @@ ConfigError::ConfigError(const SourceLocation& where, const std::string& message
 ConfigError::ConfigError(const std::string& message)
     : std::runtime_error(message), message_(message) {}
 
+std::string unknown_message(const std::string& what, const std::string& name, const std::string& context,
+                            const std::string& known, const std::string& none) {
+  return "unknown " + what + " '" + name + "'" + context + "; known: " + (known.empty() ? none : known);
+}
+
 }  // namespace mca

@@ -1,5 +1,7 @@
 #include "mca/parameter.h"
 
+#include "mca/paths.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -50,6 +52,8 @@ std::string ParameterBase::check_bounds(double v) const {
            (info_.unit_.empty() ? "" : " " + info_.unit_);
   return "";
 }
+
+std::string ParameterBase::resolve_path(const std::string& path) const { return resolve_relative(path, base_dir_); }
 
 std::string ParameterBase::set_text(const std::string& text) {
   ParamValue v;

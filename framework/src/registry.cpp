@@ -17,8 +17,9 @@ Registry& Registry::instance() {
 void Registry::add_module(ModuleType t) {
   for (auto& m : modules_)
     if (m.name == t.name) {
-      m = std::move(t);  // a plugin may replace a type; the last registration wins
-      return;
+      conflicts_.push_back("module type '" + t.name + "' is registered twice: by " + m.library + " and by " + t.library +
+                           "; rename one of them (type names are global)");
+      return;  // the first registration stays
     }
   modules_.push_back(std::move(t));
 }
@@ -26,10 +27,25 @@ void Registry::add_module(ModuleType t) {
 void Registry::add_blackboard(BlackboardType t) {
   for (auto& b : blackboards_)
     if (b.name == t.name) {
-      b = std::move(t);
+      conflicts_.push_back("blackboard type '" + t.name + "' is registered twice (" + b.description + " / " +
+                           t.description + "); rename one of them");
       return;
     }
   blackboards_.push_back(std::move(t));
+}
+
+std::unique_ptr<Module> Registry::create(const ModuleType& t, const std::string& label, const SourceLocation& where) const {
+  try {
+    std::unique_ptr<Module> m = t.make();
+    if (!m) throw std::runtime_error("the factory returned no module");
+    return m;
+  } catch (const ConfigError& e) {
+    throw ConfigError(where, "module '" + label + "' (" + t.name + "): " + e.message());
+  } catch (const std::exception& e) {
+    throw ConfigError(where, "module '" + label + "' (" + t.name + "): its constructor failed: " + e.what());
+  } catch (...) {
+    throw ConfigError(where, "module '" + label + "' (" + t.name + "): its constructor threw an unknown exception");
+  }
 }
 
 const ModuleType* Registry::find_module(const std::string& name) const {
@@ -82,18 +98,28 @@ std::string Registry::type_label(std::type_index t) const {
 }
 
 void load_plugin(const std::string& path) {
+  const size_t conflicts_before = Registry::instance().conflicts().size();
   void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL);
   if (!h) {
     const char* e = dlerror();
     throw std::runtime_error("cannot load plugin '" + path + "': " + (e ? e : "unknown dlopen error"));
   }
   // The handle is kept open for the life of the process: registered factories point into it.
+  const auto& c = Registry::instance().conflicts();
+  if (c.size() > conflicts_before)
+    throw std::runtime_error("plugin '" + path + "': " + join(std::vector<std::string>(c.begin() + long(conflicts_before), c.end()), "; "));
 }
 
 namespace detail {
+std::string library_of(const void* address) {
+  Dl_info info;
+  if (dladdr(address, &info) && info.dli_fname && *info.dli_fname) return info.dli_fname;
+  return "(unknown library)";
+}
+
 ModuleRegistrar::ModuleRegistrar(const char* name, const char* description,
                                  std::function<std::unique_ptr<Module>()> make) {
-  Registry::instance().add_module(ModuleType{name, description, std::move(make)});
+  Registry::instance().add_module(ModuleType{name, description, std::move(make), library_of(this)});
 }
 BlackboardRegistrar::BlackboardRegistrar(BlackboardType t) { Registry::instance().add_blackboard(std::move(t)); }
 }  // namespace detail

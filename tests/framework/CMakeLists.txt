@@ -1,10 +1,10 @@
 add_executable(framework_tests test_basics.cpp test_scheduler.cpp test_config.cpp)
-target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_executable(framework_realtime_tests test_realtime.cpp)
-target_link_libraries(framework_realtime_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_link_libraries(framework_realtime_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 target_compile_definitions(framework_realtime_tests PRIVATE MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
                                                          MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(framework_realtime_tests axis_part)
@@ -12,6 +12,6 @@ gtest_discover_tests(framework_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TI
 
 # Its own binary: it replaces the global operator new to count allocations.
 add_executable(framework_alloc_tests test_alloc.cpp)
-target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
+target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter opencv_core)
 mca_link_modules(framework_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

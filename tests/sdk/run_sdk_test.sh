@@ -5,8 +5,22 @@ set -euo pipefail
 build_dir="$1"; src_dir="$2"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
-cmake -S "$src_dir/tests/sdk/example_plugin" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/cfg.log" 2>&1 || { cat "$work/cfg.log"; exit 1; }
+# The installed library must not know the tree it was built from.
+if grep -aq "$src_dir" "$work/prefix/lib/libmcakit.so"; then
+  echo "FAIL: the installed libmcakit.so contains the source path $src_dir"; exit 1
+fi
+cmake -S "$src_dir/tests/sdk/example_plugin" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON > "$work/cfg.log" 2>&1 || { cat "$work/cfg.log"; exit 1; }
 cmake --build "$work/build" > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
+# A pure-double plugin compiles and links against the framework alone: no OpenCV, yaml-cpp or Boost.
+link_line="$(cat "$work"/build/CMakeFiles/example_plugin.dir/link.txt)"
+compile_line="$(cat "$work/build/compile_commands.json")"
+for dep in opencv yaml boost; do
+  if grep -qi "$dep" <<<"$compile_line$link_line"; then
+    echo "FAIL: the plugin's compile or link line names $dep:"; echo "$compile_line"; echo "$link_line"; exit 1
+  fi
+done
+grep -q "libmcakit.so" <<<"$link_line" || { echo "FAIL: the plugin does not link libmcakit.so: $link_line"; exit 1; }
 cat > "$work/part.yaml" <<YAML
 part: sdk
 plugins: [build/libexample_plugin.so]

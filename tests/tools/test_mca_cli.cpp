@@ -41,7 +41,7 @@ TEST(Cli, HelpEverywhere) {
   auto p = run(kPart + " --help");
   EXPECT_EQ(p.code, 0);
   EXPECT_TRUE(has(p.out, "--duration")) << p.out;
-  EXPECT_TRUE(has(p.out, "default: config/axis_part.yaml")) << p.out;
+  EXPECT_TRUE(has(p.out, "config/axis_part.yaml).")) << p.out;
 }
 
 TEST(Cli, UsageErrorsExitWithTwo) {

@@ -14,7 +14,7 @@ void list_modules(std::ostream& out, const std::string& only) {
     if (!only.empty() && t->name != only) continue;
     any = true;
     out << t->name << " - " << t->description << "\n";
-    std::unique_ptr<Module> m = t->make();
+    std::unique_ptr<Module> m = r.create(*t, t->name);
     for (int k = 0; k < kVectorKinds; ++k) {
       const DataVector& v = m->vec(VectorKind(k));
       if (v.empty()) continue;

@@ -15,12 +15,14 @@ struct LoadOptions {
   bool build = true;              // call Part::build() (validate, configure, order)
 };
 
-// Throws ConfigError. Relative paths in the file (includes, plugins) are taken relative to it.
+// Loads (and by default builds) the part described by `file`. Throws ConfigError naming
+// file, line and column. Relative paths in a file (includes, plugins, module file
+// parameters) are taken relative to that file's directory; --set values relative to the
+// current directory (mca/paths.h).
 std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& options = {});
 
-// Directory of the project's sources (for default configs), as compiled in.
+// (being removed: modules move to ParameterBase::resolve_path)
 std::string source_dir();
-// `path` as given if it exists, else relative to source_dir() if that exists, else as given.
 std::string resolve_data_path(const std::string& path);
 
 }  // namespace mca

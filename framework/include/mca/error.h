@@ -38,4 +38,10 @@ std::string join(const C& items, const char* sep = ", ") {
   return out;
 }
 
+// The one shape of every "unknown name" diagnostic:
+//   unknown <what> '<name>'<context>; known: <known>
+// `context` reads like " of module 'g.m' (control.Pid)"; an empty `known` prints `none`.
+std::string unknown_message(const std::string& what, const std::string& name, const std::string& context,
+                            const std::string& known, const std::string& none = "(none)");
+
 }  // namespace mca

@@ -34,11 +34,15 @@ class ParamInfo {
   ParamInfo& max(double v) { max_ = v; return *this; }
   ParamInfo& range(double lo, double hi) { min_ = lo; max_ = hi; return *this; }
   ParamInfo& runtime(bool r = true) { runtime_ = r; return *this; }
+  // The value names files: relative paths in it are resolved against the directory of the
+  // config file that set it (mca/paths.h); the module resolves with resolve_path().
+  ParamInfo& file(bool f = true) { file_ = f; return *this; }
 
   std::string unit_;
   std::string description_;
   std::optional<double> min_, max_;
   bool runtime_ = false;
+  bool file_ = false;
 };
 
 class ParameterBase {
@@ -67,6 +71,14 @@ class ParameterBase {
   // parse + apply in one step (configuration time). Returns "" or the reason.
   std::string set_text(const std::string& text);
 
+  // Directory that relative paths in the value are taken against: that of the config file
+  // which set the value, "" (the current directory) for defaults, --set and code.
+  const std::string& base_dir() const { return base_dir_; }
+  void set_base_dir(std::string dir) { base_dir_ = std::move(dir); }
+  // `path` (the value, or one item of it) as an absolute path under the rule of mca/paths.h.
+  // Configuration time only (allocates).
+  std::string resolve_path(const std::string& path) const;
+
  protected:
   std::string check_bounds(double v) const;
   void bump() { ++version_; }
@@ -77,6 +89,7 @@ class ParameterBase {
   ParamKind kind_;
   ParamInfo info_;
   uint64_t version_ = 0;
+  std::string base_dir_;
 };
 
 template <class T>

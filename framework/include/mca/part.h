@@ -51,8 +51,10 @@ class Part {
   void connect(EdgeSpec spec) { root_.connect(std::move(spec)); }  // paths from the part root
   void connect(const std::string& from, const std::string& to) { root_.connect(from, to); }
   // Sets a parameter before build() ("group.module.param"); static and runtime alike.
+  // Relative paths in the value are taken against `base_dir` ("" = the current directory;
+  // the loader passes the directory of the config file that sets it).
   void set_initial_parameter(const std::string& path, const std::string& value,
-                             const SourceLocation& where = {});
+                             const SourceLocation& where = {}, const std::string& base_dir = "");
   void request_realtime(bool on) { realtime_ = on; }
   void use_sim_clock(bool on) { sim_clock_ = on; }
   bool sim_clock() const { return sim_clock_; }
@@ -107,10 +109,15 @@ class Part {
     std::string module, port, board;
     SourceLocation where;
   };
-  void bind_all();
-  void resolve_edges(Group& g);
-  void order_groups();
-  void visit(Module& m, const std::function<void(Module&)>& fn);
+  struct InitialParameter {
+    std::string path, value;
+    SourceLocation where;
+    std::string base_dir;
+  };
+  void bind_all();                // part_graph.cpp
+  void resolve_edges(Group& g);   // part_graph.cpp
+  void order_groups();            // part_order.cpp
+  std::string loop_names() const;  // "fast, slow" for messages
 
   std::string name_;
   Group root_;
@@ -118,8 +125,7 @@ class Part {
   std::map<std::string, std::string> group_loop_;  // top-level group -> loop
   std::map<std::string, std::unique_ptr<BlackboardBase>> boards_;
   std::vector<Binding> bindings_;
-  std::vector<std::pair<std::string, std::string>> initial_params_;
-  std::vector<SourceLocation> initial_param_where_;
+  std::vector<InitialParameter> initial_params_;
   std::vector<std::unique_ptr<EdgeCopy>> copies_;
   std::vector<EdgeInfo> edge_infos_;
   std::map<std::pair<const DataVector*, uint32_t>, const EdgeSpec*> written_;  // input element -> its edge

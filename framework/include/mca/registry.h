@@ -15,9 +15,10 @@
 namespace mca {
 
 struct ModuleType {
-  std::string name;
-  std::string description;
-  std::function<std::unique_ptr<Module>()> make;
+  std::string name;          // dotted type name, "tactile.Features"
+  std::string description;   // one line
+  std::function<std::unique_ptr<Module>()> make;  // may throw (use Registry::create)
+  std::string library;       // the executable or shared library that registered it
 };
 
 struct BlackboardType {
@@ -30,8 +31,17 @@ struct BlackboardType {
 class Registry {
  public:
   static Registry& instance();
+  // Registration (static initialisation of a library). A second type of the same name is
+  // not taken: it is recorded as a conflict naming both libraries (see conflicts()).
   void add_module(ModuleType t);
   void add_blackboard(BlackboardType t);
+  // "type 'x.Y' is registered twice: by LIB1 and by LIB2", one per conflict; load_part()
+  // and load_plugin() turn them into errors.
+  const std::vector<std::string>& conflicts() const { return conflicts_; }
+  // Makes a module of type `t`; an exception from its constructor becomes a ConfigError at
+  // `where` naming `label` (the module's path) and the type. Configuration time only.
+  std::unique_ptr<Module> create(const ModuleType& t, const std::string& label, const SourceLocation& where = {}) const;
+
   const ModuleType* find_module(const std::string& name) const;
   const BlackboardType* find_blackboard(const std::string& name) const;
   const BlackboardType* find_blackboard(std::type_index t) const;
@@ -44,15 +54,19 @@ class Registry {
  private:
   std::vector<ModuleType> modules_;
   std::vector<BlackboardType> blackboards_;
+  std::vector<std::string> conflicts_;
 };
 
-// Loads a shared library of modules (its static registrations run on load). Throws std::runtime_error.
+// Loads a shared library of modules (its static registrations run on load). Throws
+// std::runtime_error when it cannot be loaded or registers a type name that exists already.
 void load_plugin(const std::string& path);
 
 namespace detail {
 struct ModuleRegistrar {
   ModuleRegistrar(const char* name, const char* description, std::function<std::unique_ptr<Module>()> make);
 };
+// The file of the executable or shared library that holds `address` (dladdr).
+std::string library_of(const void* address);
 struct BlackboardRegistrar {
   BlackboardRegistrar(BlackboardType t);
 };

@@ -1,0 +1,95 @@
+// Interaction with a built part from any thread: parameter changes and value writes
+// (queued to the module's loop while running), element lookup and observers.
+#include "mca/part.h"
+#include "part_internal.h"
+
+namespace mca {
+
+using detail::describe;
+
+const double* Part::element(const std::string& element_path) const {
+  Endpoint ep = parse_endpoint(element_path, {});
+  Module& m = detail::walk(const_cast<Group&>(root_), ep.path, {}, element_path);
+  const DataVector& v = m.vec(ep.kind);
+  std::string vname = m.path() + "." + to_string(ep.kind);
+  auto idx = detail::select_elements(v, ep, vname, {});
+  if (!ep.has_selection || idx.size() != 1)
+    throw ConfigError("'" + element_path + "' must name exactly one element, like 'group.module.so.position'");
+  return v.data() + idx[0];
+}
+
+std::string Part::set_parameter(const std::string& path, const std::string& value) {
+  std::vector<std::string> tok = detail::split_path(path);
+  if (tok.size() < 2 || tok.front().empty()) return "parameter path '" + path + "' must look like 'group.module.parameter'";
+  const std::string pname = tok.back();
+  tok.pop_back();
+  Module* m = nullptr;
+  try {
+    m = &detail::walk(root_, tok, {}, path);
+  } catch (const ConfigError& e) {
+    return e.message();
+  }
+  if (m == &root_) return "parameter path '" + path + "': the part has no parameters of its own; name a module";
+  std::string why;
+  ParameterBase* p = detail::lookup_parameter(*m, pname, why);
+  if (!p) return why;
+  Command c;
+  c.kind = Command::kParam;
+  c.param = p;
+  std::string err = p->parse(value, c.value);
+  if (!err.empty()) return "parameter '" + p->name() + "' of " + describe(*m) + ": " + err;
+  if (!running_) {
+    p->apply(c.value);
+    return "";
+  }
+  if (!p->is_runtime())
+    return "parameter '" + p->name() + "' of " + describe(*m) +
+           " is static: set it in the config or with --set before the part starts";
+  Loop* l = loop_of(*m);
+  if (!l || !l->commands().push(std::move(c))) return "the command queue of the module's loop is full; try again";
+  return "";
+}
+
+std::string Part::set_value(const std::string& element_path, double value) {
+  try {
+    Endpoint ep = parse_endpoint(element_path, {});
+    Module& m = detail::walk(root_, ep.path, {}, element_path);
+    DataVector& v = m.vec(ep.kind);
+    auto idx = detail::select_elements(v, ep, m.path() + "." + to_string(ep.kind), {});
+    if (!ep.has_selection || idx.size() != 1) return "'" + element_path + "' must name exactly one element";
+    if (!running_) {
+      v.set(idx[0], value);
+      return "";
+    }
+    Command c;
+    c.kind = Command::kValue;
+    c.vec = &v;
+    c.index = idx[0];
+    c.number = value;
+    Loop* l = loop_of(m);
+    if (!l || !l->commands().push(std::move(c))) return "the command queue of the module's loop is full; try again";
+    return "";
+  } catch (const ConfigError& e) {
+    return e.message();
+  }
+}
+
+Observer& Part::observe(const std::string& loop_name, const std::vector<std::string>& elements, size_t capacity) {
+  Loop* l = loop(loop_name);
+  if (!l) throw ConfigError(unknown_message("loop", loop_name, "", loop_names()));
+  if (running_ && !sim_clock_) throw std::logic_error("add observers before the part starts");
+  std::vector<Probe> probes;
+  for (const auto& e : elements) {
+    Endpoint ep = parse_endpoint(e, {});
+    Module& m = detail::walk(root_, ep.path, {}, e);
+    if (loop_of(m) != l)
+      throw ConfigError("element '" + e + "' belongs to loop '" + (loop_of(m) ? loop_of(m)->name() : "?") +
+                        "', not '" + loop_name + "'");
+    probes.push_back(Probe{e, element(e)});
+  }
+  observers_.push_back(std::make_unique<Observer>(std::move(probes), capacity));
+  l->add_observer(observers_.back().get());
+  return *observers_.back();
+}
+
+}  // namespace mca
