@@ -101,9 +101,7 @@ struct Loader {
       else
         items.push_back(inc);
       for (const auto& i : items) {
-        std::string p = scalar(file, i, "an include");
-        fs::path full = fs::path(p).is_absolute() ? fs::path(p) : fs::path(file).parent_path() / p;
-        collect(full.string(), at(file, i));
+        collect(resolve_relative(scalar(file, i, "an include"), directory_of(file)), at(file, i));
       }
     }
     active.erase(canon);
@@ -264,6 +262,116 @@ struct Loader {
     if (YAML::Node e = n["edges"]) edges(file, e, g, what);
   }
 
+  // Step: plugins first, they add module and blackboard types. Paths relative to the file.
+  void load_plugins(const Doc& d) {
+    YAML::Node pl = d.root["plugins"];
+    if (!pl) return;
+    if (!pl.IsSequence()) throw ConfigError(at(d.file, pl), "'plugins' must be a list of shared library paths");
+    for (const auto& item : pl) {
+      const std::string full = resolve_relative(scalar(d.file, item, "a plugin path"), directory_of(d.file));
+      if (!fs::exists(full)) throw ConfigError(at(d.file, item), "plugin '" + full + "' does not exist");
+      try {
+        load_plugin(full);
+      } catch (const std::exception& e) {
+        throw ConfigError(at(d.file, item), e.what());
+      }
+    }
+  }
+
+  static void realtime(Part& part, const Doc& d) {
+    YAML::Node r = d.root["realtime"];
+    if (!r) return;
+    ParamValue pv;
+    std::string err = parse_param_text(ParamKind::kBool, scalar(d.file, r, "realtime"), pv);
+    if (!err.empty()) throw ConfigError(at(d.file, r), "realtime: " + err);
+    part.request_realtime(pv.b);
+  }
+
+  static void loops(Part& part, const Doc& d) {
+    YAML::Node loops = d.root["loops"];
+    if (!loops) return;
+    expect_map(d.file, loops, "'loops'");
+    for (auto it = loops.begin(); it != loops.end(); ++it) {
+      std::string n = it->first.Scalar();
+      LoopConfig c = loop_config(d.file, it->second, n);
+      c.where = at(d.file, it->first);
+      part.add_loop(n, c);
+    }
+  }
+
+  static void blackboard(Part& part, const std::string& file, const std::string& n, const SourceLocation& w,
+                         const YAML::Node& b) {
+    expect_map(file, b, "blackboard '" + n + "'");
+    if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + Registry::instance().blackboard_names());
+    std::string type = scalar(file, b["type"], "type");
+    const BlackboardType* t = Registry::instance().find_blackboard(type);
+    if (!t)
+      throw ConfigError(at(file, b["type"]), unknown_message("blackboard type", type, " for blackboard '" + n + "'",
+                                                             Registry::instance().blackboard_names()));
+    BlackboardOptions opts;
+    opts.board_where = w;
+    for (auto o = b.begin(); o != b.end(); ++o) {
+      std::string k = o->first.Scalar();
+      if (k == "type") continue;
+      opts.values[k] = scalar(file, o->second, "blackboard option '" + k + "'");
+      opts.where[k] = at(file, o->second);
+    }
+    std::unique_ptr<BlackboardBase> board = t->make(n, opts);
+    board->where = w;
+    board->set_type_name(type);
+    part.add_blackboard(std::move(board));
+  }
+
+  static void blackboards(Part& part, const Doc& d) {
+    YAML::Node bbs = d.root["blackboards"];
+    if (!bbs) return;
+    expect_map(d.file, bbs, "'blackboards'");
+    for (auto it = bbs.begin(); it != bbs.end(); ++it) {
+      const YAML::Node b = it->second;  // a copy: the iterator value is a temporary
+      blackboard(part, d.file, it->first.Scalar(), at(d.file, it->first), b);
+    }
+  }
+
+  void groups(Part& part, const Doc& d) {
+    YAML::Node groups = d.root["groups"];
+    if (!groups) return;
+    expect_map(d.file, groups, "'groups'");
+    for (auto it = groups.begin(); it != groups.end(); ++it) {
+      std::string n = it->first.Scalar();
+      SourceLocation w = at(d.file, it->first);
+      const YAML::Node g = it->second;  // a copy: the iterator value is a temporary
+      expect_map(d.file, g, "group '" + n + "'");
+      check_keys(d.file, g, {"loop", "modules", "edges", "si", "so", "ci", "co"}, "group '" + n + "'");
+      std::string loop_name;
+      if (YAML::Node l = g["loop"]) {
+        loop_name = scalar(d.file, l, "loop");
+        if (!part.loop(loop_name)) {
+          std::vector<std::string> names;
+          for (const auto& lp : part.loops()) names.push_back(lp->name());
+          throw ConfigError(at(d.file, l), unknown_message("loop", loop_name, " for group '" + n + "'", join(names),
+                                                           "(none: declare one under 'loops:')"));
+        }
+      } else if (part.loops().size() == 1) {
+        loop_name = part.loops().front()->name();
+      } else {
+        throw ConfigError(w, "group '" + n + "' needs a 'loop' (the part has several loops)");
+      }
+      Group& grp = part.add_group(n, loop_name, w);
+      group_body(part, d.file, g, grp);
+    }
+  }
+
+  // Step: part-level parameter settings ("group.module.param": value), e.g. for included groups.
+  static void part_params(Part& part, const Doc& d) {
+    YAML::Node ps = d.root["params"];
+    if (!ps) return;
+    expect_map(d.file, ps, "'params' (group.module.param: value)");
+    for (auto it = ps.begin(); it != ps.end(); ++it)
+      part.set_initial_parameter(it->first.Scalar(), scalar(d.file, it->second, "a parameter value"),
+                                 at(d.file, it->second), directory_of(d.file));
+  }
+
+  // The whole file set, section by section over all documents (includes first).
   std::unique_ptr<Part> build(const std::string& main_file) {
     collect(main_file, {});
     const Doc& main = docs.back();
@@ -271,103 +379,14 @@ struct Loader {
     if (YAML::Node p = main.root["part"]) name = scalar(main.file, p, "part");
     auto part = std::make_unique<Part>(name);
     check_registry({});
-    // plugins first: they add module and blackboard types
-    for (const Doc& d : docs)
-      if (YAML::Node pl = d.root["plugins"]) {
-        if (!pl.IsSequence()) throw ConfigError(at(d.file, pl), "'plugins' must be a list of shared library paths");
-        for (const auto& item : pl) {
-          std::string p = scalar(d.file, item, "a plugin path");
-          fs::path full = fs::path(p).is_absolute() ? fs::path(p) : fs::path(d.file).parent_path() / p;
-          if (!fs::exists(full)) throw ConfigError(at(d.file, item), "plugin '" + full.string() + "' does not exist");
-          try {
-            load_plugin(full.string());
-          } catch (const std::exception& e) {
-            throw ConfigError(at(d.file, item), e.what());
-          }
-        }
-      }
-    for (const Doc& d : docs)
-      if (YAML::Node r = d.root["realtime"]) {
-        ParamValue pv;
-        std::string err = parse_param_text(ParamKind::kBool, scalar(d.file, r, "realtime"), pv);
-        if (!err.empty()) throw ConfigError(at(d.file, r), "realtime: " + err);
-        part->request_realtime(pv.b);
-      }
-    for (const Doc& d : docs)
-      if (YAML::Node loops = d.root["loops"]) {
-        expect_map(d.file, loops, "'loops'");
-        for (auto it = loops.begin(); it != loops.end(); ++it) {
-          std::string n = it->first.Scalar();
-          LoopConfig c = loop_config(d.file, it->second, n);
-          c.where = at(d.file, it->first);
-          part->add_loop(n, c);
-        }
-      }
-    for (const Doc& d : docs)
-      if (YAML::Node bbs = d.root["blackboards"]) {
-        expect_map(d.file, bbs, "'blackboards'");
-        for (auto it = bbs.begin(); it != bbs.end(); ++it) {
-          std::string n = it->first.Scalar();
-          SourceLocation w = at(d.file, it->first);
-          const YAML::Node b = it->second;  // a copy: the iterator value is a temporary
-          expect_map(d.file, b, "blackboard '" + n + "'");
-          if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + Registry::instance().blackboard_names());
-          std::string type = scalar(d.file, b["type"], "type");
-          const BlackboardType* t = Registry::instance().find_blackboard(type);
-          if (!t)
-            throw ConfigError(at(d.file, b["type"]), unknown_message("blackboard type", type, " for blackboard '" + n + "'",
-                                                                     Registry::instance().blackboard_names()));
-          BlackboardOptions opts;
-          opts.board_where = w;
-          for (auto o = b.begin(); o != b.end(); ++o) {
-            std::string k = o->first.Scalar();
-            if (k == "type") continue;
-            opts.values[k] = scalar(d.file, o->second, "blackboard option '" + k + "'");
-            opts.where[k] = at(d.file, o->second);
-          }
-          std::unique_ptr<BlackboardBase> board = t->make(n, opts);
-          board->where = w;
-          board->set_type_name(type);
-          part->add_blackboard(std::move(board));
-        }
-      }
-    for (const Doc& d : docs)
-      if (YAML::Node groups = d.root["groups"]) {
-        expect_map(d.file, groups, "'groups'");
-        for (auto it = groups.begin(); it != groups.end(); ++it) {
-          std::string n = it->first.Scalar();
-          SourceLocation w = at(d.file, it->first);
-          const YAML::Node g = it->second;  // a copy: the iterator value is a temporary
-          expect_map(d.file, g, "group '" + n + "'");
-          check_keys(d.file, g, {"loop", "modules", "edges", "si", "so", "ci", "co"}, "group '" + n + "'");
-          std::string loop_name;
-          if (YAML::Node l = g["loop"]) {
-            loop_name = scalar(d.file, l, "loop");
-            if (!part->loop(loop_name)) {
-              std::vector<std::string> names;
-              for (const auto& lp : part->loops()) names.push_back(lp->name());
-              throw ConfigError(at(d.file, l), unknown_message("loop", loop_name, " for group '" + n + "'", join(names),
-                                                               "(none: declare one under 'loops:')"));
-            }
-          } else if (part->loops().size() == 1) {
-            loop_name = part->loops().front()->name();
-          } else {
-            throw ConfigError(w, "group '" + n + "' needs a 'loop' (the part has several loops)");
-          }
-          Group& grp = part->add_group(n, loop_name, w);
-          group_body(*part, d.file, g, grp);
-        }
-      }
+    for (const Doc& d : docs) load_plugins(d);
+    for (const Doc& d : docs) realtime(*part, d);
+    for (const Doc& d : docs) loops(*part, d);
+    for (const Doc& d : docs) blackboards(*part, d);
+    for (const Doc& d : docs) groups(*part, d);
     for (const Doc& d : docs)
       if (YAML::Node e = d.root["edges"]) edges(d.file, e, part->root(), "the part");
-    // part-level parameter settings ("group.module.param": value), e.g. for included groups
-    for (const Doc& d : docs)
-      if (YAML::Node ps = d.root["params"]) {
-        expect_map(d.file, ps, "'params' (group.module.param: value)");
-        for (auto it = ps.begin(); it != ps.end(); ++it)
-          part->set_initial_parameter(it->first.Scalar(), scalar(d.file, it->second, "a parameter value"),
-                                      at(d.file, it->second), directory_of(d.file));
-      }
+    for (const Doc& d : docs) part_params(*part, d);
     return part;
   }
 };

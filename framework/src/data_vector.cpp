@@ -41,7 +41,7 @@ size_t DataVector::add(ElementSpec element) {
   if (frozen_) throw std::logic_error("DataVector::add after configuration");
   if (element.name.empty()) throw std::invalid_argument("data vector element without a name");
   if (find(element.name))
-    throw std::invalid_argument("duplicate data vector element '" + element.name + "'");
+    throw std::invalid_argument("element '" + element.name + "' is declared twice");
   values_.push_back(element.default_value);
   specs_.push_back(std::move(element));
   return specs_.size() - 1;

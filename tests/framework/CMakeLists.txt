@@ -1,4 +1,4 @@
-add_executable(framework_tests test_basics.cpp test_scheduler.cpp test_config.cpp)
+add_executable(framework_tests test_basics.cpp test_scheduler.cpp test_config.cpp test_module_types.cpp test_elements.cpp)
 target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
@@ -15,3 +15,9 @@ add_executable(framework_alloc_tests test_alloc.cpp)
 target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter opencv_core)
 mca_link_modules(framework_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Bounds checks as Debug and sanitizer builds have them, in a Release build too.
+add_executable(framework_bounds_tests test_bounds.cpp)
+target_link_libraries(framework_bounds_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_compile_definitions(framework_bounds_tests PRIVATE MCA_BOUNDS_CHECK=1)
+gtest_discover_tests(framework_bounds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

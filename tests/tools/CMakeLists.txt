@@ -1,7 +1,17 @@
-add_executable(tools_tests test_mca_cli.cpp test_vision_cli.cpp)
+# Plugins for the boundary tests: failing constructors, one type name registered twice.
+foreach(p dup_a dup_b throwing)
+  add_library(mca_test_plugin_${p} SHARED plugins/${p}.cpp)
+  target_link_libraries(mca_test_plugin_${p} PRIVATE mcakit::framework)
+endforeach()
+
+add_executable(tools_tests test_mca_cli.cpp test_vision_cli.cpp test_boundary.cpp)
 target_link_libraries(tools_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
                                                MCA_GRASP_PART="$<TARGET_FILE:grasp_part>" MCA_DSACON_SIM="$<TARGET_FILE:dsacon32_sim>"
-                                               MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim)
+                                               MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               MCA_PLUGIN_DUP_A="$<TARGET_FILE:mca_test_plugin_dup_a>"
+                                               MCA_PLUGIN_DUP_B="$<TARGET_FILE:mca_test_plugin_dup_b>"
+                                               MCA_PLUGIN_THROWING="$<TARGET_FILE:mca_test_plugin_throwing>")
+add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plugin_dup_a mca_test_plugin_dup_b
+                 mca_test_plugin_throwing)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

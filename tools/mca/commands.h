@@ -17,7 +17,9 @@ bool parse_args(int argc, char** argv, const boost::program_options::options_des
 int guarded(const std::string& cmd, const std::function<int()>& body);
 
 void write_dot(const Part& part, std::ostream& out);
-void list_modules(std::ostream& out, const std::string& only);
+// Lists module types (all, or `only`) as text or Markdown; returns 1 when a type failed to
+// instantiate or two libraries registered one name (reported on `err`), else 0.
+int list_modules(std::ostream& out, std::ostream& err, const std::string& only, bool markdown);
 int render_scene(int argc, char** argv);
 int stereo_match(int argc, char** argv);
 int calibrate(int argc, char** argv);

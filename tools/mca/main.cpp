@@ -20,7 +20,7 @@ static const char* kUsage =
     "  run CONFIG [options]       run a part (mca run --help for the options)\n"
     "  check CONFIG [--set p=v]   load and validate a config, print what it contains\n"
     "  graph CONFIG [-o FILE]     write the part's graph as Graphviz DOT (stdout by default)\n"
-    "  modules [--plugin LIB] [TYPE]  list module types with vectors, parameters and blackboards\n"
+    "  modules [--plugin LIB] [--markdown] [TYPE]  list module types (vectors, parameters, blackboards)\n"
     "  render-scene SCENE --out DIR   render a synthetic stereo scene to PNG pairs\n"
     "  stereo-match --calib F --left L --right R (--points P | --detect N) --csv OUT\n"
     "                             match points along epipolar lines (eqs. 11-13)\n"
@@ -52,7 +52,7 @@ static int check_or_graph(int argc, char** argv, bool graph) {
   try {
     mca::LoadOptions lo;
     lo.sets = sets;
-    auto part = mca::load_part(mca::resolve_data_path(config), lo);
+    auto part = mca::load_part(config, lo);
     if (graph) {
       if (output.empty()) {
         mca::tool::write_dot(*part, std::cout);
@@ -114,12 +114,19 @@ int main(int argc, char** argv) {
   if (cmd == "calibrate") return mca::tool::calibrate(argc - 1, argv + 1);
   if (cmd == "modules") {
     std::string only;
+    bool markdown = false;
     for (int i = 2; i < argc; ++i) {
       std::string a = argv[i];
       if (a == "--help" || a == "-h") {
-        std::cout << "Usage: mca modules [--plugin LIB.so]... [TYPE]\nLists every registered module type (or one) with "
-                     "its vectors, parameters and blackboard ports, then the blackboard types.\n";
+        std::cout << "Usage: mca modules [--plugin LIB.so]... [--markdown] [TYPE]\nLists every registered module type (or one) with "
+                     "its vectors, parameters and blackboard ports, then the blackboard types.\n"
+                     "  --plugin LIB.so  load a module library first (repeatable)\n"
+                     "  --markdown       print the module reference as Markdown (docs/modules.md)\n";
         return 0;
+      }
+      if (a == "--markdown") {
+        markdown = true;
+        continue;
       }
       if (a == "--plugin") {
         if (i + 1 >= argc) {
@@ -140,8 +147,7 @@ int main(int argc, char** argv) {
       }
     }
     try {
-      mca::tool::list_modules(std::cout, only);
-      return 0;
+      return mca::tool::list_modules(std::cout, std::cerr, only, markdown);
     } catch (const mca::ConfigError& e) {
       std::cerr << e.what() << "\n";
       return 1;
