@@ -34,14 +34,16 @@ class BlackboardBase {
   BlackboardBase& operator=(const BlackboardBase&) = delete;
 
   const std::string& name() const { return name_; }
-  std::type_index type() const { return type_; }
-  const std::string& type_name() const { return type_name_; }
+  std::type_index type() const { return type_; }                // the C++ type of the data
+  const std::string& type_name() const { return type_name_; }   // its registered name ("image")
   void set_type_name(std::string n) { type_name_ = std::move(n); }
 
   // Preallocates `readers + 2` slots plus the scratch buffer. Configuration time only.
   virtual void allocate(size_t readers) = 0;
   virtual size_t slot_count() const = 0;
+  // Sequence number of the newest published version (0 before the first); any thread.
   uint64_t sequence() const { return last_seq_.load(std::memory_order_acquire); }
+  // Writes that went to the scratch buffer because readers held every slot; any thread.
   uint64_t dropped_writes() const { return dropped_.load(std::memory_order_relaxed); }
 
   SourceLocation where;              // where the config declared it
@@ -78,14 +80,14 @@ class BlackboardRead {
   }
   ~BlackboardRead() { release(); }
 
-  bool valid() const { return bb_ != nullptr; }
+  bool valid() const { return bb_ != nullptr; }  // false before the first commit
   explicit operator bool() const { return valid(); }
   const T& operator*() const { return bb_->data_[slot_]; }
   const T* operator->() const { return &bb_->data_[slot_]; }
   const T& get() const { return bb_->data_[slot_]; }
-  uint64_t sequence() const { return bb_->hdr_[slot_].seq; }
-  TimePoint timestamp() const { return bb_->hdr_[slot_].stamp; }
-  void release() {
+  uint64_t sequence() const { return bb_->hdr_[slot_].seq; }       // 1, 2, ... per commit
+  TimePoint timestamp() const { return bb_->hdr_[slot_].stamp; }   // the writer's cycle time
+  void release() {  // unpins early (the destructor does it otherwise)
     if (bb_) bb_->hdr_[slot_].refs.fetch_sub(1, std::memory_order_seq_cst);
     bb_ = nullptr;
   }
@@ -186,14 +188,14 @@ class BlackboardPortBase {
   BlackboardPortBase(const BlackboardPortBase&) = delete;
   BlackboardPortBase& operator=(const BlackboardPortBase&) = delete;
 
-  const std::string& name() const { return name_; }
+  const std::string& name() const { return name_; }     // the port name; default board name too
   std::type_index type() const { return type_; }
   bool is_writer() const { return writer_; }
-  bool required() const { return required_; }
+  bool required() const { return required_; }           // unbound required ports are config errors
   const std::string& description() const { return description_; }
-  BlackboardBase* board() const { return board_; }
+  BlackboardBase* board() const { return board_; }      // nullptr until bound (optional ports: maybe never)
   bool connected() const { return board_ != nullptr; }
-  void bind(BlackboardBase* b) { board_ = b; }
+  void bind(BlackboardBase* b) { board_ = b; }          // by the Part at build time
 
  protected:
   Module* owner_;
@@ -214,9 +216,12 @@ class BlackboardWriter : public BlackboardPortBase {
   BlackboardWriter(Module* owner, std::string port, std::string description = "", bool required = true)
       : BlackboardPortBase(owner, std::move(port), std::type_index(typeid(T)), true, required,
                            std::move(description)) {}
+  // Real-time safe: the preallocated buffer to fill (the same one until commit()).
   T& begin_write() { return typed()->begin_write(); }
+  // Real-time safe: publishes the filled buffer stamped with the cycle time (or `stamp`).
   void commit() { typed()->commit(module_now(owner_)); }
   void commit(TimePoint stamp) { typed()->commit(stamp); }
+  // configure(): visit every buffer, e.g. to reserve capacity so that the loop never allocates.
   void for_each_buffer(const std::function<void(T&)>& fn) { typed()->for_each_buffer(fn); }
   Blackboard<T>* typed() const { return static_cast<Blackboard<T>*>(board()); }
 };
@@ -227,9 +232,11 @@ class BlackboardReader : public BlackboardPortBase {
   BlackboardReader(Module* owner, std::string port, std::string description = "", bool required = true)
       : BlackboardPortBase(owner, std::move(port), std::type_index(typeid(T)), false, required,
                            std::move(description)) {}
+  // Real-time safe: pins the newest version (empty before the first commit or when unbound).
   BlackboardRead<T> read() const {
     return connected() ? typed()->read() : BlackboardRead<T>();
   }
+  // Real-time safe: the newest sequence number without pinning (0 = nothing yet).
   uint64_t latest_sequence() const { return connected() ? board()->sequence() : 0; }
   Blackboard<T>* typed() const { return static_cast<Blackboard<T>*>(board()); }
 };

@@ -27,8 +27,10 @@ class Group : public Module {
   bool is_group() const override { return true; }
 
   // ---- building (configuration time) -------------------------------------------------
+  // Adds a child (name unique in the group, an identifier); returns it.
   Module& add(const std::string& name, std::unique_ptr<Module> m, const std::string& type_name,
               const SourceLocation& where = {});
+  // Constructs a child of type M in place: g.add<Pid>("pid").kp.set_text("2").
   template <class M, class... Args>
   M& add(const std::string& name, Args&&... args) {
     auto p = std::make_unique<M>(std::forward<Args>(args)...);
@@ -36,18 +38,21 @@ class Group : public Module {
     add(name, std::move(p), demangle(typeid(M).name()));
     return ref;
   }
-  Group& add_group(const std::string& name, const SourceLocation& where = {});
+  Group& add_group(const std::string& name, const SourceLocation& where = {});  // a nested group
+  // Edges between children, paths relative to this group ("a.so.x", "self.si"); resolved
+  // and checked when the part is built.
   void connect(EdgeSpec spec) { edges_.push_back(std::move(spec)); }
   void connect(const std::string& from, const std::string& to) { edges_.push_back(EdgeSpec{from, to, {}, false, {}}); }
   // Declares the group's own interface vector (self.si, self.so, ...).
   void declare_interface(VectorKind k, std::vector<ElementSpec> elements) { declare(k, std::move(elements)); }
 
-  const std::vector<std::unique_ptr<Module>>& children() const { return children_; }
-  Module* child(std::string_view name) const;
-  std::string child_names() const;
+  const std::vector<std::unique_ptr<Module>>& children() const { return children_; }  // declaration order
+  Module* child(std::string_view name) const;  // nullptr if none
+  std::string child_names() const;             // "a, b" for messages
   const SourceLocation& child_where(size_t i) const { return child_where_[i]; }
   const std::vector<EdgeSpec>& edge_specs() const { return edges_; }
 
+  // The order of the children per phase, computed once by Part::build().
   const std::vector<Module*>& sense_order() const { return sense_order_; }
   const std::vector<Module*>& control_order() const { return control_order_; }
   void set_order(std::vector<Module*> sense, std::vector<Module*> control) {

@@ -27,8 +27,10 @@ namespace mca {
 class Group;
 class EdgeCopy;
 
-enum class HookTiming { kOff, kSampled, kAll };  // sampled: every 16th cycle
+// Measuring sense()/control() durations: never, every 16th cycle (default), every cycle.
+enum class HookTiming { kOff, kSampled, kAll };
 
+// A loop as configured (`loops:` in a config).
 struct LoopConfig {
   LoopConfig() = default;
   explicit LoopConfig(Duration period_, int priority_ = 0) : period(period_), priority(priority_) {}
@@ -37,18 +39,19 @@ struct LoopConfig {
   int cpu = -1;       // pin to this CPU; -1 = any
   int max_consecutive_overruns = 0;  // fault the loop after this many in a row; 0 = never
   HookTiming timing = HookTiming::kSampled;
-  SourceLocation where;
+  SourceLocation where;  // where the config declared it
 };
 
+// Written by the loop's thread; read after the run (or racily while it runs).
 struct LoopStats {
-  uint64_t cycles = 0;
-  uint64_t overruns = 0;
-  uint64_t missed_periods = 0;
+  uint64_t cycles = 0;          // cycles run
+  uint64_t overruns = 0;        // cycles that ended after the next period began
+  uint64_t missed_periods = 0;  // periods skipped after overruns (no catch-up)
   int64_t max_lateness_ns = 0;  // how far past the next period start the worst cycle ended
-  uint64_t consecutive_overruns = 0;
+  uint64_t consecutive_overruns = 0;  // the current run of overruns (faults at the limit)
   LatencyHistogram wakeup;      // actual wake-up minus scheduled time (real clock only)
   LatencyHistogram cycle_time;  // duration of the cycle's work (real clock only)
-  uint64_t commands = 0;
+  uint64_t commands = 0;        // queued parameter/value writes applied
 };
 
 class Loop {
@@ -60,19 +63,19 @@ class Loop {
 
   const std::string& name() const { return name_; }
   const LoopConfig& config() const { return config_; }
-  const CycleContext& context() const { return ctx_; }
+  const CycleContext& context() const { return ctx_; }   // what its modules see (now(), cycle())
   const LoopStats& stats() const { return stats_; }
-  bool faulted() const { return faulted_.load(); }
+  bool faulted() const { return faulted_.load(); }       // too many consecutive overruns (any thread)
   const std::vector<Group*>& groups() const { return sense_groups_; }  // in sense order
 
-  // Configuration.
+  // Configuration (by the Part, before start).
   void set_groups(std::vector<Group*> sense_order, std::vector<Group*> control_order) {
     sense_groups_ = std::move(sense_order);
     control_groups_ = std::move(control_order);
   }
   void add_incoming(EdgeCopy* e) { incoming_.push_back(e); }
   void add_observer(Observer* o) { observers_.push_back(o); }
-  CommandQueue& commands() { return commands_; }
+  CommandQueue& commands() { return commands_; }  // any thread: writes for the next cycle boundary
   void set_simulated(bool on) { ctx_.simulated = on; }
 
   // One full cycle at scheduled time `t` (real-time safe).
@@ -81,8 +84,8 @@ class Loop {
   // Real clock. start_thread() returns once the thread runs; rt_warning receives one line
   // if SCHED_FIFO / affinity were requested but not permitted.
   void start_thread(bool realtime, std::string* rt_warning);
-  void request_stop() { stop_.store(true); }
-  void join();
+  void request_stop() { stop_.store(true); }  // any thread; the loop ends after its current cycle
+  void join();                                 // waits for the thread after request_stop()
   bool running() const { return thread_.joinable(); }
 
  private:

@@ -11,6 +11,12 @@
 // An exception thrown from sense()/control() is a module fault: it is caught, counted and
 // reported with the module's path, the module's outputs are not propagated that cycle
 // (downstream modules keep the last good values) and the part keeps running.
+//
+// Declare elements with handles (mca/element.h, included here), parameters with
+// Parameter<T> (mca/parameter.h), blackboard access with BlackboardReader/Writer
+// (mca/blackboard.h), all as members; register the type with MCA_REGISTER_MODULE
+// (mca/registry.h). Unless marked otherwise, members are for configuration time and tools,
+// not for sense()/control().
 #pragma once
 #include <cstdint>
 #include <iosfwd>
@@ -35,7 +41,7 @@ struct CycleContext {
   TimePoint now{0};      // scheduled time of this cycle (virtual time under the simulated clock)
   Duration period{0};    // the loop's period
   uint64_t cycle = 0;    // cycle number, 0-based
-  bool time_hooks = false;
+  bool time_hooks = false;  // this cycle measures hook durations (LoopConfig::timing)
   bool simulated = false;  // virtual time: the part runs single-threaded and deterministically
 };
 
@@ -46,9 +52,9 @@ struct HookStats {           // (every hook runs once per cycle of its loop)
 };
 
 struct ModuleStats {
-  HookStats sense, control;
-  uint64_t faults = 0;
-  std::string last_fault;   // message of the most recent fault
+  HookStats sense, control;  // durations of the timed sense()/control() calls
+  uint64_t faults = 0;       // exceptions caught from sense()/control()
+  std::string last_fault;    // message of the most recent fault
 };
 
 class Module {
@@ -58,14 +64,15 @@ class Module {
   Module(const Module&) = delete;
   Module& operator=(const Module&) = delete;
 
-  // ---- identity --------------------------------------------------------------------
-  const std::string& name() const { return name_; }
+  // ---- identity (set when the module is added to a group) ----------------------------
+  const std::string& name() const { return name_; }        // "features"
   const std::string& path() const { return path_; }        // "vision.features"
-  const std::string& type_name() const { return type_name_; }
-  Group* parent() const { return parent_; }
+  const std::string& type_name() const { return type_name_; }  // "vision.ObjectFeatures"
+  Group* parent() const { return parent_; }                // nullptr for the part's root
   virtual bool is_group() const { return false; }
 
-  // ---- data vectors ----------------------------------------------------------------
+  // ---- data vectors: generic, indexed access (real-time safe) -------------------------
+  // Modules use their element handles; these serve generic code, groups and tools.
   DataVector& si() { return vec_[0]; }
   DataVector& so() { return vec_[1]; }
   DataVector& ci() { return vec_[2]; }
@@ -80,7 +87,7 @@ class Module {
   bool sensor_input_changed() const { return si_changed_; }
   bool controller_input_changed() const { return ci_changed_; }
 
-  // ---- time of the running cycle ------------------------------------------------------
+  // ---- time of the running cycle (real-time safe; 0 outside a cycle) ------------------
   TimePoint now() const { return ctx_ ? ctx_->now : TimePoint(0); }
   Duration period() const { return ctx_ ? ctx_->period : Duration(0); }
   double dt() const { return to_seconds(period()); }
@@ -90,23 +97,30 @@ class Module {
   bool simulated_clock() const { return ctx_ && ctx_->simulated; }
 
   // ---- hooks --------------------------------------------------------------------------
+  // After parameters are set and blackboards bound; may allocate, open files, size blocks.
+  // Throw (ConfigError or any std::exception) to refuse the configuration.
   virtual void configure() {}
+  // Once before the first cycle, on the thread that starts the part: reset state, start I/O.
   virtual void start() {}
+  // Every cycle, sense phase: SI -> SO. Real-time: no allocation, lock or blocking call.
   virtual void sense() {}
+  // Every cycle, control phase: CI -> CO. Real-time: no allocation, lock or blocking call.
   virtual void control() {}
+  // Once after the last cycle, on the thread that stops the part: stop I/O, release.
   virtual void stop() {}
   // Optional end-of-run report a part prints after its summary (e.g. a results table).
   virtual void report(std::ostream& /*out*/) const {}
 
   // ---- introspection --------------------------------------------------------------------
-  const std::vector<ParameterBase*>& parameters() const { return params_; }
-  ParameterBase* find_parameter(std::string_view name) const;
-  std::string parameter_names() const;
+  const std::vector<ParameterBase*>& parameters() const { return params_; }  // declaration order
+  ParameterBase* find_parameter(std::string_view name) const;               // nullptr if none
+  std::string parameter_names() const;                                      // "a, b" for messages
   const std::vector<BlackboardPortBase*>& blackboard_ports() const { return ports_; }
-  BlackboardPortBase* find_port(std::string_view name) const;
+  BlackboardPortBase* find_port(std::string_view name) const;               // nullptr if none
+  // Hook times and faults; written by the module's loop, read them after the run or racily.
   const ModuleStats& stats() const { return stats_; }
 
-  // ---- framework internals (used by Group, Part and the graph builder) -------------------
+  // ---- framework internals (used by Group, Part and the graph builder; not for modules) --
   void register_parameter(ParameterBase* p);
   void register_port(BlackboardPortBase* p);
   void set_identity(std::string name, std::string path, std::string type_name, Group* parent);

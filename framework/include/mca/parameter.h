@@ -54,14 +54,14 @@ class ParameterBase {
 
   const std::string& name() const { return name_; }
   ParamKind kind() const { return kind_; }
-  const ParamInfo& info() const { return info_; }
-  bool is_runtime() const { return info_.runtime_; }
+  const ParamInfo& info() const { return info_; }       // unit, bounds, description, flags
+  bool is_runtime() const { return info_.runtime_; }    // may change while the part runs
   Module* owner() const { return owner_; }
   // Incremented by every applied change; a module can compare it to react to new values.
   uint64_t version() const { return version_; }
 
-  virtual std::string value_text() const = 0;
-  virtual std::string default_text() const = 0;
+  virtual std::string value_text() const = 0;    // the current value as config text
+  virtual std::string default_text() const = 0;  // the default as config text
   virtual std::string constraint_text() const;  // "[0, 10]", "one of: a, b", or ""
 
   // Parses and validates text for this parameter. Returns "" on success, else the reason.
@@ -116,6 +116,7 @@ class Parameter : public ParameterBase {
         value_(default_value),
         default_(std::move(default_value)) {}
 
+  // The current value. Real-time safe; changes land between cycles, never during a hook.
   const T& get() const { return value_; }
   const T& operator()() const { return value_; }
 

@@ -42,13 +42,13 @@ class Registry {
   // `where` naming `label` (the module's path) and the type. Configuration time only.
   std::unique_ptr<Module> create(const ModuleType& t, const std::string& label, const SourceLocation& where = {}) const;
 
-  const ModuleType* find_module(const std::string& name) const;
-  const BlackboardType* find_blackboard(const std::string& name) const;
-  const BlackboardType* find_blackboard(std::type_index t) const;
+  const ModuleType* find_module(const std::string& name) const;          // nullptr if none
+  const BlackboardType* find_blackboard(const std::string& name) const;  // by config name
+  const BlackboardType* find_blackboard(std::type_index t) const;        // by C++ type
   std::vector<const ModuleType*> modules() const;  // sorted by name
-  std::vector<const BlackboardType*> blackboards() const;
-  std::string module_names() const;
-  std::string blackboard_names() const;
+  std::vector<const BlackboardType*> blackboards() const;  // sorted by name
+  std::string module_names() const;      // "a.B, c.D" for messages
+  std::string blackboard_names() const;  // likewise
   std::string type_label(std::type_index t) const;  // registered name, else the C++ type
 
  private:
