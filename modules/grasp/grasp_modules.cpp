@@ -6,6 +6,7 @@
 //  - grasp.Controller (section 4.3, conclusion): a small state machine that closes the
 //    gripper, verifies the contacts, corrects the finger positions while the error exceeds
 //    the tolerance, re-measures when the match is outside the margin, holds or fails.
+#include <array>
 #include <iomanip>
 #include <ostream>
 
@@ -26,10 +27,27 @@ constexpr int kPadRows = 7, kPadCols = 8, kPadCells = kPadRows * kPadCols;
 class TactileVisualMatcher : public Module {
  public:
   // SI: 112 cells (finger 0 then 1, row-major), then the plan from the vision loop.
-  enum SI : size_t { kCells = 0, kPlanOk = 2 * kPadCells, kMeasure, kPlan };  // kPlan: 7 per finger: gu gv X Y Z (2 unused)
-  static constexpr size_t kPlanFields = 5;
-  enum SO : size_t { kValid, kSeq, kCu, kCv, kError, kFinger0 };  // then 6 per finger
-  static constexpr size_t kFingerFields = 6;  // cu cv error hausdorff at_border contact
+  struct PlanIn {  // the planned grasp point of finger f: image point (left) and 3-D point (HCS)
+    PlanIn(Module* m, size_t f) : gu{m, indexed("gu", f)}, gv{m, indexed("gv", f)}, X{m, indexed("X", f)}, Y{m, indexed("Y", f)}, Z{m, indexed("Z", f)} {}
+    SiElement gu, gv, X, Y, Z;
+  };
+  SiBlock cells{this, "cells", tactile::pad_cells(2, kPadRows, kPadCols)};
+  SiElement plan_ok{this, "plan_ok", "", 0, "grasp points matched in both images"};
+  SiElement measure{this, "measure", "", 0, "measurement request counter"};
+  std::array<PlanIn, 2> plan{{{this, 0}, {this, 1}}};
+
+  struct FingerOut {  // the match of finger f
+    FingerOut(Module* m, size_t f)
+        : cu{m, indexed("cu", f), "mm"}, cv{m, indexed("cv", f), "mm"}, error{m, indexed("error", f), "mm"},
+          hausdorff{m, indexed("hausdorff", f), "px"}, at_border{m, indexed("at_border", f)}, contact{m, indexed("contact", f)} {}
+    SoElement cu, cv, error, hausdorff, at_border, contact;
+  };
+  SoElement valid{this, "valid", "", 0, "1 when both pads matched"};
+  SoElement seq{this, "seq", "", 0, "measurements done (answers 'measure')"};
+  SoElement cu{this, "cu", "mm", 0, "mean contact offset along the object (pad x)"};
+  SoElement cv{this, "cv", "mm", 0, "mean contact offset downwards (pad y)"};
+  SoElement error{this, "error", "mm", 0, "grasp error: |mean contact offset|"};
+  std::array<FingerOut, 2> fingers{{{this, 0}, {this, 1}}};
 
   Parameter<std::string> calibration{this, "calibration", "config/calib/sim_rig.yaml", ParamInfo().describe("stereo calibration (for K of the left camera)")};
   Parameter<std::string> frames{this, "frames", "config/frames/grasp_frames.yaml", ParamInfo().describe("frames file: WCS->HCS, GCS->TCS")};
@@ -37,46 +55,26 @@ class TactileVisualMatcher : public Module {
   Parameter<double> threshold{this, "threshold", 50, ParamInfo().range(0, 4095).describe("contact threshold (counts)").runtime()};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
 
-  TactileVisualMatcher() {
-    std::vector<ElementSpec> si = tactile::pad_cells(2, kPadRows, kPadCols);
-    si.push_back({"plan_ok", "", 0, "grasp points matched in both images"});
-    si.push_back({"measure", "", 0, "measurement request counter"});
-    for (int f = 0; f < 2; ++f)
-      for (const char* n : {"gu", "gv", "X", "Y", "Z"}) si.push_back({std::string(n) + std::to_string(f), "", 0, ""});
-    declare(VectorKind::kSI, si);
-    std::vector<ElementSpec> so = {{"valid", "", 0, "1 when both pads matched"},
-                                   {"seq", "", 0, "measurements done (answers 'measure')"},
-                                   {"cu", "mm", 0, "mean contact offset along the object (pad x)"},
-                                   {"cv", "mm", 0, "mean contact offset downwards (pad y)"},
-                                   {"error", "mm", 0, "grasp error: |mean contact offset|"}};
-    for (int f = 0; f < 2; ++f)
-      for (const char* n : {"cu", "cv", "error", "hausdorff", "at_border", "contact"})
-        so.push_back({std::string(n) + std::to_string(f), n[0] == 'h' ? "px" : (n[0] == 'a' || n[1] == 'o' ? "" : "mm"), 0, ""});
-    declare(VectorKind::kSO, so);
-  }
   void configure() override {
     K_ = vision::load_calibration(calibration()).M1;
     frames_ = Frames::load(resolve_data_path(frames()));
   }
   void sense() override {
-    const double request = si()[kMeasure];
+    const double request = measure();
     if (request == last_request_) return;
     last_request_ = request;
-    bool valid = si()[kPlanOk] >= 2;
+    bool ok = plan_ok() >= 2;
     double su = 0, sv = 0;
     Eigen::Vector3d P[2];
-    for (int f = 0; f < 2; ++f) {
-      const size_t b = kPlan + size_t(f) * kPlanFields;
-      P[f] = Eigen::Vector3d(si()[b + 2], si()[b + 3], si()[b + 4]);
-    }
+    for (size_t f = 0; f < 2; ++f) P[f] = Eigen::Vector3d(plan[f].X(), plan[f].Y(), plan[f].Z());
     // the gripper frame from the plan: x closing line (horizontal), z the table normal
     const Eigen::Vector3d z = frames_.table_normal_in_head();
     Eigen::Vector3d x = P[1] - P[0];
     x -= x.dot(z) * z;
-    if (x.norm() < 1e-6) valid = false;
+    if (x.norm() < 1e-6) ok = false;
     x.normalize();
     const Eigen::Vector3d y = z.cross(x);
-    for (int f = 0; f < 2 && valid; ++f) {
+    for (int f = 0; f < 2 && ok; ++f) {
       Eigen::Isometry3d hcs_gcs = Eigen::Isometry3d::Identity();
       hcs_gcs.linear().col(0) = x;
       hcs_gcs.linear().col(1) = y;
@@ -88,19 +86,19 @@ class TactileVisualMatcher : public Module {
       cv::Point2d mean;
       for (int r = 0; r < kPadRows; ++r)
         for (int c = 0; c < kPadCols; ++c) {
-          if (!(si()[size_t(f * kPadCells + r * kPadCols + c)] > threshold())) continue;
+          if (!(cells[size_t(f * kPadCells + r * kPadCols + c)] > threshold())) continue;
           cv::Point2d pad((c - (kPadCols - 1) / 2.0) * pitch_mm(), (r - (kPadRows - 1) / 2.0) * pitch_mm());
           S_[ns] = tth.apply(pad);
           mean += S_[ns++];
         }
-      const size_t o = kFinger0 + size_t(f) * kFingerFields;
-      so().set(o + 5, ns > 0);
+      FingerOut& out = fingers[size_t(f)];
+      out.contact.set(ns > 0);
       if (!ns) {
-        valid = false;
+        ok = false;
         break;
       }
       mean *= 1.0 / double(ns);
-      const cv::Point2d g(si()[kPlan + size_t(f) * kPlanFields], si()[kPlan + size_t(f) * kPlanFields + 1]);
+      const cv::Point2d g(plan[size_t(f)].gu(), plan[size_t(f)].gv());
       const cv::Point2d dir = tth.apply_vector({1, 0}) * (1.0 / tth.s);  // pad x in the image
       double extent = 0;
       for (size_t i = 0; i < ns; ++i) extent = std::max(extent, std::abs((S_[i] - mean).dot(dir)));
@@ -112,21 +110,21 @@ class TactileVisualMatcher : public Module {
       // S + offset = V: the contact sits at -offset from the planned point, in pad mm
       const Similarity2 inv = tth.inverse();
       const cv::Point2d c = inv.apply_vector(-m.offset);
-      so().set(o + 0, c.x);
-      so().set(o + 1, c.y);
-      so().set(o + 2, std::hypot(c.x, c.y));
-      so().set(o + 3, m.distance);
-      so().set(o + 4, m.at_border);
+      out.cu.set(c.x);
+      out.cv.set(c.y);
+      out.error.set(std::hypot(c.x, c.y));
+      out.hausdorff.set(m.distance);
+      out.at_border.set(m.at_border);
       su += c.x;
       sv += c.y;
     }
-    so().set(kValid, valid);
-    if (valid) {
-      so().set(kCu, su / 2);
-      so().set(kCv, sv / 2);
-      so().set(kError, std::hypot(su / 2, sv / 2));
+    valid.set(ok);
+    if (ok) {
+      cu.set(su / 2);
+      cv.set(sv / 2);
+      error.set(std::hypot(su / 2, sv / 2));
     }
-    so().set(kSeq, request);
+    seq.set(request);
   }
 
  private:
@@ -147,10 +145,29 @@ class Controller : public Module {
     static const char* n[] = {"wait-plan", "approach", "contact", "verify", "correct", "hold", "fail"};
     return n[int(s)];
   }
-  enum SI : size_t { kPlanOk, kWidth, kForce0, kForce1, kContact0, kContact1, kOpening, kPosU, kPosV,
-                     kMatchValid, kMatchSeq, kCu, kCv, kError, kBorder0, kBorder1, kHd0, kHd1 };
-  enum CO : size_t { kOpeningCmd, kPosUCmd, kPosVCmd, kMeasureCmd };
-  enum SO : size_t { kState, kGraspError, kCorrections, kRemeasures, kStateTime };
+  SiElement plan_ok{this, "plan_ok", "", 0, "accepted stereo grasp points"};
+  SiElement width{this, "width", "m", 0, "object width along the grasp line (vision)"};
+  SiBlock force{this, "force", 2, "N"};      // force0, force1
+  SiBlock contact{this, "contact", 2};       // contact0, contact1
+  SiElement opening{this, "opening", "mm", 0, "measured opening"};
+  SiElement pos_u{this, "pos_u", "mm", 0, "measured lateral position"};
+  SiElement pos_v{this, "pos_v", "mm", 0, "measured vertical position"};
+  SiElement match_valid{this, "match_valid"};
+  SiElement match_seq{this, "match_seq"};
+  SiElement cu{this, "cu", "mm", 0, "contact offset along the object"};
+  SiElement cv{this, "cv", "mm", 0, "contact offset downwards"};
+  SiElement error{this, "error", "mm", 0, "measured grasp error"};
+  SiBlock at_border{this, "at_border", 2};   // at_border0, at_border1
+  SiBlock hausdorff{this, "hausdorff", 2, "px"};  // hausdorff0, hausdorff1
+  CoElement opening_cmd{this, "opening", "mm", 110, "opening command"};
+  CoElement pos_u_cmd{this, "pos_u", "mm", 0, "lateral position command"};
+  CoElement pos_v_cmd{this, "pos_v", "mm", 0, "vertical position command"};
+  CoElement measure_cmd{this, "measure", "", 0, "measurement request counter"};
+  SoElement state_out{this, "state", "", 0, "0 wait-plan 1 approach 2 contact 3 verify 4 correct 5 hold 6 fail"};
+  SoElement grasp_error{this, "grasp_error", "mm", 0, "last measured grasp error"};
+  SoElement corrections{this, "corrections"};
+  SoElement remeasures{this, "remeasures"};
+  SoElement state_time{this, "state_time", "s", 0, "time in the current state"};
 
   Parameter<double> target_force{this, "target_force", 3.0, ParamInfo().min(0).unit("N").describe("grip force to hold").runtime()};
   Parameter<double> contact_force{this, "contact_force", 0.3, ParamInfo().min(0).unit("N").describe("force that counts as contact").runtime()};
@@ -166,30 +183,6 @@ class Controller : public Module {
   Parameter<int> max_remeasures{this, "max_remeasures", 5, ParamInfo().min(0).describe("failed measurements before 'fail'").runtime()};
   Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
 
-  Controller() {
-    declare(VectorKind::kSI, {{"plan_ok", "", 0, "accepted stereo grasp points"},
-                              {"width", "m", 0, "object width along the grasp line (vision)"},
-                              {"force0", "N", 0, ""}, {"force1", "N", 0, ""},
-                              {"contact0", "", 0, ""}, {"contact1", "", 0, ""},
-                              {"opening", "mm", 0, "measured opening"},
-                              {"pos_u", "mm", 0, "measured lateral position"},
-                              {"pos_v", "mm", 0, "measured vertical position"},
-                              {"match_valid", "", 0, ""}, {"match_seq", "", 0, ""},
-                              {"cu", "mm", 0, "contact offset along the object"},
-                              {"cv", "mm", 0, "contact offset downwards"},
-                              {"error", "mm", 0, "measured grasp error"},
-                              {"at_border0", "", 0, ""}, {"at_border1", "", 0, ""},
-                              {"hausdorff0", "px", 0, ""}, {"hausdorff1", "px", 0, ""}});
-    declare(VectorKind::kCO, {{"opening", "mm", 110, "opening command"},
-                              {"pos_u", "mm", 0, "lateral position command"},
-                              {"pos_v", "mm", 0, "vertical position command"},
-                              {"measure", "", 0, "measurement request counter"}});
-    declare(VectorKind::kSO, {{"state", "", 0, "0 wait-plan 1 approach 2 contact 3 verify 4 correct 5 hold 6 fail"},
-                              {"grasp_error", "mm", 0, "last measured grasp error"},
-                              {"corrections", "", 0, ""},
-                              {"remeasures", "", 0, ""},
-                              {"state_time", "s", 0, "time in the current state"}});
-  }
   void configure() override { trace_.reserve(kTraceMax); }
   void start() override {
     state_ = State::kWaitPlan;
@@ -203,8 +196,8 @@ class Controller : public Module {
     started_ = false;
   }
   void sense() override {
-    so().set(kState, double(int(state_)));
-    so().set(kStateTime, to_seconds(now() - since_));
+    state_out.set(double(int(state_)));
+    state_time.set(to_seconds(now() - since_));
   }
   void control() override {
     if (!started_) {
@@ -213,14 +206,14 @@ class Controller : public Module {
       since_ = now();
     }
     const double h = dt();
-    const double force = 0.5 * (si()[kForce0] + si()[kForce1]);
-    const bool both = si()[kContact0] > 0 && si()[kContact1] > 0 && si()[kForce0] >= contact_force() && si()[kForce1] >= contact_force();
-    const double width_mm = si()[kWidth] * 1000.0;
-    auto regulate = [&] { opening_ -= force_gain() * (target_force() - force) * h; };
+    const double grip = 0.5 * (force[0] + force[1]);
+    const bool both = contact[0] > 0 && contact[1] > 0 && force[0] >= contact_force() && force[1] >= contact_force();
+    const double width_mm = width() * 1000.0;
+    auto regulate = [&] { opening_ -= force_gain() * (target_force() - grip) * h; };
     switch (state_) {
       case State::kWaitPlan:
         opening_ = max_opening_mm();
-        if (si()[kPlanOk] >= 2 && width_mm > 1) {
+        if (plan_ok() >= 2 && width_mm > 1) {
           opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
           go(State::kApproach);
         }
@@ -233,29 +226,29 @@ class Controller : public Module {
       case State::kContact:
         regulate();
         if (!both && to_seconds(now() - since_) > 0.5) go(State::kFail);
-        else if (std::abs(force - target_force()) < 0.2 * target_force() && to_seconds(now() - since_) >= settle_s()) {
+        else if (std::abs(grip - target_force()) < 0.2 * target_force() && to_seconds(now() - since_) >= settle_s()) {
           measure_ += 1;
           go(State::kVerify);
         }
         break;
       case State::kVerify:
         regulate();
-        if (si()[kMatchSeq] != measure_) break;  // waiting for the answer
-        if (si()[kMatchValid] < 1) {
+        if (match_seq() != measure_) break;  // waiting for the answer
+        if (match_valid() < 1) {
           if (++remeasures_ > max_remeasures()) go(State::kFail);
           else go(State::kContact);
           break;
         }
-        error_ = si()[kError];
+        error_ = error();
         record();
         if (error_ <= tolerance_mm()) {
           go(State::kHold);
-        } else if (si()[kHd0] > margin_px() || si()[kHd1] > margin_px()) {
+        } else if (hausdorff[0] > margin_px() || hausdorff[1] > margin_px()) {
           if (++remeasures_ > max_remeasures()) go(State::kFail);
           else go(State::kContact);  // the match is outside the margin: measure again
         } else {
           // move the pads onto the contacts (bounded step), released a little
-          double du = si()[kCu], dv = si()[kCv], n = std::hypot(du, dv);
+          double du = cu(), dv = cv(), n = std::hypot(du, dv);
           double k = n > max_step_mm() ? max_step_mm() / n : 1.0;
           target_u_ = pos_u_ + k * du;
           target_v_ = pos_v_ + k * dv;
@@ -267,7 +260,7 @@ class Controller : public Module {
       case State::kCorrect: {
         pos_u_ = target_u_;
         pos_v_ = target_v_;
-        if (std::abs(si()[kPosU] - target_u_) < 0.05 && std::abs(si()[kPosV] - target_v_) < 0.05) go(State::kApproach);
+        if (std::abs(pos_u() - target_u_) < 0.05 && std::abs(pos_v() - target_v_) < 0.05) go(State::kApproach);
         break;
       }
       case State::kHold:
@@ -279,13 +272,13 @@ class Controller : public Module {
         break;
     }
     opening_ = std::clamp(opening_, 0.0, max_opening_mm());
-    co().set(kOpeningCmd, opening_);
-    co().set(kPosUCmd, pos_u_);
-    co().set(kPosVCmd, pos_v_);
-    co().set(kMeasureCmd, measure_);
-    so().set(kGraspError, error_);
-    so().set(kCorrections, corrections_);
-    so().set(kRemeasures, remeasures_);
+    opening_cmd.set(opening_);
+    pos_u_cmd.set(pos_u_);
+    pos_v_cmd.set(pos_v_);
+    measure_cmd.set(measure_);
+    grasp_error.set(error_);
+    corrections.set(corrections_);
+    remeasures.set(remeasures_);
   }
   void report(std::ostream& out) const override {
     out << "\n" << path() << ": grasp controller ended in '" << name_of(state_) << "' after " << corrections_
@@ -304,7 +297,7 @@ class Controller : public Module {
     since_ = now();
   }
   void record() {
-    if (trace_.size() < kTraceMax) trace_.push_back({to_seconds(now() - t0_), error_, si()[kCu], si()[kCv]});
+    if (trace_.size() < kTraceMax) trace_.push_back({to_seconds(now() - t0_), error_, cu(), cv()});
   }
   struct TracePoint {
     double time, error, cu, cv;

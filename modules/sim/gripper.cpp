@@ -21,9 +21,18 @@ namespace mca::sim {
 class Gripper : public Module {
  public:
   static constexpr int kRows = 7, kCols = 8, kCells = kRows * kCols;
-  enum CI : size_t { kOpeningCmd, kPosUCmd, kPosVCmd };
-  enum SI : size_t { kWidth };
-  enum SO : size_t { kOpening = 2 * kCells, kPosU, kPosV, kForce0, kForce1, kTrueError, kContact };
+  CiElement opening_cmd{this, "opening", "mm", 110, "opening command"};
+  CiElement pos_u_cmd{this, "pos_u", "mm", 0, "position along the object"};
+  CiElement pos_v_cmd{this, "pos_v", "mm", 0, "position downwards"};
+  SiElement width{this, "width", "m", 0, "object width along the grasp line"};
+  SoBlock cells{this, "cells", tactile::pad_cells(2, kRows, kCols)};  // finger 0 (7 x 8), then finger 1
+  SoElement opening{this, "opening", "mm", 0, "measured opening"};
+  SoElement pos_u{this, "pos_u", "mm", 0, "measured position along the object"};
+  SoElement pos_v{this, "pos_v", "mm", 0, "measured position downwards"};
+  SoElement force0{this, "force0", "N", 0, "true grip force, finger 0"};
+  SoElement force1{this, "force1", "N", 0, "finger 1"};
+  SoElement true_error{this, "true_error", "mm", 0, "true distance of the contact from the pad centre"};
+  SoElement contact{this, "contact", "", 0, "1 while the fingers touch the object"};
 
   Parameter<double> error_u_mm{this, "error_u_mm", 6.0, ParamInfo().unit("mm").describe("systematic finger positioning error along the object").runtime()};
   Parameter<double> error_v_mm{this, "error_v_mm", 0.0, ParamInfo().unit("mm").describe("systematic error downwards").runtime()};
@@ -37,20 +46,6 @@ class Gripper : public Module {
   Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm")};
 
-  Gripper() {
-    declare(VectorKind::kCI, {{"opening", "mm", 110, "opening command"}, {"pos_u", "mm", 0, "position along the object"}, {"pos_v", "mm", 0, "position downwards"}});
-    declare(VectorKind::kSI, {{"width", "m", 0, "object width along the grasp line"}});
-    std::vector<ElementSpec> so = tactile::pad_cells(2, kRows, kCols);
-    for (auto e : std::vector<ElementSpec>{{"opening", "mm", 0, "measured opening"},
-                                           {"pos_u", "mm", 0, "measured position along the object"},
-                                           {"pos_v", "mm", 0, "measured position downwards"},
-                                           {"force0", "N", 0, "true grip force, finger 0"},
-                                           {"force1", "N", 0, "finger 1"},
-                                           {"true_error", "mm", 0, "true distance of the contact from the pad centre"},
-                                           {"contact", "", 0, "1 while the fingers touch the object"}})
-      so.push_back(e);
-    declare(VectorKind::kSO, so);
-  }
   void start() override {
     opening_ = max_opening_mm();
     u_ = v_ = 0;
@@ -62,14 +57,14 @@ class Gripper : public Module {
       double d = target - x, m = rate * h;
       return x + std::clamp(d, -m, m);
     };
-    opening_ = approach(opening_, std::clamp(ci()[kOpeningCmd], 0.0, max_opening_mm()), open_speed());
-    u_ = approach(u_, ci()[kPosUCmd], move_speed());
-    v_ = approach(v_, ci()[kPosVCmd], move_speed());
+    opening_ = approach(opening_, std::clamp(opening_cmd(), 0.0, max_opening_mm()), open_speed());
+    u_ = approach(u_, pos_u_cmd(), move_speed());
+    v_ = approach(v_, pos_v_cmd(), move_speed());
   }
   void sense() override {
-    const double width = si()[kWidth] * 1000.0;
-    const bool present = object_present() && width > 0;
-    double pen = present ? std::max(0.0, 0.5 * (width - opening_)) : 0.0;
+    const double width_mm = width() * 1000.0;
+    const bool present = object_present() && width_mm > 0;
+    double pen = present ? std::max(0.0, 0.5 * (width_mm - opening_)) : 0.0;
     // a finger cannot close through the object: the plant stops where the contact force balances
     const double F = stiffness() * pen;
     const double cu = -(u_ + error_u_mm()), cv = -(v_ + error_v_mm());  // contact in pad coordinates
@@ -77,14 +72,14 @@ class Gripper : public Module {
     tactile::render_patch(patch_, kRows, kCols, cu, cv, F, model);  // both pads: same contact model
     for (int f = 0; f < 2; ++f)
       for (int i = 0; i < kCells; ++i)
-        so().set(size_t(f * kCells + i), std::clamp(std::round(patch_[i] + noise_counts() * gaussian()), 0.0, 4095.0));
-    so().set(kOpening, opening_);
-    so().set(kPosU, u_);
-    so().set(kPosV, v_);
-    so().set(kForce0, F);
-    so().set(kForce1, F);
-    so().set(kTrueError, F > 0 ? std::hypot(cu, cv) : -1.0);
-    so().set(kContact, F > 0);
+        cells.set(size_t(f * kCells + i), std::clamp(std::round(patch_[i] + noise_counts() * gaussian()), 0.0, 4095.0));
+    opening.set(opening_);
+    pos_u.set(u_);
+    pos_v.set(v_);
+    force0.set(F);
+    force1.set(F);
+    true_error.set(F > 0 ? std::hypot(cu, cv) : -1.0);
+    contact.set(F > 0);
   }
 
  private:

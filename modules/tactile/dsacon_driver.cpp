@@ -32,9 +32,19 @@ namespace mca::tactile {
 class Dsacon32Driver : public Module {
  public:
   static constexpr int kMatrices = 4, kCellsX = 4, kCellsY = 7, kCells = 112;
-  enum SO : size_t { kConnected = kCells, kFrames, kCrcErrors, kSkippedBytes, kBadLengths, kBadFrames, kTimeouts,
-                     kReconnects, kFrameAgeMs, kLastError, kCount };
   enum Error { kOk = 0, kConnectFailed = 1, kNoReply = 2, kLayoutMismatch = 3, kControllerError = 4 };
+
+  SoBlock cells{this, "cells", pad_cells(2, kCellsY, 2 * kCellsX)};  // finger 0 (7 x 8), then finger 1
+  SoElement connected{this, "connected", "", 0, "1 while frames arrive"};
+  SoElement frames{this, "frames", "", 0, "frames decoded"};
+  SoElement crc_errors{this, "crc_errors", "", 0, "packets with a bad CRC (also truncated ones)"};
+  SoElement skipped_bytes{this, "skipped_bytes", "", 0, "garbage skipped while resynchronising"};
+  SoElement bad_lengths{this, "bad_lengths", "", 0, "impossible packet lengths"};
+  SoElement bad_frames{this, "bad_frames", "", 0, "frames whose size did not match the sensor"};
+  SoElement timeouts{this, "timeouts", "", 0, "the controller fell silent"};
+  SoElement reconnects{this, "reconnects", "", 0, "connections made after the first"};
+  SoElement frame_age_ms{this, "frame_age_ms", "ms", 0, "age of the newest frame"};
+  SoElement last_error{this, "last_error", "", 0, "0 ok, 1 connect, 2 no reply, 3 layout, 4 controller error"};
 
   Parameter<std::string> address{this, "address", "tcp:127.0.0.1:5000", ParamInfo().describe("'tcp:HOST:PORT' or a serial device path")};
   Parameter<int> rate{this, "rate", 200, ParamInfo().range(0, 1000).unit("Hz").describe("frame rate asked of the controller")};
@@ -43,21 +53,7 @@ class Dsacon32Driver : public Module {
   Parameter<int> backoff_ms{this, "backoff_ms", 50, ParamInfo().range(1, 60000).unit("ms").describe("first reconnect delay (doubles)")};
   Parameter<int> max_backoff_ms{this, "max_backoff_ms", 2000, ParamInfo().range(1, 600000).unit("ms")};
 
-  Dsacon32Driver() : mailbox_(kCells + 1) {
-    std::vector<ElementSpec> so = pad_cells(2, kCellsY, 2 * kCellsX);
-    for (auto e : std::vector<ElementSpec>{{"connected", "", 0, "1 while frames arrive"},
-                                           {"frames", "", 0, "frames decoded"},
-                                           {"crc_errors", "", 0, "packets with a bad CRC (also truncated ones)"},
-                                           {"skipped_bytes", "", 0, "garbage skipped while resynchronising"},
-                                           {"bad_lengths", "", 0, "impossible packet lengths"},
-                                           {"bad_frames", "", 0, "frames whose size did not match the sensor"},
-                                           {"timeouts", "", 0, "the controller fell silent"},
-                                           {"reconnects", "", 0, "connections made after the first"},
-                                           {"frame_age_ms", "ms", 0, "age of the newest frame"},
-                                           {"last_error", "", 0, "0 ok, 1 connect, 2 no reply, 3 layout, 4 controller error"}})
-      so.push_back(e);
-    declare(VectorKind::kSO, so);
-  }
+  Dsacon32Driver() : mailbox_(kCells + 1) {}
   ~Dsacon32Driver() override { halt(); }
 
   void start() override {
@@ -68,20 +64,20 @@ class Dsacon32Driver : public Module {
 
   void sense() override {
     if (const double* in = mailbox_.take()) {
-      for (int i = 0; i < kCells; ++i) so().set(size_t(i), in[i]);
+      cells.assign(in);
       last_frame_ = now();
       have_frame_ = true;
     }
-    so().set(kConnected, connected_.load());
-    so().set(kFrames, double(frames_.load()));
-    so().set(kCrcErrors, double(crc_.load()));
-    so().set(kSkippedBytes, double(skipped_.load()));
-    so().set(kBadLengths, double(bad_len_.load()));
-    so().set(kBadFrames, double(bad_frames_.load()));
-    so().set(kTimeouts, double(timeouts_.load()));
-    so().set(kReconnects, double(reconnects_.load()));
-    so().set(kLastError, double(last_error_.load()));
-    so().set(kFrameAgeMs, have_frame_ ? to_seconds(now() - last_frame_) * 1000.0 : -1.0);
+    connected.set(connected_.load());
+    frames.set(double(frames_.load()));
+    crc_errors.set(double(crc_.load()));
+    skipped_bytes.set(double(skipped_.load()));
+    bad_lengths.set(double(bad_len_.load()));
+    bad_frames.set(double(bad_frames_.load()));
+    timeouts.set(double(timeouts_.load()));
+    reconnects.set(double(reconnects_.load()));
+    last_error.set(double(last_error_.load()));
+    frame_age_ms.set(have_frame_ ? to_seconds(now() - last_frame_) * 1000.0 : -1.0);
   }
 
  private:

@@ -15,6 +15,8 @@ namespace mca::tactile {
 
 class HeatMap : public Module {
  public:
+  SiBlock cells{this};  // pads x rows x cols cells f<pad>_<row>_<col>, declared in configure()
+
   Parameter<std::string> output_dir{this, "output_dir", "out/tactile", ParamInfo().describe("folder for the PNGs (created)")};
   Parameter<int> every_n{this, "every_n", 0, ParamInfo().min(0).describe("simulated clock: every n-th cycle; 0 = the last only").runtime()};
   Parameter<int> pads{this, "pads", 2, ParamInfo().range(1, 8).describe("pads side by side")};
@@ -23,7 +25,7 @@ class HeatMap : public Module {
   Parameter<int> cell_px{this, "cell_px", 48, ParamInfo().range(8, 200).describe("pixels per cell")};
 
   void configure() override {
-    declare(VectorKind::kSI, pad_cells(pads(), rows(), cols()));
+    cells.declare(pad_cells(pads(), rows(), cols()), "cells");
     std::error_code ec;
     fs::create_directories(output_dir(), ec);
     if (ec || !fs::is_directory(output_dir())) throw ConfigError("cannot create the heat map folder '" + output_dir() + "'");
@@ -41,7 +43,7 @@ class HeatMap : public Module {
     for (int p = 0; p < P; ++p)
       for (int r = 0; r < R; ++r)
         for (int c = 0; c < C; ++c) {
-          double v = si()[size_t((p * R + r) * C + c)];
+          double v = cells[size_t((p * R + r) * C + c)];
           cv::rectangle(gray, cv::Rect(p * (C * k + gap) + c * k, r * k, k, k), cv::Scalar(std::clamp(v / 4095.0 * 255.0 * 2.0, 0.0, 255.0)), cv::FILLED);
         }
     cv::Mat img;
@@ -49,7 +51,7 @@ class HeatMap : public Module {
     for (int p = 0; p < P; ++p)
       for (int r = 0; r < R; ++r)
         for (int c = 0; c < C; ++c) {
-          int v = int(si()[size_t((p * R + r) * C + c)]);
+          int v = int(cells[size_t((p * R + r) * C + c)]);
           cv::putText(img, std::to_string(v), cv::Point(p * (C * k + gap) + c * k + 3, r * k + k / 2 + 4), cv::FONT_HERSHEY_PLAIN,
                       0.8, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
         }
