@@ -5,10 +5,12 @@
 // lengths, silence, disconnects.
 #pragma once
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tactile/patch.h"
 
@@ -50,8 +52,17 @@ class Dsacon32Simulator {
   void cells(uint16_t* matrix_order) const;
 
  private:
+  struct Session;  // the state of one connection (dsacon_sim.cpp)
+  // What reading from the host left the connection in: go on (stream a frame if due), try
+  // again (a pty without a reader on the other side), or closed.
+  enum class Step { kContinue, kRetry, kClosed };
   void run();
   void serve(int fd);
+  Step receive(Session& s);
+  void answer(Session& s, uint8_t id, const uint8_t* pl, size_t len, std::vector<uint8_t>& body);
+  void acquisition(Session& s, const uint8_t* pl, size_t len);
+  bool stream_frame(Session& s);
+  bool inject_fault(Session& s, std::chrono::steady_clock::time_point now);
   SimulatorConfig cfg_;
   mutable std::mutex m_;
   std::thread thread_;
