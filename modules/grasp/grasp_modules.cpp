@@ -51,8 +51,8 @@ class TactileVisualMatcher : public Module {
 
   Parameter<std::string> calibration{this, "calibration", "config/calib/sim_rig.yaml", ParamInfo().describe("stereo calibration (for K of the left camera)")};
   Parameter<std::string> frames{this, "frames", "config/frames/grasp_frames.yaml", ParamInfo().describe("frames file: WCS->HCS, GCS->TCS")};
-  Parameter<int> window{this, "window", 7, ParamInfo().range(3, 31).describe("search window (odd, px)").runtime()};
-  Parameter<double> threshold{this, "threshold", 50, ParamInfo().range(0, 4095).describe("contact threshold (counts)").runtime()};
+  Parameter<int> window{this, "window", 7, ParamInfo().range(3, 31).unit("px").describe("search window (odd)").runtime()};
+  Parameter<double> threshold_counts{this, "threshold_counts", 50, ParamInfo().range(0, 4095).unit("counts").describe("contact threshold: a cell above it is in contact").runtime()};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
 
   void configure() override {
@@ -86,7 +86,7 @@ class TactileVisualMatcher : public Module {
       cv::Point2d mean;
       for (int r = 0; r < kPadRows; ++r)
         for (int c = 0; c < kPadCols; ++c) {
-          if (!(cells[size_t(f * kPadCells + r * kPadCols + c)] > threshold())) continue;
+          if (!(cells[size_t(f * kPadCells + r * kPadCols + c)] > threshold_counts())) continue;
           cv::Point2d pad((c - (kPadCols - 1) / 2.0) * pitch_mm(), (r - (kPadRows - 1) / 2.0) * pitch_mm());
           S_[ns] = tth.apply(pad);
           mean += S_[ns++];

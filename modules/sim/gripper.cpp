@@ -9,7 +9,7 @@
 // measured it (SI width), touches each pad in a compliant, locally convex contact at the
 // planned grasp point: so the contact appears on the pad at -(position + error), as a
 // pressure patch whose spread grows with the grip force (sigma ~ F^(1/3), Hertz-like) and
-// whose cells sum to F / newton_per_count; each finger is a spring of `stiffness` N/mm.
+// whose cells sum to F / newton_per_count; each finger is a spring of `stiffness` N/m.
 // Noise is Gaussian per cell; values are clamped to 0..4095.
 #include <cmath>
 
@@ -38,10 +38,10 @@ class Gripper : public Module {
   Parameter<double> error_v_mm{this, "error_v_mm", 0.0, ParamInfo().unit("mm").describe("systematic error downwards").runtime()};
   Parameter<double> open_speed{this, "open_speed", 60.0, ParamInfo().min(0.1).unit("mm/s").describe("opening rate limit").runtime()};
   Parameter<double> move_speed{this, "move_speed", 40.0, ParamInfo().min(0.1).unit("mm/s").describe("position rate limit").runtime()};
-  Parameter<double> stiffness{this, "stiffness", 1.5, ParamInfo().min(0.01).unit("N/mm").describe("contact stiffness per finger").runtime()};
-  Parameter<double> newton_per_count{this, "newton_per_count", 0.001, ParamInfo().min(1e-9).unit("N").describe("sensor calibration").runtime()};
+  Parameter<double> stiffness{this, "stiffness", 1500, ParamInfo().min(10).unit("N/m").describe("contact stiffness per finger").runtime()};
+  Parameter<double> newton_per_count{this, "newton_per_count", 0.001, ParamInfo().min(1e-9).unit("N/count").describe("sensor calibration").runtime()};
   Parameter<double> sigma_mm{this, "sigma_mm", 2.5, ParamInfo().min(0.1).unit("mm").describe("patch spread at 3 N").runtime()};
-  Parameter<double> noise_counts{this, "noise_counts", 8.0, ParamInfo().min(0).describe("cell noise (sigma, counts)").runtime()};
+  Parameter<double> noise_counts{this, "noise_counts", 8.0, ParamInfo().min(0).unit("counts").describe("cell noise (sigma)").runtime()};
   Parameter<bool> object_present{this, "object_present", true, ParamInfo().describe("false: the object was removed").runtime()};
   Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm")};
@@ -66,7 +66,8 @@ class Gripper : public Module {
     const bool present = object_present() && width_mm > 0;
     double pen = present ? std::max(0.0, 0.5 * (width_mm - opening_)) : 0.0;
     // a finger cannot close through the object: the plant stops where the contact force balances
-    const double F = stiffness() * pen;
+    const double k_n_per_mm = stiffness() / 1000.0;  // N/m -> N/mm: pen is in mm
+    const double F = k_n_per_mm * pen;
     const double cu = -(u_ + error_u_mm()), cv = -(v_ + error_v_mm());  // contact in pad coordinates
     tactile::PatchModel model{pitch_mm(), sigma_mm(), newton_per_count()};
     tactile::render_patch(patch_, kRows, kCols, cu, cv, F, model);  // both pads: same contact model

@@ -22,7 +22,7 @@ class HeatMap : public Module {
   Parameter<int> pads{this, "pads", 2, ParamInfo().range(1, 8).describe("pads side by side")};
   Parameter<int> rows{this, "rows", 7, ParamInfo().range(1, 64)};
   Parameter<int> cols{this, "cols", 8, ParamInfo().range(1, 64)};
-  Parameter<int> cell_px{this, "cell_px", 48, ParamInfo().range(8, 200).describe("pixels per cell")};
+  Parameter<int> cell_px{this, "cell_px", 48, ParamInfo().range(8, 200).unit("px").describe("size of a cell in the image")};
 
   void configure() override {
     cells.declare(pad_cells(pads(), rows(), cols()), "cells");

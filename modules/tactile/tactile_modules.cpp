@@ -26,8 +26,8 @@ class FeaturesModule : public Module {
 
   Parameter<int> rows{this, "rows", 7, ParamInfo().range(1, 64).describe("rows of the pad")};
   Parameter<int> cols{this, "cols", 8, ParamInfo().range(1, 64).describe("columns of the pad (two 4-column modules)")};
-  Parameter<double> newton_per_count{this, "newton_per_count", 0.001, ParamInfo().min(0).unit("N").describe("force calibration: N per count").runtime()};
-  Parameter<double> threshold{this, "threshold", 50, ParamInfo().range(0, 4095).describe("contact threshold (counts)").runtime()};
+  Parameter<double> newton_per_count{this, "newton_per_count", 0.001, ParamInfo().min(0).unit("N/count").describe("force calibration").runtime()};
+  Parameter<double> threshold_counts{this, "threshold_counts", 50, ParamInfo().range(0, 4095).unit("counts").describe("contact threshold: a cell above it is in contact").runtime()};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").describe("cell pitch").runtime()};
 
   void configure() override {
@@ -37,7 +37,7 @@ class FeaturesModule : public Module {
     cells_in.declare(std::move(in), "cells");
   }
   void sense() override {
-    TactileParams p{newton_per_count(), threshold(), pitch_mm()};
+    TactileParams p{newton_per_count(), threshold_counts(), pitch_mm()};
     TactileFeatures f = compute_features(cells_in.data(), rows(), cols(), p);
     contact.set(f.contact);
     force.set(f.force);
