@@ -68,18 +68,43 @@ TEST(RealClock, LoopFaultsAfterConsecutiveOverruns) {
   EXPECT_NE(out.str().find("FAULTED"), std::string::npos);
 }
 
-TEST(RealClock, LoopsOnTimeHaveNoOverrunsAndMeasureWakeups) {
+namespace {
+// Records the scheduled time of every cycle it runs in.
+class Stamps : public Module {
+ public:
+  void configure() override { at.reserve(100000); }
+  void sense() override {
+    if (at.size() < at.capacity()) at.push_back(now());
+  }
+  std::vector<TimePoint> at;
+};
+}  // namespace
+
+// Every period is accounted for - run, or counted as missed after an overrun - and every
+// wake-up is measured, however loaded the machine is (no assertion on how punctual it was).
+TEST(RealClock, EveryPeriodIsRunOrCountedMissedAndWakeupsAreMeasured) {
   Part part("t");
-  part.add_loop("l", LoopConfig{milliseconds(2)});
-  part.add_group("g", "l").add<Counter>("c");
+  const Duration period = milliseconds(2);
+  part.add_loop("l", LoopConfig{period});
+  auto& st = part.add_group("g", "l").add<Stamps>("s");
   part.start();
   part.run_for(milliseconds(300));
   part.stop();
   const LoopStats& s = part.loop("l")->stats();
-  EXPECT_GE(s.cycles, 100u);
-  EXPECT_LE(s.cycles, 151u);
+  ASSERT_GE(st.at.size(), 2u);
+  EXPECT_EQ(st.at.size(), s.cycles);
   EXPECT_EQ(s.wakeup.count(), s.cycles);
   EXPECT_GT(s.wakeup.max(), 0);
+  uint64_t skipped = 0;
+  for (size_t i = 1; i < st.at.size(); ++i) {
+    const Duration d = st.at[i] - st.at[i - 1];
+    ASSERT_GT(d.count(), 0);
+    ASSERT_EQ(d.count() % period.count(), 0) << "cycle " << i << " is not on the period grid";
+    skipped += uint64_t(d / period) - 1;
+  }
+  // periods skipped between the cycles, plus at most those skipped after the last one
+  EXPECT_LE(skipped, s.missed_periods);
+  EXPECT_EQ(skipped > 0 || s.missed_periods > 0, s.overruns > 0);
 }
 
 namespace {
