@@ -1,5 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Tests find the tree's configs and data through support/source_path.h.
+add_compile_definitions(MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(support)
 add_subdirectory(framework)
 add_subdirectory(tools)

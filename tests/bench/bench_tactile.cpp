@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 #include "ratio_report.h"
 #include "tactile/dsacon_protocol.h"
@@ -88,7 +89,7 @@ struct GraspRig {
   GraspRig() {
     LoadOptions o;
     o.sets = {"vision.overlay.every_n=0", "hand.heatmap.every_n=0"};
-    part = load_part(resolve_data_path("config/grasp_part.yaml"), o);
+    part = load_part(mca::test::source_path("config/grasp_part.yaml"), o);
     part->use_sim_clock(true);
     part->start();
     part->run_for(std::chrono::seconds(2));  // planned, grasped, holding

@@ -6,6 +6,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 #include "ratio_report.h"
 #include "sim/stereo_scene.h"
@@ -22,7 +23,7 @@ struct Pair {
   cv::Mat left, right;
   StereoRig rig;
   Pair() {
-    sim::SceneSpec spec = sim::SceneSpec::load(resolve_data_path("config/scenes/two_objects.yaml"));
+    sim::SceneSpec spec = sim::SceneSpec::load(mca::test::source_path("config/scenes/two_objects.yaml"));
     spec.supersampling = 2;
     sim::StereoScene scene(spec);
     scene.frame(left, right, 7);  // with the scene's noise

@@ -3,6 +3,7 @@
 // blackboards across loops, fault isolation and deterministic repeats.
 #include <gtest/gtest.h>
 
+#include "support/source_path.h"
 #include "mca/part.h"
 #include "mocks.h"
 
@@ -410,7 +411,7 @@ TEST(Scheduler, ObserverSeesEveryCycleInOrder) {
 
 namespace {
 std::vector<std::vector<double>> trace_axis_part(Duration d) {
-  auto part = load_part(resolve_data_path("config/axis_part.yaml"));
+  auto part = load_part(mca::test::source_path("config/axis_part.yaml"));
   part->use_sim_clock(true);
   Observer& obs = part->observe("servo", {"axis.servo.plant.so.position", "axis.servo.pid.co.output",
                                           "axis.trajectory.ci.target"}, 1 << 16);

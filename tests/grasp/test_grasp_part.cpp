@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 
 using namespace mca;
@@ -17,7 +18,7 @@ std::unique_ptr<Part> grasp_part(std::vector<std::string> sets, const fs::path& 
   o.sets = std::move(sets);
   o.sets.push_back("vision.overlay.output_dir=" + (out / "ov").string());
   o.sets.push_back("hand.heatmap.output_dir=" + (out / "hm").string());
-  auto part = load_part(resolve_data_path("config/grasp_part.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/grasp_part.yaml"), o);
   part->use_sim_clock(true);
   return part;
 }

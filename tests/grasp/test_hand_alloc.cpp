@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 #include "support/alloc_counter.h"
 
@@ -14,7 +15,7 @@ using namespace mca;
 TEST(HandAllocation, HandLoopCyclesAllocateNothing) {
   LoadOptions o;
   o.sets = {"hand.heatmap.every_n=0", "vision.overlay.every_n=0"};
-  auto part = load_part(resolve_data_path("config/grasp_part.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/grasp_part.yaml"), o);
   part->use_sim_clock(true);
   part->start();
   part->run_for(std::chrono::milliseconds(200));  // vision warm-up, first plan

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "support/source_path.h"
 #include "grasp/frames.h"
 #include "grasp/hausdorff.h"
 #include "grasp/similarity.h"
@@ -126,7 +127,7 @@ TEST(Similarity, CalibratedCaseFromTheFrames) {
   T.linear() = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_NEAR(tactile_to_image(T, K).alpha, M_PI / 6, 1e-6);
   // the project's frames file: the table normal seen from the head points up and back
-  Frames f = Frames::load(mca::resolve_data_path("config/frames/grasp_frames.yaml"));
+  Frames f = Frames::load(mca::test::source_path("config/frames/grasp_frames.yaml"));
   Eigen::Vector3d n = f.table_normal_in_head();
   EXPECT_NEAR(n.norm(), 1.0, 1e-5);
   EXPECT_NEAR(n.y(), -std::cos(55 * M_PI / 180), 1e-5);

@@ -9,6 +9,7 @@
 #include <random>
 #include <thread>
 
+#include "support/source_path.h"
 #include "mca/part.h"
 #include "mca/registry.h"
 #include "tactile/dsacon_protocol.h"
@@ -288,7 +289,7 @@ TEST(DsaconPart, HandLoopAgainstTheSimulatorExecutable) {
   ASSERT_NE(at, std::string::npos) << "simulator said: " << line;
   LoadOptions o;
   o.sets = {"hand.tactile.address=" + line.substr(at), "hand.heatmap.output_dir=" + std::string("/tmp/mca_dsacon_hm_") + std::to_string(getpid())};
-  auto part = load_part(resolve_data_path("config/grasp_dsacon.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/grasp_dsacon.yaml"), o);
   part->use_sim_clock(true);  // the loop in this thread (see DriverRig); the driver's I/O in real time
   part->start();
   const Module& f0 = part->get("hand.features0");
