@@ -8,14 +8,15 @@ namespace mca::sim {
 
 class StereoSceneModule : public Module {
  public:
-  enum SO : size_t { kFrame, kObjects };
   BlackboardWriter<cv::Mat> left{this, "left", "left camera image (8-bit grey)"};
   BlackboardWriter<cv::Mat> right{this, "right", "right camera image (8-bit grey)"};
   Parameter<std::string> scene{this, "scene", "config/scenes/two_objects.yaml", ParamInfo().describe("scene file (objects, head pose)")};
   Parameter<std::string> rig{this, "rig", "", ParamInfo().describe("calibration file for the cameras; empty = the scene head's nominal pinhole")};
   Parameter<double> noise_sigma{this, "noise_sigma", -1, ParamInfo().min(-1).unit("grey levels").describe("image noise; -1 = as in the scene file").runtime()};
 
-  StereoSceneModule() { declare(VectorKind::kSO, {{"frame", "", 0, "frames published"}, {"objects", "", 0, "objects in the scene"}}); }
+  SoElement frames{this, "frame", "", 0, "frames published"};
+  SoElement objects{this, "objects", "", 0, "objects in the scene"};
+
   void configure() override {
     SceneSpec spec = SceneSpec::load(resolve_data_path(scene()));
     if (!rig().empty()) {
@@ -33,8 +34,8 @@ class StereoSceneModule : public Module {
     scene_->frame(left.begin_write(), right.begin_write(), cycle());
     left.commit();
     right.commit();
-    so().set(kFrame, double(cycle() + 1));
-    so().set(kObjects, double(scene_->spec().objects.size()));
+    frames.set(double(cycle() + 1));
+    objects.set(double(scene_->spec().objects.size()));
   }
   const StereoScene& scene_model() const { return *scene_; }
 

@@ -21,7 +21,6 @@ class ImageSource : public Module {
  public:
   enum class Kind { kAuto, kFiles, kPattern, kVideo, kCamera };
   enum class End { kStop, kLoop, kHold };
-  enum SO : size_t { kFrame, kIndex, kEnded, kWidth, kHeight };
 
   BlackboardWriter<cv::Mat> image{this, "image", "the current frame"};
   Parameter<std::string> source{this, "source", "", ParamInfo().describe(
@@ -35,13 +34,11 @@ class ImageSource : public Module {
   Parameter<int> first{this, "first", 1, ParamInfo().min(0).describe("first index of a numbered pattern")};
   Parameter<bool> grayscale{this, "grayscale", true, ParamInfo().describe("convert to 8-bit grey")};
 
-  ImageSource() {
-    declare(VectorKind::kSO, {{"frame", "", 0, "frames published"},
-                              {"index", "", 0, "position in the sequence"},
-                              {"ended", "", 0, "1 once a 'stop' sequence is over"},
-                              {"width", "px", 0, ""},
-                              {"height", "px", 0, ""}});
-  }
+  SoElement frames{this, "frame", "", 0, "frames published"};
+  SoElement index{this, "index", "", 0, "position in the sequence"};
+  SoElement ended{this, "ended", "", 0, "1 once a 'stop' sequence is over"};
+  SoElement width{this, "width", "px"};
+  SoElement height{this, "height", "px"};
 
   void configure() override {
     const std::string src = source();
@@ -135,7 +132,7 @@ class ImageSource : public Module {
       }
       if (grayscale() && frame.channels() == 3) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
     }
-    so().set(kIndex, double(index_));
+    index.set(double(index_));
     ++index_;
     last_ = frame;
     publish(frame);
@@ -154,16 +151,16 @@ class ImageSource : public Module {
       return true;
     }
     ended_ = true;
-    so().set(kEnded, 1.0);
+    ended.set(1.0);
     if (end() == End::kHold && !last_.empty()) publish(last_);
     return false;
   }
   void publish(const cv::Mat& frame) {
     frame.copyTo(image.begin_write());  // no allocation once the slots have this size
     image.commit();
-    so().set(kFrame, so()[kFrame] + 1);
-    so().set(kWidth, frame.cols);
-    so().set(kHeight, frame.rows);
+    frames.set(frames() + 1);
+    width.set(frame.cols);
+    height.set(frame.rows);
   }
 
   Kind kind_ = Kind::kFiles;

@@ -22,7 +22,6 @@ namespace mca::vision {
 
 class Overlay : public Module {
  public:
-  enum SO : size_t { kWritten, kSkipped };
   BlackboardReader<cv::Mat> left_image{this, "left_image"};
   BlackboardReader<cv::Mat> right_image{this, "right_image"};
   BlackboardReader<ObjectFeatures> left_features{this, "left_features"};
@@ -33,7 +32,8 @@ class Overlay : public Module {
   Parameter<int> every_n{this, "every_n", 30, ParamInfo().min(0).describe("write every n-th matched frame; 0 = only the last").runtime()};
   Parameter<std::string> calibration{this, "calibration", "", ParamInfo().describe("for the epipolar lines; empty = none")};
 
-  Overlay() { declare(VectorKind::kSO, {{"written", "", 0, "PNG files written"}, {"skipped", "", 0, "frames skipped while writing"}}); }
+  SoElement written{this, "written", "", 0, "PNG files written"};
+  SoElement skipped{this, "skipped", "", 0, "frames skipped while writing"};
 
   void configure() override {
     dir_ = output_dir();
@@ -61,11 +61,11 @@ class Overlay : public Module {
     if (simulated_clock()) {  // virtual time: write now, so that no frame depends on the disk's speed
       draw(canvas_[0], frame);
       write(canvas_[0], frame);
-      so().set(kWritten, so()[kWritten] + 1);
+      written.set(written() + 1);
       return;
     }
     if (pending_.load(std::memory_order_acquire) >= 0) {  // the writer is still busy
-      so().set(kSkipped, so()[kSkipped] + 1);
+      skipped.set(skipped() + 1);
       return;
     }
     draw(canvas_[next_], frame);
@@ -73,7 +73,7 @@ class Overlay : public Module {
     pending_.store(next_, std::memory_order_release);
     wake_.notify_one();
     next_ ^= 1;
-    so().set(kWritten, so()[kWritten] + 1);
+    written.set(written() + 1);
   }
   void stop() override {
     {

@@ -1,6 +1,7 @@
 // The vision layer as modules: vision.ObjectFeatures, vision.GraspPlanner and
 // vision.StereoMatcher, and the blackboard types they exchange. Each keeps its buffers
 // between frames: after the first frame nothing is allocated per cycle.
+#include <array>
 #include <iomanip>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
@@ -15,7 +16,6 @@ namespace mca::vision {
 
 class ObjectFeaturesModule : public Module {
  public:
-  enum SO : size_t { kFound, kComU, kComV, kArea, kBoxU, kBoxV, kBoxW, kBoxH, kRegions, kThreshold, kFrame };
   BlackboardReader<cv::Mat> image{this, "image", "8-bit grey or BGR image"};
   BlackboardWriter<ObjectFeatures> features{this, "features", "V = {glist, gparam, com} (eq. 1)"};
   Parameter<int> threshold{this, "threshold", 0, ParamInfo().range(0, 255).describe("grey level; 0 = Otsu per image").runtime()};
@@ -25,19 +25,18 @@ class ObjectFeaturesModule : public Module {
   Parameter<double> min_region_px{this, "min_region_px", 10, ParamInfo().min(0).unit("px").describe("shortest grasp region").runtime()};
   Parameter<bool> refine{this, "refine", true, ParamInfo().describe("sub-pixel edges from the grey levels").runtime()};
 
-  ObjectFeaturesModule() {
-    declare(VectorKind::kSO, {{"found", "", 0, "1 when an object was segmented"},
-                              {"com_u", "px", 0, "centre of mass"},
-                              {"com_v", "px", 0, ""},
-                              {"area", "px", 0, ""},
-                              {"bbox_u", "px", 0, "bounding box"},
-                              {"bbox_v", "px", 0, ""},
-                              {"bbox_w", "px", 0, ""},
-                              {"bbox_h", "px", 0, ""},
-                              {"regions", "", 0, "number of grasp regions"},
-                              {"threshold", "", 0, "grey level used"},
-                              {"frame", "", 0, "image sequence number"}});
-  }
+  SoElement found{this, "found", "", 0, "1 when an object was segmented"};
+  SoElement com_u{this, "com_u", "px", 0, "centre of mass"};
+  SoElement com_v{this, "com_v", "px"};
+  SoElement area{this, "area", "px"};
+  SoElement bbox_u{this, "bbox_u", "px", 0, "bounding box"};
+  SoElement bbox_v{this, "bbox_v", "px"};
+  SoElement bbox_w{this, "bbox_w", "px"};
+  SoElement bbox_h{this, "bbox_h", "px"};
+  SoElement regions{this, "regions", "", 0, "number of grasp regions"};
+  SoElement threshold_used{this, "threshold", "", 0, "grey level used"};
+  SoElement frame{this, "frame", "", 0, "image sequence number"};
+
   void configure() override {
     features.for_each_buffer([](ObjectFeatures& f) { f.reserve(16384, 512); });
   }
@@ -63,17 +62,17 @@ class ObjectFeaturesModule : public Module {
     extractor_.extract(*g, p, f);
     f.frame = last_;
     features.commit(img.timestamp());
-    so().set(kFound, f.found);
-    so().set(kComU, f.com.x);
-    so().set(kComV, f.com.y);
-    so().set(kArea, f.area);
-    so().set(kBoxU, f.bbox.x);
-    so().set(kBoxV, f.bbox.y);
-    so().set(kBoxW, f.bbox.width);
-    so().set(kBoxH, f.bbox.height);
-    so().set(kRegions, double(f.regions.size()));
-    so().set(kThreshold, f.threshold);
-    so().set(kFrame, double(last_));
+    found.set(f.found);
+    com_u.set(f.com.x);
+    com_v.set(f.com.y);
+    area.set(f.area);
+    bbox_u.set(f.bbox.x);
+    bbox_v.set(f.bbox.y);
+    bbox_w.set(f.bbox.width);
+    bbox_h.set(f.bbox.height);
+    regions.set(double(f.regions.size()));
+    threshold_used.set(f.threshold);
+    frame.set(double(last_));
   }
 
  private:
@@ -86,7 +85,13 @@ class ObjectFeaturesModule : public Module {
 
 class GraspPlannerModule : public Module {
  public:
-  enum SO : size_t { kValid, kQuality, kFingers, kU0, kV0, kU1, kV1, kU2, kV2, kCandidates, kTheta };
+  // One contact point of the best grasp on SO: u<i>, v<i>.
+  struct ContactOut {
+    ContactOut(Module* m, size_t i)
+        : u{m, indexed("u", i), "px", 0, i == 0 ? "contact points of the best grasp" : ""}, v{m, indexed("v", i), "px"} {}
+    SoElement u, v;
+  };
+
   BlackboardReader<ObjectFeatures> features{this, "features", "features of the left image"};
   BlackboardWriter<GraspList> grasps{this, "grasps", "valid grasps, best first"};
   Parameter<int> fingers{this, "fingers", 2, ParamInfo().range(2, 3).describe("k: 2 or 3 fingers").runtime()};
@@ -95,19 +100,13 @@ class GraspPlannerModule : public Module {
   Parameter<double> edge_margin{this, "edge_margin", 0.1, ParamInfo().range(0, 0.45).describe("fraction of a region kept free at its ends").runtime()};
   Parameter<int> max_candidates{this, "max_candidates", 64, ParamInfo().range(1, 4096).describe("candidates kept")};
 
-  GraspPlannerModule() {
-    declare(VectorKind::kSO, {{"valid", "", 0, "1 when a valid grasp exists"},
-                              {"quality", "", 0, "quality of the best grasp (0..1)"},
-                              {"fingers", "", 0, ""},
-                              {"u0", "px", 0, "contact points of the best grasp"},
-                              {"v0", "px", 0, ""},
-                              {"u1", "px", 0, ""},
-                              {"v1", "px", 0, ""},
-                              {"u2", "px", 0, ""},
-                              {"v2", "px", 0, ""},
-                              {"candidates", "", 0, "number of valid grasps"},
-                              {"theta", "rad", 0, "worst force angle of the best grasp"}});
-  }
+  SoElement valid{this, "valid", "", 0, "1 when a valid grasp exists"};
+  SoElement quality{this, "quality", "", 0, "quality of the best grasp (0..1)"};
+  SoElement fingers_used{this, "fingers"};
+  std::array<ContactOut, 3> contacts{{{this, 0}, {this, 1}, {this, 2}}};
+  SoElement candidates{this, "candidates", "", 0, "number of valid grasps"};
+  SoElement theta{this, "theta", "rad", 0, "worst force angle of the best grasp"};
+
   void configure() override {
     const size_t n = size_t(max_candidates());
     grasps.for_each_buffer([n](GraspList& g) { g.grasps.reserve(n); });
@@ -127,16 +126,17 @@ class GraspPlannerModule : public Module {
     out.frame = f->frame;
     grasps.commit(f.timestamp());
     const bool ok = !out.grasps.empty();
-    so().set(kValid, ok);
-    so().set(kCandidates, double(out.grasps.size()));
-    so().set(kFingers, p.fingers);
+    valid.set(ok);
+    candidates.set(double(out.grasps.size()));
+    fingers_used.set(p.fingers);
     if (ok) {
       const GraspCandidate& b = out.grasps.front();
-      so().set(kQuality, b.quality);
-      so().set(kTheta, b.theta);
-      for (int i = 0; i < 3; ++i) {
-        so().set(kU0 + 2 * size_t(i), i < b.k ? b.points[i].x : 0.0);
-        so().set(kV0 + 2 * size_t(i), i < b.k ? b.points[i].y : 0.0);
+      quality.set(b.quality);
+      theta.set(b.theta);
+      for (size_t i = 0; i < contacts.size(); ++i) {
+        const bool used = int(i) < b.k;
+        contacts[i].u.set(used ? b.points[i].x : 0.0);
+        contacts[i].v.set(used ? b.points[i].y : 0.0);
       }
     }
   }
@@ -149,8 +149,29 @@ class GraspPlannerModule : public Module {
 
 class StereoMatcherModule : public Module {
  public:
-  enum SO : size_t { kAccepted, kTotalCost, kFrame, kWidth, kPerFinger };  // then 9 per finger
-  static constexpr size_t kFields = 9;  // ur vr d_l d_r cost ok X Y Z
+  // The correspondence of grasp point i on SO: ur<i> vr<i> d_l<i> d_r<i> cost<i> ok<i> X<i> Y<i> Z<i>.
+  struct PointOut {
+    PointOut(Module* m, size_t i)
+        : ur{m, indexed("ur", i), "px"}, vr{m, indexed("vr", i), "px"}, d_l{m, indexed("d_l", i), "px"},
+          d_r{m, indexed("d_r", i), "px"}, cost{m, indexed("cost", i), "px"}, ok{m, indexed("ok", i), "px"},
+          X{m, indexed("X", i), "m"}, Y{m, indexed("Y", i), "m"}, Z{m, indexed("Z", i), "m"} {}
+    void set(const PointMatch& m) {
+      ur.set(m.right.x);
+      vr.set(m.right.y);
+      d_l.set(m.d_l);
+      d_r.set(m.d_r);
+      cost.set(m.cost);
+      ok.set(double(m.accepted));
+      X.set(m.X.x);
+      Y.set(m.X.y);
+      Z.set(m.X.z);
+    }
+    void clear() {
+      for (SoElement* e : {&ur, &vr, &d_l, &d_r, &cost, &ok, &X, &Y, &Z}) e->set(0.0);
+    }
+    SoElement ur, vr, d_l, d_r, cost, ok, X, Y, Z;
+  };
+
   BlackboardReader<cv::Mat> left_image{this, "left_image"};
   BlackboardReader<cv::Mat> right_image{this, "right_image"};
   BlackboardReader<ObjectFeatures> left_features{this, "left_features"};
@@ -168,18 +189,12 @@ class StereoMatcherModule : public Module {
   Parameter<double> zmax{this, "zmax", 0.0, ParamInfo().min(0).unit("m").describe("depth range end").runtime()};
   Parameter<double> min_score{this, "min_score", 0.5, ParamInfo().range(-1, 1).describe("lowest accepted NCC").runtime()};
 
-  StereoMatcherModule() {
-    std::vector<ElementSpec> e = {{"accepted", "", 0, "accepted grasp points"},
-                                  {"total_cost", "px^2", 0, "sum of C over the points (eq. 13)"},
-                                  {"frame", "", 0, "image sequence number"},
-                                  {"width", "m", 0, "distance of the first two 3-D grasp points"}};
-    for (int i = 0; i < 3; ++i) {
-      std::string s = std::to_string(i);
-      for (const char* f : {"ur", "vr", "d_l", "d_r", "cost", "ok", "X", "Y", "Z"})
-        e.push_back({std::string(f) + s, f[0] == 'X' || f[0] == 'Y' || f[0] == 'Z' ? "m" : "px", 0, ""});
-    }
-    declare(VectorKind::kSO, e);
-  }
+  SoElement accepted{this, "accepted", "", 0, "accepted grasp points"};
+  SoElement total_cost{this, "total_cost", "px^2", 0, "sum of C over the points (eq. 13)"};
+  SoElement frame{this, "frame", "", 0, "image sequence number"};
+  SoElement width{this, "width", "m", 0, "distance of the first two 3-D grasp points"};
+  std::array<PointOut, 3> grasp_points{{{this, 0}, {this, 1}, {this, 2}}};
+
   void configure() override {
     if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (a stereo calibration file)");
     matcher_.set_rig(load_calibration(calibration()));
@@ -221,23 +236,21 @@ class StereoMatcherModule : public Module {
       }
     }
     matches.commit(g.timestamp());
-    double accepted = 0, total = 0;
-    for (size_t i = 0; i < 3; ++i) {
-      const size_t b = kPerFinger + i * kFields;
+    double n_accepted = 0, total = 0;
+    for (size_t i = 0; i < grasp_points.size(); ++i) {
       if (i < out.points.size()) {
         const PointMatch& m = out.points[i];
-        accepted += m.accepted;
+        n_accepted += m.accepted;
         total += m.cost;
-        const double v[kFields] = {m.right.x, m.right.y, m.d_l, m.d_r, m.cost, double(m.accepted), m.X.x, m.X.y, m.X.z};
-        for (size_t k = 0; k < kFields; ++k) so().set(b + k, v[k]);
+        grasp_points[i].set(m);
       } else {
-        for (size_t k = 0; k < kFields; ++k) so().set(b + k, 0.0);
+        grasp_points[i].clear();
       }
     }
-    so().set(kAccepted, accepted);
-    so().set(kWidth, out.points.size() >= 2 ? cv::norm(out.points[0].X - out.points[1].X) : 0.0);
-    so().set(kTotalCost, total);
-    so().set(kFrame, double(out.frame));
+    accepted.set(n_accepted);
+    width.set(out.points.size() >= 2 ? cv::norm(out.points[0].X - out.points[1].X) : 0.0);
+    total_cost.set(total);
+    frame.set(double(out.frame));
   }
   // The paper's Table 1 for the last matched frame.
   void report(std::ostream& out) const override {
