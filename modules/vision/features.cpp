@@ -159,45 +159,128 @@ void FeatureExtractor::simplify(const std::vector<cv::Point>& c, double eps, std
     if (marks_[size_t(i)]) keep.push_back(i);
 }
 
+namespace {
+
+// Pixel count, coordinate sums and bounding box of one 4-connected component.
+struct Component {
+  double area = 0, sx = 0, sy = 0;
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+// Flood fill (4-connected) from `seed` over the pixels of img equal to it, setting them to
+// `set_to`; `stack` has room for every pixel of img.
+void flood(cv::Mat& img, int seed, uchar set_to, int* stack, Component& c) {
+  const int W = img.cols, H = img.rows;
+  size_t top = 0;
+  stack[top++] = seed;
+  uchar* d = img.data;
+  const uchar want = d[seed];
+  d[seed] = set_to;
+  c.area = c.sx = c.sy = 0;
+  c.x0 = c.x1 = seed % W, c.y0 = c.y1 = seed / W;
+  while (top) {
+    const int i = stack[--top];
+    const int x = i % W, y = i / W;
+    c.area += 1, c.sx += x, c.sy += y;
+    if (x < c.x0) c.x0 = x;
+    if (x > c.x1) c.x1 = x;
+    if (y < c.y0) c.y0 = y;
+    if (y > c.y1) c.y1 = y;
+    if (x + 1 < W && d[i + 1] == want) d[i + 1] = set_to, stack[top++] = i + 1;
+    if (x > 0 && d[i - 1] == want) d[i - 1] = set_to, stack[top++] = i - 1;
+    if (y + 1 < H && d[i + W] == want) d[i + W] = set_to, stack[top++] = i + W;
+    if (y > 0 && d[i - W] == want) d[i - W] = set_to, stack[top++] = i - W;
+  }
+}
+
+// Where the grey level along the outward normal `nrm` through q crosses half-way between
+// the inside and outside levels: a profile from 3 px inside to 3 px outside in 0.25 px steps
+// (bilinear). False when the profile leaves the image or shows no clear edge.
+bool edge_crossing(const cv::Mat& gray, cv::Point2d q, cv::Point2d nrm, bool dark_object, cv::Point2d& crossing) {
+  const int W = gray.cols, H = gray.rows;
+  double prof[25];
+  for (int o = 0; o < 25; ++o) {
+    cv::Point2d r = q + (-3.0 + 0.25 * o) * nrm;
+    if (r.x < 0 || r.y < 0 || r.x >= W - 1 || r.y >= H - 1) return false;
+    int x0 = int(r.x), y0 = int(r.y);
+    double fx = r.x - x0, fy = r.y - y0;
+    const uchar* r0 = gray.ptr<uchar>(y0);
+    const uchar* r1 = gray.ptr<uchar>(y0 + 1);
+    prof[o] = (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+  }
+  const double mid_level = 0.5 * (0.5 * (prof[0] + prof[1]) + 0.5 * (prof[23] + prof[24]));
+  const double sign = dark_object ? -1.0 : 1.0;
+  if (sign * (prof[0] - prof[24]) < 8) return false;  // no clear edge here
+  for (int o = 1; o < 25; ++o) {
+    double g0 = sign * (prof[o - 1] - mid_level), g1 = sign * (prof[o] - mid_level);
+    if (g0 > 0 && g1 <= 0) {
+      double f = g0 / (g0 - g1);
+      crossing = q + (-3.0 + 0.25 * (o - 1 + f)) * nrm;
+      return true;
+    }
+  }
+  return false;
+}
+
+// The line (a, b, c: a u + b v + c = 0) of the polygon edge from `a` to `b`, fitted to the
+// grey-level crossings at samples along the edge, away from the corners (total least
+// squares); the edge itself when fewer than two crossings are found. `s` is the
+// orientation of the vertex order (polygon_area's sign).
+cv::Vec3d fit_edge_line(const cv::Mat& gray, cv::Point2d a, cv::Point2d b, double s, bool dark_object) {
+  cv::Point2d e = b - a;
+  double len = std::hypot(e.x, e.y);
+  cv::Point2d t = e * (1.0 / len), nrm = s * cv::Point2d(t.y, -t.x);  // outward
+  double sw = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
+  int samples = std::max(2, int(len / 2));
+  for (int k = 0; k < samples; ++k) {
+    double tt = 0.2 + 0.6 * (k + 0.5) / samples;
+    cv::Point2d c;
+    if (!edge_crossing(gray, a + tt * e, nrm, dark_object, c)) continue;
+    sw += 1, su += c.x, sv += c.y, suu += c.x * c.x, svv += c.y * c.y, suv += c.x * c.y;
+  }
+  if (sw >= 2) {
+    // total least squares line through the crossings
+    double mu = su / sw, mv = sv / sw;
+    double cuu = suu / sw - mu * mu, cvv = svv / sw - mv * mv, cuv = suv / sw - mu * mv;
+    double ang = 0.5 * std::atan2(2 * cuv, cuu - cvv);  // direction of the line
+    cv::Point2d dir(std::cos(ang), std::sin(ang));
+    if (dir.dot(t) < 0) dir = -dir;
+    cv::Point2d nn(-dir.y, dir.x);
+    return cv::Vec3d(nn.x, nn.y, -(nn.x * mu + nn.y * mv));
+  }
+  cv::Point2d nn(-t.y, t.x);
+  return cv::Vec3d(nn.x, nn.y, -(nn.x * a.x + nn.y * a.y));
+}
+
+}  // namespace
+
 bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, ObjectFeatures& out) {
   CV_Assert(gray.type() == CV_8UC1);
   out.clear();
-  const int W = gray.cols, H = gray.rows;
   const int thr = p.threshold > 0 ? p.threshold : otsu(gray);
   out.threshold = thr;
-  // 1. threshold and connected components (4-connected); keep the largest. The flood fill
-  //    clears the pixels it visits in binary_, so no label image is needed; the winner is
-  //    flooded once more into mask_.
-  cv::threshold(gray, binary_, thr, 1, p.dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY);
+  if (!segment(gray, thr, p, out)) return false;            // 1. threshold, connected components
+  if (!trace_boundary(out)) return false;                    // 2. Moore boundary tracing
+  if (!make_polygon(p.epsilon_px, out)) return false;        // 3. Douglas-Peucker polygon
+  if (p.refine) refine_edges(gray, p.dark_object, out);      // 4. sub-pixel edges
+  make_regions(out, p.min_region_px);
+  out.found = true;
+  return true;
+}
+
+// 1. threshold and connected components (4-connected); keep the largest. The flood fill
+//    clears the pixels it visits in binary_, so no label image is needed; the winner is
+//    flooded once more into mask_, where the object is 2. Fills area, bbox and com; false
+//    when there is no object of at least min_area_px.
+bool FeatureExtractor::segment(const cv::Mat& gray, int thr, const FeatureParams& p, ObjectFeatures& out) {
+  const int W = gray.cols, H = gray.rows;
+  const int type = p.dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
+  cv::threshold(gray, binary_, thr, 1, type);
   stack_.resize(size_t(W) * size_t(H));
   double best_score = 0;
   int best_seed = -1;
-  auto flood = [&](cv::Mat& img, int seed, uchar set_to, double& area, double& sx, double& sy, int& x0, int& y0, int& x1,
-                   int& y1) {
-    size_t top = 0;
-    stack_[top++] = seed;
-    uchar* d = img.data;
-    const uchar want = d[seed];
-    d[seed] = set_to;
-    area = sx = sy = 0;
-    x0 = x1 = seed % W, y0 = y1 = seed / W;
-    while (top) {
-      const int i = stack_[--top];
-      const int x = i % W, y = i / W;
-      area += 1, sx += x, sy += y;
-      if (x < x0) x0 = x;
-      if (x > x1) x1 = x;
-      if (y < y0) y0 = y;
-      if (y > y1) y1 = y;
-      if (x + 1 < W && d[i + 1] == want) d[i + 1] = set_to, stack_[top++] = i + 1;
-      if (x > 0 && d[i - 1] == want) d[i - 1] = set_to, stack_[top++] = i - 1;
-      if (y + 1 < H && d[i + W] == want) d[i + W] = set_to, stack_[top++] = i + W;
-      if (y > 0 && d[i - W] == want) d[i - W] = set_to, stack_[top++] = i - W;
-    }
-  };
   CV_Assert(binary_.isContinuous());
-  double area, sxx, syy;
-  int x0, y0, x1, y1;
+  Component c;
   for (int v = 0; v < H; ++v) {
     const uchar* row = binary_.ptr<uchar>(v);
     for (int u = 0; u < W; ++u) {
@@ -207,22 +290,28 @@ bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, Obje
       if (u >= W) break;
       if (!row[u]) continue;
       const int seed = v * W + u;
-      flood(binary_, seed, 0, area, sxx, syy, x0, y0, x1, y1);
+      flood(binary_, seed, 0, stack_.data(), c);
       // objects touching the image border are clipped: prefer those that do not
-      bool border = x0 == 0 || y0 == 0 || x1 == W - 1 || y1 == H - 1;
-      double score = border ? area * 1e-3 : area;
+      bool border = c.x0 == 0 || c.y0 == 0 || c.x1 == W - 1 || c.y1 == H - 1;
+      double score = border ? c.area * 1e-3 : c.area;
       if (score > best_score) best_score = score, best_seed = seed;
     }
   }
   if (best_seed < 0) return false;
-  cv::threshold(gray, mask_, thr, 1, p.dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY);
-  flood(mask_, best_seed, 2, area, sxx, syy, x0, y0, x1, y1);  // the object is 2 in mask_
-  if (area < p.min_area_px) return false;
-  out.area = area;
-  out.bbox = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
-  out.com = cv::Point2d(sxx / area, syy / area);
-  const int bx0 = x0, bx1 = x1, by0 = y0;
-  // 2. Moore boundary tracing from the top-left pixel of the component
+  cv::threshold(gray, mask_, thr, 1, type);
+  flood(mask_, best_seed, 2, stack_.data(), c);  // the object is 2 in mask_
+  if (c.area < p.min_area_px) return false;
+  out.area = c.area;
+  out.bbox = cv::Rect(c.x0, c.y0, c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
+  out.com = cv::Point2d(c.sx / c.area, c.sy / c.area);
+  return true;
+}
+
+// 2. Moore boundary tracing of the object in mask_ from the top-left pixel of the component,
+//    into out.contour; false when the contour has fewer than 3 pixels.
+bool FeatureExtractor::trace_boundary(ObjectFeatures& out) {
+  const int W = mask_.cols, H = mask_.rows;
+  const int bx0 = out.bbox.x, bx1 = out.bbox.x + out.bbox.width - 1, by0 = out.bbox.y;
   auto is_obj = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && mask_.data[y * W + x] == 2; };
   int sx = -1, sy = by0;
   for (int x = bx0; x <= bx1; ++x)
@@ -257,93 +346,40 @@ bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, Obje
     out.contour.emplace_back(cx, cy);
     if (out.contour.size() > limit) break;
   }
-  if (out.contour.size() < 3) return false;
-  // 3. polygon: Douglas-Peucker on the traced chain. Its buffers are sized for the longest
-  //    contour seen so far, with room to spare, so that noise-driven length changes do not
-  //    reallocate every other frame.
+  return out.contour.size() >= 3;
+}
+
+// 3. polygon: Douglas-Peucker on the traced chain, into out.polygon; false when it has
+//    fewer than 3 vertices. Its buffers are sized for the longest contour seen so far, with
+//    room to spare, so that noise-driven length changes do not reallocate every other frame.
+bool FeatureExtractor::make_polygon(double epsilon_px, ObjectFeatures& out) {
   const size_t room = std::max<size_t>(out.contour.capacity(), 2 * out.contour.size());
   if (marks_.capacity() < room) {
     marks_.reserve(room);
     keep_.reserve(room);
     dp_stack_.reserve(2 * room);
   }
-  simplify(out.contour, p.epsilon_px, keep_);
+  simplify(out.contour, epsilon_px, keep_);
   for (int i : keep_) out.polygon.emplace_back(out.contour[size_t(i)].x, out.contour[size_t(i)].y);
-  if (out.polygon.size() < 3) return false;
-  // 4. sub-pixel edges: fit each edge to where the grey level crosses the threshold, then
-  //    intersect neighbouring edge lines for the vertices
-  if (p.refine) {
-    const size_t n = out.polygon.size();
-    lines_.resize(n);
-    const double s = polygon_area(out.polygon) > 0 ? 1.0 : -1.0;
-    for (size_t i = 0; i < n; ++i) {
-      cv::Point2d a = out.polygon[i], b = out.polygon[(i + 1) % n], e = b - a;
-      double len = std::hypot(e.x, e.y);
-      cv::Point2d t = e * (1.0 / len), nrm = s * cv::Point2d(t.y, -t.x);  // outward
-      // samples along the edge, away from the corners; each searches the crossing along the normal
-      double sw = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
-      int samples = std::max(2, int(len / 2));
-      for (int k = 0; k < samples; ++k) {
-        double tt = 0.2 + 0.6 * (k + 0.5) / samples;
-        cv::Point2d q = a + tt * e;
-        // grey-level profile from 3 px inside to 3 px outside in 0.25 px steps (bilinear);
-        // the edge is where it crosses half-way between the inside and outside levels
-        double prof[25];
-        bool ok = true;
-        for (int o = 0; o < 25 && ok; ++o) {
-          cv::Point2d r = q + (-3.0 + 0.25 * o) * nrm;
-          if (r.x < 0 || r.y < 0 || r.x >= W - 1 || r.y >= H - 1) {
-            ok = false;
-            break;
-          }
-          int x0 = int(r.x), y0 = int(r.y);
-          double fx = r.x - x0, fy = r.y - y0;
-          const uchar* r0 = gray.ptr<uchar>(y0);
-          const uchar* r1 = gray.ptr<uchar>(y0 + 1);
-          prof[o] = (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
-        }
-        if (!ok) continue;
-        const double mid_level = 0.5 * (0.5 * (prof[0] + prof[1]) + 0.5 * (prof[23] + prof[24]));
-        const double sign = p.dark_object ? -1.0 : 1.0;
-        if (sign * (prof[0] - prof[24]) < 8) continue;  // no clear edge here
-        bool have = false;
-        for (int o = 1; o < 25 && !have; ++o) {
-          double g0 = sign * (prof[o - 1] - mid_level), g1 = sign * (prof[o] - mid_level);
-          if (g0 > 0 && g1 <= 0) {
-            double f = g0 / (g0 - g1);
-            cv::Point2d c = q + (-3.0 + 0.25 * (o - 1 + f)) * nrm;
-            sw += 1, su += c.x, sv += c.y, suu += c.x * c.x, svv += c.y * c.y, suv += c.x * c.y;
-            have = true;
-          }
-        }
-      }
-      if (sw >= 2) {
-        // total least squares line through the crossings
-        double mu = su / sw, mv = sv / sw;
-        double cuu = suu / sw - mu * mu, cvv = svv / sw - mv * mv, cuv = suv / sw - mu * mv;
-        double ang = 0.5 * std::atan2(2 * cuv, cuu - cvv);  // direction of the line
-        cv::Point2d dir(std::cos(ang), std::sin(ang));
-        if (dir.dot(t) < 0) dir = -dir;
-        cv::Point2d nn(-dir.y, dir.x);
-        lines_[i] = cv::Vec3d(nn.x, nn.y, -(nn.x * mu + nn.y * mv));
-      } else {
-        cv::Point2d nn(-t.y, t.x);
-        lines_[i] = cv::Vec3d(nn.x, nn.y, -(nn.x * a.x + nn.y * a.y));
-      }
-    }
-    for (size_t i = 0; i < n; ++i) {
-      const cv::Vec3d &l0 = lines_[(i + n - 1) % n], &l1 = lines_[i];
-      cv::Vec3d x = l0.cross(l1);
-      cv::Point2d old = out.polygon[i];
-      if (std::abs(x[2]) > 1e-9) {
-        cv::Point2d v(x[0] / x[2], x[1] / x[2]);
-        if (std::hypot(v.x - old.x, v.y - old.y) < 3.0) out.polygon[i] = v;  // nearly parallel edges: keep
-      }
+  return out.polygon.size() >= 3;
+}
+
+// 4. sub-pixel edges: fit each edge to where the grey level crosses the threshold, then
+//    intersect neighbouring edge lines for the vertices
+void FeatureExtractor::refine_edges(const cv::Mat& gray, bool dark_object, ObjectFeatures& out) {
+  const size_t n = out.polygon.size();
+  lines_.resize(n);
+  const double s = polygon_area(out.polygon) > 0 ? 1.0 : -1.0;
+  for (size_t i = 0; i < n; ++i) lines_[i] = fit_edge_line(gray, out.polygon[i], out.polygon[(i + 1) % n], s, dark_object);
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Vec3d &l0 = lines_[(i + n - 1) % n], &l1 = lines_[i];
+    cv::Vec3d x = l0.cross(l1);
+    cv::Point2d old = out.polygon[i];
+    if (std::abs(x[2]) > 1e-9) {
+      cv::Point2d v(x[0] / x[2], x[1] / x[2]);
+      if (std::hypot(v.x - old.x, v.y - old.y) < 3.0) out.polygon[i] = v;  // nearly parallel edges: keep
     }
   }
-  make_regions(out, p.min_region_px);
-  out.found = true;
-  return true;
 }
 
 }  // namespace mca::vision

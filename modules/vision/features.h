@@ -50,6 +50,12 @@ class FeatureExtractor {
   bool extract(const cv::Mat& gray, const FeatureParams& p, ObjectFeatures& out);
 
  private:
+  // the steps of extract(), in order; each but the last returns false when there is no object
+  bool segment(const cv::Mat& gray, int thr, const FeatureParams& p, ObjectFeatures& out);
+  bool trace_boundary(ObjectFeatures& out);
+  bool make_polygon(double epsilon_px, ObjectFeatures& out);
+  void refine_edges(const cv::Mat& gray, bool dark_object, ObjectFeatures& out);
+
   int otsu(const cv::Mat& gray);
   void simplify(const std::vector<cv::Point>& c, double eps, std::vector<int>& keep);
   cv::Mat binary_, mask_;

@@ -37,6 +37,77 @@ double quantile(std::vector<double> v, double q) {
   return v[i];
 }
 
+// --depth-range ZMIN:ZMAX (metres) into p.zmin, p.zmax; false unless 0 < ZMIN < ZMAX.
+bool parse_depth_range(const std::string& depth, vision::MatchParams& p) {
+  size_t c = depth.find(':');
+  char* end = nullptr;
+  if (c != std::string::npos) {
+    p.zmin = std::strtod(depth.c_str(), &end);
+    p.zmax = std::strtod(depth.c_str() + c + 1, &end);
+  }
+  return !(c == std::string::npos || !(p.zmin > 0) || !(p.zmax > p.zmin) || *end != '\0');
+}
+
+// The points of a points file: one 'u v' (or 'u, v') per line, '#' comments, each inside
+// the left image.
+std::vector<cv::Point2d> read_points(const std::string& points, cv::Size image) {
+  std::vector<cv::Point2d> pts;
+  std::ifstream in(points);
+  if (!in) throw std::runtime_error("cannot read points file '" + points + "'");
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    size_t h = line.find('#');
+    if (h != std::string::npos) line.resize(h);
+    if (line.find_first_not_of(" \t\r,") == std::string::npos) continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    double u, v;
+    std::string rest;
+    if (!(ss >> u >> v) || (ss >> rest))
+      throw std::runtime_error(points + ":" + std::to_string(n) + ": expected 'u v' (two numbers), got '" + line + "'");
+    if (u < 0 || v < 0 || u > image.width - 1 || v > image.height - 1)
+      throw std::runtime_error(points + ":" + std::to_string(n) + ": point (" + std::to_string(u) + ", " + std::to_string(v) +
+                               ") is outside the " + std::to_string(image.width) + "x" + std::to_string(image.height) + " left image");
+    pts.emplace_back(u, v);
+  }
+  if (pts.empty()) throw std::runtime_error("points file '" + points + "' holds no point");
+  return pts;
+}
+
+// The `n` strongest corners of the image, refined to sub-pixel.
+std::vector<cv::Point2d> detect_corners(const cv::Mat& image, int n) {
+  std::vector<cv::Point2d> pts;
+  std::vector<cv::Point2f> c;
+  cv::goodFeaturesToTrack(image, c, n, 0.01, 10);
+  if (!c.empty()) cv::cornerSubPix(image, c, {5, 5}, {-1, -1}, {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01});
+  for (auto& q : c) pts.emplace_back(q.x, q.y);
+  std::cerr << "detected " << pts.size() << " corners\n";
+  return pts;
+}
+
+// Matches every point in window mode, writes a CSV row per point in input order and prints
+// the summary line.
+void match_points(vision::StereoMatcher& m, const cv::Mat& L, const cv::Mat& R, const std::vector<cv::Point2d>& pts,
+                  const vision::MatchParams& p, const std::string& csv) {
+  std::ofstream out(csv);
+  if (!out) throw std::runtime_error("cannot write '" + csv + "'");
+  out << "ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z\n" << std::setprecision(10);
+  int accepted = 0;
+  std::vector<double> dl, dr;
+  for (const auto& q : pts) {
+    vision::PointMatch r = m.match_window(L, R, q, p);
+    out << q.x << ',' << q.y << ',' << r.right.x << ',' << r.right.y << ',' << r.d_l << ',' << r.d_r << ',' << r.cost << ','
+        << r.score << ',' << (r.accepted ? 1 : 0) << ',' << r.X.x << ',' << r.X.y << ',' << r.X.z << '\n';
+    if (r.accepted) {
+      ++accepted;
+      dl.push_back(r.d_l);
+      dr.push_back(r.d_r);
+    }
+  }
+  std::cout << pts.size() << " points, " << accepted << " accepted (t = " << p.threshold << " px), median d_l "
+            << quantile(dl, 0.5) << " px, median d_r " << quantile(dr, 0.5) << " px; wrote " << csv << "\n";
+}
+
 }  // namespace
 
 int stereo_match(int argc, char** argv) {
@@ -79,67 +150,16 @@ int stereo_match(int argc, char** argv) {
   p.threshold = threshold;
   p.min_score = min_score;
   p.lr_check = !vm.count("no-lr-check");
-  if (!depth.empty()) {
-    size_t c = depth.find(':');
-    char* end = nullptr;
-    if (c != std::string::npos) {
-      p.zmin = std::strtod(depth.c_str(), &end);
-      p.zmax = std::strtod(depth.c_str() + c + 1, &end);
-    }
-    if (c == std::string::npos || !(p.zmin > 0) || !(p.zmax > p.zmin) || *end != '\0') {
-      std::cerr << cmd << ": --depth-range must be ZMIN:ZMAX with 0 < ZMIN < ZMAX (metres), got '" << depth << "'\n";
-      return 2;
-    }
+  if (!depth.empty() && !parse_depth_range(depth, p)) {
+    std::cerr << cmd << ": --depth-range must be ZMIN:ZMAX with 0 < ZMIN < ZMAX (metres), got '" << depth << "'\n";
+    return 2;
   }
   return guarded(cmd, [&] {
     vision::StereoMatcher m;
     m.set_rig(vision::load_calibration(calib));
     cv::Mat L = read_gray(left), R = read_gray(right);
-    std::vector<cv::Point2d> pts;
-    if (!points.empty()) {
-      std::ifstream in(points);
-      if (!in) throw std::runtime_error("cannot read points file '" + points + "'");
-      std::string line;
-      for (int n = 1; std::getline(in, line); ++n) {
-        size_t h = line.find('#');
-        if (h != std::string::npos) line.resize(h);
-        if (line.find_first_not_of(" \t\r,") == std::string::npos) continue;
-        std::replace(line.begin(), line.end(), ',', ' ');
-        std::istringstream ss(line);
-        double u, v;
-        std::string rest;
-        if (!(ss >> u >> v) || (ss >> rest))
-          throw std::runtime_error(points + ":" + std::to_string(n) + ": expected 'u v' (two numbers), got '" + line + "'");
-        if (u < 0 || v < 0 || u > L.cols - 1 || v > L.rows - 1)
-          throw std::runtime_error(points + ":" + std::to_string(n) + ": point (" + std::to_string(u) + ", " + std::to_string(v) +
-                                   ") is outside the " + std::to_string(L.cols) + "x" + std::to_string(L.rows) + " left image");
-        pts.emplace_back(u, v);
-      }
-      if (pts.empty()) throw std::runtime_error("points file '" + points + "' holds no point");
-    } else {
-      std::vector<cv::Point2f> c;
-      cv::goodFeaturesToTrack(L, c, detect, 0.01, 10);
-      if (!c.empty()) cv::cornerSubPix(L, c, {5, 5}, {-1, -1}, {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01});
-      for (auto& q : c) pts.emplace_back(q.x, q.y);
-      std::cerr << "detected " << pts.size() << " corners\n";
-    }
-    std::ofstream out(csv);
-    if (!out) throw std::runtime_error("cannot write '" + csv + "'");
-    out << "ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z\n" << std::setprecision(10);
-    int accepted = 0;
-    std::vector<double> dl, dr;
-    for (const auto& q : pts) {
-      vision::PointMatch r = m.match_window(L, R, q, p);
-      out << q.x << ',' << q.y << ',' << r.right.x << ',' << r.right.y << ',' << r.d_l << ',' << r.d_r << ',' << r.cost << ','
-          << r.score << ',' << (r.accepted ? 1 : 0) << ',' << r.X.x << ',' << r.X.y << ',' << r.X.z << '\n';
-      if (r.accepted) {
-        ++accepted;
-        dl.push_back(r.d_l);
-        dr.push_back(r.d_r);
-      }
-    }
-    std::cout << pts.size() << " points, " << accepted << " accepted (t = " << threshold << " px), median d_l "
-              << quantile(dl, 0.5) << " px, median d_r " << quantile(dr, 0.5) << " px; wrote " << csv << "\n";
+    const std::vector<cv::Point2d> pts = points.empty() ? detect_corners(L, detect) : read_points(points, L.size());
+    match_points(m, L, R, pts, p, csv);
     return 0;
   });
 }
@@ -196,6 +216,152 @@ std::vector<std::pair<std::string, std::string>> read_list(const std::string& fi
   return pairs;
 }
 
+// --board "9x6": inner corners per row x column, both at least 2.
+bool parse_board(const std::string& text, cv::Size& board) {
+  int a = 0, b = 0;
+  char x = 0;
+  std::istringstream ss(text);
+  if (!(ss >> a >> x >> b) || x != 'x' || a < 2 || b < 2) return false;
+  board = cv::Size(a, b);
+  return true;
+}
+
+// The image pairs of --list FILE, or of --left GLOB --right GLOB paired in sorted order.
+std::vector<std::pair<std::string, std::string>> image_pairs(const std::string& list, const std::string& left_glob,
+                                                             const std::string& right_glob) {
+  std::vector<std::pair<std::string, std::string>> pairs;
+  if (!list.empty()) {
+    pairs = read_list(list);
+  } else {
+    auto l = glob_files(left_glob), r = glob_files(right_glob);
+    if (l.size() != r.size())
+      throw std::runtime_error(std::to_string(l.size()) + " left but " + std::to_string(r.size()) + " right images match the globs");
+    for (size_t i = 0; i < l.size(); ++i) pairs.emplace_back(l[i], r[i]);
+  }
+  if (pairs.empty()) throw std::runtime_error("no image pairs");
+  return pairs;
+}
+
+// The chessboard corners of the usable pairs, with the board's 3-D corners for each.
+struct BoardViews {
+  std::vector<std::vector<cv::Point2f>> left, right;
+  std::vector<std::vector<cv::Point3f>> object;
+  cv::Size size;     // of the images (all pairs alike)
+  int rejected = 0;  // pairs without a usable board
+};
+
+// Finds the board in both images of each pair, printing progress per pair and the reason
+// for each rejected pair on stderr.
+BoardViews find_boards(const std::vector<std::pair<std::string, std::string>>& pairs, cv::Size board, double square,
+                       const std::string& board_text) {
+  BoardViews v;
+  std::vector<cv::Point3f> corners3;
+  for (int j = 0; j < board.height; ++j)
+    for (int i = 0; i < board.width; ++i) corners3.emplace_back(float(i * square), float(j * square), 0.f);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    std::cerr << "pair " << k + 1 << "/" << pairs.size() << " " << fs::path(pairs[k].first).filename().string() << " "
+              << fs::path(pairs[k].second).filename().string() << ": ";
+    std::string why;
+    std::vector<cv::Point2f> c[2];
+    for (int s = 0; s < 2 && why.empty(); ++s) {
+      const std::string& f = s ? pairs[k].second : pairs[k].first;
+      cv::Mat img;
+      if (!fs::exists(f)) why = std::string(s ? "right" : "left") + " image does not exist";
+      else if ((img = cv::imread(f, cv::IMREAD_GRAYSCALE)).empty()) why = std::string(s ? "right" : "left") + " image unreadable";
+      else if (!v.size.empty() && img.size() != v.size) why = "image size differs from the first pair's";
+      else if (!cv::findChessboardCorners(img, board, c[s], cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+        why = std::string(s ? "right" : "left") + ": no " + board_text + " chessboard found";
+      else {
+        cv::cornerSubPix(img, c[s], {11, 11}, {-1, -1}, {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01});
+        if (v.size.empty()) v.size = img.size();
+      }
+    }
+    if (!why.empty()) {
+      std::cerr << "rejected (" << why << ")\n";
+      ++v.rejected;
+      continue;
+    }
+    std::cerr << "ok, " << c[0].size() << " corners each\n";
+    v.left.push_back(c[0]);
+    v.right.push_back(c[1]);
+    v.object.push_back(corners3);
+  }
+  if (v.left.size() < 3) throw std::runtime_error("only " + std::to_string(v.left.size()) + " usable pairs; need at least 3");
+  return v;
+}
+
+struct Calibration {
+  vision::StereoRig rig;  // F from eqs. 6-8
+  double rms = 0;         // RMS reprojection error of the pair, px
+  double f_diff = 0;      // largest difference of F to stereoCalibrate's F (unit-norm matrices)
+};
+
+// Calibrates each camera, then the pair (progress on stderr).
+Calibration calibrate_pair(const BoardViews& v) {
+  std::cerr << "calibrating each camera ...\n";
+  cv::Mat M1, D1, M2, D2, R, T, E, F;
+  std::vector<cv::Mat> rv, tv;
+  double rms1 = cv::calibrateCamera(v.object, v.left, v.size, M1, D1, rv, tv);
+  double rms2 = cv::calibrateCamera(v.object, v.right, v.size, M2, D2, rv, tv);
+  std::cerr << "  left RMS " << rms1 << " px, right RMS " << rms2 << " px\ncalibrating the pair ...\n";
+  Calibration c;
+  c.rms = cv::stereoCalibrate(v.object, v.left, v.right, M1, D1, M2, D2, v.size, R, T, E, F, cv::CALIB_USE_INTRINSIC_GUESS,
+                              {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-6});
+  vision::StereoRig& rig = c.rig;
+  rig.image_size = v.size;
+  rig.M1 = cv::Matx33d(M1);
+  rig.M2 = cv::Matx33d(M2);
+  rig.D1 = D1.reshape(1, 1).clone();
+  rig.D2 = D2.reshape(1, 1).clone();
+  rig.R = cv::Matx33d(R);
+  rig.T = cv::Vec3d(T.at<double>(0), T.at<double>(1), T.at<double>(2));
+  rig.derive();  // F from eqs. 6-8
+  // F of eqs. 6-8 against stereoCalibrate's own F (both scaled to unit norm, same sign)
+  cv::Matx33d Fcv(F);
+  Fcv *= 1.0 / cv::norm(Fcv);
+  if (Fcv(2, 2) < 0) Fcv *= -1.0;
+  c.f_diff = cv::norm(Fcv - rig.F, cv::NORM_INF);
+  return c;
+}
+
+// The figures on stdout: pairs, RMS, and the epipolar distances of all corners, on
+// undistorted points (eq. 12, 13), with how many exceed `threshold` px.
+void report_calibration(const BoardViews& v, const Calibration& c, double threshold, const std::string& out) {
+  const vision::StereoRig& rig = c.rig;
+  std::vector<double> dl, dr, cost, sum;
+  int over = 0;
+  for (size_t k = 0; k < v.left.size(); ++k)
+    for (size_t i = 0; i < v.left[k].size(); ++i) {
+      cv::Point2d ul = rig.undistort_left(v.left[k][i]), ur = rig.undistort_right(v.right[k][i]);
+      double a = vision::line_distance(rig.line_in_left(ur), ul), b = vision::line_distance(rig.line_in_right(ul), ur);
+      dl.push_back(a);
+      dr.push_back(b);
+      cost.push_back(a * a + b * b);
+      sum.push_back(a + b);
+      over += (a > threshold || b > threshold);
+    }
+  auto mean = [](const std::vector<double>& x) {
+    double s = 0;
+    for (double e : x) s += e;
+    return s / double(x.size());
+  };
+  std::cout << std::fixed << std::setprecision(4);
+  std::cout << "pairs used " << v.left.size() << ", rejected " << v.rejected << "; image size " << v.size.width << "x"
+            << v.size.height << "\nRMS reprojection error " << c.rms << " px\n"
+            << "average epipolar error (mean of d_l + d_r) " << mean(sum) << " px over " << sum.size() << " corners\n";
+  std::cout << "            mean    median       p95       max\n";
+  auto row = [&](const char* n, const std::vector<double>& x) {
+    std::cout << std::setw(6) << n << std::setw(10) << mean(x) << std::setw(10) << quantile(x, 0.5) << std::setw(10)
+              << quantile(x, 0.95) << std::setw(10) << *std::max_element(x.begin(), x.end()) << "\n";
+  };
+  row("d_l", dl);
+  row("d_r", dr);
+  row("C", cost);
+  std::cout << over << " corners with d_l or d_r above " << threshold << " px\n";
+  std::cout << std::scientific << std::setprecision(2) << "F (eqs. 6-8) vs stereoCalibrate's F: largest difference "
+            << c.f_diff << " (unit-norm matrices)\nwrote " << out << "\n";
+}
+
 }  // namespace
 
 int calibrate(int argc, char** argv) {
@@ -220,15 +386,9 @@ int calibrate(int argc, char** argv) {
     return 0;
   }
   cv::Size board;
-  {
-    int a = 0, b = 0;
-    char x = 0;
-    std::istringstream ss(board_text);
-    if (!(ss >> a >> x >> b) || x != 'x' || a < 2 || b < 2) {
-      std::cerr << cmd << ": --board must look like 9x6 (inner corners), got '" << board_text << "'\n";
-      return 2;
-    }
-    board = cv::Size(a, b);
+  if (!parse_board(board_text, board)) {
+    std::cerr << cmd << ": --board must look like 9x6 (inner corners), got '" << board_text << "'\n";
+    return 2;
   }
   if (!(square > 0)) {
     std::cerr << cmd << ": --square must be > 0\n";
@@ -239,108 +399,10 @@ int calibrate(int argc, char** argv) {
     return 2;
   }
   return guarded(cmd, [&] {
-    std::vector<std::pair<std::string, std::string>> pairs;
-    if (!list.empty()) {
-      pairs = read_list(list);
-    } else {
-      auto l = glob_files(left_glob), r = glob_files(right_glob);
-      if (l.size() != r.size())
-        throw std::runtime_error(std::to_string(l.size()) + " left but " + std::to_string(r.size()) + " right images match the globs");
-      for (size_t i = 0; i < l.size(); ++i) pairs.emplace_back(l[i], r[i]);
-    }
-    if (pairs.empty()) throw std::runtime_error("no image pairs");
-    std::vector<std::vector<cv::Point2f>> pl, pr;
-    std::vector<std::vector<cv::Point3f>> obj;
-    std::vector<cv::Point3f> corners3;
-    for (int j = 0; j < board.height; ++j)
-      for (int i = 0; i < board.width; ++i) corners3.emplace_back(float(i * square), float(j * square), 0.f);
-    cv::Size size;
-    int rejected = 0;
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      std::cerr << "pair " << k + 1 << "/" << pairs.size() << " " << fs::path(pairs[k].first).filename().string() << " "
-                << fs::path(pairs[k].second).filename().string() << ": ";
-      std::string why;
-      std::vector<cv::Point2f> c[2];
-      for (int s = 0; s < 2 && why.empty(); ++s) {
-        const std::string& f = s ? pairs[k].second : pairs[k].first;
-        cv::Mat img;
-        if (!fs::exists(f)) why = std::string(s ? "right" : "left") + " image does not exist";
-        else if ((img = cv::imread(f, cv::IMREAD_GRAYSCALE)).empty()) why = std::string(s ? "right" : "left") + " image unreadable";
-        else if (!size.empty() && img.size() != size) why = "image size differs from the first pair's";
-        else if (!cv::findChessboardCorners(img, board, c[s], cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
-          why = std::string(s ? "right" : "left") + ": no " + board_text + " chessboard found";
-        else {
-          cv::cornerSubPix(img, c[s], {11, 11}, {-1, -1}, {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01});
-          if (size.empty()) size = img.size();
-        }
-      }
-      if (!why.empty()) {
-        std::cerr << "rejected (" << why << ")\n";
-        ++rejected;
-        continue;
-      }
-      std::cerr << "ok, " << c[0].size() << " corners each\n";
-      pl.push_back(c[0]);
-      pr.push_back(c[1]);
-      obj.push_back(corners3);
-    }
-    if (pl.size() < 3) throw std::runtime_error("only " + std::to_string(pl.size()) + " usable pairs; need at least 3");
-    std::cerr << "calibrating each camera ...\n";
-    cv::Mat M1, D1, M2, D2, R, T, E, F;
-    std::vector<cv::Mat> rv, tv;
-    double rms1 = cv::calibrateCamera(obj, pl, size, M1, D1, rv, tv);
-    double rms2 = cv::calibrateCamera(obj, pr, size, M2, D2, rv, tv);
-    std::cerr << "  left RMS " << rms1 << " px, right RMS " << rms2 << " px\ncalibrating the pair ...\n";
-    double rms = cv::stereoCalibrate(obj, pl, pr, M1, D1, M2, D2, size, R, T, E, F, cv::CALIB_USE_INTRINSIC_GUESS,
-                                     {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-6});
-    vision::StereoRig rig;
-    rig.image_size = size;
-    rig.M1 = cv::Matx33d(M1);
-    rig.M2 = cv::Matx33d(M2);
-    rig.D1 = D1.reshape(1, 1).clone();
-    rig.D2 = D2.reshape(1, 1).clone();
-    rig.R = cv::Matx33d(R);
-    rig.T = cv::Vec3d(T.at<double>(0), T.at<double>(1), T.at<double>(2));
-    rig.derive();  // F from eqs. 6-8
-    rig.save(out);
-    // F of eqs. 6-8 against stereoCalibrate's own F (both scaled to unit norm, same sign)
-    cv::Matx33d Fcv(F);
-    Fcv *= 1.0 / cv::norm(Fcv);
-    if (Fcv(2, 2) < 0) Fcv *= -1.0;
-    const double f_diff = cv::norm(Fcv - rig.F, cv::NORM_INF);
-    // epipolar distances of all corners, on undistorted points (eq. 12, 13)
-    std::vector<double> dl, dr, cost, sum;
-    int over = 0;
-    for (size_t k = 0; k < pl.size(); ++k)
-      for (size_t i = 0; i < pl[k].size(); ++i) {
-        cv::Point2d ul = rig.undistort_left(pl[k][i]), ur = rig.undistort_right(pr[k][i]);
-        double a = vision::line_distance(rig.line_in_left(ur), ul), b = vision::line_distance(rig.line_in_right(ul), ur);
-        dl.push_back(a);
-        dr.push_back(b);
-        cost.push_back(a * a + b * b);
-        sum.push_back(a + b);
-        over += (a > threshold || b > threshold);
-      }
-    auto mean = [](const std::vector<double>& v) {
-      double s = 0;
-      for (double x : v) s += x;
-      return s / double(v.size());
-    };
-    std::cout << std::fixed << std::setprecision(4);
-    std::cout << "pairs used " << pl.size() << ", rejected " << rejected << "; image size " << size.width << "x" << size.height
-              << "\nRMS reprojection error " << rms << " px\n"
-              << "average epipolar error (mean of d_l + d_r) " << mean(sum) << " px over " << sum.size() << " corners\n";
-    std::cout << "            mean    median       p95       max\n";
-    auto row = [&](const char* n, const std::vector<double>& v) {
-      std::cout << std::setw(6) << n << std::setw(10) << mean(v) << std::setw(10) << quantile(v, 0.5) << std::setw(10)
-                << quantile(v, 0.95) << std::setw(10) << *std::max_element(v.begin(), v.end()) << "\n";
-    };
-    row("d_l", dl);
-    row("d_r", dr);
-    row("C", cost);
-    std::cout << over << " corners with d_l or d_r above " << threshold << " px\n";
-    std::cout << std::scientific << std::setprecision(2) << "F (eqs. 6-8) vs stereoCalibrate's F: largest difference "
-              << f_diff << " (unit-norm matrices)\nwrote " << out << "\n";
+    const BoardViews views = find_boards(image_pairs(list, left_glob, right_glob), board, square, board_text);
+    const Calibration c = calibrate_pair(views);
+    c.rig.save(out);
+    report_calibration(views, c, threshold, out);
     return 0;
   });
 }
