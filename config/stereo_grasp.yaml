@@ -36,7 +36,7 @@ groups:
         blackboards: {features: left_features}
       matcher:
         type: vision.StereoMatcher
-        params: {calibration: config/calib/sim_rig.yaml, mode: contour, threshold: 2.0}
+        params: {calibration: config/calib/sim_rig.yaml, mode: contour, max_deviation_px: 2.0}
       overlay:
         type: vision.Overlay
         params: {output_dir: out/stereo_grasp, every_n: 30, calibration: config/calib/sim_rig.yaml}

@@ -20,7 +20,7 @@ struct StereoMatches {
   uint64_t frame = 0;
   int grasp_index = -1;            // which candidate of the GraspList
   std::vector<PointMatch> points;  // per finger
-  double threshold = 0;
+  double max_deviation_px = 0;     // t the points were accepted with (MatchParams)
 };
 
 }  // namespace mca::vision

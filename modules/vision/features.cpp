@@ -257,7 +257,7 @@ cv::Vec3d fit_edge_line(const cv::Mat& gray, cv::Point2d a, cv::Point2d b, doubl
 bool FeatureExtractor::extract(const cv::Mat& gray, const FeatureParams& p, ObjectFeatures& out) {
   CV_Assert(gray.type() == CV_8UC1);
   out.clear();
-  const int thr = p.threshold > 0 ? p.threshold : otsu(gray);
+  const int thr = p.grey_threshold > 0 ? p.grey_threshold : otsu(gray);
   out.threshold = thr;
   if (!segment(gray, thr, p, out)) return false;            // 1. threshold, connected components
   if (!trace_boundary(out)) return false;                    // 2. Moore boundary tracing

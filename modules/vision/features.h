@@ -36,7 +36,7 @@ struct ObjectFeatures {
 };
 
 struct FeatureParams {
-  int threshold = 0;          // 0: Otsu's threshold of each image
+  int grey_threshold = 0;     // grey levels; 0: Otsu's threshold of each image
   bool dark_object = false;   // the object is darker than the background
   double min_area_px = 400;
   double epsilon_px = 1.5;    // Douglas-Peucker tolerance

@@ -124,7 +124,7 @@ double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool rig
 PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::Point2d left_px, const MatchParams& p) {
   PointMatch m;
   m.left = left_px;
-  const int w = std::max(3, p.window | 1);
+  const int w = std::max(3, p.window_px | 1);
   if (!sample(L, left_px, w, tmpl_) || !normalise(tmpl_)) {
     m.status = MatchStatus::kOutsideImage;
     return m;
@@ -234,7 +234,7 @@ void StereoMatcher::finish(PointMatch& m, const MatchParams& p) const {
   m.d_r = line_distance(rig_.line_in_right(ul), ur);  // eq. 12
   m.d_l = line_distance(rig_.line_in_left(ur), ul);
   m.cost = m.d_l * m.d_l + m.d_r * m.d_r;             // eq. 13
-  if (m.status == MatchStatus::kOk && (m.d_l > p.threshold || m.d_r > p.threshold)) m.status = MatchStatus::kDeviation;
+  if (m.status == MatchStatus::kOk && (m.d_l > p.max_deviation_px || m.d_r > p.max_deviation_px)) m.status = MatchStatus::kDeviation;
   m.accepted = m.status == MatchStatus::kOk;
   m.X = rig_.triangulate(ul, ur);
 }

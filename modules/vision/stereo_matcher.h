@@ -28,12 +28,12 @@ const char* to_string(MatchStatus s);
 
 struct MatchParams {
   MatchMode mode = MatchMode::kWindow;
-  int window = 7;             // odd, pixels
-  double threshold = 2.0;     // t: largest accepted deviation d_l, d_r (px)
+  int window_px = 7;              // NCC window size (odd)
+  double max_deviation_px = 2.0;  // t: largest accepted deviation d_l, d_r (eq. 12)
   bool lr_check = true;
-  double lr_tolerance = 1.0;  // px
-  double zmin = 0, zmax = 0;  // depth range (m) that bounds the search; 0 = the whole line
-  double min_score = 0.5;     // lowest accepted NCC
+  double lr_tolerance = 1.0;      // px
+  double zmin = 0, zmax = 0;      // depth range (m) that bounds the search; 0 = the whole line
+  double min_score = 0.5;         // lowest accepted NCC
   double max_region_angle = 0.6;  // rad: contour mode, normals of matching regions
 };
 

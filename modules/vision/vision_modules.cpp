@@ -18,7 +18,7 @@ class ObjectFeaturesModule : public Module {
  public:
   BlackboardReader<cv::Mat> image{this, "image", "8-bit grey or BGR image"};
   BlackboardWriter<ObjectFeatures> features{this, "features", "V = {glist, gparam, com} (eq. 1)"};
-  Parameter<int> threshold{this, "threshold", 0, ParamInfo().range(0, 255).describe("grey level; 0 = Otsu per image").runtime()};
+  Parameter<int> grey_threshold{this, "grey_threshold", 0, ParamInfo().range(0, 255).unit("grey levels").describe("object/background boundary; 0 = Otsu per image").runtime()};
   Parameter<bool> dark_object{this, "dark_object", false, ParamInfo().describe("object darker than the background").runtime()};
   Parameter<double> min_area_px{this, "min_area_px", 400, ParamInfo().min(1).unit("px").describe("smallest object").runtime()};
   Parameter<double> epsilon_px{this, "epsilon_px", 1.5, ParamInfo().range(0.1, 20).unit("px").describe("polygon tolerance (Douglas-Peucker)").runtime()};
@@ -52,7 +52,7 @@ class ObjectFeaturesModule : public Module {
       throw std::runtime_error("image blackboard holds neither 8-bit grey nor BGR");
     }
     FeatureParams p;
-    p.threshold = threshold();
+    p.grey_threshold = grey_threshold();
     p.dark_object = dark_object();
     p.min_area_px = min_area_px();
     p.epsilon_px = epsilon_px();
@@ -181,8 +181,8 @@ class StereoMatcherModule : public Module {
   Parameter<std::string> calibration{this, "calibration", "", ParamInfo().describe("stereo calibration file (M1 D1 M2 D2 R T), or intrinsics.yml,extrinsics.yml")};
   EnumParameter<MatchMode> mode{this, "mode", MatchMode::kContour, {{"contour", MatchMode::kContour}, {"window", MatchMode::kWindow}},
                                 ParamInfo().describe("contour: L_r meets the right contour (the paper); window: NCC along L_r").runtime()};
-  Parameter<int> window{this, "window", 7, ParamInfo().range(3, 51).unit("px").describe("NCC window size (odd)").runtime()};
-  Parameter<double> threshold{this, "threshold", 2.0, ParamInfo().min(0).unit("px").describe("t: largest accepted d_l, d_r").runtime()};
+  Parameter<int> window_px{this, "window_px", 7, ParamInfo().range(3, 51).unit("px").describe("NCC window size (odd)").runtime()};
+  Parameter<double> max_deviation_px{this, "max_deviation_px", 2.0, ParamInfo().min(0).unit("px").describe("t: largest accepted d_l, d_r (eq. 12)").runtime()};
   Parameter<bool> lr_check{this, "lr_check", true, ParamInfo().describe("window mode: left-right consistency").runtime()};
   Parameter<double> lr_tolerance{this, "lr_tolerance", 1.0, ParamInfo().min(0).unit("px").runtime()};
   Parameter<double> zmin{this, "zmin", 0.0, ParamInfo().min(0).unit("m").describe("depth range start; 0 = unbounded").runtime()};
@@ -209,8 +209,8 @@ class StereoMatcherModule : public Module {
     last_ = g.sequence();
     MatchParams p;
     p.mode = mode();
-    p.window = window();
-    p.threshold = threshold();
+    p.window_px = window_px();
+    p.max_deviation_px = max_deviation_px();
     p.lr_check = lr_check();
     p.lr_tolerance = lr_tolerance();
     p.zmin = zmin();
@@ -219,7 +219,7 @@ class StereoMatcherModule : public Module {
     StereoMatches& out = matches.begin_write();
     out.points.clear();
     out.frame = g->frame;
-    out.threshold = p.threshold;
+    out.max_deviation_px = p.max_deviation_px;
     out.grasp_index = g->grasps.empty() ? -1 : 0;
     if (!g->grasps.empty()) {
       const GraspCandidate& best = g->grasps.front();
@@ -260,7 +260,7 @@ class StereoMatcherModule : public Module {
       return;
     }
     out << "\n" << path() << ": grasp point correspondences (paper Table 1), frame " << m->frame
-        << ", threshold t = " << m->threshold << " px (maximum deviation), mode " << mode.value_text() << "\n";
+        << ", threshold t = " << m->max_deviation_px << " px (maximum deviation), mode " << mode.value_text() << "\n";
     out << "  point  left grasp (x_l, y_l)      d_l   right grasp (x_r, y_r)      d_r         C  accepted  3-D point (m)\n";
     for (size_t i = 0; i < m->points.size(); ++i) {
       const PointMatch& p = m->points[i];

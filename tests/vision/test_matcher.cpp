@@ -71,7 +71,7 @@ TEST_P(ContourMatching, GraspPointsMatchGroundTruth) {
       cv::Point3d truth = scene.silhouette_point(0, scene.rig().undistort_left(gl));
       cv::Point2d gr = scene.rig().project_right(truth);
       st.add(cv::norm(pm.right - gr), 1000 * cv::norm(pm.X - truth));
-      EXPECT_LE(pm.d_l, mp.threshold);
+      EXPECT_LE(pm.d_l, mp.max_deviation_px);
       EXPECT_NEAR(pm.cost, pm.d_l * pm.d_l + pm.d_r * pm.d_r, 1e-12);
     }
   std::cout << "[ figures  ] contour mode, yaw " << yaw << (l_shape ? " L-shape" : " box") << ": " << st.n
@@ -135,7 +135,7 @@ TEST(WindowMatching, DepthRangeBoundsTheSearchAndBadInputsAreRejected) {
   StereoMatcher m;
   m.set_rig(scene.rig());
   MatchParams mp;
-  mp.window = 11;
+  mp.window_px = 11;
   cv::Point2d c = scene.rig().project_left(scene.centroid_top(0));
   PointMatch ok = m.match_window(scene.clean_left(), scene.clean_right(), c, mp);
   ASSERT_TRUE(ok.accepted);

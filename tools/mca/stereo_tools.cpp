@@ -104,7 +104,7 @@ void match_points(vision::StereoMatcher& m, const cv::Mat& L, const cv::Mat& R, 
       dr.push_back(r.d_r);
     }
   }
-  std::cout << pts.size() << " points, " << accepted << " accepted (t = " << p.threshold << " px), median d_l "
+  std::cout << pts.size() << " points, " << accepted << " accepted (t = " << p.max_deviation_px << " px), median d_l "
             << quantile(dl, 0.5) << " px, median d_r " << quantile(dr, 0.5) << " px; wrote " << csv << "\n";
 }
 
@@ -146,8 +146,8 @@ int stereo_match(int argc, char** argv) {
   }
   vision::MatchParams p;
   p.mode = vision::MatchMode::kWindow;
-  p.window = window;
-  p.threshold = threshold;
+  p.window_px = window;
+  p.max_deviation_px = threshold;
   p.min_score = min_score;
   p.lr_check = !vm.count("no-lr-check");
   if (!depth.empty() && !parse_depth_range(depth, p)) {
