@@ -22,7 +22,7 @@ groups:
       gripper:   {type: sim.Gripper, params: {error_u_mm: 6.0}}
       features0: {type: tactile.Features}
       features1: {type: tactile.Features}
-      matcher:   {type: grasp.TactileVisualMatcher, params: {window: 7}}
+      matcher:   {type: grasp.TactileVisualMatcher, params: {window: 7, calibration: calib/sim_rig.yaml, frames: frames/grasp_frames.yaml}}
       controller: {type: grasp.Controller, params: {target_force: 3.0, tolerance_mm: 1.0}}
       heatmap:   {type: tactile.HeatMap, params: {output_dir: out/grasp_part, every_n: 40}}
     edges:

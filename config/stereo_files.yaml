@@ -1,7 +1,8 @@
 # The vision loop on stereo image files with a calibration file. The defaults read pairs
-# rendered by `mca render-scene config/scenes/two_objects.yaml --out out/pairs --frames 4`;
+# rendered by `mca render-scene config/scenes/two_objects.yaml --out out/pairs --frames 4`
+# run in the project folder (paths here are relative to this file's folder, config/);
 # point it elsewhere with --set vision.left.source=... --set vision.right.source=...
-# --set vision.matcher.calibration=...
+# --set vision.matcher.calibration=... (paths given with --set: relative to where you run).
 part: stereo_files
 
 loops:
@@ -18,10 +19,10 @@ blackboards:
 groups:
   vision:
     modules:
-      left:  {type: vision.ImageSource, params: {source: "out/pairs/left_%02d.png", end: hold}, blackboards: {image: left_image}}
-      right: {type: vision.ImageSource, params: {source: "out/pairs/right_%02d.png", end: hold}, blackboards: {image: right_image}}
+      left:  {type: vision.ImageSource, params: {source: "../out/pairs/left_%02d.png", end: hold}, blackboards: {image: left_image}}
+      right: {type: vision.ImageSource, params: {source: "../out/pairs/right_%02d.png", end: hold}, blackboards: {image: right_image}}
       left_features:  {type: vision.ObjectFeatures, blackboards: {image: left_image, features: left_features}}
       right_features: {type: vision.ObjectFeatures, blackboards: {image: right_image, features: right_features}}
       planner: {type: vision.GraspPlanner, params: {fingers: 2, mu: 0.4}, blackboards: {features: left_features}}
-      matcher: {type: vision.StereoMatcher, params: {calibration: config/calib/sim_rig.yaml, mode: contour}}
-      overlay: {type: vision.Overlay, params: {output_dir: out/stereo_files, every_n: 0, calibration: config/calib/sim_rig.yaml}}
+      matcher: {type: vision.StereoMatcher, params: {calibration: calib/sim_rig.yaml, mode: contour}}
+      overlay: {type: vision.Overlay, params: {output_dir: out/stereo_files, every_n: 0, calibration: calib/sim_rig.yaml}}

@@ -22,7 +22,7 @@ groups:
     modules:
       head:
         type: sim.StereoScene
-        params: {scene: config/scenes/two_objects.yaml, rig: config/calib/sim_rig.yaml}
+        params: {scene: scenes/two_objects.yaml, rig: calib/sim_rig.yaml}
         blackboards: {left: left_image, right: right_image}
       left_features:
         type: vision.ObjectFeatures
@@ -36,7 +36,7 @@ groups:
         blackboards: {features: left_features}
       matcher:
         type: vision.StereoMatcher
-        params: {calibration: config/calib/sim_rig.yaml, mode: contour, max_deviation_px: 2.0}
+        params: {calibration: calib/sim_rig.yaml, mode: contour, max_deviation_px: 2.0}
       overlay:
         type: vision.Overlay
-        params: {output_dir: out/stereo_grasp, every_n: 30, calibration: config/calib/sim_rig.yaml}
+        params: {output_dir: out/stereo_grasp, every_n: 30, calibration: calib/sim_rig.yaml}

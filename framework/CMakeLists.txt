@@ -34,7 +34,6 @@ target_include_directories(mcakit_framework PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # direct (not PLT) calls inside the library
 target_compile_options(mcakit_framework PRIVATE -fno-semantic-interposition)
-target_compile_definitions(mcakit_framework PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Public: only threads. yaml-cpp is an implementation detail (no framework header names it);
 # OpenCV and Boost are not used by the framework at all.
 target_link_libraries(mcakit_framework

@@ -17,3 +17,8 @@ endif()
 add_test(NAME sdk.OutOfTreePluginBuildsAndRuns
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT 300)
+
+# The generated module reference is checked in and must be current.
+add_test(NAME docs.ModuleReferenceIsCurrent
+         COMMAND ${CMAKE_COMMAND} -DMCA=$<TARGET_FILE:mca> -DDOC=${PROJECT_SOURCE_DIR}/docs/modules.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_module_reference.cmake)

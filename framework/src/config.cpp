@@ -14,15 +14,6 @@ namespace fs = std::filesystem;
 
 namespace mca {
 
-#ifndef MCA_SOURCE_DIR
-#define MCA_SOURCE_DIR "."
-#endif
-std::string source_dir() { return MCA_SOURCE_DIR; }
-std::string resolve_data_path(const std::string& path) {
-  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
-  fs::path alt = fs::path(source_dir()) / path;
-  return fs::exists(alt) ? alt.string() : path;
-}
 
 namespace {
 

@@ -49,15 +49,17 @@ class TactileVisualMatcher : public Module {
   SoElement error{this, "error", "mm", 0, "grasp error: |mean contact offset|"};
   std::array<FingerOut, 2> fingers{{{this, 0}, {this, 1}}};
 
-  Parameter<std::string> calibration{this, "calibration", "config/calib/sim_rig.yaml", ParamInfo().describe("stereo calibration (for K of the left camera)")};
-  Parameter<std::string> frames{this, "frames", "config/frames/grasp_frames.yaml", ParamInfo().describe("frames file: WCS->HCS, GCS->TCS")};
+  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().file().describe("stereo calibration (for K of the left camera); required")};
+  Parameter<std::string> frames{this, "frames", "", ParamInfo().file().describe("frames file: WCS->HCS, GCS->TCS; required")};
   Parameter<int> window{this, "window", 7, ParamInfo().range(3, 31).unit("px").describe("search window (odd)").runtime()};
   Parameter<double> threshold_counts{this, "threshold_counts", 50, ParamInfo().range(0, 4095).unit("counts").describe("contact threshold: a cell above it is in contact").runtime()};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
 
   void configure() override {
-    K_ = vision::load_calibration(calibration()).M1;
-    frames_ = Frames::load(resolve_data_path(frames()));
+    if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (the stereo calibration file)");
+    if (frames().empty()) throw ConfigError("parameter 'frames' is required (the frames file)");
+    K_ = vision::load_calibration(calibration(), calibration.base_dir()).M1;
+    frames_ = Frames::load(frames.resolve_path(frames()));
   }
   void sense() override {
     const double request = measure();

@@ -10,17 +10,18 @@ class StereoSceneModule : public Module {
  public:
   BlackboardWriter<cv::Mat> left{this, "left", "left camera image (8-bit grey)"};
   BlackboardWriter<cv::Mat> right{this, "right", "right camera image (8-bit grey)"};
-  Parameter<std::string> scene{this, "scene", "config/scenes/two_objects.yaml", ParamInfo().describe("scene file (objects, head pose)")};
-  Parameter<std::string> rig{this, "rig", "", ParamInfo().describe("calibration file for the cameras; empty = the scene head's nominal pinhole")};
+  Parameter<std::string> scene{this, "scene", "", ParamInfo().file().describe("scene file (objects, head pose); required")};
+  Parameter<std::string> rig{this, "rig", "", ParamInfo().file().describe("calibration file for the cameras; empty = the scene head's nominal pinhole")};
   Parameter<double> noise_sigma{this, "noise_sigma", -1, ParamInfo().min(-1).unit("grey levels").describe("image noise; -1 = as in the scene file").runtime()};
 
   SoElement frames{this, "frame", "", 0, "frames published"};
   SoElement objects{this, "objects", "", 0, "objects in the scene"};
 
   void configure() override {
-    SceneSpec spec = SceneSpec::load(resolve_data_path(scene()));
+    if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
+    SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
     if (!rig().empty()) {
-      spec.rig = vision::StereoRig::load(resolve_data_path(rig()));
+      spec.rig = vision::StereoRig::load(rig.resolve_path(rig()));
       spec.use_rig = true;
     }
     scene_ = std::make_unique<StereoScene>(std::move(spec));

@@ -23,7 +23,7 @@ class ImageSource : public Module {
   enum class End { kStop, kLoop, kHold };
 
   BlackboardWriter<cv::Mat> image{this, "image", "the current frame"};
-  Parameter<std::string> source{this, "source", "", ParamInfo().describe(
+  Parameter<std::string> source{this, "source", "", ParamInfo().file().describe(
       "'a.png, b.png' | '@list.txt' | 'dir/left%02d.jpg' | 'video.avi' | 'camera:0'")};
   EnumParameter<Kind> kind{this, "kind", Kind::kAuto,
                            {{"auto", Kind::kAuto}, {"files", Kind::kFiles}, {"pattern", Kind::kPattern},
@@ -56,7 +56,7 @@ class ImageSource : public Module {
     files_.clear();
     if (k == Kind::kFiles) {
       if (src[0] == '@') {
-        std::string list = resolve_data_path(src.substr(1));
+        std::string list = source.resolve_path(src.substr(1));
         std::ifstream in(list);
         if (!in) throw ConfigError("cannot read the file list '" + list + "'");
         std::string line;
@@ -71,7 +71,7 @@ class ImageSource : public Module {
         while (start <= src.size()) {
           size_t c = src.find(',', start);
           std::string item = trim(src.substr(start, c == std::string::npos ? std::string::npos : c - start));
-          if (!item.empty()) files_.push_back(resolve_data_path(item));
+          if (!item.empty()) files_.push_back(source.resolve_path(item));
           if (c == std::string::npos) break;
           start = c + 1;
         }
@@ -83,7 +83,7 @@ class ImageSource : public Module {
       for (int i = first();; ++i) {
         char buf[4096];
         std::snprintf(buf, sizeof buf, src.c_str(), i);
-        std::string f = resolve_data_path(buf);
+        std::string f = source.resolve_path(buf);
         if (!fs::exists(f)) break;
         files_.push_back(f);
       }
@@ -93,7 +93,7 @@ class ImageSource : public Module {
         throw ConfigError("pattern '" + src + "': its first file '" + std::string(buf) + "' does not exist");
       }
     } else if (k == Kind::kVideo) {
-      std::string f = resolve_data_path(src);
+      std::string f = source.resolve_path(src);
       if (!fs::exists(f)) throw ConfigError("video file '" + f + "' does not exist");
       if (!cap_.open(f)) throw ConfigError("cannot open video '" + f + "' (no decoder for it?)");
     } else {

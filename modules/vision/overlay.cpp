@@ -30,7 +30,7 @@ class Overlay : public Module {
   BlackboardReader<StereoMatches> matches{this, "matches", "", false};
   Parameter<std::string> output_dir{this, "output_dir", "out/overlays", ParamInfo().describe("folder for the PNGs (created)")};
   Parameter<int> every_n{this, "every_n", 30, ParamInfo().min(0).describe("write every n-th matched frame; 0 = only the last").runtime()};
-  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().describe("for the epipolar lines; empty = none")};
+  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().file().describe("for the epipolar lines; empty = none")};
 
   SoElement written{this, "written", "", 0, "PNG files written"};
   SoElement skipped{this, "skipped", "", 0, "frames skipped while writing"};
@@ -41,7 +41,7 @@ class Overlay : public Module {
     fs::create_directories(dir_, ec);
     if (ec || !fs::is_directory(dir_)) throw ConfigError("cannot create the overlay folder '" + dir_ + "': " + ec.message());
     if (!calibration().empty()) {
-      rig_ = load_calibration(calibration());
+      rig_ = load_calibration(calibration(), calibration.base_dir());
       has_rig_ = true;
     }
   }

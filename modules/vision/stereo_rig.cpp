@@ -3,7 +3,7 @@
 #include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
-#include "mca/config.h"
+#include "mca/paths.h"
 #include "mca/error.h"
 
 namespace mca::vision {
@@ -162,14 +162,15 @@ StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extr
   return read_rig(fi, intrinsics, fe, extrinsics);
 }
 
-StereoRig load_calibration(const std::string& spec) {
+StereoRig load_calibration(const std::string& spec, const std::string& base_dir) {
   size_t comma = spec.find(',');
-  if (comma == std::string::npos) return StereoRig::load(resolve_data_path(spec));
+  if (comma == std::string::npos) return StereoRig::load(resolve_relative(spec, base_dir));
   auto trim = [](std::string t) {
     size_t a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
     return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
   };
-  return StereoRig::load(resolve_data_path(trim(spec.substr(0, comma))), resolve_data_path(trim(spec.substr(comma + 1))));
+  return StereoRig::load(resolve_relative(trim(spec.substr(0, comma)), base_dir),
+                         resolve_relative(trim(spec.substr(comma + 1)), base_dir));
 }
 
 void StereoRig::save(const std::string& path) const {

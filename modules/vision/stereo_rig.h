@@ -58,9 +58,10 @@ struct StereoRig {
   cv::Point2d project_right(const cv::Point3d& p) const;
 };
 
-// A calibration parameter's value: one file or "intrinsics.yml,extrinsics.yml", each path
-// resolved like other data paths (as given, else relative to the source folder).
-StereoRig load_calibration(const std::string& spec);
+// A calibration parameter's value: one file or "intrinsics.yml,extrinsics.yml", relative
+// paths taken against `base_dir` ("" = the current directory; a module passes its
+// parameter's base_dir(), the directory of the config file that set it).
+StereoRig load_calibration(const std::string& spec, const std::string& base_dir = "");
 
 // Distance of a point from a line (a, b, c) normalised to a^2 + b^2 = 1: the deviation
 // d of eq. 12.

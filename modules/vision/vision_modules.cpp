@@ -178,7 +178,7 @@ class StereoMatcherModule : public Module {
   BlackboardReader<ObjectFeatures> right_features{this, "right_features"};
   BlackboardReader<GraspList> grasps{this, "grasps"};
   BlackboardWriter<StereoMatches> matches{this, "matches", "correspondences of the best grasp"};
-  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().describe("stereo calibration file (M1 D1 M2 D2 R T), or intrinsics.yml,extrinsics.yml")};
+  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().file().describe("stereo calibration file (M1 D1 M2 D2 R T), or intrinsics.yml,extrinsics.yml")};
   EnumParameter<MatchMode> mode{this, "mode", MatchMode::kContour, {{"contour", MatchMode::kContour}, {"window", MatchMode::kWindow}},
                                 ParamInfo().describe("contour: L_r meets the right contour (the paper); window: NCC along L_r").runtime()};
   Parameter<int> window_px{this, "window_px", 7, ParamInfo().range(3, 51).unit("px").describe("NCC window size (odd)").runtime()};
@@ -197,7 +197,7 @@ class StereoMatcherModule : public Module {
 
   void configure() override {
     if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (a stereo calibration file)");
-    matcher_.set_rig(load_calibration(calibration()));
+    matcher_.set_rig(load_calibration(calibration(), calibration.base_dir()));
     matches.for_each_buffer([](StereoMatches& m) { m.points.reserve(3); });
   }
   void sense() override {

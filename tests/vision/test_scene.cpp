@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 #include "sim/stereo_scene.h"
 
@@ -122,7 +123,7 @@ TEST(StereoScene, LensDistortionMovesEdgesAsTheModelSays) {
 }
 
 TEST(StereoScene, LoadsSceneFilesAndReportsErrors) {
-  SceneSpec s = SceneSpec::load(resolve_data_path("config/scenes/two_objects.yaml"));
+  SceneSpec s = SceneSpec::load(mca::test::source_path("config/scenes/two_objects.yaml"));
   EXPECT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].polygon.size(), 6u);
   EXPECT_NEAR(s.head.baseline_m, 0.09, 1e-12);

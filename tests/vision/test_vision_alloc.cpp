@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 #include "support/alloc_counter.h"
 
@@ -16,7 +17,7 @@ TEST(VisionAllocation, SteadyStateCyclesAllocateNothing) {
   for (const char* mode : {"contour", "window"}) {
     LoadOptions o;
     o.sets = {"vision.matcher.mode=" + std::string(mode), "vision.overlay.every_n=0"};
-    auto part = load_part(resolve_data_path("config/stereo_grasp.yaml"), o);
+    auto part = load_part(mca::test::source_path("config/stereo_grasp.yaml"), o);
     part->use_sim_clock(true);
     part->start();
     part->run_for(std::chrono::milliseconds(330));  // warm-up: buffers reach their sizes

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/source_path.h"
 #include "mca/config.h"
 #include "vision/boards.h"
 
@@ -45,7 +46,7 @@ TEST(VisionPart, SyntheticHeadToThreeDimensionalGraspPoints) {
   TempDir t;
   LoadOptions o;
   o.sets = {"vision.overlay.output_dir=" + (t.dir / "ov").string()};
-  auto part = load_part(resolve_data_path("config/stereo_grasp.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/stereo_grasp.yaml"), o);
   part->use_sim_clock(true);
   part->start();
   part->run_for(std::chrono::seconds(1));
@@ -86,7 +87,7 @@ TEST(VisionPart, ImageFilesWithACalibrationFile) {
   o.sets = {"vision.left.source=" + (t.dir / "pairs" / "left_%02d.png").string(),
             "vision.right.source=" + (t.dir / "pairs" / "right_%02d.png").string(),
             "vision.overlay.output_dir=" + (t.dir / "ov").string()};
-  auto part = load_part(resolve_data_path("config/stereo_files.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/stereo_files.yaml"), o);
   part->use_sim_clock(true);
   part->start();
   part->run_for(std::chrono::milliseconds(500));  // 5 cycles: 3 pairs, then the last one held
@@ -105,7 +106,7 @@ TEST(VisionPart, ImageSourceErrorsNameTheFile) {
     try {
       LoadOptions o;
       o.sets = {"vision.left.source=" + source, "vision.right.source=" + source};
-      load_part(resolve_data_path("config/stereo_files.yaml"), o);
+      load_part(mca::test::source_path("config/stereo_files.yaml"), o);
       return std::string();
     } catch (const ConfigError& e) {
       return std::string(e.what());
@@ -134,7 +135,7 @@ TEST(VisionPart, ImageSourceLoopsAndStops) {
     LoadOptions o;
     o.sets = {"vision.left.source=@" + (t.dir / "list.txt").string(), "vision.left.end=" + std::string(end),
               "vision.right.source=" + (t.dir / "p" / "right_%02d.png").string(), "vision.overlay.output_dir=" + (t.dir / "ov").string()};
-    auto part = load_part(resolve_data_path("config/stereo_files.yaml"), o);
+    auto part = load_part(mca::test::source_path("config/stereo_files.yaml"), o);
     part->use_sim_clock(true);
     part->start();
     part->run_for(std::chrono::milliseconds(500));
@@ -166,7 +167,7 @@ TEST(VisionPart, VideoFileSource) {
   LoadOptions o;
   o.sets = {"vision.left.source=" + (t.dir / "clip.avi").string(), "vision.left.end=stop",
             "vision.right.source=" + (t.dir / "clip.avi").string(), "vision.overlay.output_dir=" + (t.dir / "ov").string()};
-  auto part = load_part(resolve_data_path("config/stereo_files.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/stereo_files.yaml"), o);
   part->use_sim_clock(true);
   part->start();
   part->run_for(std::chrono::milliseconds(700));
@@ -181,7 +182,7 @@ TEST(VisionPart, VideoFileSource) {
 
 TEST(VisionPart, CalibrationAsTheStereoCalibSamplesFilePair) {
   TempDir t;
-  vision::StereoRig rig = vision::load_calibration("config/calib/sim_rig.yaml");
+  vision::StereoRig rig = vision::load_calibration(mca::test::source_path("config/calib/sim_rig.yaml"));
   {
     cv::FileStorage a((t.dir / "intrinsics.yml").string(), cv::FileStorage::WRITE);
     a << "M1" << cv::Mat(rig.M1) << "D1" << rig.D1 << "M2" << cv::Mat(rig.M2) << "D2" << rig.D2;
@@ -191,7 +192,7 @@ TEST(VisionPart, CalibrationAsTheStereoCalibSamplesFilePair) {
   LoadOptions o;
   o.sets = {"vision.matcher.calibration=" + (t.dir / "intrinsics.yml").string() + "," + (t.dir / "extrinsics.yml").string(),
             "vision.overlay.output_dir=" + (t.dir / "ov").string()};
-  auto part = load_part(resolve_data_path("config/stereo_grasp.yaml"), o);
+  auto part = load_part(mca::test::source_path("config/stereo_grasp.yaml"), o);
   part->use_sim_clock(true);
   part->start();
   part->run_for(std::chrono::milliseconds(200));

@@ -41,9 +41,9 @@ int render_scene(int argc, char** argv) {
     return 2;
   }
   return guarded("mca render-scene", [&] {
-    sim::SceneSpec spec = sim::SceneSpec::load(resolve_data_path(scene));
+    sim::SceneSpec spec = sim::SceneSpec::load(scene);
     if (!rig.empty()) {
-      spec.rig = vision::StereoRig::load(resolve_data_path(rig));
+      spec.rig = vision::StereoRig::load(rig);
       spec.use_rig = true;
     }
     if (noise >= 0) spec.noise_sigma = noise;

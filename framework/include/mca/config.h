@@ -21,8 +21,4 @@ struct LoadOptions {
 // current directory (mca/paths.h).
 std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& options = {});
 
-// (being removed: modules move to ParameterBase::resolve_path)
-std::string source_dir();
-std::string resolve_data_path(const std::string& path);
-
 }  // namespace mca
