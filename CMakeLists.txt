@@ -56,6 +56,8 @@ if(MCA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# After tests/: the examples' own tests need testing enabled (the examples build without it).
+add_subdirectory(examples)
 
 # CMake package for out-of-tree module libraries: find_package(mcakit) -> mcakit::framework
 include(CMakePackageConfigHelpers)

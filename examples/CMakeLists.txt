@@ -1,0 +1,42 @@
+# Small runnable examples (see README.md here). Each executable is a thin main around
+# mca::part_main with its example's config as default; each gets ctests that run it on the
+# simulated clock and check a value it computes.
+
+# An example part: add_example_part(NAME CONFIG SOURCES... [MODULES libs...])
+function(add_example_part name config)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "MODULES")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE mcakit::framework mcakit::part_main)
+  target_compile_definitions(${name} PRIVATE MCA_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/${config}")
+  if(arg_MODULES)
+    mca_link_modules(${name} ${arg_MODULES})
+  endif()
+endfunction()
+
+# 1. A filter module of one's own (an OBJECT library, so that the headless test can link it too).
+add_library(example_filter_module OBJECT filter_module/moving_average.cpp)
+target_include_directories(example_filter_module PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/filter_module)
+target_link_libraries(example_filter_module PUBLIC mcakit::framework)
+add_example_part(example_filter filter_module/filter.yaml filter_module/main.cpp
+                 MODULES example_filter_module mcakit_control)
+
+if(NOT MCA_BUILD_TESTS)
+  return()
+endif()
+
+# The runs: bounded, on the simulated clock, each checking a value the example computes.
+set(run --sim-clock --duration 2s)
+add_test(NAME examples.filter_module COMMAND example_filter ${run})
+set_tests_properties(examples.filter_module PROPERTIES
+  PASS_REGULAR_EXPRESSION "filter\\.average: in = 1\\.5, out = 1 \\(window 10\\)")
+add_test(NAME examples.filter_module.window COMMAND example_filter ${run} --set filter.average.window=5)
+set_tests_properties(examples.filter_module.window PROPERTIES
+  PASS_REGULAR_EXPRESSION "filter\\.average: in = 1\\.5, out = 0\\.9 \\(window 5\\)")
+add_test(NAME examples.filter_module.bounds COMMAND example_filter ${run} --set filter.average.window=500)
+set_tests_properties(examples.filter_module.bounds PROPERTIES
+  PASS_REGULAR_EXPRESSION "value 500 is above the maximum 100")
+
+foreach(exe example_filter)
+  add_test(NAME examples.${exe}.help COMMAND ${exe} --help)
+  set_tests_properties(examples.${exe}.help PROPERTIES PASS_REGULAR_EXPRESSION "Usage: ${exe} \\[CONFIG\\]")
+endforeach()
