@@ -20,6 +20,9 @@ target_link_libraries(example_filter_module PUBLIC mcakit::framework)
 add_example_part(example_filter filter_module/filter.yaml filter_module/main.cpp
                  MODULES example_filter_module mcakit_control)
 
+# 2. A blackboard: a writer and a reader of a range scan.
+add_example_part(example_blackboard blackboard/scan.yaml blackboard/main.cpp blackboard/scan_modules.cpp)
+
 if(NOT MCA_BUILD_TESTS)
   return()
 endif()
@@ -36,7 +39,11 @@ add_test(NAME examples.filter_module.bounds COMMAND example_filter ${run} --set 
 set_tests_properties(examples.filter_module.bounds PROPERTIES
   PASS_REGULAR_EXPRESSION "value 500 is above the maximum 100")
 
-foreach(exe example_filter)
+add_test(NAME examples.blackboard COMMAND example_blackboard ${run})
+set_tests_properties(examples.blackboard PROPERTIES
+  PASS_REGULAR_EXPRESSION "lidar\\.nearest: nearest obstacle 1\\.25 m at 39 deg \\(scan 40, 0 ms old\\)")
+
+foreach(exe example_filter example_blackboard)
   add_test(NAME examples.${exe}.help COMMAND ${exe} --help)
   set_tests_properties(examples.${exe}.help PROPERTIES PASS_REGULAR_EXPRESSION "Usage: ${exe} \\[CONFIG\\]")
 endforeach()
