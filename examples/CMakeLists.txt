@@ -23,6 +23,12 @@ add_example_part(example_filter filter_module/filter.yaml filter_module/main.cpp
 # 2. A blackboard: a writer and a reader of a range scan.
 add_example_part(example_blackboard blackboard/scan.yaml blackboard/main.cpp blackboard/scan_modules.cpp)
 
+# 3. Two loops and the mailbox between them, with existing module types. sim.Axis1D lives in
+#    mcakit_sim, which needs the vision and tactile libraries linked as well (objects reach
+#    direct consumers only).
+add_example_part(example_two_loops two_loops/two_loops.yaml two_loops/main.cpp
+                 MODULES mcakit_control mcakit_sim mcakit_vision mcakit_tactile)
+
 if(NOT MCA_BUILD_TESTS)
   return()
 endif()
@@ -43,7 +49,13 @@ add_test(NAME examples.blackboard COMMAND example_blackboard ${run})
 set_tests_properties(examples.blackboard PROPERTIES
   PASS_REGULAR_EXPRESSION "lidar\\.nearest: nearest obstacle 1\\.25 m at 39 deg \\(scan 40, 0 ms old\\)")
 
-foreach(exe example_filter example_blackboard)
+# check.sh runs it with --sim-clock --duration 2s and a --trace of the fast loop, and checks the trace
+add_test(NAME examples.two_loops COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_loops/check.sh $<TARGET_FILE:example_two_loops>)
+add_test(NAME examples.two_loops.graph COMMAND mca graph ${CMAKE_CURRENT_SOURCE_DIR}/two_loops/two_loops.yaml)
+set_tests_properties(examples.two_loops.graph PROPERTIES
+  PASS_REGULAR_EXPRESSION "n_planner_waypoints -> n_follower_trajectory \\[label=\"co->ci: target \\(mailbox plan->follow\\)\", color=red")
+
+foreach(exe example_filter example_blackboard example_two_loops)
   add_test(NAME examples.${exe}.help COMMAND ${exe} --help)
   set_tests_properties(examples.${exe}.help PROPERTIES PASS_REGULAR_EXPRESSION "Usage: ${exe} \\[CONFIG\\]")
 endforeach()
