@@ -33,6 +33,14 @@ if(NOT MCA_BUILD_TESTS)
   return()
 endif()
 
+# 4. A headless GoogleTest of the filter module on the simulated clock.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(example_headless_test headless_test/test_moving_average.cpp)
+target_link_libraries(example_headless_test PRIVATE mcakit::framework GTest::gtest_main)
+mca_link_modules(example_headless_test example_filter_module)
+gtest_discover_tests(example_headless_test TEST_PREFIX "examples.headless." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # The runs: bounded, on the simulated clock, each checking a value the example computes.
 set(run --sim-clock --duration 2s)
 add_test(NAME examples.filter_module COMMAND example_filter ${run})
