@@ -1,6 +1,7 @@
 # Small runnable examples (see README.md here). Each executable is a thin main around
 # mca::part_main with its example's config as default; each gets ctests that run it on the
-# simulated clock and check a value it computes.
+# simulated clock and check a value it computes. out_of_tree_plugin/ is not built here: it
+# is a project of its own against an installed mcakit (tests/sdk/run_sdk_test.sh builds it).
 
 # An example part: add_example_part(NAME CONFIG SOURCES... [MODULES libs...])
 function(add_example_part name config)

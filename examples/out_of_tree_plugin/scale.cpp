@@ -1,4 +1,6 @@
-// example.Scale: so.y = factor * si.x, and a report line at the end of the run.
+// example.Scale, a module type that lives outside the mcakit tree: so.y = factor * si.x,
+// and a report line at the end of the run. Nothing here differs from an in-tree module;
+// only the build (CMakeLists.txt) and the loading (`plugins:` in part.yaml) do.
 #include <mca/registry.h>
 
 #include <ostream>
@@ -18,4 +20,5 @@ class Scale : public mca::Module {
   long calls_ = 0;
 };
 
+// Runs when the library is loaded: `type: example.Scale` becomes known to the part.
 MCA_REGISTER_MODULE(Scale, "example.Scale", "out-of-tree example: y = factor * x")
