@@ -38,10 +38,13 @@ std::vector<Row> rows_of(const DataVector& v) {
   return rows;
 }
 
-std::string md(std::string s) {  // a table cell: no pipes, no newlines
-  for (char& c : s)
-    if (c == '|' || c == '\n') c = c == '|' ? '/' : ' ';
-  return s;
+std::string md(const std::string& s) {  // a table cell: pipes escaped, no newlines
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += "\\|";
+    else out += c == '\n' ? ' ' : c;
+  }
+  return out;
 }
 
 void text_type(std::ostream& out, const Registry& r, const ModuleType& t, const Module& m) {
