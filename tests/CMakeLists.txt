@@ -22,3 +22,7 @@ set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT 300)
 add_test(NAME docs.ModuleReferenceIsCurrent
          COMMAND ${CMAKE_COMMAND} -DMCA=$<TARGET_FILE:mca> -DDOC=${PROJECT_SOURCE_DIR}/docs/modules.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_module_reference.cmake)
+add_test(NAME docs.ReadmeModuleExample
+         COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+                 -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/filter_module/moving_average.h
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_example.cmake)

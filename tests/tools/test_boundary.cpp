@@ -107,3 +107,20 @@ TEST(Boundary, RelativePathsAreTakenAgainstTheConfigFile) {
   EXPECT_EQ(b.code, 1) << b.out;
   EXPECT_TRUE(has(b.out, (d.path / "sub" / "nowhere").string())) << b.out;
 }
+
+// A module library can also come from the command line, for run, check and graph alike.
+TEST(Boundary, PluginsFromTheCommandLine) {
+  Dir d("cliplugin");
+  const std::string cfg = d.write("config.yaml", "part: t\nloops: {main: {period: 10ms}}\ngroups:\n  g:\n    modules:\n"
+                                                 "      m: {type: test.Dup}\n");
+  auto without = run(kMca + " check " + cfg);
+  EXPECT_EQ(without.code, 1) << without.out;
+  EXPECT_TRUE(has(without.out, "unknown module type 'test.Dup'")) << without.out;
+  for (const std::string& cmd : {"check", "graph", "run --sim-clock --duration 20ms"}) {
+    auto r = run(kMca + " " + cmd + " " + cfg + " --plugin " + MCA_PLUGIN_DUP_A);
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.out;
+  }
+  auto missing = run(kMca + " check " + cfg + " --plugin /nonexistent/libx.so");
+  EXPECT_EQ(missing.code, 1) << missing.out;
+  EXPECT_TRUE(has(missing.out, "--plugin /nonexistent/libx.so")) << missing.out;
+}

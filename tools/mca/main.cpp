@@ -30,9 +30,10 @@ static const char* kUsage =
 static int check_or_graph(int argc, char** argv, bool graph) {
   const std::string cmd = graph ? "mca graph" : "mca check";
   po::options_description opts("Options");
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, plugins;
   std::string output;
-  opts.add_options()("help,h", "show this help")("set,s", po::value(&sets)->composing(), "override a parameter: group.module.param=value");
+  opts.add_options()("help,h", "show this help")("set,s", po::value(&sets)->composing(), "override a parameter: group.module.param=value")(
+      "plugin", po::value(&plugins)->composing(), "load a module library before the config (repeatable)");
   if (graph) opts.add_options()("output,o", po::value(&output), "write the DOT text to this file");
   std::string config;
   po::variables_map vm;
@@ -50,6 +51,13 @@ static int check_or_graph(int argc, char** argv, bool graph) {
     return 2;
   }
   try {
+    for (const auto& p : plugins) {
+      try {
+        mca::load_plugin(p);
+      } catch (const std::exception& e) {
+        throw mca::ConfigError(mca::SourceLocation{"--plugin " + p, 0, 0}, e.what());
+      }
+    }
     mca::LoadOptions lo;
     lo.sets = sets;
     auto part = mca::load_part(config, lo);

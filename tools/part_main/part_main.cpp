@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "mca/config.h"
+#include "mca/registry.h"
 
 namespace po = boost::program_options;
 
@@ -23,7 +24,7 @@ struct RunOptions {
   std::string config;
   Duration duration{0};
   long long cycles = 0;
-  std::vector<std::string> sets, probes;
+  std::vector<std::string> sets, probes, plugins;
   std::string trace_file;
   bool sim = false, realtime = false, quiet = false;
 };
@@ -68,6 +69,7 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     ("duration,d", po::value(&duration_text), "run for this long, e.g. 10s or 500ms (simulated clock: virtual time; default 10s there; real clock: until Ctrl-C)")
     ("cycles,n", po::value(&o.cycles), "run this many cycles of the fastest loop")
     ("set,s", po::value(&o.sets)->composing(), "override a parameter: group.module.param=value (repeatable; relative paths against the current directory)")
+    ("plugin", po::value(&o.plugins)->composing(), "load a module library before the config (repeatable; the config's plugins: list does the same)")
     ("sim-clock", "run on the simulated clock: single thread, deterministic, as fast as possible")
     ("realtime", "ask for SCHED_FIFO priorities and mlockall (says once if not permitted)")
     ("trace", po::value(&o.trace_file), "write the probed elements of every cycle to this CSV file")
@@ -117,6 +119,13 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
 
 // Step 2: the part, with the clock and duration asked for. Throws ConfigError.
 std::unique_ptr<Part> load(RunOptions& o) {
+  for (const auto& p : o.plugins) {
+    try {
+      load_plugin(p);
+    } catch (const std::exception& e) {
+      throw ConfigError(SourceLocation{"--plugin " + p, 0, 0}, e.what());
+    }
+  }
   LoadOptions lo;
   lo.sets = o.sets;
   std::unique_ptr<Part> part = load_part(o.config, lo);

@@ -1,5 +1,5 @@
 // The command line shared by `mca run` and every part executable:
-//   PROGRAM [CONFIG] [--duration D | --cycles N] [--set g.m.param=value]... [--sim-clock]
+//   PROGRAM [CONFIG] [--duration D | --cycles N] [--set g.m.param=value]... [--plugin LIB]... [--sim-clock]
 //           [--realtime] [--trace FILE --probe g.m.so.x ...] [--quiet]
 // Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.
 #pragma once
