@@ -2,6 +2,8 @@
 
 #include <cctype>
 
+#include "part_internal.h"
+
 namespace mca {
 
 const char* to_string(EdgeKind k) {
@@ -47,16 +49,9 @@ Endpoint parse_endpoint(const std::string& text_in, const SourceLocation& where)
       start = comma + 1;
     }
   }
-  std::vector<std::string> tok;
-  size_t start = 0;
-  while (true) {
-    size_t dot = head.find('.', start);
-    std::string t = head.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+  std::vector<std::string> tok = detail::split_path(head);
+  for (const auto& t : tok)
     if (t.empty()) fail("empty name between dots");
-    tok.push_back(t);
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
   size_t n = tok.size();
   if (n >= 3 && parse_vector_kind(tok[n - 2]) && !ep.has_selection) {
     ep.kind = *parse_vector_kind(tok[n - 2]);
