@@ -49,13 +49,14 @@ Endpoint parse_endpoint(const std::string& text, const SourceLocation& where);
 // waits, the reader always gets the newest complete set of values.
 class Mailbox {
  public:
-  explicit Mailbox(size_t n);
+  explicit Mailbox(size_t n);  // n doubles per message; allocates once
   size_t size() const { return n_; }
+  // Writer (source loop, real-time safe): fill write_buffer(), then publish() it.
   double* write_buffer() { return &buf_[size_t(back_) * n_]; }
   void publish();
   // Returns the newest values if something new was published since the last call, else nullptr.
   const double* take();
-  uint64_t published() const { return published_.load(std::memory_order_relaxed); }
+  uint64_t published() const { return published_.load(std::memory_order_relaxed); }  // messages so far; any thread
 
  private:
   static constexpr uint32_t kFresh = 4;
@@ -102,10 +103,10 @@ class EdgeCopy {
     for (size_t k = 0; k < n_; ++k) d[dst_idx_[k]] = in[k];
     dst_->mark_changed();
   }
-  void make_cross_loop();
+  void make_cross_loop();  // build time: route the copy through a new mailbox
   bool cross_loop() const { return mailbox_ != nullptr; }
-  const Mailbox* mailbox() const { return mailbox_.get(); }
-  size_t size() const { return n_; }
+  const Mailbox* mailbox() const { return mailbox_.get(); }  // nullptr for a same-loop edge
+  size_t size() const { return n_; }  // elements copied
 
  private:
   const DataVector* src_;

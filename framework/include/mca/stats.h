@@ -10,6 +10,7 @@ class LatencyHistogram {
  public:
   static constexpr int kSub = 64;
   static constexpr int kOctaves = 40;
+  // Adds one sample (negative counts as 0). Real-time safe: no allocation, no lock.
   void record(int64_t ns) {
     if (ns < 0) ns = 0;
     ++counts_[index(uint64_t(ns))];
@@ -17,12 +18,13 @@ class LatencyHistogram {
     if (ns > max_) max_ = ns;
     sum_ += double(ns);
   }
-  uint64_t count() const { return count_; }
-  int64_t max() const { return max_; }
-  double mean() const { return count_ ? sum_ / double(count_) : 0.0; }
+  uint64_t count() const { return count_; }                          // samples recorded
+  int64_t max() const { return max_; }                               // largest sample, ns
+  double mean() const { return count_ ? sum_ / double(count_) : 0.0; }  // ns
   // Value at quantile q in [0, 1] (upper edge of the bucket, clamped to max).
   int64_t quantile(double q) const;
   void reset() { *this = LatencyHistogram(); }
+  // Adds another histogram's samples (e.g. several runs into one summary).
   void merge(const LatencyHistogram& o) {
     for (int i = 0; i < kSub * kOctaves; ++i) counts_[i] += o.counts_[i];
     count_ += o.count_;
