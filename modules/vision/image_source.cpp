@@ -6,12 +6,14 @@
 // of its own when the rest of the loop must stay real-time.
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "vision/input_limits.h"
 
 namespace fs = std::filesystem;
 
@@ -33,6 +35,8 @@ class ImageSource : public Module {
                          ParamInfo().describe("at the end of the sequence").runtime()};
   Parameter<int> first{this, "first", 1, ParamInfo().min(0).describe("first index of a numbered pattern")};
   Parameter<bool> grayscale{this, "grayscale", true, ParamInfo().describe("convert to 8-bit grey")};
+  Parameter<int> max_files{this, "max_files", int(limits::kMaxListEntries),
+                           ParamInfo().min(1).describe("most files a list or a numbered pattern may name")};
 
   SoElement frames{this, "frame", "", 0, "frames published"};
   SoElement index{this, "index", "", 0, "position in the sequence"};
@@ -54,15 +58,21 @@ class ImageSource : public Module {
     }
     kind_ = k;
     files_.clear();
+    const size_t most = size_t(max_files());
     if (k == Kind::kFiles) {
       if (src[0] == '@') {
         std::string list = source.resolve_path(src.substr(1));
+        // a FIFO, a device (/dev/zero) or a huge file would block or never end: check first
+        std::string why = check_input_file(list, limits::kMaxTextFileBytes, "file list");
+        if (!why.empty()) throw ConfigError(why.find("does not exist") != std::string::npos ? "cannot read the file list '" + list + "': it does not exist" : why);
         std::ifstream in(list);
         if (!in) throw ConfigError("cannot read the file list '" + list + "'");
         std::string line;
         while (std::getline(in, line)) {
           line = trim(line);
           if (line.empty() || line[0] == '#') continue;
+          if (files_.size() >= most)
+            throw ConfigError("the file list '" + list + "' names more than max_files = " + std::to_string(most) + " files");
           fs::path p(line);
           files_.push_back(p.is_absolute() ? line : (fs::path(list).parent_path() / p).string());
         }
@@ -72,29 +82,37 @@ class ImageSource : public Module {
           size_t c = src.find(',', start);
           std::string item = trim(src.substr(start, c == std::string::npos ? std::string::npos : c - start));
           if (!item.empty()) files_.push_back(source.resolve_path(item));
+          if (files_.size() > most) throw ConfigError("'source' names more than max_files = " + std::to_string(most) + " files");
           if (c == std::string::npos) break;
           start = c + 1;
         }
       }
       if (files_.empty()) throw ConfigError("the file list '" + src + "' names no file");
-      for (const auto& f : files_)
-        if (!fs::exists(f)) throw ConfigError("image file '" + f + "' does not exist");
+      for (const auto& f : files_) {
+        std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
+        if (!why.empty()) throw ConfigError(why);
+      }
     } else if (k == Kind::kPattern) {
+      Pattern pat = parse_pattern(src);
+      std::string previous;
       for (int i = first();; ++i) {
-        char buf[4096];
-        std::snprintf(buf, sizeof buf, src.c_str(), i);
-        std::string f = source.resolve_path(buf);
+        std::string f = source.resolve_path(pat.name(i));
+        if (f == previous) throw ConfigError("pattern '" + src + "' gives the same file name '" + f + "' for every index");
+        previous = f;
         if (!fs::exists(f)) break;
+        if (files_.size() >= most || i == std::numeric_limits<int>::max())
+          throw ConfigError("pattern '" + src + "' matches more than max_files = " + std::to_string(most) + " files");
+        std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
+        if (!why.empty()) throw ConfigError(why);
         files_.push_back(f);
       }
-      if (files_.empty()) {
-        char buf[4096];
-        std::snprintf(buf, sizeof buf, src.c_str(), first());
-        throw ConfigError("pattern '" + src + "': its first file '" + std::string(buf) + "' does not exist");
-      }
+      if (files_.empty())
+        throw ConfigError("pattern '" + src + "': its first file '" + pat.name(first()) + "' does not exist");
     } else if (k == Kind::kVideo) {
       std::string f = source.resolve_path(src);
       if (!fs::exists(f)) throw ConfigError("video file '" + f + "' does not exist");
+      std::string why = check_input_file(f, UINTMAX_MAX, "video file");  // a FIFO would block the decoder
+      if (!why.empty()) throw ConfigError(why);
       if (!cap_.open(f)) throw ConfigError("cannot open video '" + f + "' (no decoder for it?)");
     } else {
       std::string idx = src.rfind("camera:", 0) == 0 ? src.substr(7) : src;
@@ -103,8 +121,9 @@ class ImageSource : public Module {
       if (!ok) throw ConfigError("cannot open camera '" + idx + "'");
     }
     if (!files_.empty()) {  // the first file must decode: catch unreadable files now
-      cv::Mat m = cv::imread(files_[0], cv::IMREAD_UNCHANGED);
-      if (m.empty()) throw ConfigError("image file '" + files_[0] + "' cannot be read as an image");
+      std::string why;
+      cv::Mat m = read_image(files_[0], cv::IMREAD_UNCHANGED, why, "image file");
+      if (m.empty()) throw ConfigError(why);
     }
   }
 
@@ -123,13 +142,16 @@ class ImageSource : public Module {
       if (index_ >= files_.size()) {
         if (!at_end()) return;
       }
-      frame = cv::imread(files_[index_], grayscale() ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
-      if (frame.empty()) throw std::runtime_error("cannot read image '" + files_[index_] + "'");
+      std::string why;
+      frame = read_image(files_[index_], grayscale() ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR, why);
+      if (frame.empty()) throw std::runtime_error(why);
     } else {
       if (!cap_.read(frame) || frame.empty()) {
         if (!at_end()) return;
         if (!cap_.read(frame) || frame.empty()) throw std::runtime_error("the video gives no frame after rewinding");
       }
+      std::string why = check_image_size(frame.size(), "a frame of '" + source() + "'");
+      if (!why.empty()) throw std::runtime_error(why);
       if (grayscale() && frame.channels() == 3) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
     }
     index.set(double(index_));
@@ -139,6 +161,50 @@ class ImageSource : public Module {
   }
 
  private:
+  // A numbered pattern: literal text around exactly one integer conversion (%d, %02d, %5d,
+  // %i; flags "-+ 0#" and a width up to 99); %% is a literal percent. Never passed to
+  // printf as a whole: only the checked conversion is.
+  struct Pattern {
+    std::string prefix, conversion, suffix;
+    std::string name(int i) const {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, conversion.c_str(), i);
+      return prefix + buf + suffix;
+    }
+  };
+  static Pattern parse_pattern(const std::string& src) {
+    Pattern p;
+    bool have = false;
+    auto bad = [&](const std::string& why) {
+      return ConfigError("pattern '" + src + "': " + why +
+                         "; a pattern takes exactly one integer conversion such as %d, %02d or %5d (%% for a literal percent)");
+    };
+    for (size_t i = 0; i < src.size(); ++i) {
+      std::string& text = have ? p.suffix : p.prefix;
+      if (src[i] != '%') {
+        text += src[i];
+        continue;
+      }
+      if (i + 1 < src.size() && src[i + 1] == '%') {
+        text += '%';
+        ++i;
+        continue;
+      }
+      size_t j = i + 1;
+      while (j < src.size() && std::string("-+ 0#").find(src[j]) != std::string::npos) ++j;
+      size_t w = j;
+      while (j < src.size() && std::isdigit(static_cast<unsigned char>(src[j]))) ++j;
+      if (j - w > 2) throw bad("the width of '" + src.substr(i, j - i) + "' is too large (at most 99)");
+      if (j >= src.size() || (src[j] != 'd' && src[j] != 'i'))
+        throw bad("'" + src.substr(i, std::min(j + 1, src.size()) - i) + "' is not an integer conversion");
+      if (have) throw bad("more than one conversion");
+      have = true;
+      p.conversion = src.substr(i, j + 1 - i);
+      i = j;
+    }
+    if (!have) throw bad("no integer conversion");
+    return p;
+  }
   static std::string trim(std::string s) {
     size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
     return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
