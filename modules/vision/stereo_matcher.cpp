@@ -1,7 +1,10 @@
 #include "vision/stereo_matcher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "vision/input_limits.h"
 
 namespace mca::vision {
 
@@ -55,7 +58,10 @@ bool StereoMatcher::sample(const cv::Mat& img, cv::Point2d c, int w, std::vector
 
 bool StereoMatcher::clip(const cv::Vec3d& l, cv::Size size, cv::Point2d& base, cv::Point2d& dir, double& lo,
                          double& hi) const {
-  // the line as base + s * dir, |dir| = 1, base the foot of the image centre
+  // the line as base + s * dir, |dir| = 1, base the foot of the image centre; a line that
+  // is not finite (a degenerate calibration) or not normalised misses the image
+  if (!std::isfinite(l[0]) || !std::isfinite(l[1]) || !std::isfinite(l[2]) || std::abs(std::hypot(l[0], l[1]) - 1) > 1e-6)
+    return false;
   dir = cv::Point2d(-l[1], l[0]);
   cv::Point2d c(size.width / 2.0, size.height / 2.0);
   double dist = l[0] * c.x + l[1] * c.y + l[2];
@@ -69,17 +75,19 @@ bool StereoMatcher::clip(const cv::Vec3d& l, cv::Size size, cv::Point2d& base, c
     return true;
   };
   if (!bound(base.x, dir.x, 0, size.width - 1) || !bound(base.y, dir.y, 0, size.height - 1)) return false;
-  return hi > lo;
+  return std::isfinite(lo) && std::isfinite(hi) && hi > lo;
 }
 
 double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool right_camera, double s_lo, double s_hi,
                              const std::vector<double>& tmpl, int w, double& score, cv::Point2d& base, cv::Point2d& dir) {
   double lo, hi;
   if (!clip(line, img.size(), base, dir, lo, hi)) return std::nan("");
-  lo = std::max(lo, s_lo);
-  hi = std::min(hi, s_hi);
-  if (hi < lo) return std::nan("");
-  const int n = int(std::floor(hi - lo)) + 1;
+  if (std::isfinite(s_lo)) lo = std::max(lo, s_lo);  // a bound that is not finite does not bound
+  if (std::isfinite(s_hi)) hi = std::min(hi, s_hi);
+  if (!(hi >= lo)) return std::nan("");
+  // the clipped line is at most the image diagonal long: never more samples than that
+  const double diagonal = std::hypot(double(img.cols), double(img.rows));
+  const int n = int(std::floor(std::min(hi - lo, diagonal + 1))) + 1;
   scores_.assign(size_t(n), -2.0);
   int best = -1;
   const int h = w / 2;
@@ -124,7 +132,7 @@ double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool rig
 PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::Point2d left_px, const MatchParams& p) {
   PointMatch m;
   m.left = left_px;
-  const int w = std::max(3, p.window_px | 1);
+  const int w = std::clamp(p.window_px | 1, 3, limits::kMaxWindowPx);
   if (!sample(L, left_px, w, tmpl_) || !normalise(tmpl_)) {
     m.status = MatchStatus::kOutsideImage;
     return m;
@@ -136,7 +144,10 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   if (p.zmax > p.zmin && p.zmin > 0) {
     // the left ray at zmin and zmax, seen from the right camera, bounds the search
     double lo, hi;
-    clip(Lr, R.size(), base, dir, lo, hi);
+    if (!clip(Lr, R.size(), base, dir, lo, hi)) {
+      m.status = MatchStatus::kOutsideImage;
+      return m;
+    }
     cv::Vec3d ray = rig_.M1.inv() * cv::Vec3d(ul.x, ul.y, 1.0);
     double s[2];
     for (int k = 0; k < 2; ++k) {
@@ -167,7 +178,7 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
       cv::Point2d b2, d2;
       // search back in a band around G_l's position on L_l
       double lo2, hi2;
-      clip(Ll, L.size(), b2, d2, lo2, hi2);
+      if (!clip(Ll, L.size(), b2, d2, lo2, hi2)) b2 = d2 = cv::Point2d(std::nan(""), std::nan(""));
       double s0 = (ul - b2).dot(d2);
       double s2 = search(L, Ll, false, s0 - 4 * w, s0 + 4 * w, rt, w, sc2, b2, d2);
       if (std::isnan(s2)) {

@@ -5,6 +5,7 @@
 
 #include "mca/paths.h"
 #include "mca/error.h"
+#include "vision/input_limits.h"
 
 namespace mca::vision {
 
@@ -48,6 +49,14 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& file, const st
   return m;
 }
 
+constexpr double kMinFocalPx = 1, kMaxFocalPx = 1e6, kMaxDistortion = 1e3, kMaxBaseline = 1e6;
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 std::string shape(const cv::Mat& m) { return std::to_string(m.rows) + "x" + std::to_string(m.cols); }
 
 cv::Matx33d camera_matrix(const cv::Mat& m, const std::string& file, const std::string& key) {
@@ -56,6 +65,17 @@ cv::Matx33d camera_matrix(const cv::Mat& m, const std::string& file, const std::
   if (!(K(0, 0) > 0 && K(1, 1) > 0)) fail(file, key, "focal lengths fx, fy must be > 0");
   if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || std::abs(K(2, 2) - 1) > 1e-9)
     fail(file, key, "expected [fx s cx; 0 fy cy; 0 0 1]");
+  // sane ranges: degenerate matrices give NaN epipolar lines and unbounded searches
+  const double fx = K(0, 0), fy = K(1, 1);
+  if (fx < kMinFocalPx || fy < kMinFocalPx || fx > kMaxFocalPx || fy > kMaxFocalPx)
+    fail(file, key, "focal lengths fx = " + num(fx) + ", fy = " + num(fy) + " px are outside the sane range [1, 1e6] px");
+  if (fx / fy > 100 || fy / fx > 100) fail(file, key, "fx / fy = " + num(fx / fy) + " is ill-conditioned (expected 0.01 .. 100)");
+  if (std::abs(K(0, 1)) > fx) fail(file, key, "skew " + num(K(0, 1)) + " is larger than fx");
+  if (std::abs(K(0, 2)) > kMaxFocalPx || std::abs(K(1, 2)) > kMaxFocalPx)
+    fail(file, key, "principal point (" + num(K(0, 2)) + ", " + num(K(1, 2)) + ") is far outside any image");
+  cv::Mat w;
+  cv::SVD::compute(cv::Mat(K), w, cv::SVD::NO_UV);
+  if (!(w.at<double>(2) > 0) || w.at<double>(0) / w.at<double>(2) > 1e12) fail(file, key, "camera matrix is ill-conditioned");
   return K;
 }
 
@@ -66,6 +86,9 @@ cv::Mat distortion(const cv::Mat& m, const std::string& file, const std::string&
   int n = d.cols;
   if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
     fail(file, key, "expected 4, 5, 8, 12 or 14 distortion coefficients, got " + std::to_string(n));
+  for (int i = 0; i < n; ++i)
+    if (std::abs(d.at<double>(i)) > kMaxDistortion)
+      fail(file, key, "coefficient " + std::to_string(i + 1) + " = " + num(d.at<double>(i)) + " is outside the sane range |d| <= 1000");
   return d.clone();
 }
 
@@ -78,21 +101,56 @@ void check_extrinsics(StereoRig& rig, const cv::Mat& R, const cv::Mat& T, const 
   if (T.total() != 3) fail(file, "T", "expected a 3-vector, got " + shape(T));
   rig.T = cv::Vec3d(T.ptr<double>()[0], T.ptr<double>()[1], T.ptr<double>()[2]);
   if (cv::norm(rig.T) < 1e-9) fail(file, "T", "baseline is zero");
+  if (cv::norm(rig.T) > kMaxBaseline) fail(file, "T", "baseline " + num(cv::norm(rig.T)) + " is too large (at most 1e6)");
 }
 
-cv::Size read_size(const cv::FileStorage& fs) {
-  int w = 0, h = 0;
-  if (!fs["image_width"].empty()) fs["image_width"] >> w;
-  if (!fs["image_height"].empty()) fs["image_height"] >> h;
+// The image size, 0x0 when the file does not give it; present sizes must be sane.
+cv::Size read_size(const cv::FileStorage& fs, const std::string& file) {
+  double w = 0, h = 0;
+  auto get = [&](const char* key, double& v) {
+    cv::FileNode n = fs[key];
+    if (n.empty()) return;
+    if (!n.isInt() && !n.isReal()) fail(file, key, "expected a number");
+    v = n.real();
+  };
+  get("image_width", w);
+  get("image_height", h);
+  const char* key = "image_width";
   if (!fs["imageSize"].empty()) {
-    std::vector<int> s;
-    fs["imageSize"] >> s;
-    if (s.size() == 2) w = s[0], h = s[1];
+    key = "imageSize";
+    std::vector<double> s;
+    try {
+      fs["imageSize"] >> s;
+    } catch (const cv::Exception&) {
+      fail(file, key, "expected [width, height]");
+    }
+    if (s.size() != 2) fail(file, key, "expected [width, height]");
+    w = s[0], h = s[1];
   }
-  return {w, h};
+  if (w == 0 && h == 0) return {0, 0};
+  if (!(w >= 1 && h >= 1) || w != std::floor(w) || h != std::floor(h))
+    fail(file, key, "image size " + num(w) + "x" + num(h) + " must be whole numbers >= 1");
+  if (w > limits::kMaxImageSide || h > limits::kMaxImageSide)
+    fail(file, key, "image size " + num(w) + "x" + num(h) + " is larger than the limit of " + std::to_string(limits::kMaxImageSide) + " px a side");
+  return {int(w), int(h)};
+}
+
+// The principal point must lie inside the image or near it (within half the image).
+void check_principal_point(const cv::Matx33d& K, cv::Size s, const std::string& file, const std::string& key) {
+  if (s.width <= 0) return;
+  const double cx = K(0, 2), cy = K(1, 2);
+  if (cx < -0.5 * s.width || cx > 1.5 * s.width || cy < -0.5 * s.height || cy > 1.5 * s.height)
+    fail(file, key, "principal point (" + num(cx) + ", " + num(cy) + ") is far outside the " + std::to_string(s.width) + "x" +
+                        std::to_string(s.height) + " image");
 }
 
 cv::FileStorage open(const std::string& path) {
+  // a FIFO or device would block FileStorage; a huge file would be read whole
+  std::string why = check_input_file(path, limits::kMaxTextFileBytes, "calibration file");
+  if (!why.empty()) {
+    if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file (it does not exist)");
+    throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file: " + why);
+  }
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file");
@@ -146,9 +204,13 @@ static StereoRig read_rig(const cv::FileStorage& fi, const std::string& intrinsi
   r.D1 = distortion(read_matrix(fi, intrinsics, "D1", false), intrinsics, "D1");
   r.D2 = distortion(read_matrix(fi, intrinsics, "D2", false), intrinsics, "D2");
   check_extrinsics(r, read_matrix(fe, extrinsics, "R", true), read_matrix(fe, extrinsics, "T", true), extrinsics);
-  r.image_size = read_size(fi);
-  if (r.image_size.width < 0 || r.image_size.height < 0) fail(intrinsics, "image_width", "negative image size");
+  r.image_size = read_size(fi, intrinsics);
+  check_principal_point(r.M1, r.image_size, intrinsics, "M1");
+  check_principal_point(r.M2, r.image_size, intrinsics, "M2");
   r.derive();
+  bool finite = true;
+  for (int i = 0; i < 9; ++i) finite = finite && std::isfinite(r.F.val[i]);
+  if (!finite || cv::norm(r.F) < 1e-300) fail(extrinsics, "T", "the calibration is degenerate (no finite fundamental matrix)");
   return r;
 }
 
