@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "mca/error.h"
+#include "vision/input_limits.h"
 
 namespace mca::grasp {
 
@@ -17,11 +19,16 @@ static Eigen::Isometry3d pose(const YAML::Node& n, const std::string& file, cons
       throw ConfigError(at(v), "frame '" + key + "': '" + what + "' needs " + std::to_string(size) + " numbers");
     std::vector<double> out;
     for (const auto& x : v) {
+      double v;
       try {
-        out.push_back(x.as<double>());
+        v = x.as<double>();
       } catch (const YAML::Exception&) {
         throw ConfigError(at(x), "frame '" + key + "': '" + what + "' expects numbers");
       }
+      // NaN, inf or 1e300 would make every pose computed from the frame NaN
+      std::string why = vision::check_number(v, -1e6, 1e6);
+      if (!why.empty()) throw ConfigError(at(x), "frame '" + key + "': '" + what + "': " + x.Scalar() + " " + why);
+      out.push_back(v);
     }
     return out;
   };
@@ -48,6 +55,11 @@ static Eigen::Isometry3d pose(const YAML::Node& n, const std::string& file, cons
 
 Frames Frames::load(const std::string& path) {
   YAML::Node root;
+  // a FIFO or device would block the YAML reader, a huge file would be read whole
+  if (std::string why = vision::check_input_file(path, vision::limits::kMaxTextFileBytes, "frames file"); !why.empty()) {
+    if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read frames file (it does not exist)");
+    throw ConfigError(SourceLocation{path, 0, 0}, "cannot read frames file: " + why);
+  }
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
@@ -55,6 +67,7 @@ Frames Frames::load(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw ConfigError(SourceLocation{path, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
   }
+  if (!root.IsMap()) throw ConfigError(SourceLocation{path, 1, 1}, "a frames file is a mapping with 'wcs_hcs:' (the head pose)");
   Frames f;
   const char* keys[] = {"wcs_hcs", "wcs_ocs", "gcs_tcs_0", "gcs_tcs_1"};
   for (auto it = root.begin(); it != root.end(); ++it) {

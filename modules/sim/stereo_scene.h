@@ -51,7 +51,15 @@ struct SceneSpec {
   vision::StereoRig rig;
 
   // YAML scene file (see config/scenes/); throws mca::ConfigError with file and line.
+  // Numbers must be finite and in sane ranges; sizes are bounded (check_size).
   static SceneSpec load(const std::string& path);
+  // Limits of a scene: a side of at most kMaxSide px, at most kMaxRays rays per image
+  // (width x height x supersampling^2), kMaxObjects objects of kMaxPolygonPoints points.
+  static constexpr int kMaxSide = 4096;
+  static constexpr double kMaxRays = 64e6;
+  static constexpr size_t kMaxObjects = 100, kMaxPolygonPoints = 1000;
+  // "" when a head of this size can be rendered, else why not.
+  static std::string check_size(cv::Size size, int supersampling);
 };
 
 class StereoScene {
