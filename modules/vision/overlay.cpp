@@ -34,6 +34,7 @@ class Overlay : public Module {
 
   SoElement written{this, "written", "", 0, "PNG files written"};
   SoElement skipped{this, "skipped", "", 0, "frames skipped while writing"};
+  SoElement write_failures{this, "write_failures", "", 0, "PNG files that could not be written (read-only or full folder)"};
 
   void configure() override {
     dir_ = output_dir();
@@ -50,6 +51,7 @@ class Overlay : public Module {
     writer_ = std::thread([this] { write_loop(); });
   }
   void sense() override {
+    write_failures.set(double(failures_.load(std::memory_order_relaxed)));
     auto m = matches.read();
     auto g = grasps.read();
     uint64_t frame = m ? m->frame : (g ? g->frame : 0);
@@ -60,8 +62,8 @@ class Overlay : public Module {
     if (n == 0 || (seen_ - 1) % uint64_t(n) != 0) return;  // 0: only the last frame, at stop()
     if (simulated_clock()) {  // virtual time: write now, so that no frame depends on the disk's speed
       draw(canvas_[0], frame);
-      write(canvas_[0], frame);
-      written.set(written() + 1);
+      if (write(canvas_[0], frame)) written.set(written() + 1);
+      write_failures.set(double(failures_.load(std::memory_order_relaxed)));
       return;
     }
     if (pending_.load(std::memory_order_acquire) >= 0) {  // the writer is still busy
@@ -86,8 +88,9 @@ class Overlay : public Module {
     if (last_frame_) {
       cv::Mat last;
       draw(last, last_frame_);
-      cv::imwrite((fs::path(dir_) / "overlay_last.png").string(), last);
+      if (!last.empty()) save(last, (fs::path(dir_) / "overlay_last.png").string());
     }
+    write_failures.set(double(failures_.load(std::memory_order_relaxed)));
   }
 
  private:
@@ -105,10 +108,28 @@ class Overlay : public Module {
     }
   }
 
-  void write(const cv::Mat& canvas, uint64_t frame) {
+  bool write(const cv::Mat& canvas, uint64_t frame) {
+    if (canvas.empty()) return false;
     char name[64];
     std::snprintf(name, sizeof name, "overlay_%06llu.png", (unsigned long long)frame);
-    cv::imwrite((fs::path(dir_) / name).string(), canvas);
+    return save(canvas, (fs::path(dir_) / name).string());
+  }
+  // Writes one PNG; a failure (read-only or full folder, a directory in the way) is counted
+  // in write_failures and said once on stderr with the path.
+  bool save(const cv::Mat& canvas, const std::string& path) {
+    bool ok = false;
+    std::string why;
+    try {
+      ok = cv::imwrite(path, canvas);
+    } catch (const cv::Exception& e) {
+      why = e.what();
+    }
+    if (ok) return true;
+    failures_.fetch_add(1, std::memory_order_relaxed);
+    if (!warned_.exchange(true))
+      std::fprintf(stderr, "%s: cannot write the overlay '%s'%s%s (further failures are counted in write_failures)\n",
+                   this->path().c_str(), path.c_str(), why.empty() ? "" : ": ", why.c_str());
+    return false;
   }
 
   void draw(cv::Mat& canvas, uint64_t frame) {
@@ -146,8 +167,8 @@ class Overlay : public Module {
         if (b.k == 3) cv::line(L, P(b.points[i]), P(b.focus), cv::Scalar(0, 0, 255), 1, cv::LINE_AA, sh);
         if (has_rig_) {  // L_r = F G_l (eq. 11), in undistorted coordinates
           cv::Vec3d l = rig_.line_in_right(rig_.undistort_left(b.points[i]));
-          if (std::abs(l[1]) > 1e-9) {
-            cv::Point2d a(0, -l[2] / l[1]), c(W - 1, -(l[0] * (W - 1) + l[2]) / l[1]);
+          cv::Point2d a(0, -l[2] / l[1]), c(W - 1, -(l[0] * (W - 1) + l[2]) / l[1]);
+          if (std::abs(l[1]) > 1e-9 && std::abs(a.y) < 1e6 && std::abs(c.y) < 1e6) {  // finite and drawable
             cv::line(R, P(a), P(c), cv::Scalar(255, 255, 0), 1, cv::LINE_AA, sh);
           }
         }
@@ -173,6 +194,8 @@ class Overlay : public Module {
   std::condition_variable wake_;
   bool stop_ = false;
   uint64_t last_frame_ = 0, seen_ = 0;
+  std::atomic<uint64_t> failures_{0};
+  std::atomic<bool> warned_{false};
 };
 
 }  // namespace mca::vision
