@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "mca/config.h"
 #include "sim/stereo_scene.h"
+#include "vision/input_limits.h"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -36,9 +37,16 @@ int render_scene(int argc, char** argv) {
     std::cerr << "mca render-scene: give a scene file and --out DIR and/or --write-rig FILE\n";
     return 2;
   }
-  if (frames < 1) {
-    std::cerr << "mca render-scene: --frames must be >= 1\n";
+  if (frames < 1 || frames > 10000) {
+    std::cerr << "mca render-scene: --frames must be in 1..10000\n";
     return 2;
+  }
+  if (vm.count("noise")) {
+    std::string why = vision::check_number(noise, 0, 255);
+    if (!why.empty()) {
+      std::cerr << "mca render-scene: --noise " << noise << " " << why << " (grey levels)\n";
+      return 2;
+    }
   }
   return guarded("mca render-scene", [&] {
     sim::SceneSpec spec = sim::SceneSpec::load(scene);
@@ -46,7 +54,11 @@ int render_scene(int argc, char** argv) {
       spec.rig = vision::StereoRig::load(rig);
       spec.use_rig = true;
     }
-    if (noise >= 0) spec.noise_sigma = noise;
+    if (vm.count("noise")) spec.noise_sigma = noise;
+    if (!write_rig.empty()) {
+      std::string why = vision::check_output_file(write_rig, "the calibration");
+      if (!why.empty()) throw std::runtime_error(why);
+    }
     std::cerr << "rendering " << spec.head.size.width << "x" << spec.head.size.height << " x2 with "
               << spec.supersampling * spec.supersampling << " rays per pixel ...\n";
     sim::StereoScene s(spec);
@@ -55,16 +67,28 @@ int render_scene(int argc, char** argv) {
       std::cerr << "wrote " << write_rig << "\n";
     }
     if (!out.empty()) {
-      fs::create_directories(out);
+      std::error_code ec;
+      fs::create_directories(out, ec);
+      if (ec || !fs::is_directory(out))
+        throw std::runtime_error("cannot create the output folder '" + out + "'" + (ec ? ": " + ec.message() : ": not a folder"));
       cv::Mat l, r;
       for (int i = 0; i < frames; ++i) {
         s.frame(l, r, uint64_t(i));
         char a[32], b[32];
         std::snprintf(a, sizeof a, "left_%02d.png", i + 1);
         std::snprintf(b, sizeof b, "right_%02d.png", i + 1);
-        if (!cv::imwrite((fs::path(out) / a).string(), l) || !cv::imwrite((fs::path(out) / b).string(), r)) {
-          std::cerr << "mca render-scene: cannot write into '" << out << "'\n";
-          return 1;
+        for (const auto& [name, img] : {std::pair<const char*, const cv::Mat*>{a, &l}, {b, &r}}) {
+          const std::string path = (fs::path(out) / name).string();
+          bool ok = vision::check_output_file(path, "").empty();
+          try {
+            ok = ok && cv::imwrite(path, *img);
+          } catch (const cv::Exception&) {
+            ok = false;
+          }
+          if (!ok) {
+            std::cerr << "mca render-scene: cannot write '" << path << "' (read-only or full folder?)\n";
+            return 1;
+          }
         }
         std::cerr << "pair " << i + 1 << "/" << frames << "\n";
       }

@@ -14,6 +14,7 @@
 
 #include "commands.h"
 #include "mca/config.h"
+#include "vision/input_limits.h"
 #include "vision/stereo_matcher.h"
 
 namespace po = boost::program_options;
@@ -23,11 +24,27 @@ namespace mca::tool {
 
 namespace {
 
+// An image with the limits of vision/input_limits.h: a regular file, a bounded size read
+// from the header before decoding.
 cv::Mat read_gray(const std::string& path) {
-  if (!fs::exists(path)) throw std::runtime_error("image '" + path + "' does not exist");
-  cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw std::runtime_error("image '" + path + "' cannot be read as an image");
+  std::string why;
+  cv::Mat m = vision::read_image(path, cv::IMREAD_GRAYSCALE, why);
+  if (m.empty()) throw std::runtime_error(why);
   return m;
+}
+
+// A numeric option: finite and in [lo, hi], else "CMD: --NAME VALUE is not a number" (false).
+bool check_option(const char* cmd, const char* name, double v, double lo, double hi) {
+  std::string why = vision::check_number(v, lo, hi);
+  if (why.empty()) return true;
+  std::cerr << cmd << ": --" << name << " " << v << " " << why << "\n";
+  return false;
+}
+
+// Output files must not be FIFOs (the writer would block) or directories.
+void check_output(const std::string& path, const std::string& what) {
+  std::string why = vision::check_output_file(path, what);
+  if (!why.empty()) throw std::runtime_error(why);
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -41,17 +58,21 @@ double quantile(std::vector<double> v, double q) {
 bool parse_depth_range(const std::string& depth, vision::MatchParams& p) {
   size_t c = depth.find(':');
   char* end = nullptr;
-  if (c != std::string::npos) {
-    p.zmin = std::strtod(depth.c_str(), &end);
-    p.zmax = std::strtod(depth.c_str() + c + 1, &end);
-  }
-  return !(c == std::string::npos || !(p.zmin > 0) || !(p.zmax > p.zmin) || *end != '\0');
+  if (c == std::string::npos || c == 0) return false;
+  p.zmin = std::strtod(depth.c_str(), &end);
+  if (end != depth.c_str() + c) return false;
+  p.zmax = std::strtod(depth.c_str() + c + 1, &end);
+  if (*end != '\0' || end == depth.c_str() + c + 1) return false;
+  // finite (no nan, inf) and at most 10 km
+  return p.zmin > 0 && p.zmax > p.zmin && p.zmax <= 1e4;
 }
 
 // The points of a points file: one 'u v' (or 'u, v') per line, '#' comments, each inside
 // the left image.
 std::vector<cv::Point2d> read_points(const std::string& points, cv::Size image) {
   std::vector<cv::Point2d> pts;
+  std::string why = vision::check_input_file(points, vision::limits::kMaxTextFileBytes, "points file");
+  if (!why.empty()) throw std::runtime_error(why);
   std::ifstream in(points);
   if (!in) throw std::runtime_error("cannot read points file '" + points + "'");
   std::string line;
@@ -68,6 +89,8 @@ std::vector<cv::Point2d> read_points(const std::string& points, cv::Size image) 
     if (u < 0 || v < 0 || u > image.width - 1 || v > image.height - 1)
       throw std::runtime_error(points + ":" + std::to_string(n) + ": point (" + std::to_string(u) + ", " + std::to_string(v) +
                                ") is outside the " + std::to_string(image.width) + "x" + std::to_string(image.height) + " left image");
+    if (pts.size() >= vision::limits::kMaxPoints)
+      throw std::runtime_error(points + ": more than " + std::to_string(vision::limits::kMaxPoints) + " points");
     pts.emplace_back(u, v);
   }
   if (pts.empty()) throw std::runtime_error("points file '" + points + "' holds no point");
@@ -83,6 +106,22 @@ std::vector<cv::Point2d> detect_corners(const cv::Mat& image, int n) {
   for (auto& q : c) pts.emplace_back(q.x, q.y);
   std::cerr << "detected " << pts.size() << " corners\n";
   return pts;
+}
+
+// The pair must have one size, the calibration's when it gives one; without one, the
+// principal points must lie in or near the images.
+void check_images(const vision::StereoRig& rig, cv::Size l, cv::Size r, const std::string& left, const std::string& right) {
+  auto text = [](cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); };
+  if (l != r)
+    throw std::runtime_error("the left image '" + left + "' is " + text(l) + " but the right image '" + right + "' is " + text(r));
+  if (rig.image_size.width > 0 && rig.image_size != l)
+    throw std::runtime_error("the images are " + text(l) + " but the calibration is for " + text(rig.image_size) + " images");
+  for (const cv::Matx33d* K : {&rig.M1, &rig.M2}) {
+    const double cx = (*K)(0, 2), cy = (*K)(1, 2);
+    if (cx < -0.5 * l.width || cx > 1.5 * l.width || cy < -0.5 * l.height || cy > 1.5 * l.height)
+      throw std::runtime_error("the calibration's principal point (" + std::to_string(cx) + ", " + std::to_string(cy) +
+                               ") is far outside the " + text(l) + " images");
+  }
 }
 
 // Matches every point in window mode, writes a CSV row per point in input order and prints
@@ -140,10 +179,15 @@ int stereo_match(int argc, char** argv) {
     std::cerr << cmd << ": need --calib, --left, --right, --csv and one of --points FILE or --detect N\n";
     return 2;
   }
-  if (window < 3 || window % 2 == 0) {
-    std::cerr << cmd << ": --window must be odd and >= 3\n";
+  if (window < 3 || window % 2 == 0 || window > vision::limits::kMaxWindowPx) {
+    std::cerr << cmd << ": --window must be odd, >= 3 and <= " << vision::limits::kMaxWindowPx << "\n";
     return 2;
   }
+  if (detect > 100000) {
+    std::cerr << cmd << ": --detect " << detect << " is too large (at most 100000 corners)\n";
+    return 2;
+  }
+  if (!check_option(cmd, "threshold", threshold, 0, 1e4) || !check_option(cmd, "min-score", min_score, -1, 1)) return 2;
   vision::MatchParams p;
   p.mode = vision::MatchMode::kWindow;
   p.window_px = window;
@@ -157,7 +201,9 @@ int stereo_match(int argc, char** argv) {
   return guarded(cmd, [&] {
     vision::StereoMatcher m;
     m.set_rig(vision::load_calibration(calib));
+    check_output(csv, "the CSV file");
     cv::Mat L = read_gray(left), R = read_gray(right);
+    check_images(m.rig(), L.size(), R.size(), left, right);
     const std::vector<cv::Point2d> pts = points.empty() ? detect_corners(L, detect) : read_points(points, L.size());
     match_points(m, L, R, pts, p, csv);
     return 0;
@@ -173,14 +219,34 @@ std::vector<std::string> glob_files(const std::string& pattern) {
   std::string name = p.filename().string();
   std::vector<std::string> out;
   if (!fs::is_directory(dir)) return out;
-  std::function<bool(const char*, const char*)> match = [&](const char* pat, const char* s) -> bool {
-    if (!*pat) return !*s;
-    if (*pat == '*') return match(pat + 1, s) || (*s && match(pat, s + 1));
-    if (*pat == '?') return *s && match(pat + 1, s + 1);
-    return *pat == *s && match(pat + 1, s + 1);
+  // '*' and '?' with one backtracking point: linear in the name, whatever the pattern
+  auto match = [](const char* pat, const char* s) {
+    const char *star = nullptr, *resume = nullptr;
+    while (*s) {
+      if (*pat == '?' || (*pat && *pat != '*' && *pat == *s)) {
+        ++pat, ++s;
+      } else if (*pat == '*') {
+        star = pat++;
+        resume = s;
+      } else if (star) {
+        pat = star + 1;
+        s = ++resume;
+      } else {
+        return false;
+      }
+    }
+    while (*pat == '*') ++pat;
+    return !*pat;
   };
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && match(name.c_str(), e.path().filename().string().c_str())) out.push_back(e.path().string());
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const auto& e = *it;
+    if (!match(name.c_str(), e.path().filename().string().c_str())) continue;
+    if (out.size() >= vision::limits::kMaxListEntries)
+      throw std::runtime_error("the glob '" + pattern + "' matches more than " + std::to_string(vision::limits::kMaxListEntries) + " files");
+    out.push_back(e.path().string());  // not only regular files: those are rejected by name below
+  }
+  if (ec) throw std::runtime_error("cannot list '" + dir.string() + "': " + ec.message());
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -191,14 +257,29 @@ std::vector<std::pair<std::string, std::string>> read_list(const std::string& fi
   std::vector<std::pair<std::string, std::string>> pairs;
   fs::path base = fs::path(file).parent_path();
   auto full = [&](const std::string& n) { return fs::path(n).is_absolute() ? n : (base / n).string(); };
+  std::string why = vision::check_input_file(file, vision::limits::kMaxTextFileBytes, "image list");
+  if (!why.empty()) throw std::runtime_error(why);
+  auto bound = [&](size_t n) {
+    if (n > vision::limits::kMaxListEntries)
+      throw std::runtime_error(file + ": more than " + std::to_string(vision::limits::kMaxListEntries) + " images");
+  };
   std::string ext = fs::path(file).extension().string();
   if (ext == ".xml" || ext == ".yml" || ext == ".yaml") {
-    cv::FileStorage fs(file, cv::FileStorage::READ);
+    cv::FileStorage fs;
+    try {
+      fs.open(file, cv::FileStorage::READ);
+    } catch (const cv::Exception& e) {
+      throw std::runtime_error("cannot parse image list '" + file + "': " + e.what());
+    }
     if (!fs.isOpened()) throw std::runtime_error("cannot read image list '" + file + "'");
     cv::FileNode n = fs.getFirstTopLevelNode();
     if (n.type() != cv::FileNode::SEQ) throw std::runtime_error(file + ": expected a sequence of file names (<imagelist>)");
+    bound(n.size());
     std::vector<std::string> names;
-    for (auto it = n.begin(); it != n.end(); ++it) names.push_back(std::string(*it));
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!(*it).isString()) throw std::runtime_error(file + ": expected a sequence of file names (<imagelist>)");
+      names.push_back(std::string(*it));
+    }
     if (names.size() % 2) throw std::runtime_error(file + ": an odd number of images; expected left, right pairs");
     for (size_t i = 0; i < names.size(); i += 2) pairs.emplace_back(full(names[i]), full(names[i + 1]));
   } else {
@@ -211,17 +292,20 @@ std::vector<std::pair<std::string, std::string>> read_list(const std::string& fi
       std::string a, b;
       if (!(ss >> a >> b)) throw std::runtime_error(file + ":" + std::to_string(k) + ": expected 'left right' image names");
       pairs.emplace_back(full(a), full(b));
+      bound(2 * pairs.size());
     }
   }
   return pairs;
 }
 
-// --board "9x6": inner corners per row x column, both at least 2.
+// --board "9x6": inner corners per row x column, both in 2..kMaxBoardSide.
+constexpr int kMaxBoardSide = 100;
 bool parse_board(const std::string& text, cv::Size& board) {
   int a = 0, b = 0;
   char x = 0;
   std::istringstream ss(text);
-  if (!(ss >> a >> x >> b) || x != 'x' || a < 2 || b < 2) return false;
+  if (!(ss >> a >> x >> b) || x != 'x' || a < 2 || b < 2 || a > kMaxBoardSide || b > kMaxBoardSide) return false;
+  if (ss >> std::ws, !ss.eof()) return false;
   board = cv::Size(a, b);
   return true;
 }
@@ -266,8 +350,9 @@ BoardViews find_boards(const std::vector<std::pair<std::string, std::string>>& p
     for (int s = 0; s < 2 && why.empty(); ++s) {
       const std::string& f = s ? pairs[k].second : pairs[k].first;
       cv::Mat img;
+      std::string error;
       if (!fs::exists(f)) why = std::string(s ? "right" : "left") + " image does not exist";
-      else if ((img = cv::imread(f, cv::IMREAD_GRAYSCALE)).empty()) why = std::string(s ? "right" : "left") + " image unreadable";
+      else if ((img = vision::read_image(f, cv::IMREAD_GRAYSCALE, error)).empty()) why = std::string(s ? "right" : "left") + ": " + error;
       else if (!v.size.empty() && img.size() != v.size) why = "image size differs from the first pair's";
       else if (!cv::findChessboardCorners(img, board, c[s], cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
         why = std::string(s ? "right" : "left") + ": no " + board_text + " chessboard found";
@@ -387,9 +472,10 @@ int calibrate(int argc, char** argv) {
   }
   cv::Size board;
   if (!parse_board(board_text, board)) {
-    std::cerr << cmd << ": --board must look like 9x6 (inner corners), got '" << board_text << "'\n";
+    std::cerr << cmd << ": --board must look like 9x6 (inner corners, 2 to " << kMaxBoardSide << " a side), got '" << board_text << "'\n";
     return 2;
   }
+  if (!check_option(cmd, "square", square, -1e15, 1e4) || !check_option(cmd, "threshold", threshold, 0, 1e4)) return 2;
   if (!(square > 0)) {
     std::cerr << cmd << ": --square must be > 0\n";
     return 2;
@@ -399,6 +485,7 @@ int calibrate(int argc, char** argv) {
     return 2;
   }
   return guarded(cmd, [&] {
+    check_output(out, "the calibration");
     const BoardViews views = find_boards(image_pairs(list, left_glob, right_glob), board, square, board_text);
     const Calibration c = calibrate_pair(views);
     c.rig.save(out);
