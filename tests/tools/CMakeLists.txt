@@ -4,7 +4,7 @@ foreach(p dup_a dup_b throwing)
   target_link_libraries(mca_test_plugin_${p} PRIVATE mcakit::framework)
 endforeach()
 
-add_executable(tools_tests test_mca_cli.cpp test_vision_cli.cpp test_boundary.cpp)
+add_executable(tools_tests test_mca_cli.cpp test_vision_cli.cpp test_boundary.cpp test_hostile_vision.cpp)
 target_link_libraries(tools_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
                                                MCA_GRASP_PART="$<TARGET_FILE:grasp_part>" MCA_DSACON_SIM="$<TARGET_FILE:dsacon32_sim>"
