@@ -24,4 +24,14 @@ inline Result run(const std::string& cmd) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+// A shell prefix that bounds a child's memory to `kb` KiB: `ulimit -v` normally; under
+// AddressSanitizer, which reserves terabytes of address space, ASan's own RSS limit.
+inline std::string memory_limit(size_t kb) {
+#if defined(__SANITIZE_ADDRESS__)
+  return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=" + std::to_string(kb / 1024) + " ";
+#else
+  return "ulimit -v " + std::to_string(kb) + "; ";
+#endif
+}
+
 }  // namespace mca::test

@@ -107,7 +107,7 @@ class HostileVisionCli : public testing::Test {
   void campaign(const std::vector<Case>& cases) {
     for (const Case& c : cases) {
       const auto t0 = std::chrono::steady_clock::now();
-      auto r = mca::test::run("ulimit -v " + std::to_string(kMemoryKb) + "; timeout -k 2 " + std::to_string(kTimeoutS) + " " + kMca + " " +
+      auto r = mca::test::run(mca::test::memory_limit(kMemoryKb) + "timeout -k 2 " + std::to_string(kTimeoutS) + " " + kMca + " " +
                               c.args + " < /dev/null");
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       EXPECT_TRUE(r.code == 1 || r.code == 2) << "mca " << c.args << "\nexit " << r.code << " after " << s << " s:\n" << r.out;
