@@ -4,7 +4,10 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -13,6 +16,8 @@
 #include "mca/group.h"
 
 namespace mca {
+
+static_assert(sizeof(std::atomic<int>) == sizeof(int), "the futex word is an atomic<int>");
 
 Loop::Loop(std::string name, LoopConfig config) : name_(std::move(name)), config_(std::move(config)) {
   ctx_.period = config_.period;
@@ -45,10 +50,38 @@ static timespec to_timespec(TimePoint t) {
 
 void Loop::start_thread(bool realtime, std::string* rt_warning) {
   stop_.store(false);
+  wake_.store(0);
   started_.store(0);
   thread_ = std::thread([this, realtime] { thread_main(realtime); });
   while (started_.load() == 0) std::this_thread::yield();
   if (rt_warning && !rt_problem_.empty()) *rt_warning = rt_problem_;
+}
+
+// The wait for the next period: FUTEX_WAIT_BITSET with an absolute CLOCK_MONOTONIC timeout
+// is the same hrtimer sleep as clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) (timer slack
+// included), but request_stop() can end it at once: it sets the futex word and wakes it.
+// A stop that comes between the check of the flag and the wait is not lost: the kernel
+// compares the word before sleeping. Returns false when a stop was requested.
+bool Loop::wait_until(TimePoint t) {
+  const timespec ts = to_timespec(t);
+  for (;;) {
+    if (wake_.load(std::memory_order_acquire) != 0) return false;
+    long rc = syscall(SYS_futex, reinterpret_cast<int*>(&wake_), FUTEX_WAIT_BITSET | FUTEX_PRIVATE_FLAG, 0, &ts,
+                      nullptr, FUTEX_BITSET_MATCH_ANY);
+    if (rc == 0 || errno == EINTR) continue;  // woken (spuriously, or by request_stop: the check above) or a signal
+    if (errno == ETIMEDOUT) return true;
+    if (errno == EAGAIN) return false;         // the word changed: a stop
+    // (ENOSYS and the like: fall back to the plain sleep)
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    return true;
+  }
+}
+
+void Loop::request_stop() {
+  stop_.store(true);
+  wake_.store(1, std::memory_order_release);
+  syscall(SYS_futex, reinterpret_cast<int*>(&wake_), FUTEX_WAKE | FUTEX_PRIVATE_FLAG, 1, nullptr, nullptr, 0);
 }
 
 void Loop::join() {
@@ -80,9 +113,7 @@ void Loop::thread_main(bool realtime) {
   const int64_t period = config_.period.count();
   TimePoint next = monotonic_now() + Duration(period);
   while (!stop_.load(std::memory_order_relaxed)) {
-    timespec ts = to_timespec(next);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
+    if (!wait_until(next)) break;  // stopped while waiting: at once, not after the period
     TimePoint woke = monotonic_now();
     stats_.wakeup.record((woke - next).count());
     run_cycle(next);

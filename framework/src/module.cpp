@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <ostream>
 
 #include "mca/edge.h"
 #include "mca/group.h"
@@ -57,13 +58,42 @@ void Module::freeze_vectors() {
   for (auto& v : vec_) v.freeze();
 }
 
+namespace {
+std::atomic<uint64_t> g_fault_reports{0};
+}
+
+uint64_t fault_report_generation() { return g_fault_reports.load(std::memory_order_acquire); }
+
+void FaultText::assign(const char* s) {
+  size_t i = 0;
+  if (s)
+    for (; i + 1 < kCapacity && s[i]; ++i) text[i] = s[i];
+  text[i] = 0;
+}
+
+std::ostream& operator<<(std::ostream& os, const FaultText& t) { return os << t.text; }
+
+// On the loop thread: counters and fixed buffers only - no allocation, no I/O. The message
+// is printed later by print_fault_report() on a thread that is not real time.
 void Module::record_fault(bool sense_phase, const char* what) {
   ++stats_.faults;
-  stats_.last_fault = what;  // fault path: the exception allocated already
-  uint64_t n = stats_.faults;
-  if ((n & (n - 1)) == 0)  // report the 1st, 2nd, 4th, 8th, ... fault
-    std::fprintf(stderr, "mca: module fault #%llu in %s.%s() [%s]: %s\n", (unsigned long long)n,
-                 path_.c_str(), sense_phase ? "sense" : "control", type_name_.c_str(), what);
+  stats_.last_fault.assign(what);
+  const uint64_t n = stats_.faults;
+  if ((n & (n - 1)) == 0 && report_.full.load(std::memory_order_acquire) == 0) {  // the 1st, 2nd, 4th, 8th, ...
+    report_.number = n;
+    report_.sense = sense_phase;
+    report_.text.assign(what);
+    report_.full.store(1, std::memory_order_release);
+    g_fault_reports.fetch_add(1, std::memory_order_release);
+  }
+}
+
+bool Module::print_fault_report() {
+  if (report_.full.load(std::memory_order_acquire) == 0) return false;
+  std::fprintf(stderr, "mca: module fault #%llu in %s.%s() [%s]: %s\n", (unsigned long long)report_.number,
+               path_.c_str(), report_.sense ? "sense" : "control", type_name_.c_str(), report_.text.c_str());
+  report_.full.store(0, std::memory_order_release);
+  return true;
 }
 
 void Module::record_current_fault(bool sense_phase) {

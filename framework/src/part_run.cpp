@@ -1,5 +1,6 @@
 // Running: start/stop with each module's hooks, real-time setup (mlockall, the loop
-// threads, blocked SIGINT/SIGTERM), the simulated-clock scheduler and waiting for a signal.
+// threads, blocked SIGINT/SIGTERM/SIGHUP), the simulated-clock scheduler, waiting for a
+// signal, and printing module faults off the loop threads.
 #include <pthread.h>
 #include <sys/mman.h>
 
@@ -16,17 +17,54 @@ namespace mca {
 using detail::describe;
 using detail::visit;
 
+sigset_t Part::stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
+  return set;
+}
+
+void Part::print_fault_reports() {
+  const uint64_t gen = fault_report_generation();
+  if (gen == fault_reports_seen_) return;
+  fault_reports_seen_ = gen;
+  for (Module* m : modules_) m->print_fault_report();
+}
+
 void Part::start() {
   if (running_) return;
   build();
+  rt_warning_.clear();
+  modules_.clear();
+  std::string io_modules;
   visit(root_, [&](Module& m) {
     for (int k = 0; k < kVectorKinds; ++k) m.vec(VectorKind(k)).mark_changed();  // first cycle propagates all
+    if (&m == &root_) return;
+    modules_.push_back(&m);
+    if (sim_clock_ && m.needs_real_time_io()) io_modules += (io_modules.empty() ? "" : ", ") + describe(m);
   });
+  if (!io_modules.empty())
+    rt_warning_ += io_modules + (io_modules.find(", ") == std::string::npos ? " does" : " do") +
+                   " real-time I/O: under the simulated clock it sees only what its device delivers in real time "
+                   "while the part runs (possibly nothing). ";
+  fault_reports_seen_ = ~uint64_t(0);
+  if (!sim_clock_) {
+    // Before any module starts a thread: every thread made from here on (loops, module I/O)
+    // inherits the blocked stop signals, and only the thread that waits for them takes them.
+    sigset_t set = stop_signals();
+    mask_saved_ = pthread_sigmask(SIG_BLOCK, &set, &saved_mask_) == 0;
+  }
   visit(root_, [&](Module& m) {
     if (&m == &root_) return;
     try {
       m.start();
     } catch (const std::exception& e) {
+      if (mask_saved_) {
+        pthread_sigmask(SIG_SETMASK, &saved_mask_, nullptr);
+        mask_saved_ = false;
+      }
       throw std::runtime_error(describe(m) + ": start() failed: " + e.what());
     }
   });
@@ -37,12 +75,7 @@ void Part::start() {
     return;
   }
   if (realtime_ && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    rt_warning_ = std::string("mlockall not permitted (") + std::strerror(errno) + "); memory may be paged. ";
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  mask_saved_ = pthread_sigmask(SIG_BLOCK, &set, &saved_mask_) == 0;
+    rt_warning_ += std::string("mlockall not permitted (") + std::strerror(errno) + "); memory may be paged. ";
   for (auto& l : loops_) {
     std::string w;
     l->start_thread(realtime_, &w);
@@ -55,6 +88,7 @@ void Part::stop() {
   for (auto& l : loops_) l->request_stop();
   for (auto& l : loops_) l->join();
   running_ = false;
+  print_fault_reports();
   std::vector<Module*> all;
   visit(root_, [&](Module& m) {
     if (&m != &root_) all.push_back(&m);
@@ -78,8 +112,10 @@ void Part::run_for(Duration d) {
   if (!running_) start();
   if (!sim_clock_) {
     TimePoint end = monotonic_now() + d;
-    while (monotonic_now() < end && !any_loop_faulted())
+    while (monotonic_now() < end && !any_loop_faulted()) {
       std::this_thread::sleep_for(std::min<Duration>(end - monotonic_now(), std::chrono::milliseconds(20)));
+      print_fault_reports();
+    }
     return;
   }
   const TimePoint end = sim_now_ + d;
@@ -95,6 +131,7 @@ void Part::run_for(Duration d) {
     sim_now_ = sim_next_[size_t(best)];
     loops_[size_t(best)]->run_cycle(sim_now_);
     sim_next_[size_t(best)] += loops_[size_t(best)]->config().period;
+    print_fault_reports();  // one atomic load unless a module faulted
   }
   sim_now_ = end;
 }
@@ -105,24 +142,27 @@ bool Part::any_loop_faulted() const {
   return false;
 }
 
-bool Part::run_until_signal(Duration limit) {
+bool Part::run_until_signal(Duration limit, int* signal) {
+  if (signal) *signal = 0;
   if (!running_) start();
   if (sim_clock_) {
     run_for(limit);
     return true;
   }
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
+  const sigset_t set = stop_signals();
   const TimePoint deadline = limit > Duration(0) ? monotonic_now() + limit : TimePoint::max();
   for (;;) {
+    print_fault_reports();
     if (any_loop_faulted()) return false;
     TimePoint now = monotonic_now();
     if (now >= deadline) return true;
     Duration wait = std::min<Duration>(deadline - now, std::chrono::milliseconds(50));
     timespec ts{time_t(wait.count() / 1000000000LL), long(wait.count() % 1000000000LL)};
-    if (sigtimedwait(&set, nullptr, &ts) > 0) return true;
+    int sig = sigtimedwait(&set, nullptr, &ts);
+    if (sig > 0) {
+      if (signal) *signal = sig;
+      return true;
+    }
   }
 }
 

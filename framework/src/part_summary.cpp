@@ -1,5 +1,5 @@
 // The end-of-run summary: per loop cycles, overruns and wake-up latency; per module hook
-// times and faults; dropped blackboard writes; the real-time warning.
+// times and faults; the modules' I/O health; dropped blackboard writes; the start warnings.
 #include <functional>
 #include <iomanip>
 #include <ostream>
@@ -52,6 +52,21 @@ void Part::print_summary(std::ostream& out) const {
     if (s.faults) out << "    last fault: " << s.last_fault << "\n";
   };
   row(root_);
+  // I/O health: drivers' link counters, writers' failed writes (Module::health)
+  bool health_header = false;
+  std::function<void(const Module&)> health = [&](const Module& m) {
+    if (auto* g = dynamic_cast<const Group*>(&m)) {
+      for (const auto& c : g->children()) health(*c);
+      return;
+    }
+    std::ostringstream h;
+    m.health(h);
+    if (h.str().empty()) return;
+    if (!health_header) out << "i/o health:\n";
+    health_header = true;
+    out << "  " << m.path() << ": " << h.str() << "\n";
+  };
+  health(root_);
   for (const auto& kv : boards_)
     if (kv.second->dropped_writes())
       out << "blackboard '" << kv.first << "': " << kv.second->dropped_writes() << " writes dropped (readers held every slot)\n";

@@ -107,3 +107,47 @@ TEST(Allocation, FiftyModuleGraphCyclesWithoutHeapAllocation) {
   EXPECT_EQ(during, 0u) << "heap allocations during 1000 cycles";
   EXPECT_GT(static_cast<ImgReader&>(part.get("b.r1")).sum, 0.0);
 }
+
+namespace {
+// Throws every cycle: a short message during the warm-up, a longer one later (a module that
+// fails differently later). The exceptions are copies of prebuilt ones, whose message strings
+// are shared, so the throw itself calls no operator new; __cxa_allocate_exception takes the
+// exception object from malloc, which this counter does not see.
+class Faulting : public Module {
+ public:
+  SoElement x{this, "x"};
+  bool long_message = false;
+  void sense() override {
+    static const std::runtime_error short_error("short");
+    static const std::runtime_error long_error(
+        "a much longer message than the one before: the sensor cable is unplugged and the I/O thread reports "
+        "nothing but timeouts since");
+    x.set(double(cycle()));
+    if (long_message) throw long_error;
+    throw short_error;
+  }
+};
+}  // namespace
+
+// The fault path on the loop thread - catching, counting, keeping the message, queueing the
+// report - allocates nothing; the report is printed by the thread that runs the part.
+TEST(Allocation, AFaultingModuleCyclesWithoutHeapAllocation) {
+  Part part("alloc");
+  part.add_loop("fast", LoopConfig{milliseconds(1)});
+  Group& a = part.add_group("a", "fast");
+  auto& bad = a.add<Faulting>("bad");
+  a.add<Pass>("after", nullptr, 1, 1.0, false);
+  a.connect("bad.so", "after.si");
+  part.use_sim_clock(true);
+  part.build();
+  part.start();
+  part.run_for(milliseconds(100));  // warm-up, 100 faults
+  bad.long_message = true;
+  test::start_counting_allocations();
+  part.run_for(milliseconds(1000));  // 1000 faults, with a message longer than any before
+  uint64_t during = test::stop_counting_allocations();
+  part.stop();
+  EXPECT_EQ(bad.stats().faults, 1100u);
+  EXPECT_EQ(during, 0u) << "heap allocations during 1000 faulting cycles";
+  EXPECT_NE(bad.stats().last_fault.find("the sensor cable is unplugged"), std::string::npos) << bad.stats().last_fault;
+}

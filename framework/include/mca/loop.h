@@ -3,7 +3,8 @@
 //   2. take the newest values of incoming cross-loop mailboxes,
 //   3. sense phase of every group, 4. control phase of every group,
 //   5. hand a snapshot to observers (lossy, lock-free), 6. update statistics.
-// Real clock: absolute waits with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME). A cycle
+// Real clock: absolute waits on CLOCK_MONOTONIC (a futex wait with an absolute timeout: the
+// same timer as clock_nanosleep(TIMER_ABSTIME), but request_stop() ends it at once). A cycle
 // that ends after the next period began is an overrun: counted, its lateness recorded, and
 // the missed periods skipped (no burst catch-up). Optionally the loop faults after N
 // consecutive overruns. Simulated clock: the part calls run_cycle() in virtual time.
@@ -84,12 +85,15 @@ class Loop {
   // Real clock. start_thread() returns once the thread runs; rt_warning receives one line
   // if SCHED_FIFO / affinity were requested but not permitted.
   void start_thread(bool realtime, std::string* rt_warning);
-  void request_stop() { stop_.store(true); }  // any thread; the loop ends after its current cycle
+  // Any thread; the loop ends after its current cycle, or at once while it waits for the next
+  // period (however long the period is).
+  void request_stop();
   void join();                                 // waits for the thread after request_stop()
   bool running() const { return thread_.joinable(); }
 
  private:
   void thread_main(bool realtime);
+  bool wait_until(TimePoint t);  // false: a stop was requested
 
   std::string name_;
   LoopConfig config_;
@@ -101,6 +105,7 @@ class Loop {
   CommandQueue commands_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
+  std::atomic<int> wake_{0};  // the futex word of the wait: 1 after request_stop()
   std::atomic<bool> faulted_{false};
   std::atomic<int> started_{0};
   std::string rt_problem_;

@@ -18,6 +18,7 @@
 // (mca/registry.h). Unless marked otherwise, members are for configuration time and tools,
 // not for sense()/control().
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -51,11 +52,38 @@ struct HookStats {           // (every hook runs once per cycle of its loop)
   int64_t max_ns = 0;
 };
 
+// The message of a fault, in fixed storage: recording it on the loop thread allocates nothing
+// (longer messages are cut).
+struct FaultText {
+  static constexpr size_t kCapacity = 200;
+  char text[kCapacity] = {};
+  void assign(const char* s);                       // real-time safe: copies, cuts, terminates
+  const char* c_str() const { return text; }
+  std::string str() const { return text; }
+  bool empty() const { return text[0] == 0; }
+  size_t find(std::string_view what) const { return std::string_view(text).find(what); }
+  bool operator==(std::string_view s) const { return std::string_view(text) == s; }
+  bool operator!=(std::string_view s) const { return !(*this == s); }
+};
+std::ostream& operator<<(std::ostream& os, const FaultText& t);
+
 struct ModuleStats {
   HookStats sense, control;  // durations of the timed sense()/control() calls
   uint64_t faults = 0;       // exceptions caught from sense()/control()
-  std::string last_fault;    // message of the most recent fault
+  FaultText last_fault;      // message of the most recent fault
 };
+
+// A fault waiting to be printed: the loop thread fills it (no allocation, no I/O) and a thread
+// that is not real time prints it (Part: the thread waiting in run_until_signal()/run_for(),
+// and stop()). One slot per module: a fault that finds it still full is counted, not printed.
+struct FaultReport {
+  std::atomic<int> full{0};
+  uint64_t number = 0;  // which fault this is (1st, 2nd, 4th, ...)
+  bool sense = true;
+  FaultText text;
+};
+// Incremented whenever any module fills its report slot: a cheap "anything to print?" check.
+uint64_t fault_report_generation();
 
 class Module {
  public:
@@ -110,6 +138,14 @@ class Module {
   virtual void stop() {}
   // Optional end-of-run report a part prints after its summary (e.g. a results table).
   virtual void report(std::ostream& /*out*/) const {}
+  // Optional I/O health for the summary, one line without the module's path, e.g.
+  // "frames 1200, crc errors 0, timeouts 1" (drivers: counters of the link; writers: failed
+  // writes). Called after the run, or from another thread while it runs (read atomics).
+  virtual void health(std::ostream& /*out*/) const {}
+  // True for a module that talks to real hardware or a device in real time (a driver with its
+  // own I/O thread): under the simulated clock it sees only what arrives in real time, so the
+  // part warns once at start.
+  virtual bool needs_real_time_io() const { return false; }
 
   // ---- introspection --------------------------------------------------------------------
   const std::vector<ParameterBase*>& parameters() const { return params_; }  // declaration order
@@ -132,6 +168,8 @@ class Module {
   inline void run_sense();
   inline void run_control();
   void freeze_vectors();
+  // Prints the pending fault report, if any, to stderr (not on the loop thread). True if it printed.
+  bool print_fault_report();
 
  protected:
   // Generic declaration of a whole vector (code whose layout is data, e.g. test mocks);
@@ -153,6 +191,7 @@ class Module {
   bool si_changed_ = false;
   bool ci_changed_ = false;
   ModuleStats stats_;
+  FaultReport report_;
   std::string name_, path_, type_name_;
   Group* parent_ = nullptr;
   std::vector<ParameterBase*> params_;

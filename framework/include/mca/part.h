@@ -69,9 +69,13 @@ class Part {
   void stop();
   bool running() const { return running_; }
   void run_for(Duration d);
-  // Real clock: runs until SIGINT/SIGTERM, a faulted loop, or `limit` (0 = none). Returns
-  // true when stopped by a signal or the limit, false when a loop faulted.
-  bool run_until_signal(Duration limit = Duration(0));
+  // Real clock: runs until SIGINT/SIGTERM/SIGHUP, a faulted loop, or `limit` (0 = none).
+  // Returns true when stopped by a signal or the limit, false when a loop faulted; `signal`
+  // (optional) receives the signal number, or 0. Module faults are printed from here.
+  bool run_until_signal(Duration limit = Duration(0), int* signal = nullptr);
+  // The signals a part stops on: SIGINT, SIGTERM, SIGHUP. start() blocks them in the calling
+  // thread before any module or loop thread exists, so only the waiting thread receives them.
+  static sigset_t stop_signals();
   TimePoint sim_now() const { return sim_now_; }
 
   // ---- interaction (any thread) --------------------------------------------------------
@@ -98,6 +102,8 @@ class Part {
   BlackboardBase* blackboard(const std::string& name) const;
   template <class T>
   Blackboard<T>& blackboard_as(const std::string& name) const;
+  // Warnings of start(), one line: real time not permitted, modules that need real I/O under
+  // the simulated clock.
   std::string rt_warning() const { return rt_warning_; }
   bool any_loop_faulted() const;
 
@@ -117,6 +123,7 @@ class Part {
   void bind_all();                // part_graph.cpp
   void resolve_edges(Group& g);   // part_graph.cpp
   void order_groups();            // part_order.cpp
+  void print_fault_reports();     // part_run.cpp: pending module fault reports, off the loop threads
   std::string loop_names() const;  // "fast, slow" for messages
 
   std::string name_;
@@ -137,6 +144,8 @@ class Part {
   bool built_ = false;
   bool running_ = false;
   std::string rt_warning_;
+  std::vector<Module*> modules_;   // every module but the root, for the fault reports (start())
+  uint64_t fault_reports_seen_ = ~uint64_t(0);
   sigset_t saved_mask_;
   bool mask_saved_ = false;
 };
