@@ -3,11 +3,15 @@ target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_mai
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+add_library(mca_test_plugin_faulting SHARED plugins/faulting.cpp)
+target_link_libraries(mca_test_plugin_faulting PRIVATE mcakit::framework)
+
 add_executable(framework_realtime_tests test_realtime.cpp)
 target_link_libraries(framework_realtime_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 target_compile_definitions(framework_realtime_tests PRIVATE MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
-                                                         MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(framework_realtime_tests axis_part)
+                                                         MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                         MCA_FAULTING_PLUGIN="$<TARGET_FILE:mca_test_plugin_faulting>")
+add_dependencies(framework_realtime_tests axis_part mca_test_plugin_faulting)
 gtest_discover_tests(framework_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
 # Its own binary: it replaces the global operator new to count allocations.

@@ -1,9 +1,11 @@
 // Real-clock tests: overrun detection and skipping, fault after consecutive overruns,
-// threads exchanging data through mailboxes and blackboards, and a part executable
-// stopped with SIGINT.
+// threads exchanging data through mailboxes and blackboards, stopping a loop with a long
+// period at once, signals only for the waiting thread, and a part executable stopped with
+// SIGINT/SIGTERM/SIGHUP at any moment.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sched.h>
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +15,8 @@
 #include <sys/syscall.h>
 
 #include <atomic>
+#include <cstdio>
+#include <fstream>
 #include <thread>
 
 #include "mca/part.h"
@@ -149,6 +153,98 @@ TEST(RealClock, ThreadsExchangeThroughMailboxesAndBlackboards) {
   EXPECT_GT(prev, 100.0);
 }
 
+// Stopping does not wait for the period: a 30 s loop stops within milliseconds.
+TEST(RealClock, StopDoesNotWaitForALongPeriod) {
+  Part part("t");
+  part.add_loop("slow", LoopConfig{std::chrono::seconds(30)});
+  auto& st = part.add_group("g", "slow").add<Stamps>("s");
+  part.start();
+  part.run_for(milliseconds(20));
+  const TimePoint t0 = monotonic_now();
+  part.stop();
+  const double took_ms = to_seconds(monotonic_now() - t0) * 1e3;
+  std::cout << "[ figures  ] stop of a 30 s loop took " << took_ms << " ms\n";
+  EXPECT_LT(took_ms, 2000.0) << "not the rest of the 30 s period";
+  EXPECT_EQ(st.at.size(), 0u) << "and no cycle ran early";
+  // and it starts and stops again
+  part.start();
+  part.stop();
+}
+
+namespace {
+// Records whether a thread it starts (like a driver's I/O thread) has the stop signals blocked.
+class StartsAThread : public Module {
+ public:
+  std::atomic<int> blocked{-1};
+  void start() override {
+    std::thread([this] {
+      sigset_t cur;
+      pthread_sigmask(SIG_SETMASK, nullptr, &cur);
+      blocked = sigismember(&cur, SIGINT) && sigismember(&cur, SIGTERM) && sigismember(&cur, SIGHUP);
+    }).join();
+  }
+};
+class LoopMask : public Module {
+ public:
+  std::atomic<int> blocked{-1};
+  void sense() override {
+    sigset_t cur;
+    pthread_sigmask(SIG_SETMASK, nullptr, &cur);
+    blocked = sigismember(&cur, SIGINT) && sigismember(&cur, SIGTERM) && sigismember(&cur, SIGHUP);
+  }
+};
+}  // namespace
+
+TEST(RealClock, ThreadsOfModulesAndLoopsNeverTakeTheStopSignals) {
+  Part part("t");
+  part.add_loop("l", LoopConfig{milliseconds(2)});
+  auto& g = part.add_group("g", "l");
+  auto& io = g.add<StartsAThread>("io");
+  auto& lm = g.add<LoopMask>("lm");
+  part.start();
+  part.run_for(milliseconds(50));
+  part.stop();
+  EXPECT_EQ(io.blocked.load(), 1) << "a thread a module starts in start() has SIGINT/SIGTERM/SIGHUP blocked";
+  EXPECT_EQ(lm.blocked.load(), 1) << "so has the loop's thread";
+}
+
+TEST(RealClock, SigHupStopsLikeSigTerm) {
+  Part part("t");
+  part.add_loop("l", LoopConfig{milliseconds(2)});
+  part.add_group("g", "l").add<Counter>("c");
+  part.start();
+  kill(getpid(), SIGHUP);  // blocked since start(): pending until run_until_signal takes it
+  int sig = 0;
+  EXPECT_TRUE(part.run_until_signal(std::chrono::seconds(60), &sig));
+  part.stop();
+  EXPECT_EQ(sig, SIGHUP);
+}
+
+namespace {
+class RealIo : public Module {
+ public:
+  bool needs_real_time_io() const override { return true; }
+};
+}  // namespace
+
+TEST(SimClock, AModuleThatNeedsRealIoIsReportedAtStart) {
+  for (bool sim : {true, false}) {
+    Part part("t");
+    part.add_loop("l", LoopConfig{milliseconds(2)});
+    part.add_group("g", "l").add<RealIo>("drv");
+    part.use_sim_clock(sim);
+    part.start();
+    part.run_for(milliseconds(10));
+    part.stop();
+    if (sim) {
+      EXPECT_NE(part.rt_warning().find("module 'g.drv'"), std::string::npos) << part.rt_warning();
+      EXPECT_NE(part.rt_warning().find("real-time I/O"), std::string::npos) << part.rt_warning();
+    } else {
+      EXPECT_EQ(part.rt_warning().find("real-time I/O"), std::string::npos) << part.rt_warning();
+    }
+  }
+}
+
 TEST(Blackboard, ManyReaderThreadsAlwaysSeeCompleteVersions) {
   struct Frame {
     uint64_t a[64];
@@ -236,7 +332,11 @@ bool drop_realtime_privileges() {
   return syscall(SYS_capset, &h, d) == 0;
 }
 
-Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool unprivileged = false) {
+// Runs the axis part with `args`. With `sig`, waits for the readiness line "mca: running" on
+// stderr (never a fixed delay), then sends it; with `second`, waits for the "stopping" line and
+// sends `second` too. `pending` is a signal raised and blocked in the child before exec: it is
+// there from the first instruction of the part. Optionally as nobody (no real-time rights).
+Child run_part(std::vector<std::string> args, int sig, bool unprivileged = false, int second = 0, int pending = 0) {
   int out[2], err[2];
   EXPECT_EQ(pipe(out), 0);
   EXPECT_EQ(pipe(err), 0);
@@ -247,6 +347,13 @@ Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool 
     close(out[0]);
     close(err[0]);
     if (unprivileged && !drop_realtime_privileges()) _exit(126);
+    if (pending) {
+      sigset_t set;
+      sigemptyset(&set);
+      sigaddset(&set, pending);
+      sigprocmask(SIG_BLOCK, &set, nullptr);
+      raise(pending);  // pending, and pending signals survive execve
+    }
     std::vector<char*> argv{const_cast<char*>(MCA_AXIS_PART)};
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -255,17 +362,34 @@ Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool 
   }
   close(out[1]);
   close(err[1]);
-  if (sig) {
-    std::this_thread::sleep_for(after);
-    kill(pid, sig);
-  }
   Child c;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(out[0], buf, sizeof buf)) > 0) c.out.append(buf, size_t(n));
-  while ((n = read(err[0], buf, sizeof buf)) > 0) c.err.append(buf, size_t(n));
-  close(out[0]);
-  close(err[0]);
+  // read both pipes as the child writes them; send the signals when their lines appear
+  int step = sig ? 0 : 2;  // 0: waiting for "mca: running", 1: for "stopping", 2: done
+  pollfd fds[2] = {{out[0], POLLIN, 0}, {err[0], POLLIN, 0}};
+  int open_fds = 2;
+  while (open_fds > 0) {
+    if (poll(fds, 2, -1) < 0) break;
+    for (int i = 0; i < 2; ++i) {
+      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      char buf[4096];
+      ssize_t n = read(fds[i].fd, buf, sizeof buf);
+      if (n <= 0) {
+        close(fds[i].fd);
+        fds[i].fd = -1;
+        --open_fds;
+        continue;
+      }
+      (i == 0 ? c.out : c.err).append(buf, size_t(n));
+    }
+    if (step == 0 && c.err.find("mca: running\n") != std::string::npos) {
+      kill(pid, sig);
+      step = second ? 1 : 2;
+    }
+    if (step == 1 && c.err.find(": stopping\n") != std::string::npos) {
+      kill(pid, second);
+      step = 2;
+    }
+  }
   waitpid(pid, &c.status, 0);
   return c;
 }
@@ -274,7 +398,7 @@ Child run_part(std::vector<std::string> args, int sig, milliseconds after, bool 
 class StopSignal : public ::testing::TestWithParam<int> {};
 
 TEST_P(StopSignal, PartExecutableStopsCleanlyWithSummary) {
-  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml"}, GetParam(), milliseconds(700));
+  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml"}, GetParam());
   ASSERT_TRUE(WIFEXITED(c.status)) << "killed by signal " << WTERMSIG(c.status);
   EXPECT_EQ(WEXITSTATUS(c.status), 0) << c.err;
   EXPECT_NE(c.out.find("=== part 'axis' summary (real clock) ==="), std::string::npos) << c.out;
@@ -282,12 +406,56 @@ TEST_P(StopSignal, PartExecutableStopsCleanlyWithSummary) {
   EXPECT_NE(c.out.find("tracking error RMS"), std::string::npos);
 }
 
-INSTANTIATE_TEST_SUITE_P(Signals, StopSignal, ::testing::Values(SIGINT, SIGTERM),
-                         [](const ::testing::TestParamInfo<int>& i) { return std::string(i.param == SIGINT ? "SIGINT" : "SIGTERM"); });
+// A second signal while the part shuts down does not cut the summary.
+TEST_P(StopSignal, SecondSignalDuringShutdownKeepsTheSummary) {
+  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml"}, GetParam(), false, GetParam());
+  ASSERT_TRUE(WIFEXITED(c.status)) << "killed by signal " << WTERMSIG(c.status);
+  EXPECT_EQ(WEXITSTATUS(c.status), 0) << c.err;
+  EXPECT_NE(c.err.find("stopping"), std::string::npos) << c.err;
+  EXPECT_NE(c.out.find("=== part 'axis' summary (real clock) ==="), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("tracking error RMS"), std::string::npos);
+}
+
+// A signal that comes before the part runs (here: already pending at exec, so during the
+// loading of the config and the plugins) ends it cleanly with 128 + signal and a line saying so.
+TEST_P(StopSignal, SignalBeforeStartingEndsItCleanly) {
+  const int sig = GetParam();
+  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml", "--duration", "30s"}, 0, false, 0, sig);
+  ASSERT_TRUE(WIFEXITED(c.status)) << "killed by signal " << WTERMSIG(c.status);
+  EXPECT_EQ(WEXITSTATUS(c.status), 128 + sig) << c.err;
+  EXPECT_NE(c.err.find("interrupted (SIG"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find(") before starting"), std::string::npos) << c.err;
+  EXPECT_EQ(c.err.find("mca: running"), std::string::npos) << c.err;
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, StopSignal, ::testing::Values(SIGINT, SIGTERM, SIGHUP),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           return std::string(i.param == SIGINT ? "SIGINT" : i.param == SIGTERM ? "SIGTERM" : "SIGHUP");
+                         });
+
+// A module fault ends the run with a line saying so and exit code 4; the fault itself is
+// printed (by the waiting thread, not the loop's).
+TEST(PartExecutable, ModuleFaultEndsWithALineAndExitCodeFour) {
+  const std::string cfg = testing::TempDir() + "mca_faulting_" + std::to_string(getpid()) + ".yaml";
+  {
+    std::ofstream f(cfg);
+    f << "part: faulting\nloops:\n  l: {period: 2ms}\ngroups:\n  g:\n    modules:\n"
+         "      bad: {type: test.ThrowsInSense}\n";
+  }
+  Child c = run_part({cfg, "--plugin", MCA_FAULTING_PLUGIN, "--duration", "200ms"}, 0);
+  std::remove(cfg.c_str());
+  ASSERT_TRUE(WIFEXITED(c.status)) << "killed by signal " << WTERMSIG(c.status);
+  EXPECT_EQ(WEXITSTATUS(c.status), 4) << c.err;
+  EXPECT_NE(c.err.find("mca: module fault #1 in g.bad.sense() [test.ThrowsInSense]: the sensor is on fire"), std::string::npos) << c.err;
+  const std::string last = "1 module faulted: g.bad (";
+  ASSERT_NE(c.err.rfind(last), std::string::npos) << c.err;
+  EXPECT_EQ(c.err.find('\n', c.err.rfind(last)), c.err.size() - 1) << "the last line: " << c.err;
+  EXPECT_NE(c.out.find("last fault: the sensor is on fire"), std::string::npos) << c.out;
+}
 
 TEST(PartExecutable, SaysOnceWhenRealTimeIsNotPermitted) {
   // Without CAP_SYS_NICE and with RLIMIT_RTPRIO 0 a process may not use SCHED_FIFO.
-  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml", "--realtime", "--duration", "300ms"}, 0, milliseconds(0), true);
+  Child c = run_part({MCA_SOURCE_DIR "/config/axis_part.yaml", "--realtime", "--duration", "300ms"}, 0, true);
   ASSERT_TRUE(WIFEXITED(c.status));
   ASSERT_NE(WEXITSTATUS(c.status), 126) << "could not drop the real-time privileges";
   EXPECT_EQ(WEXITSTATUS(c.status), 0) << c.err;

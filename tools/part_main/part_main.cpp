@@ -2,6 +2,10 @@
 // parse the options, load the part, attach the CSV trace, run, report.
 #include "mca/part_main.h"
 
+#include <pthread.h>
+#include <signal.h>
+#include <string.h>
+
 #include <boost/program_options.hpp>
 #include <atomic>
 #include <fstream>
@@ -95,7 +99,9 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
               << "Stops cleanly on Ctrl-C (SIGINT) or SIGTERM and prints a summary: cycles, overruns,\n"
               << "wake-up latency per loop, time and faults per module.\n\n"
               << opts
-              << "\nExit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
+              << "\nOn the real clock it prints 'mca: running' on stderr once every loop runs.\n"
+              << "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted, 4 a module\n"
+              << "faulted, 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP before starting.\n";
     return std::nullopt;
   }
   if (o.config.empty()) o.config = default_config;
@@ -153,6 +159,36 @@ void attach_trace(Part& part, const RunOptions& o, Trace& trace) {
   trace.out << '\n';
 }
 
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "signal";
+  }
+}
+
+// Blocks the stop signals as early as the process allows: at static initialisation of the
+// executable (before main and before any library starts a thread), and again in part_main.
+void block_stop_signals() {
+  sigset_t set = Part::stop_signals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+[[maybe_unused]] const bool kStopSignalsBlocked = (block_stop_signals(), true);
+
+// A stop signal (SIGINT, SIGTERM, SIGHUP) that is pending, taken; 0 if none. They are blocked
+// in every thread from the start of part_main, so they wait here instead of killing the process.
+int take_pending_signal() {
+  sigset_t set = Part::stop_signals();
+  timespec zero{0, 0};
+  int sig = sigtimedwait(&set, nullptr, &zero);
+  return sig > 0 ? sig : 0;
+}
+
+void say_stopping(const std::string& program, int sig) {
+  if (sig) std::cerr << program << ": " << signal_name(sig) << ": stopping\n";
+}
+
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
 int run(Part& part, RunOptions& o, Trace& trace, const std::string& program) {
   int rc = 0;
@@ -166,6 +202,10 @@ int run(Part& part, RunOptions& o, Trace& trace, const std::string& program) {
       part.run_for(step);
       done += step;
       trace.drain();
+      if (int sig = take_pending_signal()) {
+        say_stopping(program, sig);
+        break;
+      }
     }
   } else {
     std::atomic<bool> finished{false};
@@ -175,7 +215,11 @@ int run(Part& part, RunOptions& o, Trace& trace, const std::string& program) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
     });
-    bool ok = part.run_until_signal(o.duration);
+    // The readiness line: every loop runs and the stop signals are handled from here on.
+    std::cerr << "mca: running" << std::endl;
+    int sig = 0;
+    bool ok = part.run_until_signal(o.duration, &sig);
+    say_stopping(program, sig);  // a second signal from here on stays pending: it cannot cut the summary
     finished.store(true);
     drainer.join();
     if (!ok) rc = 3;
@@ -193,9 +237,27 @@ void report(const Part& part, const Trace& trace) {
     std::cout << "trace: " << trace.obs->dropped() << " snapshots dropped (the writer fell behind)\n";
 }
 
+// Step 6: a module fault in the run is said last and gives exit code 4.
+size_t faulted_modules(const Module& m, std::string& which) {
+  size_t n = 0;
+  if (auto* g = dynamic_cast<const Group*>(&m)) {
+    for (const auto& c : g->children()) n += faulted_modules(*c, which);
+  } else if (m.stats().faults) {
+    which += (which.empty() ? "" : ", ") + m.path() + " (" + std::to_string(m.stats().faults) + " fault" +
+             (m.stats().faults > 1 ? "s" : "") + ")";
+    ++n;
+  }
+  return n;
+}
+
 }  // namespace
 
 int part_main(int argc, char** argv, const std::string& program, const std::string& default_config) {
+  // First of all: block the stop signals in this thread, so that every thread created later -
+  // by plugins, modules (I/O, writers), loops - inherits the mask, and a Ctrl-C during loading
+  // (config, plugins, scene rendering) waits instead of killing the process. The part takes
+  // them with sigtimedwait while it runs; they stay blocked when part_main returns.
+  block_stop_signals();
   std::optional<RunOptions> o;
   std::unique_ptr<Part> part;
   Trace trace;
@@ -214,6 +276,10 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
     std::cerr << program << ": " << e.what() << "\n";
     return 1;
   }
+  if (int sig = take_pending_signal()) {
+    std::cerr << program << ": interrupted (" << signal_name(sig) << ") before starting\n";
+    return 128 + sig;
+  }
   int rc = 0;
   try {
     rc = run(*part, *o, trace, program);
@@ -223,6 +289,12 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   }
   if (!o->quiet) report(*part, trace);
   if (part->any_loop_faulted()) rc = 3;
+  std::string which;
+  if (size_t n = faulted_modules(part->root(), which)) {
+    std::cout.flush();
+    std::cerr << program << ": " << n << " module" << (n > 1 ? "s" : "") << " faulted: " << which << "\n";
+    if (rc == 0) rc = 4;
+  }
   return rc;
 }
 
