@@ -7,6 +7,9 @@
 // counted on SO; silence and disconnects lead to a reconnect with exponential backoff.
 // The cells leave in the pad layout of sim.Gripper: finger 0 (matrices 0 | 1 side by side,
 // 7 rows x 8 columns), then finger 1 (matrices 2 | 3).
+// Stale data is never shown as contact: when the newest frame is older than `max_frame_age`
+// or the link is down, SO `valid` is 0 and the cells are zeroed (downstream features then
+// see no contact; grasp.Controller, fed `valid`, treats it as sensor loss and keeps its grip).
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -20,6 +23,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstring>
+#include <ostream>
+#include <string>
 #include <thread>
 
 #include "mca/edge.h"
@@ -45,6 +50,7 @@ class Dsacon32Driver : public Module {
   SoElement reconnects{this, "reconnects", "", 0, "connections made after the first"};
   SoElement frame_age_ms{this, "frame_age_ms", "ms", 0, "age of the newest frame"};
   SoElement last_error{this, "last_error", "", 0, "0 ok, 1 connect, 2 no reply, 3 layout, 4 controller error"};
+  SoElement valid{this, "valid", "", 0, "1 while connected and the newest frame is at most max_frame_age old; 0: cells zeroed"};
 
   Parameter<std::string> address{this, "address", "tcp:127.0.0.1:5000", ParamInfo().describe("'tcp:HOST:PORT' or a serial device path")};
   Parameter<int> rate{this, "rate", 200, ParamInfo().range(0, 1000).unit("Hz").describe("frame rate asked of the controller")};
@@ -52,6 +58,7 @@ class Dsacon32Driver : public Module {
   Parameter<int> timeout_ms{this, "timeout_ms", 500, ParamInfo().range(10, 60000).unit("ms").describe("silence after which the link is reset")};
   Parameter<int> backoff_ms{this, "backoff_ms", 50, ParamInfo().range(1, 60000).unit("ms").describe("first reconnect delay (doubles)")};
   Parameter<int> max_backoff_ms{this, "max_backoff_ms", 2000, ParamInfo().range(1, 600000).unit("ms")};
+  Parameter<double> max_frame_age{this, "max_frame_age", 100, ParamInfo().range(1, 60000).unit("ms").describe("older data is invalid: valid = 0, cells zeroed").runtime()};
 
   Dsacon32Driver() : mailbox_(kCells + 1) {}
   ~Dsacon32Driver() override { halt(); }
@@ -61,6 +68,13 @@ class Dsacon32Driver : public Module {
     io_ = std::thread([this] { io_main(); });
   }
   void stop() override { halt(); }
+  bool needs_real_time_io() const override { return true; }
+  void health(std::ostream& os) const override {
+    os << "frames " << frames_.load() << ", crc errors " << crc_.load() << ", bad lengths " << bad_len_.load()
+       << ", bad frames " << bad_frames_.load() << ", skipped bytes " << skipped_.load() << ", timeouts "
+       << timeouts_.load() << ", reconnects " << reconnects_.load() << ", invalid spells " << invalid_spells_.load()
+       << (last_error_.load() ? ", last error " + std::to_string(last_error_.load()) : "");
+  }
 
   void sense() override {
     if (const double* in = mailbox_.take()) {
@@ -77,7 +91,12 @@ class Dsacon32Driver : public Module {
     timeouts.set(double(timeouts_.load()));
     reconnects.set(double(reconnects_.load()));
     last_error.set(double(last_error_.load()));
-    frame_age_ms.set(have_frame_ ? to_seconds(now() - last_frame_) * 1000.0 : -1.0);
+    const double age = have_frame_ ? to_seconds(now() - last_frame_) * 1000.0 : -1.0;
+    frame_age_ms.set(age);
+    const bool ok = connected_.load() && have_frame_ && age <= max_frame_age();
+    if (!ok) cells.assign(kZeros);  // never stale data as contact
+    if (!ok && valid() != 0) invalid_spells_.store(invalid_spells_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    valid.set(ok);
   }
 
  private:
@@ -186,10 +205,10 @@ class Dsacon32Driver : public Module {
         for (int r = 0; r < kCellsY; ++r)
           for (int x = 0; x < kCellsX; ++x) out[f * 56 + r * 8 + half * kCellsX + x] = raw[k++];
     out[kCells] = ts;
+    connected_ = 1;  // before the frame is visible: the loop never sees a frame of a "down" link
+    last_rx_ = std::chrono::steady_clock::now();
     mailbox_.publish();
     ++frames_;
-    last_rx_ = std::chrono::steady_clock::now();
-    connected_ = 1;
   }
 
   bool handshake(int fd) {
@@ -257,6 +276,8 @@ class Dsacon32Driver : public Module {
     }
   }
 
+  static constexpr double kZeros[kCells] = {};
+  std::atomic<uint64_t> invalid_spells_{0};  // times valid went from 1 to 0 (loop thread writes)
   Mailbox mailbox_;
   std::thread io_;
   std::atomic<bool> stop_{false};

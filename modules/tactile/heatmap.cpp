@@ -1,7 +1,10 @@
 // tactile.HeatMap: PNG heat maps of the tactile pads with the cell values, like the paper's
 // Fig. 6 (a, b). Under the simulated clock every n-th cycle is written synchronously; on the
-// real clock only the last frame is written, at stop (file I/O stays out of the loop).
+// real clock only the last frame is written, at stop (file I/O stays out of the loop). A write
+// that fails (a read-only folder, a full disk) is counted, said once on stderr and shown in
+// the summary's i/o health.
 #include <filesystem>
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -35,6 +38,10 @@ class HeatMap : public Module {
     if (simulated_clock() && n > 0 && cycle() % uint64_t(n) == 0) write("tactile_" + std::to_string(cycle()) + ".png");
   }
   void stop() override { write("tactile_last.png"); }
+  void health(std::ostream& os) const override {
+    os << "png writes " << writes_ << ", failed " << failures_;
+    if (failures_) os << " (first: " << first_failure_ << ")";
+  }
 
  private:
   void write(const std::string& name) {
@@ -55,8 +62,24 @@ class HeatMap : public Module {
           cv::putText(img, std::to_string(v), cv::Point(p * (C * k + gap) + c * k + 3, r * k + k / 2 + 4), cv::FONT_HERSHEY_PLAIN,
                       0.8, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
         }
-    cv::imwrite((fs::path(output_dir()) / name).string(), img);
+    const std::string file = (fs::path(output_dir()) / name).string();
+    bool ok = false;
+    std::string why = "cv::imwrite failed";
+    try {
+      ok = cv::imwrite(file, img);
+    } catch (const cv::Exception& e) {
+      why = e.what();
+    }
+    ++writes_;
+    if (ok) return;
+    if (++failures_ == 1) {
+      first_failure_ = "cannot write '" + fs::absolute(file).string() + "': " + why;
+      std::cerr << "mca: " << path() << " (tactile.HeatMap): " << first_failure_
+                << " (further failures are counted in the summary)\n";
+    }
   }
+  uint64_t writes_ = 0, failures_ = 0;
+  std::string first_failure_;
 };
 
 }  // namespace mca::tactile

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "support/source_path.h"
@@ -129,7 +130,7 @@ struct DriverRig {
   Part part{"t"};
   Module* driver;
   Module* features[2];
-  explicit DriverRig(const std::string& address, int timeout_ms = 300) {
+  explicit DriverRig(const std::string& address, int timeout_ms = 300, std::vector<std::string> sets = {}) {
     part.add_loop("hand", LoopConfig{milliseconds(5)});
     Group& g = part.add_group("hand", "hand");
     driver = &g.add("tactile", Registry::instance().find_module("tactile.Dsacon32")->make(), "tactile.Dsacon32");
@@ -140,6 +141,7 @@ struct DriverRig {
     part.set_initial_parameter("hand.tactile.address", address);
     part.set_initial_parameter("hand.tactile.timeout_ms", std::to_string(timeout_ms));
     part.set_initial_parameter("hand.tactile.backoff_ms", "20");
+    for (const auto& kv : sets) part.set_initial_parameter("hand.tactile." + kv.substr(0, kv.find('=')), kv.substr(kv.find('=') + 1));
     // The loop runs on the simulated clock in this thread, so the test reads the modules'
     // vectors from the loop's own thread; the driver's I/O thread runs in real time.
     part.use_sim_clock(true);
@@ -228,6 +230,98 @@ INSTANTIATE_TEST_SUITE_P(Kinds, DsaconFaults,
                          ::testing::Values(Fault::kCrc, Fault::kTruncate, Fault::kGarbage, Fault::kLength, Fault::kSilence,
                                            Fault::kDisconnect),
                          [](const ::testing::TestParamInfo<Fault>& i) { return std::string(to_string(i.param)); });
+
+namespace {
+double so_of(const Module* m, const std::string& name) { return m->so()[*m->so().find(name)]; }
+double cell_sum(const Module* driver) {
+  double s = 0;
+  for (size_t i = 0; i < 112; ++i) s += driver->so()[i];
+  return s;
+}
+}  // namespace
+
+// Silence shorter than timeout_ms: the link stays "connected", but the data is stale after
+// max_frame_age: valid = 0 and the cells zeroed (no stale contact), until frames return.
+TEST(DsaconDriver, SilenceMakesTheDataInvalidAfterMaxFrameAge) {
+  SimulatorConfig c;
+  c.silence_ms = 1500;
+  Dsacon32Simulator sim(c);
+  sim.start();
+  DriverRig rig(sim.address(), 5000, {"max_frame_age=100"});
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("valid") == 1 && rig.so("frames") > 10; })) << "last_error " << rig.so("last_error");
+  EXPECT_GT(cell_sum(rig.driver), 0.0);
+  sim.set_fault(Fault::kSilence, 1);
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("valid") == 0; })) << "frame_age_ms " << rig.so("frame_age_ms");
+  sim.set_fault(Fault::kNone, 1);
+  EXPECT_EQ(rig.so("connected"), 1.0) << "silence shorter than timeout_ms: still connected";
+  EXPECT_GT(rig.so("frame_age_ms"), 100.0);
+  EXPECT_EQ(cell_sum(rig.driver), 0.0) << "stale cells are zeroed";
+  rig.part.run_for(milliseconds(5));
+  EXPECT_EQ(so_of(rig.features[0], "contact"), 0.0) << "and no stale contact downstream";
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("valid") == 1; }, 8000)) << "fresh frames make it valid again";
+  EXPECT_GT(cell_sum(rig.driver), 0.0);
+  rig.part.stop();
+  std::ostringstream summary;
+  rig.part.print_summary(summary);
+  EXPECT_NE(summary.str().find("i/o health:"), std::string::npos) << summary.str();
+  EXPECT_NE(summary.str().find("hand.tactile: frames "), std::string::npos) << summary.str();
+  EXPECT_NE(summary.str().find("invalid spells "), std::string::npos) << summary.str();
+  sim.stop();
+}
+
+// A disconnect: invalid while the link is down, valid again after the reconnect; the health
+// line of the summary counts the reconnects.
+TEST(DsaconDriver, DisconnectMakesTheDataInvalidUntilTheReconnect) {
+  SimulatorConfig c;
+  Dsacon32Simulator sim(c);
+  sim.start();
+  DriverRig rig(sim.address(), 300, {"max_frame_age=100", "backoff_ms=400"});
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("valid") == 1; })) << "last_error " << rig.so("last_error");
+  sim.set_fault(Fault::kDisconnect, 1);
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("valid") == 0; }));
+  sim.set_fault(Fault::kNone, 1);
+  EXPECT_EQ(cell_sum(rig.driver), 0.0);
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("valid") == 1 && rig.so("reconnects") >= 1; }, 8000));
+  rig.part.stop();
+  std::ostringstream summary;
+  rig.part.print_summary(summary);
+  const std::string h = summary.str();
+  for (const char* k : {"frames ", "crc errors 0", "bad lengths 0", "timeouts ", "reconnects "}) EXPECT_NE(h.find(k), std::string::npos) << k << "\n" << h;
+  sim.stop();
+}
+
+TEST(DsaconDriver, SaysUnderTheSimulatedClockThatItNeedsRealIo) {
+  DriverRig rig("tcp:127.0.0.1:1");
+  rig.part.start();
+  rig.part.stop();
+  EXPECT_NE(rig.part.rt_warning().find("module 'hand.tactile' (tactile.Dsacon32) does real-time I/O"), std::string::npos)
+      << rig.part.rt_warning();
+}
+
+// A heat map that cannot be written is counted, said once, and shown in the summary.
+TEST(HeatMap, WriteFailuresAreCountedAndSaidOnce) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("mca_hm_fail_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "tactile_last.png");  // a folder where the file should go
+  std::filesystem::create_directories(dir / "tactile_0.png");
+  std::filesystem::create_directories(dir / "tactile_2.png");
+  Part part("t");
+  part.add_loop("hand", LoopConfig{milliseconds(5)});
+  part.add_group("hand", "hand").add("heatmap", Registry::instance().find_module("tactile.HeatMap")->make(), "tactile.HeatMap");
+  part.set_initial_parameter("hand.heatmap.output_dir", dir.string());
+  part.set_initial_parameter("hand.heatmap.every_n", "2");
+  part.use_sim_clock(true);
+  testing::internal::CaptureStderr();
+  part.start();
+  part.run_for(milliseconds(20));  // cycles 0..3: writes 0 and 2, both fail
+  part.stop();                     // and the last
+  const std::string err = testing::internal::GetCapturedStderr();
+  std::ostringstream summary;
+  part.print_summary(summary);
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(err.find("cannot write"), std::string::npos) << err;
+  EXPECT_EQ(err.find("cannot write", err.find("cannot write") + 1), std::string::npos) << "said once: " << err;
+  EXPECT_NE(summary.str().find("hand.heatmap: png writes 3, failed 3 (first: cannot write"), std::string::npos) << summary.str();
+}
 
 TEST(DsaconDriver, SkipsUnsolicitedFramesWhileWaitingForReplies) {
   SimulatorConfig c;
