@@ -5,7 +5,10 @@
 //    (eq. 14), searching the offset over a 7 x 7 window; the offset is the grasp error.
 //  - grasp.Controller (section 4.3, conclusion): a small state machine that closes the
 //    gripper, verifies the contacts, corrects the finger positions while the error exceeds
-//    the tolerance, re-measures when the match is outside the margin, holds or fails.
+//    the tolerance, re-measures when the match is outside the margin, holds or fails. Invalid
+//    tactile data (SI tactile_valid = 0, from tactile.Dsacon32's so.valid) is sensor loss:
+//    state sensor_lost, no correction, the current grip kept (not opened), and the state it
+//    left resumed when fresh data returns (a pending verification is measured again).
 #include <array>
 #include <iomanip>
 #include <ostream>
@@ -142,9 +145,9 @@ class TactileVisualMatcher : public Module {
 
 class Controller : public Module {
  public:
-  enum class State { kWaitPlan = 0, kApproach, kContact, kVerify, kCorrect, kHold, kFail };
+  enum class State { kWaitPlan = 0, kApproach, kContact, kVerify, kCorrect, kHold, kFail, kSensorLost };
   static const char* name_of(State s) {
-    static const char* n[] = {"wait-plan", "approach", "contact", "verify", "correct", "hold", "fail"};
+    static const char* n[] = {"wait-plan", "approach", "contact", "verify", "correct", "hold", "fail", "sensor_lost"};
     return n[int(s)];
   }
   SiElement plan_ok{this, "plan_ok", "", 0, "accepted stereo grasp points"};
@@ -161,15 +164,17 @@ class Controller : public Module {
   SiElement error{this, "error", "mm", 0, "measured grasp error"};
   SiBlock at_border{this, "at_border", 2};   // at_border0, at_border1
   SiBlock hausdorff{this, "hausdorff", 2, "px"};  // hausdorff0, hausdorff1
+  SiElement tactile_valid{this, "tactile_valid", "", 1, "0: tactile data stale or link down (sensor loss); default 1 (no edge: always valid)"};
   CoElement opening_cmd{this, "opening", "mm", 110, "opening command"};
   CoElement pos_u_cmd{this, "pos_u", "mm", 0, "lateral position command"};
   CoElement pos_v_cmd{this, "pos_v", "mm", 0, "vertical position command"};
   CoElement measure_cmd{this, "measure", "", 0, "measurement request counter"};
-  SoElement state_out{this, "state", "", 0, "0 wait-plan 1 approach 2 contact 3 verify 4 correct 5 hold 6 fail"};
+  SoElement state_out{this, "state", "", 0, "0 wait-plan 1 approach 2 contact 3 verify 4 correct 5 hold 6 fail 7 sensor_lost"};
   SoElement grasp_error{this, "grasp_error", "mm", 0, "last measured grasp error"};
   SoElement corrections{this, "corrections"};
   SoElement remeasures{this, "remeasures"};
   SoElement state_time{this, "state_time", "s", 0, "time in the current state"};
+  SoElement sensor_losses{this, "sensor_losses", "", 0, "times the tactile data became invalid"};
 
   Parameter<double> target_force{this, "target_force", 3.0, ParamInfo().min(0).unit("N").describe("grip force to hold").runtime()};
   Parameter<double> contact_force{this, "contact_force", 0.3, ParamInfo().min(0).unit("N").describe("force that counts as contact").runtime()};
@@ -196,6 +201,8 @@ class Controller : public Module {
     trace_.clear();
     error_ = -1;
     started_ = false;
+    sensor_losses_ = 0;
+    resume_ = State::kWaitPlan;
   }
   void sense() override {
     state_out.set(double(int(state_)));
@@ -212,6 +219,14 @@ class Controller : public Module {
     const bool both = contact[0] > 0 && contact[1] > 0 && force[0] >= contact_force() && force[1] >= contact_force();
     const double width_mm = width() * 1000.0;
     auto regulate = [&] { opening_ -= force_gain() * (target_force() - grip) * h; };
+    // Sensor loss: the tactile inputs mean nothing now. Keep the grip as it is (no regulation,
+    // no correction, no opening) until fresh data returns, then resume.
+    const bool tactile_ok = tactile_valid() >= 1;
+    if (!tactile_ok && state_ != State::kSensorLost && state_ != State::kFail) {
+      resume_ = state_ == State::kVerify ? State::kContact : state_;  // a pending measurement: again
+      ++sensor_losses_;
+      go(State::kSensorLost);
+    }
     switch (state_) {
       case State::kWaitPlan:
         opening_ = max_opening_mm();
@@ -272,6 +287,9 @@ class Controller : public Module {
       case State::kFail:
         opening_ = max_opening_mm();
         break;
+      case State::kSensorLost:
+        if (tactile_ok) go(resume_);  // opening_, pos_u_, pos_v_ and measure_ stay as they were
+        break;
     }
     opening_ = std::clamp(opening_, 0.0, max_opening_mm());
     opening_cmd.set(opening_);
@@ -281,6 +299,7 @@ class Controller : public Module {
     grasp_error.set(error_);
     corrections.set(corrections_);
     remeasures.set(remeasures_);
+    sensor_losses.set(sensor_losses_);
   }
   void report(std::ostream& out) const override {
     out << "\n" << path() << ": grasp controller ended in '" << name_of(state_) << "' after " << corrections_
@@ -307,7 +326,8 @@ class Controller : public Module {
   static constexpr size_t kTraceMax = 256;
   State state_ = State::kWaitPlan;
   double opening_ = 0, pos_u_ = 0, pos_v_ = 0, target_u_ = 0, target_v_ = 0, measure_ = 0, error_ = -1;
-  int corrections_ = 0, remeasures_ = 0;
+  int corrections_ = 0, remeasures_ = 0, sensor_losses_ = 0;
+  State resume_ = State::kWaitPlan;  // where sensor_lost goes back to
   TimePoint since_{0}, t0_{0};
   bool started_ = false;
   std::vector<TracePoint> trace_;
@@ -318,4 +338,4 @@ class Controller : public Module {
 MCA_REGISTER_MODULE(mca::grasp::TactileVisualMatcher, "grasp.TactileVisualMatcher",
                     "Hausdorff matching (eq. 14) of back-projected tactile contacts with the visual grasp region")
 MCA_REGISTER_MODULE(mca::grasp::Controller, "grasp.Controller",
-                    "grasp state machine: approach, contact, verify, correct, hold, fail")
+                    "grasp state machine: approach, contact, verify, correct, hold, fail, sensor_lost")

@@ -117,3 +117,117 @@ TEST(GraspPart, ReportsTableOneFeaturesAndTheErrorTrace) {
   EXPECT_NE(r.find("grasp error over time"), std::string::npos) << r;
   EXPECT_NE(r.find("tactile features"), std::string::npos) << r;
 }
+
+// Sensor loss while holding: the controller reports sensor_lost (7), keeps the grip exactly as
+// it was (does not open, does not correct) and goes back to holding when fresh data returns.
+TEST(GraspPart, InvalidTactileDataWhileHoldingKeepsTheGripAndResumes) {
+  Tmp t;
+  auto part = grasp_part({}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  ASSERT_EQ(so(*part, "hand.controller", "state"), 5.0) << "hold";
+  const Module& c = part->get("hand.controller");
+  auto co = [&](const char* e) { return c.co()[*c.co().find(e)]; };
+  const double opening = co("opening"), pu = co("pos_u"), pv = co("pos_v"), measure = co("measure");
+  ASSERT_EQ(part->set_value("hand.controller.si.tactile_valid", 0.0), "");
+  part->run_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 7.0) << "sensor_lost";
+  EXPECT_EQ(co("opening"), opening) << "the grip is kept, not opened";
+  EXPECT_EQ(co("pos_u"), pu);
+  EXPECT_EQ(co("pos_v"), pv);
+  EXPECT_EQ(co("measure"), measure) << "no measurement, no correction";
+  EXPECT_EQ(so(*part, "hand.controller", "sensor_losses"), 1.0);
+  ASSERT_EQ(part->set_value("hand.controller.si.tactile_valid", 1.0), "");
+  part->run_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "holding again";
+  part->stop();
+}
+
+#include <thread>
+
+#include "mca/registry.h"
+#include "tactile/dsacon_sim.h"
+
+namespace {
+// tactile.Dsacon32 against the controller simulator -> tactile.Features -> grasp.Controller,
+// with the driver's `valid` wired to the controller. The loop runs on the simulated clock in
+// this thread in step with real time (as the driver tests do); the I/O thread in real time.
+struct DsaconGrasp {
+  Part part{"t"};
+  Module* driver;
+  Module* controller;
+  explicit DsaconGrasp(const std::string& address) {
+    part.add_loop("hand", LoopConfig{std::chrono::milliseconds(5)});
+    Group& g = part.add_group("hand", "hand");
+    auto make = [&](const char* name, const char* type) -> Module& {
+      return g.add(name, Registry::instance().find_module(type)->make(), type);
+    };
+    driver = &make("tactile", "tactile.Dsacon32");
+    make("features0", "tactile.Features");
+    make("features1", "tactile.Features");
+    controller = &make("controller", "grasp.Controller");
+    g.connect("tactile.so[0:56]", "features0.si");
+    g.connect("tactile.so[56:112]", "features1.si");
+    g.connect("features0.so[force, contact]", "controller.si[force0, contact0]");
+    g.connect("features1.so[force, contact]", "controller.si[force1, contact1]");
+    g.connect("tactile.so.valid", "controller.si.tactile_valid");
+    part.set_initial_parameter("hand.tactile.address", address);
+    part.set_initial_parameter("hand.tactile.timeout_ms", "300");
+    part.set_initial_parameter("hand.tactile.backoff_ms", "20");
+    part.set_initial_parameter("hand.tactile.max_frame_age", "100");
+    part.use_sim_clock(true);
+    part.build();
+  }
+  double so(const Module* m, const char* e) const { return m->so()[*m->so().find(e)]; }
+  double co(const char* e) const { return controller->co()[*controller->co().find(e)]; }
+  template <class P>
+  bool run_until(P pred, int ms = 8000) {
+    if (!part.running()) part.start();
+    for (int t = 0; t < ms; t += 10) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      part.run_for(std::chrono::milliseconds(10));
+      if (pred()) return true;
+    }
+    return pred();
+  }
+};
+
+void sensor_loss_and_return(mca::tactile::Fault fault) {
+  using namespace mca::tactile;
+  SimulatorConfig c;
+  c.force_n = 3.0;
+  c.silence_ms = 1000;
+  Dsacon32Simulator sim(c);
+  sim.start();
+  DsaconGrasp rig(sim.address());
+  rig.part.start();
+  // a plan (as the vision loop would send it): the controller approaches and finds contact
+  ASSERT_EQ(rig.part.set_value("hand.controller.si.plan_ok", 2), "");
+  ASSERT_EQ(rig.part.set_value("hand.controller.si.width", 0.05), "");
+  ASSERT_TRUE(rig.run_until([&] { return rig.so(rig.controller, "state") == 3; }))
+      << "verify expected; state " << rig.so(rig.controller, "state") << ", valid " << rig.so(rig.driver, "valid");
+  sim.set_fault(fault, 1);
+  ASSERT_TRUE(rig.run_until([&] { return rig.so(rig.controller, "state") == 7; })) << "sensor_lost expected";
+  sim.set_fault(Fault::kNone, 1);
+  const double opening = rig.co("opening");
+  // while lost: the grip stays exactly where it was
+  double moved = 0;
+  int lost_cycles = 0;
+  ASSERT_TRUE(rig.run_until([&] {
+    if (rig.so(rig.controller, "state") != 7) return true;
+    moved = std::max(moved, std::abs(rig.co("opening") - opening));
+    ++lost_cycles;
+    return false;
+  })) << "resumes when data returns";
+  EXPECT_GT(lost_cycles, 0);
+  EXPECT_EQ(moved, 0.0) << "the grip was neither released nor squeezed while the sensor was lost";
+  EXPECT_EQ(rig.so(rig.driver, "valid"), 1.0);
+  EXPECT_NE(rig.so(rig.controller, "state"), 6.0) << "not fail";
+  EXPECT_GE(rig.so(rig.controller, "sensor_losses"), 1.0);
+  rig.part.stop();
+  sim.stop();
+}
+}  // namespace
+
+TEST(GraspDsacon, SilenceIsSensorLossAndTheControllerResumes) { sensor_loss_and_return(mca::tactile::Fault::kSilence); }
+TEST(GraspDsacon, DisconnectIsSensorLossAndTheControllerResumes) { sensor_loss_and_return(mca::tactile::Fault::kDisconnect); }
