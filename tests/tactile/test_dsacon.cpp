@@ -391,8 +391,12 @@ TEST(DsaconPart, HandLoopAgainstTheSimulatorExecutable) {
     std::this_thread::sleep_for(milliseconds(10));
     part->run_for(milliseconds(10));
   }
-  std::this_thread::sleep_for(milliseconds(50));
-  part->run_for(milliseconds(50));
+  // and some more frames (waited for, not a fixed time: a loaded machine delivers them later)
+  const Module& drv = part->get("hand.tactile");
+  for (int i = 0; i < 300 && drv.so()[*drv.so().find("frames")] <= 10.0; ++i) {
+    std::this_thread::sleep_for(milliseconds(10));
+    part->run_for(milliseconds(10));
+  }
   part->stop();
   kill(pid, SIGTERM);
   int status = 0;
