@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # tools/soak.sh DURATION_S [CSV]: the DSACON32 hand loop (config/grasp_dsacon.yaml) on the real
-# clock against build/tools/dsacon32_sim disconnecting every 5 s (every 1000th frame at 200 Hz).
+# clock against build/tools/dsacon32_sim disconnecting every 5 s (every 1000th frame at 200 Hz),
+# for DURATION_S seconds of wall time, then stopped with SIGINT (it must exit 0 with its summary).
 # Samples RSS (kB), open file descriptors and threads of the part every second into CSV
 # (default out/soak.csv) and fails when any of them grows after the warm-up (the first
 # quarter, at least 10 s): RSS by more than 1 MiB, fds or threads by more than one (a
@@ -16,6 +17,7 @@ cleanup() {
   [ -n "$part_pid" ] && kill "$part_pid" 2>/dev/null || true
   [ -n "$sim_pid" ] && kill "$sim_pid" 2>/dev/null || true
   wait 2>/dev/null || true
+  cp "$tmp/part.log" "${csv%.csv}.part.log" 2>/dev/null || true
   rm -rf "$tmp"
 }
 trap cleanup EXIT
@@ -30,7 +32,7 @@ case "$address" in tcp:*) ;; *) echo "soak: simulator said: $line" >&2; exit 1 ;
 cat <&3 > "$tmp/sim.log" &
 
 mkfifo "$tmp/part.err"
-build/tools/mca run config/grasp_dsacon.yaml --duration "$((duration + 5))s" \
+build/tools/mca run config/grasp_dsacon.yaml \
   --set hand.tactile.address="$address" --set hand.heatmap.output_dir="$tmp/hm" \
   > "$tmp/part.out" 2> "$tmp/part.err" &
 part_pid=$!
@@ -42,14 +44,15 @@ done
 [ "$line" = "mca: running" ] || { echo "soak: the part did not start:" >&2; cat "$tmp/part.log" >&2; exit 1; }
 cat <&4 >> "$tmp/part.log" &
 
-echo "t_s,rss_kb,fds,threads,frames_sent" > "$csv"
-for ((t = 1; t <= duration; t++)); do
+echo "t_s,rss_kb,fds,threads" > "$csv"
+start=$SECONDS
+while ((SECONDS - start < duration)); do   # until SIGINT: the part runs as long as we sample
   sleep 1
-  [ -d /proc/$part_pid ] || { echo "soak: the part ended early" >&2; cat "$tmp/part.log" >&2; exit 1; }
-  rss=$(awk '/^VmRSS:/ {print $2}' /proc/$part_pid/status)
-  threads=$(awk '/^Threads:/ {print $2}' /proc/$part_pid/status)
+  status=$(cat /proc/$part_pid/status 2>/dev/null) || { echo "soak: the part ended early" >&2; cat "$tmp/part.log" >&2; exit 1; }
+  rss=$(awk '/^VmRSS:/ {print $2}' <<< "$status")
+  threads=$(awk '/^Threads:/ {print $2}' <<< "$status")
   fds=$(ls /proc/$part_pid/fd | wc -l)
-  echo "$t,$rss,$fds,$threads" >> "$csv"
+  echo "$((SECONDS - start)),$rss,$fds,$threads" >> "$csv"
 done
 kill -INT "$part_pid"
 rc=0; wait "$part_pid" || rc=$?
