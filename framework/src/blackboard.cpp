@@ -1,5 +1,7 @@
 #include "mca/blackboard.h"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdlib>
 
 #include "mca/module.h"
@@ -30,8 +32,12 @@ double BlackboardOptions::take_number(const std::string& key, double fallback) {
   std::string s = take(key, "");
   if (s.empty()) return fallback;
   char* end = nullptr;
+  errno = 0;
   double v = std::strtod(s.c_str(), &end);
   if (*end != '\0') throw ConfigError(w, "blackboard option '" + key + "' expects a number, got '" + s + "'");
+  if (std::isnan(v)) throw ConfigError(w, "blackboard option '" + key + "' expects a number, got '" + s + "': not a number");
+  if (std::isinf(v) || (errno == ERANGE && std::fabs(v) > 1.0))
+    throw ConfigError(w, "blackboard option '" + key + "' is too large: '" + s + "'");
   return v;
 }
 

@@ -70,8 +70,11 @@ std::string parse_param_text(ParamKind kind, const std::string& text, ParamValue
       char* end = nullptr;
       errno = 0;
       double v = std::strtod(s, &end);
-      if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-        return "expects a finite number (double), got '" + text + "'";
+      if (text.empty() || *end != '\0') return "expects a finite number (double), got '" + text + "'";
+      if (std::isnan(v)) return "expects a finite number (double), got '" + text + "': not a number";
+      if (std::isinf(v) || (errno == ERANGE && std::fabs(v) > 1.0))
+        return "expects a finite number (double), got '" + text + "': too large";
+      if (errno == ERANGE) return "expects a finite number (double), got '" + text + "': too close to 0 to represent";
       out.d = v;
       return "";
     }
@@ -80,8 +83,8 @@ std::string parse_param_text(ParamKind kind, const std::string& text, ParamValue
       char* end = nullptr;
       errno = 0;
       long long v = std::strtoll(s, &end, 10);
-      if (text.empty() || *end != '\0' || errno == ERANGE)
-        return "expects an integer (int), got '" + text + "'";
+      if (text.empty() || *end != '\0') return "expects an integer (int), got '" + text + "'";
+      if (errno == ERANGE) return "expects an integer (int), got '" + text + "': too large";
       out.i = v;
       return "";
     }

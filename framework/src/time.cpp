@@ -3,6 +3,8 @@
 #include <time.h>
 
 #include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -29,14 +31,13 @@ Duration parse_duration(const std::string& text) {
   std::string unit = text.substr(i);
   while (!unit.empty() && std::isspace(static_cast<unsigned char>(unit.back()))) unit.pop_back();
   if (num.empty()) throw std::invalid_argument("expected a duration such as '5ms', got '" + text + "'");
-  double value;
-  try {
-    size_t used = 0;
-    value = std::stod(num, &used);
-    if (used != num.size()) throw std::invalid_argument("");
-  } catch (...) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(num.c_str(), &end);
+  if (end != num.c_str() + num.size())
     throw std::invalid_argument("expected a duration such as '5ms', got '" + text + "'");
-  }
+  if (errno == ERANGE && std::fabs(value) > 1.0)
+    throw std::invalid_argument("duration '" + text + "' is too large");
   double scale;
   if (unit == "s") scale = 1e9;
   else if (unit == "ms") scale = 1e6;
@@ -49,7 +50,10 @@ Duration parse_duration(const std::string& text) {
     throw std::invalid_argument("unknown duration unit '" + unit + "' in '" + text + "'; known: s, ms, us, ns, min");
   if (!(value >= 0) || !std::isfinite(value))
     throw std::invalid_argument("duration '" + text + "' must be a finite value >= 0");
-  return Duration(int64_t(std::llround(value * scale)));
+  // int64 nanoseconds hold about 292 years; beyond that the conversion would wrap.
+  const double ns = value * scale;
+  if (!(ns < 9.2e18)) throw std::invalid_argument("duration '" + text + "' is too large (at most about 292 years)");
+  return Duration(int64_t(std::llround(ns)));
 }
 
 std::string format_duration(Duration d) {

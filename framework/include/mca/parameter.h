@@ -128,7 +128,7 @@ class Parameter : public ParameterBase {
     if (!err.empty()) return err;
     if constexpr (std::is_same_v<T, double>) return check_bounds(out.d);
     if constexpr (std::is_same_v<T, int>) {
-      if (out.i < -2147483647LL - 1 || out.i > 2147483647LL) return "value " + text + " does not fit an int";
+      if (out.i < -2147483647LL - 1 || out.i > 2147483647LL) return "value " + text + (out.i < 0 ? " is too small" : " is too large") + ": it does not fit an int";
       return check_bounds(double(out.i));
     }
     return "";
