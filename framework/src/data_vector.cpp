@@ -1,6 +1,8 @@
 #include "mca/data_vector.h"
 
 #include <stdexcept>
+#include <string_view>
+#include <unordered_set>
 
 namespace mca {
 
@@ -34,7 +36,18 @@ void DataVector::declare(std::vector<ElementSpec> elements) {
   specs_.clear();
   values_.clear();
   blocks_.clear();
-  for (auto& e : elements) add(std::move(e));
+  // Checked with a set (a long interface list is not a quadratic scan), then appended.
+  std::unordered_set<std::string_view> seen;
+  for (const auto& e : elements) {
+    if (e.name.empty()) throw std::invalid_argument("data vector element without a name");
+    if (!seen.insert(e.name).second) throw std::invalid_argument("element '" + e.name + "' is declared twice");
+  }
+  specs_.reserve(elements.size());
+  values_.reserve(elements.size());
+  for (auto& e : elements) {
+    values_.push_back(e.default_value);
+    specs_.push_back(std::move(e));
+  }
 }
 
 size_t DataVector::add(ElementSpec element) {

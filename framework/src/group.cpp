@@ -29,13 +29,16 @@ void check_name(const std::string& name, const std::string& what, const SourceLo
 Module& Group::add(const std::string& name, std::unique_ptr<Module> m, const std::string& type_name,
                    const SourceLocation& where) {
   check_name(name, "module", where);
-  for (size_t i = 0; i < children_.size(); ++i)
-    if (children_[i]->name() == name)
-      throw ConfigError(where, "duplicate module name '" + name + "' in group '" +
-                                   (path().empty() ? std::string("(part)") : path()) + "'" +
-                                   (child_where_[i].known() ? " (first declared at " + child_where_[i].str() + ")" : ""));
+  auto found = index_.find(name);
+  if (found != index_.end()) {
+    const size_t i = found->second;
+    throw ConfigError(where, "duplicate module name '" + name + "' in group '" +
+                                 (path().empty() ? std::string("(part)") : path()) + "'" +
+                                 (child_where_[i].known() ? " (first declared at " + child_where_[i].str() + ")" : ""));
+  }
   std::string p = path().empty() ? name : path() + "." + name;
   m->set_identity(name, p, type_name, this);
+  index_.emplace(name, children_.size());
   children_.push_back(std::move(m));
   child_where_.push_back(where);
   return *children_.back();
@@ -46,9 +49,13 @@ Group& Group::add_group(const std::string& name, const SourceLocation& where) {
 }
 
 Module* Group::child(std::string_view name) const {
-  for (const auto& c : children_)
-    if (c->name() == name) return c.get();
-  return nullptr;
+  size_t i = index_of(name);
+  return i < children_.size() ? children_[i].get() : nullptr;
+}
+
+size_t Group::index_of(std::string_view name) const {
+  auto it = index_.find(std::string(name));
+  return it == index_.end() ? children_.size() : it->second;
 }
 
 std::string Group::child_names() const {

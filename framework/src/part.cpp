@@ -117,12 +117,15 @@ void Part::build() {
   // 3. configure every module
   visit(root_, [&](Module& m) {
     if (&m == &root_) return;
+    // A failure names the module's line in the config (where its own error has none).
     try {
       m.configure();
     } catch (const ConfigError& e) {
-      throw ConfigError(e.where().known() ? e.where() : SourceLocation{}, describe(m) + ": " + e.message());
+      throw ConfigError(e.where().known() ? e.where() : detail::location_of(m), describe(m) + ": " + e.message());
     } catch (const std::exception& e) {
-      throw ConfigError(describe(m) + ": configure() failed: " + e.what());
+      throw ConfigError(detail::location_of(m), describe(m) + ": configure() failed: " + e.what());
+    } catch (...) {
+      throw ConfigError(detail::location_of(m), describe(m) + ": configure() threw an unknown exception");
     }
     m.freeze_vectors();
   });

@@ -45,7 +45,7 @@ void Part::bind_all() {
       auto it = bound.find(p);
       if (it != bound.end()) board = it->second;
       else board = blackboard(p->name());  // default: the board named like the port
-      SourceLocation w = port_where.count(p) ? port_where[p] : SourceLocation{};
+      SourceLocation w = port_where.count(p) ? port_where[p] : detail::location_of(m);
       if (!board) {
         if (!p->required()) continue;
         throw ConfigError(w, "blackboard port '" + p->name() + "' of " + describe(m) +
@@ -72,7 +72,14 @@ void Part::bind_all() {
       p->bind(board);
     }
   });
-  for (auto& kv : boards_) kv.second->allocate(readers[kv.second.get()] + 1);  // +1 for tools
+  for (auto& kv : boards_) {
+    try {
+      kv.second->allocate(readers[kv.second.get()] + 1);  // +1 for tools
+    } catch (const std::exception& e) {
+      throw ConfigError(kv.second->where, "blackboard '" + kv.first + "' cannot allocate its " +
+                                              std::to_string(readers[kv.second.get()] + 4) + " buffers: " + e.what());
+    }
+  }
 }
 
 void Part::resolve_edges(Group& g) {

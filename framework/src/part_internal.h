@@ -31,6 +31,8 @@ std::vector<uint32_t> select_elements(const DataVector& v, const Endpoint& ep, c
 uint32_t select_element(const DataVector& v, const std::string& item, const std::string& vec_name,
                         const SourceLocation& where);
 
+// Where the config declared `m` (its parent group's record), or an unknown location.
+SourceLocation location_of(const Module& m);
 // "module 'g.m' (type)" for messages.
 std::string describe(const Module& m);
 // Calls fn on m and, depth first in declaration order, on everything inside it.

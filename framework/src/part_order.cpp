@@ -89,6 +89,17 @@ void Part::order_groups() {
     if (e.kind != EdgeKind::kSense && e.kind != EdgeKind::kControl) continue;
     const Module* s = e.from_module.empty() ? &root_ : find(e.from_module);
     const Module* d = e.to_module.empty() ? &root_ : find(e.to_module);
+    // A module's own output into its own input in one phase (a.co -> a.ci, a.so -> a.si)
+    // is a cycle of length one; self.ci -> self.co inside a group is a pass-through.
+    if (s == d && is_output(e.from_kind) && !is_output(e.to_kind)) {
+      const char* phase = e.kind == EdgeKind::kSense ? "sense" : "control";
+      const Group* parent = s->parent();
+      std::string label = !parent || parent == &root_ ? "part '" + name_ + "'" : "group '" + parent->path() + "'";
+      throw ConfigError(e.spec.where, std::string("cycle in the ") + phase + " phase of " + label + ": " + e.spec.from +
+                                          " -> " + e.spec.to + " -> " + s->name() +
+                                          "; break it with a control->sense (CO -> SI) edge, which delays by one cycle, "
+                                          "or regroup the modules");
+    }
     auto cs = chain_of(s), cd = chain_of(d);
     size_t k = 0;
     while (k < cs.size() && k < cd.size() && cs[k] == cd[k]) ++k;

@@ -3,9 +3,11 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 #include "mca/group.h"
+#include "mca/paths.h"
 
 namespace mca {
 
@@ -97,7 +99,14 @@ std::string Registry::type_label(std::type_index t) const {
   return demangle(t.name());
 }
 
-void load_plugin(const std::string& path) {
+void load_plugin(const std::string& path_in) {
+  // dlopen searches LD_LIBRARY_PATH and the system directories for a name without '/': a
+  // plugin is a file, so the name is taken against the current directory, as an absolute path.
+  const std::string path = path_in.find('/') == std::string::npos ? resolve_relative(path_in, "") : path_in;
+  if (path.empty()) throw std::runtime_error("a plugin needs a path, got an empty one");
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::path(path), ec))
+    throw std::runtime_error("plugin '" + path + "' " + (ec ? "cannot be opened: " + ec.message() : "does not exist"));
   const size_t conflicts_before = Registry::instance().conflicts().size();
   void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL);
   if (!h) {

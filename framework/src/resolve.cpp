@@ -50,9 +50,12 @@ Module& walk(Group& from, const std::vector<std::string>& path, const SourceLoca
 // A non-negative decimal index that fits the vector's index type; false for anything else.
 static bool parse_index(const std::string& s, size_t& out) {
   if (s.empty() || s.size() > 9) return false;  // more than 10^9 elements is never a valid index
-  for (char c : s)
+  size_t v = 0;
+  for (char c : s) {
     if (!std::isdigit(static_cast<unsigned char>(c))) return false;
-  out = size_t(std::stoul(s));
+    v = v * 10 + size_t(c - '0');  // at most 9 digits: no overflow, no exception
+  }
+  out = v;
   return true;
 }
 
@@ -105,6 +108,13 @@ uint32_t select_element(const DataVector& v, const std::string& item, const std:
   auto idx = select_elements(v, ep, vec_name, where);
   if (idx.size() != 1) throw ConfigError(where, "'" + item + "' of " + vec_name + " must name one element");
   return idx[0];
+}
+
+SourceLocation location_of(const Module& m) {
+  const Group* g = m.parent();
+  if (!g) return {};
+  size_t i = g->index_of(m.name());
+  return i < g->children().size() ? g->child_where(i) : SourceLocation{};
 }
 
 std::string describe(const Module& m) { return "module '" + m.path() + "' (" + m.type_name() + ")"; }

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 #include <typeinfo>
+#include <unordered_map>
 #include <vector>
 
 #include "mca/edge.h"  // EdgeCopy::run, inlined into the phase loops
@@ -48,6 +49,7 @@ class Group : public Module {
 
   const std::vector<std::unique_ptr<Module>>& children() const { return children_; }  // declaration order
   Module* child(std::string_view name) const;  // nullptr if none
+  size_t index_of(std::string_view name) const;  // its index in children(), or children().size()
   std::string child_names() const;             // "a, b" for messages
   const SourceLocation& child_where(size_t i) const { return child_where_[i]; }
   const std::vector<EdgeSpec>& edge_specs() const { return edges_; }
@@ -72,6 +74,7 @@ class Group : public Module {
  private:
   std::vector<std::unique_ptr<Module>> children_;
   std::vector<SourceLocation> child_where_;
+  std::unordered_map<std::string, size_t> index_;  // name -> index: lookups and duplicate checks in O(1)
   std::vector<EdgeSpec> edges_;
   std::vector<Module*> sense_order_, control_order_;
 };
