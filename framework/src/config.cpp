@@ -1,10 +1,19 @@
 #include "mca/config.h"
 
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <limits>
+#include <map>
 #include <set>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "mca/paths.h"
 #include "mca/registry.h"
@@ -17,6 +26,195 @@ namespace mca {
 
 namespace {
 
+// Limits of what a config may ask for (README, "Limits"): a hostile or broken file ends in a
+// ConfigError, never in an exhausted machine.
+constexpr std::uintmax_t kMaxFileBytes = 16u << 20;  // one config file
+constexpr size_t kMaxFiles = 256;                    // files of a part, includes counted
+constexpr size_t kMaxYamlNodes = 1000000;            // nodes of one file, aliases expanded
+constexpr size_t kMaxDepth = 100;                    // nesting of lists and mappings
+constexpr size_t kMaxModules = 10000;                // modules and groups of a part
+constexpr size_t kMaxEdges = 100000;                 // edges of a part
+constexpr size_t kMaxInterfaceElements = 10000;      // elements of one interface list
+constexpr Duration kMaxLoopPeriod = std::chrono::hours(1);
+
+// Reads a config file as text: only regular files of a sane size; CR-only and CRLF line
+// endings become LF (yaml-cpp reads neither a lone CR as a line break). Every problem is a
+// ConfigError at `from` (the include line) or at the file itself.
+std::string read_config_text(const std::string& file, const SourceLocation& from) {
+  const SourceLocation here = from.known() ? from : SourceLocation{file, 0, 0};
+  const std::string what = from.known() ? "included file '" + file + "'" : "config file '" + file + "'";
+  std::error_code ec;
+  fs::file_status st = fs::status(fs::path(file), ec);
+  if (ec || !fs::exists(st)) {
+    if (!ec || ec == std::errc::no_such_file_or_directory) throw ConfigError(here, what + " does not exist");
+    std::string hint;
+    if (ec == std::errc::filename_too_long)
+      hint = " (a file name has at most 255 characters; is an 'include:' list mis-indented into one value?)";
+    throw ConfigError(here, "cannot open " + what + ": " + ec.message() + hint);
+  }
+  if (fs::is_directory(st)) throw ConfigError(here, what + " is a directory, not a file");
+  if (!fs::is_regular_file(st)) throw ConfigError(here, what + " is not a regular file");
+  const std::uintmax_t size = fs::file_size(fs::path(file), ec);
+  if (ec) throw ConfigError(here, "cannot read " + what + ": " + ec.message());
+  if (size > kMaxFileBytes)
+    throw ConfigError(here, what + " is too large (" + std::to_string(size) + " bytes; a config file has at most " +
+                                std::to_string(kMaxFileBytes >> 20) + " MiB)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(here, "cannot read " + what);
+  std::string text;
+  text.resize(size_t(size));
+  in.read(&text[0], std::streamsize(size));
+  text.resize(size_t(in.gcount()));
+  std::string out;
+  out.reserve(text.size());
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\r') {
+      out += '\n';
+      if (i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
+// A first pass over the parser's events, before the document is built: duplicate keys in
+// any mapping (yaml-cpp keeps them silently), keys that are not single values, nesting
+// depth, the size of the document with its aliases expanded, and a second document.
+class Checker : public YAML::EventHandler {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t anchor) override {
+    leaf(m, "", true);
+    done(anchor, 1, "", true);
+  }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t anchor) override {
+    auto sc = scalar_anchor_.find(anchor);
+    const bool is_scalar = sc != scalar_anchor_.end();
+    begin(m, is_scalar ? sc->second : "", is_scalar, "an alias of a list or mapping");
+    auto sz = anchor_size_.find(anchor);
+    add(m, sz == anchor_size_.end() ? 1 : sz->second);
+    finish();
+  }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t anchor, const std::string& value) override {
+    leaf(m, value, true);
+    done(anchor, 1, value, true);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(m, false, anchor, "a list");
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(m, true, anchor, "a mapping");
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    bool is_map;
+    bool expect_key = true;
+    size_t start_total;
+    YAML::anchor_t anchor;
+    std::unordered_map<std::string, int> keys;  // key -> line (1-based)
+    bool under_modules = false;                 // the value of a 'modules:' key
+    std::string last_key;                       // the key whose value comes next
+  };
+
+  SourceLocation at(const YAML::Mark& m) const { return SourceLocation{file_, m.line + 1, m.column + 1}; }
+
+  void add(const YAML::Mark& m, size_t n) {
+    total_ += n;
+    if (total_ > kMaxYamlNodes)
+      throw ConfigError(at(m), "the file expands to more than " + std::to_string(kMaxYamlNodes) +
+                                   " YAML values (aliases '*name' counted as what they repeat); a config is far smaller");
+  }
+
+  // A node begins: as a key of the enclosing mapping, it must be a single value and new there.
+  void begin(const YAML::Mark& m, const std::string& key, bool is_scalar, const char* kind) {
+    if (stack_.empty() || !stack_.back().is_map || !stack_.back().expect_key) return;
+    if (!is_scalar) throw ConfigError(at(m), std::string("a key must be a single value, not ") + kind);
+    stack_.back().last_key = key;
+    auto ins = stack_.back().keys.emplace(key, m.line + 1);
+    // A module named twice is left to the group, whose message names the group and both lines.
+    if (!ins.second && !stack_.back().under_modules)
+      throw ConfigError(at(m), "duplicate key '" + key + "' (first at line " + std::to_string(ins.first->second) +
+                                   "); a key may appear once in a mapping");
+  }
+  // A node ends: the enclosing mapping now expects a value after a key, a key after a value.
+  void finish() {
+    if (!stack_.empty() && stack_.back().is_map) stack_.back().expect_key = !stack_.back().expect_key;
+  }
+  void leaf(const YAML::Mark& m, const std::string& value, bool is_scalar) {
+    begin(m, value, is_scalar, "a list or mapping");
+    add(m, 1);
+  }
+  void done(YAML::anchor_t anchor, size_t size, const std::string& value, bool is_scalar) {
+    if (anchor) {
+      anchor_size_[anchor] = size;
+      if (is_scalar) scalar_anchor_[anchor] = value;
+    }
+    finish();
+  }
+  void open(const YAML::Mark& m, bool is_map, YAML::anchor_t anchor, const char* kind) {
+    begin(m, "", false, kind);
+    add(m, 1);
+    if (stack_.size() >= kMaxDepth)
+      throw ConfigError(at(m), "lists and mappings are nested more than " + std::to_string(kMaxDepth) + " levels deep");
+    const bool under_modules = is_map && !stack_.empty() && stack_.back().is_map && stack_.back().last_key == "modules";
+    stack_.push_back(Frame{is_map, true, total_ - 1, anchor, {}, under_modules, {}});
+  }
+  void close() {
+    Frame f = std::move(stack_.back());
+    stack_.pop_back();
+    if (f.anchor) anchor_size_[f.anchor] = total_ - f.start_total;
+    finish();
+  }
+
+  std::string file_;
+  std::vector<Frame> stack_;
+  size_t total_ = 0;
+  std::unordered_map<YAML::anchor_t, size_t> anchor_size_;
+  std::unordered_map<YAML::anchor_t, std::string> scalar_anchor_;
+};
+
+// Parses `text` (the contents of `file`) into one YAML document, after the Checker's pass.
+YAML::Node parse_config_text(const std::string& file, const std::string& text) {
+  auto loc = [&](const YAML::Mark& m) { return SourceLocation{file, m.line + 1, m.column + 1}; };
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    Checker checker(file);
+    if (!parser.HandleNextDocument(checker)) return YAML::Node();
+    struct Second : YAML::EventHandler {
+      bool seen = false;
+      YAML::Mark mark;
+      void OnDocumentStart(const YAML::Mark& m) override {
+        if (!seen) mark = m;
+        seen = true;
+      }
+      void OnDocumentEnd() override {}
+      void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+      void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+      void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+      void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+      void OnSequenceEnd() override {}
+      void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+      void OnMapEnd() override {}
+    } second;
+    if (parser.HandleNextDocument(second))
+      throw ConfigError(loc(second.mark), "a second YAML document ('---'); a config file holds one");
+    return YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw ConfigError(loc(e.mark), "lists and mappings are nested deeper than the YAML parser allows (" +
+                                       std::to_string(e.depth()) + " levels)");
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(loc(e.mark), "YAML syntax error: " + e.msg);
+  }
+}
+
 struct Doc {
   std::string file;
   YAML::Node root;
@@ -25,6 +223,9 @@ struct Doc {
 struct Loader {
   std::vector<Doc> docs;  // includes first, the main file last
   std::set<std::string> active;
+  std::map<std::string, SourceLocation> included;  // canonical path -> where it was included
+  size_t modules = 0, edge_count = 0;             // against kMaxModules, kMaxEdges
+  std::string current;                             // the file being read, for messages
 
   static SourceLocation at(const std::string& file, const YAML::Node& n) {
     YAML::Mark m = n.Mark();
@@ -67,19 +268,21 @@ struct Loader {
   }
 
   void collect(const std::string& file, const SourceLocation& from) {
-    std::string canon = fs::weakly_canonical(fs::path(file)).string();
-    if (!fs::exists(file))
-      throw ConfigError(from, from.known() ? "included file '" + file + "' does not exist"
-                                           : "config file '" + file + "' does not exist");
+    current = file;
+    std::string text = read_config_text(file, from);
+    std::error_code ec;
+    fs::path canon_path = fs::weakly_canonical(fs::path(file), ec);
+    std::string canon = ec ? fs::path(file).lexically_normal().string() : canon_path.string();
     if (active.count(canon)) throw ConfigError(from, "include cycle: '" + file + "' includes itself (directly or not)");
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(file);
-    } catch (const YAML::ParserException& e) {
-      throw ConfigError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
-    } catch (const YAML::BadFile&) {
-      throw ConfigError(from, "cannot read config file '" + file + "'");
-    }
+    auto seen = included.find(canon);
+    if (seen != included.end())
+      throw ConfigError(from, "'" + file + "' is included twice (first " +
+                                  (seen->second.known() ? "at " + seen->second.str() : std::string("as the main file")) +
+                                  "); include a file once");
+    included.emplace(canon, from);
+    if (included.size() > kMaxFiles)
+      throw ConfigError(from, "more than " + std::to_string(kMaxFiles) + " config files (includes counted)");
+    YAML::Node root = parse_config_text(file, text);
     if (root.IsNull()) throw ConfigError(SourceLocation{file, 1, 1}, "the file is empty; expected at least 'loops:' and 'groups:'");
     expect_map(file, root, "the top level of a part config");
     check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params"},
@@ -96,6 +299,7 @@ struct Loader {
       }
     }
     active.erase(canon);
+    current = file;
     docs.push_back(Doc{file, root});
   }
 
@@ -110,19 +314,26 @@ struct Loader {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(at(file, n["period"]), "loop '" + name + "' period: " + e.what());
     }
-    auto integer = [&](const char* key, int& out) {
+    if (c.period > kMaxLoopPeriod)
+      throw ConfigError(at(file, n["period"]), "loop '" + name + "' period " + format_duration(c.period) +
+                                                   " is too large (at most 1 h)");
+    // Integers are range-checked before they become an int: 4294967306 is too large, not 10.
+    auto integer = [&](const char* key, int& out, long long lo, long long hi, const char* meaning) {
       if (YAML::Node v = n[key]) {
         ParamValue pv;
         std::string err = parse_param_text(ParamKind::kInt, scalar(file, v, key), pv);
         if (!err.empty()) throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + ": " + err);
+        if (pv.i < lo || pv.i > hi)
+          throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + " " + std::to_string(pv.i) + " is too " +
+                                             (pv.i < lo ? "small" : "large") + " (" + std::to_string(lo) + ".." +
+                                             std::to_string(hi) + meaning + ")");
         out = int(pv.i);
       }
     };
-    integer("priority", c.priority);
-    integer("cpu", c.cpu);
-    integer("max_consecutive_overruns", c.max_consecutive_overruns);
-    if (c.max_consecutive_overruns < 0)
-      throw ConfigError(at(file, n["max_consecutive_overruns"]), "max_consecutive_overruns must be >= 0 (0 = never fault)");
+    integer("priority", c.priority, 0, 99, ": 0 = normal scheduling, 1..99 = SCHED_FIFO");
+    integer("cpu", c.cpu, -1, 4095, ": a CPU number, -1 = any");
+    integer("max_consecutive_overruns", c.max_consecutive_overruns, 0, std::numeric_limits<int>::max(),
+            ": 0 = never fault");
     if (YAML::Node t = n["timing"]) {
       std::string s = scalar(file, t, "timing");
       if (s == "off") c.timing = HookTiming::kOff;
@@ -135,7 +346,11 @@ struct Loader {
 
   static std::vector<ElementSpec> interface(const std::string& file, const YAML::Node& n, const std::string& what) {
     if (!n.IsSequence()) throw ConfigError(at(file, n), what + " must be a list of element names, got " + kind_of(n));
+    if (n.size() > kMaxInterfaceElements)
+      throw ConfigError(at(file, n), what + " has " + std::to_string(n.size()) + " elements; at most " +
+                                         std::to_string(kMaxInterfaceElements) + " (too large)");
     std::vector<ElementSpec> out;
+    std::unordered_map<std::string, SourceLocation> seen;
     for (const auto& e : n) {
       ElementSpec s;
       if (e.IsScalar()) {
@@ -155,19 +370,23 @@ struct Loader {
       } else {
         throw ConfigError(at(file, e), "an element of " + what + " must be a name or {name: ..., unit: ...}");
       }
-      for (const auto& o : out)
-        if (o.name == s.name) throw ConfigError(at(file, e), "duplicate element '" + s.name + "' in " + what);
+      auto ins = seen.emplace(s.name, at(file, e));
+      if (!ins.second)
+        throw ConfigError(at(file, e), "duplicate element '" + s.name + "' in " + what + " (first at " +
+                                           ins.first->second.str() + ")");
       check_name(s.name, "element", at(file, e));
       out.push_back(s);
     }
     return out;
   }
 
-  static void edges(const std::string& file, const YAML::Node& n, Group& g, const std::string& what) {
+  void edges(const std::string& file, const YAML::Node& n, Group& g, const std::string& what) {
     if (!n.IsSequence()) throw ConfigError(at(file, n), "'edges' of " + what + " must be a list, got " + kind_of(n));
     for (const auto& e : n) {
       EdgeSpec spec;
       spec.where = at(file, e);
+      if (++edge_count > kMaxEdges)
+        throw ConfigError(spec.where, "too many edges: a part has at most " + std::to_string(kMaxEdges));
       if (e.IsScalar()) {
         std::string s = e.Scalar();
         size_t arrow = s.find("->");
@@ -215,6 +434,8 @@ struct Loader {
         std::string name = it->first.Scalar();
         const YAML::Node m = it->second;  // a copy: the iterator value is a temporary
         SourceLocation w = at(file, it->first);
+        if (++modules > kMaxModules)
+          throw ConfigError(w, "too many modules: a part has at most " + std::to_string(kMaxModules) + " (groups counted)");
         if (m.IsMap() && m["modules"] && !m["type"]) {
           check_keys(file, m, {"modules", "edges", "si", "so", "ci", "co"}, "nested group '" + name + "'");
           Group& sub = g.add_group(name, w);
@@ -260,7 +481,9 @@ struct Loader {
     if (!pl.IsSequence()) throw ConfigError(at(d.file, pl), "'plugins' must be a list of shared library paths");
     for (const auto& item : pl) {
       const std::string full = resolve_relative(scalar(d.file, item, "a plugin path"), directory_of(d.file));
-      if (!fs::exists(full)) throw ConfigError(at(d.file, item), "plugin '" + full + "' does not exist");
+      std::error_code ec;
+      if (!fs::exists(fs::path(full), ec))
+        throw ConfigError(at(d.file, item), "plugin '" + full + "' " + (ec ? "cannot be opened: " + ec.message() : "does not exist"));
       try {
         load_plugin(full);
       } catch (const std::exception& e) {
@@ -347,6 +570,8 @@ struct Loader {
       } else {
         throw ConfigError(w, "group '" + n + "' needs a 'loop' (the part has several loops)");
       }
+      if (++modules > kMaxModules)
+        throw ConfigError(w, "too many modules: a part has at most " + std::to_string(kMaxModules) + " (groups counted)");
       Group& grp = part.add_group(n, loop_name, w);
       group_body(part, d.file, g, grp);
     }
@@ -366,40 +591,66 @@ struct Loader {
   std::unique_ptr<Part> build(const std::string& main_file) {
     collect(main_file, {});
     const Doc& main = docs.back();
+    current = main.file;
     std::string name = "part";
     if (YAML::Node p = main.root["part"]) name = scalar(main.file, p, "part");
     auto part = std::make_unique<Part>(name);
     check_registry({});
-    for (const Doc& d : docs) load_plugins(d);
-    for (const Doc& d : docs) realtime(*part, d);
-    for (const Doc& d : docs) loops(*part, d);
-    for (const Doc& d : docs) blackboards(*part, d);
-    for (const Doc& d : docs) groups(*part, d);
-    for (const Doc& d : docs)
+    // Each step over every document; `current` names the file for a stray yaml-cpp exception.
+    auto each = [&](const std::function<void(const Doc&)>& step) {
+      for (const Doc& d : docs) {
+        current = d.file;
+        step(d);
+      }
+    };
+    each([&](const Doc& d) { load_plugins(d); });
+    each([&](const Doc& d) { realtime(*part, d); });
+    each([&](const Doc& d) { loops(*part, d); });
+    each([&](const Doc& d) { blackboards(*part, d); });
+    each([&](const Doc& d) { groups(*part, d); });
+    each([&](const Doc& d) {
       if (YAML::Node e = d.root["edges"]) edges(d.file, e, part->root(), "the part");
-    for (const Doc& d : docs) part_params(*part, d);
+    });
+    each([&](const Doc& d) { part_params(*part, d); });
     return part;
   }
 };
 
 }  // namespace
 
+// Everything a load can throw leaves as a ConfigError: yaml-cpp's and the library's own
+// exceptions are wrapped in a sentence naming the file.
 std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& options) {
-  Loader l;
-  std::unique_ptr<Part> part;
+  const SourceLocation main_file{file, 0, 0};
   try {
-    part = l.build(file);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, std::string("YAML error: ") + e.msg);
+    Loader l;
+    std::unique_ptr<Part> part;
+    try {
+      part = l.build(file);
+    } catch (const YAML::Exception& e) {
+      const std::string f = l.current.empty() ? file : l.current;
+      throw ConfigError(SourceLocation{f, e.mark.line + 1, e.mark.column + 1}, "YAML error in '" + f + "': " + e.msg);
+    }
+    for (const auto& s : options.sets) {
+      size_t eq = s.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw ConfigError(SourceLocation{"--set", 0, 0}, "'" + s + "' must look like group.module.param=value");
+      part->set_initial_parameter(s.substr(0, eq), s.substr(eq + 1), SourceLocation{"--set " + s, 0, 0});
+    }
+    if (options.build) {
+      if (part->loops().empty())
+        throw ConfigError(SourceLocation{file, 1, 1}, "part '" + part->name() + "' has no loops; declare one under 'loops:'");
+      part->build();
+    }
+    return part;
+  } catch (const ConfigError& e) {
+    if (e.where().known()) throw;
+    throw ConfigError(main_file, e.message());
+  } catch (const std::bad_alloc&) {
+    throw ConfigError(main_file, "out of memory while loading the part (a blackboard, vector or module asks for too much)");
+  } catch (const std::exception& e) {
+    throw ConfigError(main_file, std::string("loading the part failed: ") + e.what());
   }
-  for (const auto& s : options.sets) {
-    size_t eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError(SourceLocation{"--set", 0, 0}, "'" + s + "' must look like group.module.param=value");
-    part->set_initial_parameter(s.substr(0, eq), s.substr(eq + 1), SourceLocation{"--set " + s, 0, 0});
-  }
-  if (options.build) part->build();
-  return part;
 }
 
 }  // namespace mca

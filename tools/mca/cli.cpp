@@ -23,7 +23,7 @@ bool parse_args(int argc, char** argv, const po::options_description& opts, cons
     po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
     po::notify(vm);
     return true;
-  } catch (const po::error& e) {
+  } catch (const std::exception& e) {  // po::error and anything else the parser throws: a usage error
     std::cerr << cmd << ": " << e.what() << "\n(see " << cmd << " --help)\n";
     return false;
   }

@@ -101,6 +101,9 @@ static int check_or_graph(int argc, char** argv, bool graph) {
   } catch (const mca::ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 1;
+  } catch (const std::exception& e) {  // never an abort: whatever escaped is still a config error
+    std::cerr << cmd << ": " << config << ": " << e.what() << "\n";
+    return 1;
   }
 }
 
@@ -158,6 +161,9 @@ int main(int argc, char** argv) {
       return mca::tool::list_modules(std::cout, std::cerr, only, markdown);
     } catch (const mca::ConfigError& e) {
       std::cerr << e.what() << "\n";
+      return 1;
+    } catch (const std::exception& e) {
+      std::cerr << "mca modules: " << e.what() << "\n";
       return 1;
     }
   }
