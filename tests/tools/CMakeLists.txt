@@ -15,3 +15,11 @@ target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA
 add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plugin_dup_a mca_test_plugin_dup_b
                  mca_test_plugin_throwing)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The hostile-input campaign: a few hundred `mca` children (each mostly dynamic linking,
+# about 0.35 s of CPU), about 45 s on two idle cores; its own binary for its own timeout.
+add_executable(hostile_config_tests test_hostile_config.cpp)
+target_link_libraries(hostile_config_tests PRIVATE GTest::gtest_main Threads::Threads)
+target_compile_definitions(hostile_config_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(hostile_config_tests mca)
+gtest_discover_tests(hostile_config_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
