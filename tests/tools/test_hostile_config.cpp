@@ -306,7 +306,7 @@ TEST(HostileConfig, EveryBadInputEndsInALocatedErrorWithoutCrashOrHang) {
     workers.emplace_back([&] {
       for (size_t i; (i = next++) < c.cases().size();) {
         // The child: a memory limit, a timeout that kills, stdin closed.
-        results[i] = mca::test::run("ulimit -v " + std::to_string(kMemoryKiB) + "; timeout -s KILL " +
+        results[i] = mca::test::run(mca::test::memory_limit(kMemoryKiB) + "timeout -s KILL " +
                                     std::to_string(kTimeoutSeconds) + " " + kMca + " " + c.cases()[i].args + " < /dev/null");
       }
     });
