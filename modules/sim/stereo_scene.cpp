@@ -324,6 +324,7 @@ SceneSpec SceneSpec::load(const std::string& path) {
   };
   if (!root.IsMap()) throw ConfigError(SourceLocation{path, 1, 1}, "a scene file is a mapping with 'objects:'");
   if (YAML::Node h = root["head"]) {
+    if (!h.IsMap()) throw ConfigError(at(h), "'head' is a mapping like {width: 640, height: 480, focal_mm: 4.8, ...}");
     double w = s.head.size.width, ht = s.head.size.height;
     get(h, "width", w, 16, kMaxSide);
     get(h, "height", ht, 16, kMaxSide);
@@ -362,6 +363,7 @@ SceneSpec SceneSpec::load(const std::string& path) {
     throw ConfigError(at(objs), "a scene holds at most " + std::to_string(kMaxObjects) + " objects, got " + std::to_string(objs.size()));
   for (const auto& o : objs) {
     SceneObject ob;
+    if (!o.IsMap()) throw ConfigError(at(o), "an object is a mapping like {polygon: [[x, y], ...], height: ...}");
     YAML::Node poly = o["polygon"];
     if (!poly || !poly.IsSequence() || poly.size() < 3) throw ConfigError(at(o), "an object needs a 'polygon' of at least 3 [x, y] points (m)");
     if (poly.size() > kMaxPolygonPoints)

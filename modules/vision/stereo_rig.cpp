@@ -36,6 +36,12 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& file, const st
     if (required) fail(file, key, "missing (a calibration file has M1, D1, M2, D2, R, T)");
     return {};
   }
+  // The header says how large the matrix is; read it before OpenCV allocates rows x cols.
+  // Calibration matrices are 3x3, 3x1 or up to 1x14 (distortion).
+  if (!n.isMap()) fail(file, key, "not a matrix (expected !!opencv-matrix with rows, cols, dt, data)");
+  const cv::FileNode rows = n["rows"], cols = n["cols"];
+  if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(cols) < 1 || int(rows) > 16 || int(cols) > 16)
+    fail(file, key, "not a calibration matrix (rows and cols must be whole numbers in 1..16)");
   cv::Mat m;
   try {
     n >> m;
@@ -157,6 +163,8 @@ cv::FileStorage open(const std::string& path) {
   } catch (const cv::Exception& e) {
     throw ConfigError(SourceLocation{path, 0, 0}, std::string("cannot parse calibration file: ") + e.what());
   }
+  if (!fs.root().isMap())  // a list or a scalar at the top: no M1 ... T to look up
+    throw ConfigError(SourceLocation{path, 0, 0}, "a calibration file is a mapping (M1, D1, M2, D2, R, T, image size) at its top level");
   return fs;
 }
 
