@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "stereo_files.h"
 #include "mca/config.h"
 #include "vision/stereo_matcher.h"
 
@@ -46,32 +47,6 @@ bool parse_depth_range(const std::string& depth, vision::MatchParams& p) {
     p.zmax = std::strtod(depth.c_str() + c + 1, &end);
   }
   return !(c == std::string::npos || !(p.zmin > 0) || !(p.zmax > p.zmin) || *end != '\0');
-}
-
-// The points of a points file: one 'u v' (or 'u, v') per line, '#' comments, each inside
-// the left image.
-std::vector<cv::Point2d> read_points(const std::string& points, cv::Size image) {
-  std::vector<cv::Point2d> pts;
-  std::ifstream in(points);
-  if (!in) throw std::runtime_error("cannot read points file '" + points + "'");
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    size_t h = line.find('#');
-    if (h != std::string::npos) line.resize(h);
-    if (line.find_first_not_of(" \t\r,") == std::string::npos) continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream ss(line);
-    double u, v;
-    std::string rest;
-    if (!(ss >> u >> v) || (ss >> rest))
-      throw std::runtime_error(points + ":" + std::to_string(n) + ": expected 'u v' (two numbers), got '" + line + "'");
-    if (u < 0 || v < 0 || u > image.width - 1 || v > image.height - 1)
-      throw std::runtime_error(points + ":" + std::to_string(n) + ": point (" + std::to_string(u) + ", " + std::to_string(v) +
-                               ") is outside the " + std::to_string(image.width) + "x" + std::to_string(image.height) + " left image");
-    pts.emplace_back(u, v);
-  }
-  if (pts.empty()) throw std::runtime_error("points file '" + points + "' holds no point");
-  return pts;
 }
 
 // The `n` strongest corners of the image, refined to sub-pixel.
@@ -183,37 +158,6 @@ std::vector<std::string> glob_files(const std::string& pattern) {
     if (e.is_regular_file() && match(name.c_str(), e.path().filename().string().c_str())) out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   return out;
-}
-
-// Pairs from an OpenCV <imagelist> (left, right alternating, as stereo_calib.xml) or a text
-// file with 'left right' per line; relative names are taken next to the list.
-std::vector<std::pair<std::string, std::string>> read_list(const std::string& file) {
-  std::vector<std::pair<std::string, std::string>> pairs;
-  fs::path base = fs::path(file).parent_path();
-  auto full = [&](const std::string& n) { return fs::path(n).is_absolute() ? n : (base / n).string(); };
-  std::string ext = fs::path(file).extension().string();
-  if (ext == ".xml" || ext == ".yml" || ext == ".yaml") {
-    cv::FileStorage fs(file, cv::FileStorage::READ);
-    if (!fs.isOpened()) throw std::runtime_error("cannot read image list '" + file + "'");
-    cv::FileNode n = fs.getFirstTopLevelNode();
-    if (n.type() != cv::FileNode::SEQ) throw std::runtime_error(file + ": expected a sequence of file names (<imagelist>)");
-    std::vector<std::string> names;
-    for (auto it = n.begin(); it != n.end(); ++it) names.push_back(std::string(*it));
-    if (names.size() % 2) throw std::runtime_error(file + ": an odd number of images; expected left, right pairs");
-    for (size_t i = 0; i < names.size(); i += 2) pairs.emplace_back(full(names[i]), full(names[i + 1]));
-  } else {
-    std::ifstream in(file);
-    if (!in) throw std::runtime_error("cannot read image list '" + file + "'");
-    std::string line;
-    for (int k = 1; std::getline(in, line); ++k) {
-      if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-      std::istringstream ss(line);
-      std::string a, b;
-      if (!(ss >> a >> b)) throw std::runtime_error(file + ":" + std::to_string(k) + ": expected 'left right' image names");
-      pairs.emplace_back(full(a), full(b));
-    }
-  }
-  return pairs;
 }
 
 // --board "9x6": inner corners per row x column, both at least 2.
