@@ -1,0 +1,40 @@
+# Fuzz targets (README.md here). One source per target defines LLVMFuzzerTestOneInput.
+#   MCA_FUZZ=ON (clang++, its own build dir, tools/run-fuzz.sh): libFuzzer executables
+#     fuzz_<target> with address and undefined behaviour sanitizers.
+#   normal build: replay executables fuzz_replay_<target> that run every file of
+#     corpus/<target>/ and crashes/<target>/ (ctest fuzz.replay.<target>), so every crash
+#     ever found stays fixed. pending/ (found, not fixed yet) is not replayed.
+set(MCA_FUZZ_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+set(MCA_FUZZ_STEREO_FILES ${PROJECT_SOURCE_DIR}/tools/mca/stereo_files.cpp)
+
+function(mca_fuzz_target name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  if(MCA_FUZZ)
+    set(exe fuzz_${name})
+    add_executable(${exe} fuzz_${name}.cpp ${F_SOURCES})
+    target_compile_options(${exe} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${exe} PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(fuzz ${exe})
+  else()
+    set(exe fuzz_replay_${name})
+    add_executable(${exe} fuzz_${name}.cpp replay_main.cpp ${F_SOURCES})
+    add_test(NAME fuzz.replay.${name}
+             COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_SOURCE_DIR}/crashes/${name})
+    set_tests_properties(fuzz.replay.${name} PROPERTIES TIMEOUT 300)
+  endif()
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/mca)
+  target_link_libraries(${exe} PRIVATE mcakit::framework ${F_LIBS})
+endfunction()
+
+if(MCA_FUZZ)
+  add_custom_target(fuzz)
+endif()
+
+mca_fuzz_target(config LIBS ${MCA_FUZZ_ALL_MODULES})
+mca_fuzz_target(scene LIBS ${MCA_FUZZ_ALL_MODULES})
+mca_fuzz_target(frames LIBS ${MCA_FUZZ_ALL_MODULES})
+mca_fuzz_target(calibration LIBS ${MCA_FUZZ_ALL_MODULES})
+mca_fuzz_target(dsacon LIBS mcakit_tactile)
+mca_fuzz_target(points SOURCES ${MCA_FUZZ_STEREO_FILES} LIBS opencv_core)
+mca_fuzz_target(image_list SOURCES ${MCA_FUZZ_STEREO_FILES} LIBS opencv_core)

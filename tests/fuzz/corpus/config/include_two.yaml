@@ -1,0 +1,2 @@
+part: inc
+include: [axis_part.yaml, stereo_grasp.yaml]
