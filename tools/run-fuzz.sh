@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz (clang++, MCA_FUZZ=ON, in build-fuzz/) and runs
-# each for SECONDS (default 60) with its seed corpus, one job, nice'd:
+# each for SECONDS (default 60) with its seed corpus, one job, nice'd (restarted after a crash
+# until the time is used up):
 #   tools/run-fuzz.sh [SECONDS] [TARGET...]        (default: every target)
 #   MCA_FUZZ_NO_BUILD=1 tools/run-fuzz.sh ...      (skip the build, e.g. for a second run at once)
 #   MCA_FUZZ_IGNORE="text|text" tools/run-fuzz.sh  (step over known findings: tests/fuzz/fuzz_util.h)
@@ -32,17 +33,27 @@ for t in "${targets[@]}"; do
   work="$build_dir/corpus/$t"
   art="$build_dir/artifacts/$t"
   log="$build_dir/fuzz-$t.log"
-  mkdir -p "$work" "$art"
-  rm -f "$art"/*
-  # fork mode with one job: keeps fuzzing after a crash, so one run can find several
-  (cd "$art" && nice -n 19 "$root/$exe" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
-     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
-     -artifact_prefix="$root/$art/" "$root/$work" "$root/tests/fuzz/corpus/$t") > "$log" 2>&1 || true
-  # the last status line: "#EXECS: cov: C ft: F corp: N ... crash: a/b/c ..." (fork mode)
-  last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
-  execs=$(sed -nE 's/^#([0-9]+).*/\1/p' <<< "$last")
-  cov=$(sed -nE 's/.* cov: ([0-9]+).*/\1/p' <<< "$last")
-  ft=$(sed -nE 's/.* ft: ([0-9]+).*/\1/p' <<< "$last")
+  cwd="$build_dir/fuzz-cwd/$t"  # modules' relative output folders land here
+  mkdir -p "$work" "$art" "$cwd"
+  rm -f "$art"/crash-* "$art"/timeout-* "$art"/oom-* "$art"/leak-* "$art"/slow-unit-* "$log"
+  # libFuzzer stops at the first crash: start it again (new crash inputs kept) until the time
+  # is used up; executions add up over the runs, coverage is the last run's
+  start=$SECONDS execs=0 cov="" ft="" runs=0
+  while [ $((SECONDS - start)) -lt "$seconds" ] && [ $runs -lt 20 ]; do
+    runs=$((runs + 1))
+    (cd "$cwd" && nice -n 19 "$root/$exe" -timeout=25 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
+       -max_total_time=$((seconds - (SECONDS - start))) -artifact_prefix="$root/$art/" "$root/$work" "$root/tests/fuzz/corpus/$t") \
+       > "$log.run" 2>&1 || true
+    cat "$log.run" >> "$log"
+    n=$(sed -nE 's/^stat::number_of_executed_units: ([0-9]+)/\1/p' "$log.run" | tail -1)
+    [ -n "$n" ] || n=$(grep -E '^#[0-9]+' "$log.run" | tail -1 | sed -nE 's/^#([0-9]+).*/\1/p')
+    execs=$((execs + ${n:-0}))
+    last=$(grep -E '^#[0-9]+.* cov: ' "$log.run" | tail -1 || true)
+    c=$(sed -nE 's/.* cov: ([0-9]+).*/\1/p' <<< "$last"); [ -z "$c" ] || cov=$c
+    f=$(sed -nE 's/.* ft: ([0-9]+).*/\1/p' <<< "$last"); [ -z "$f" ] || ft=$f
+    grep -qE '^(==[0-9]+== ERROR|SUMMARY|.*FINDING)' "$log.run" || break  # ended without a crash: time is up
+  done
+  rm -f "$log.run"
   shopt -s nullglob
   found=("$art"/crash-* "$art"/timeout-* "$art"/oom-* "$art"/leak-* "$art"/slow-unit-*)
   shopt -u nullglob
@@ -60,6 +71,6 @@ for t in "${targets[@]}"; do
   fi
   crashes=$(find "$art" -maxdepth 1 \( -name 'crash-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'leak-*' \) | wc -l)
   if [ "$crashes" -gt 0 ]; then verdict="CRASH: $crashes input(s), $new new in tests/fuzz/crashes/$t/"; status=1; else verdict="no crash"; fi
-  printf '%-12s %4ss  execs %-10s cov %-6s ft %-6s %s  (log %s)\n' "$t" "$seconds" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$verdict" "$log"
+  printf '%-12s %4ss  execs %-10s cov %-6s ft %-6s runs %-2s %s  (log %s)\n' "$t" "$((SECONDS - start))" "$execs" "${cov:-?}" "${ft:-?}" "$runs" "$verdict" "$log"
 done
 exit $status

@@ -6,7 +6,7 @@
 # Prints Table 1, the tactile features per finger and the grasp error over time; writes
 # overlays and tactile heat maps into out/grasp_part.
 part: grasp
-include: stereo_grasp.yaml
+include: fuzz_stereo_small.yaml
 
 loops:
   hand: {period: 5ms, priority: 20}

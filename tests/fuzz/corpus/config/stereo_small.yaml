@@ -8,8 +8,8 @@ loops:
   vision: {period: 33ms, priority: 10}
 
 blackboards:
-  left_image:     {type: image, width: 640, height: 480, format: gray8}
-  right_image:    {type: image, width: 640, height: 480, format: gray8}
+  left_image:     {type: image, width: 64, height: 48, format: gray8}
+  right_image:    {type: image, width: 64, height: 48, format: gray8}
   left_features:  {type: object_features}
   right_features: {type: object_features}
   grasps:         {type: grasp_candidates}
@@ -22,7 +22,7 @@ groups:
     modules:
       head:
         type: sim.StereoScene
-        params: {scene: scenes/two_objects.yaml, rig: calib/sim_rig.yaml}
+        params: {scene: small_scene.yaml}
         blackboards: {left: left_image, right: right_image}
       left_features:
         type: vision.ObjectFeatures

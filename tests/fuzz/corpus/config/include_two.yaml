@@ -1,2 +1,0 @@
-part: inc
-include: [axis_part.yaml, stereo_grasp.yaml]
