@@ -9,7 +9,8 @@ namespace {
 void check(const Eigen::Isometry3d& T, const char* name) {
   if (!T.matrix().allFinite()) mca::fuzz::broken("frames", std::string("accepted a pose with a non-finite number: ") + name);
   const Eigen::Matrix3d R = T.linear();
-  if (!(R * R.transpose()).isIdentity(1e-6) || !(R.determinant() > 0))
+  // the loader's own tolerance: || R R^T - I || <= 1e-4, det R > 0
+  if (!((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-4) || !(R.determinant() > 0))
     mca::fuzz::broken("frames", std::string("accepted a rotation that is not orthonormal with det +1: ") + name);
 }
 
