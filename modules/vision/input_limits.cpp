@@ -34,6 +34,23 @@ std::string check_input_file(const std::string& path, uintmax_t max_bytes, const
   return "";
 }
 
+std::string check_text_file(const std::string& path, uintmax_t max_bytes, const std::string& what) {
+  std::string why = check_input_file(path, max_bytes, what);
+  if (!why.empty()) return why;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot read " + what + " '" + path + "'";
+  char buf[65536];
+  uintmax_t offset = 0;
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    const std::streamsize n = in.gcount();
+    for (std::streamsize i = 0; i < n; ++i)
+      if (buf[i] == '\0')
+        return what + " '" + path + "' is not a text file (a NUL byte at offset " + std::to_string(offset + uintmax_t(i)) + ")";
+    offset += uintmax_t(n);
+  }
+  return "";
+}
+
 std::string check_output_file(const std::string& path, const std::string& what) {
   std::error_code ec;
   fs::file_status st = fs::status(path, ec);

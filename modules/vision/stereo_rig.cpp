@@ -152,7 +152,7 @@ void check_principal_point(const cv::Matx33d& K, cv::Size s, const std::string& 
 
 cv::FileStorage open(const std::string& path) {
   // a FIFO or device would block FileStorage; a huge file would be read whole
-  std::string why = check_input_file(path, limits::kMaxTextFileBytes, "calibration file");
+  std::string why = check_text_file(path, limits::kMaxTextFileBytes, "calibration file");
   if (!why.empty()) {
     if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file (it does not exist)");
     throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file: " + why);

@@ -46,7 +46,7 @@ std::vector<std::pair<std::string, std::string>> read_list(const std::string& fi
   std::vector<std::pair<std::string, std::string>> pairs;
   fs::path base = fs::path(file).parent_path();
   auto full = [&](const std::string& n) { return fs::path(n).is_absolute() ? n : (base / n).string(); };
-  std::string why = vision::check_input_file(file, vision::limits::kMaxTextFileBytes, "image list");
+  std::string why = vision::check_text_file(file, vision::limits::kMaxTextFileBytes, "image list");
   if (!why.empty()) throw std::runtime_error(why);
   auto bound = [&](size_t n) {
     if (n > vision::limits::kMaxListEntries)
