@@ -18,7 +18,7 @@ endif()
 
 # The installed SDK: an out-of-tree module library with find_package(mcakit), loaded with plugins:
 add_test(NAME sdk.OutOfTreePluginBuildsAndRuns
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${MCA_SANITIZE}")
 set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT 300)
 
 # The generated module reference is checked in and must be current.

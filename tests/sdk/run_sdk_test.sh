@@ -3,12 +3,13 @@
 # library of examples/out_of_tree_plugin with find_package(mcakit), and runs that example's
 # config, which loads it through `plugins:`.
 set -euo pipefail
-build_dir="$1"; src_dir="$2"
+build_dir="$1"; src_dir="$2"; sanitizer="${3:-}"
 example="$src_dir/examples/out_of_tree_plugin"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
-# The installed library must not know the tree it was built from.
-if grep -aq "$src_dir" "$work/prefix/lib/libmcakit.so"; then
+# The installed library must not know the tree it was built from. (Sanitizer builds carry
+# their source file names in the instrumentation's metadata, so only plain builds can say.)
+if [ -z "$sanitizer" ] && grep -aq "$src_dir" "$work/prefix/lib/libmcakit.so"; then
   echo "FAIL: the installed libmcakit.so contains the source path $src_dir"; exit 1
 fi
 cmake -S "$example" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release \

@@ -217,9 +217,11 @@ TEST_P(DsaconFaults, CountedReportedAndSurvived) {
   }
   ASSERT_TRUE(rig.run_until([&] { return rig.so(counter) >= 2 && rig.so("frames") > 40; }, 8000))
       << to_string(GetParam()) << ": " << counter << " = " << rig.so(counter) << ", frames " << rig.so("frames");
-  // data keeps flowing after the faults
+  // data keeps flowing after the faults: new frames, and (between two faults: a disconnect
+  // every 5th frame leaves the data invalid, hence zeroed, until the reconnect) valid ones
+  // that show the simulated contact
   double frames = rig.so("frames");
-  ASSERT_TRUE(rig.run_until([&] { return rig.so("frames") > frames + 10; }, 3000));
+  ASSERT_TRUE(rig.run_until([&] { return rig.so("frames") > frames + 10 && rig.so("valid") == 1.0; }, 3000));
   EXPECT_GT(rig.features[0]->so()[*rig.features[0]->so().find("force")], 2.5);
   rig.part.stop();
   EXPECT_EQ(rig.driver->stats().faults, 0u) << "faults of the link are counted, not thrown";

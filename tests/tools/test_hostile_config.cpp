@@ -188,7 +188,8 @@ class Campaign {
     add_file("cr only, broken", "loops:\r  l: {period: 1ms}\rgroups:\r  g:\r    modules:\r      a: {type: control.Pdi}\r");
     add_file("nul bytes", loops + std::string("groups:\n  g\0:\n", 14) + "    modules: {}\n");
     add_file("invalid utf-8", loops + "groups:\n  \xff\xfe:\n    modules: {}\n");
-    add_file("binary garbage", std::string("\x7f" "ELF\x02\x01\x01\0\0\0\0\x03\0>\0\x01\0\0\0\x10\x10@\0", 26));
+    static const char kElf[] = "\x7f" "ELF\x02\x01\x01\0\0\0\0\x03\0>\0\x01\0\0\0\x10\x10@\0";  // an ELF header's start
+    add_file("binary garbage", std::string(kElf, sizeof kElf - 1));
     add_file("tab indentation", "loops:\n\tl: {period: 1ms}\n");
     add_file("unterminated quote", "loops: {l: {period: \"1ms}}\n");
     add_file("empty", "");
