@@ -22,8 +22,8 @@ constexpr int kMaxWindowPx = 51;                          // NCC window
 // or never end) and hold at most `max_bytes`. `what` names it in the message ("image",
 // "file list", ...). Returns "" when fine.
 std::string check_input_file(const std::string& path, uintmax_t max_bytes, const std::string& what);
-// check_input_file, and the file must be text: no NUL bytes (OpenCV's FileStorage parsers
-// crash or hang on them - found by fuzzing). For every file handed to cv::FileStorage.
+// check_input_file, and the file must be text: no NUL bytes. For every text file that a
+// parser reads whole (calibration files, image lists: vision/file_storage.h).
 std::string check_text_file(const std::string& path, uintmax_t max_bytes, const std::string& what);
 
 // A file to write: "" when `path` does not exist or is a regular file; a FIFO would block

@@ -5,6 +5,7 @@
 
 #include "mca/paths.h"
 #include "mca/error.h"
+#include "vision/file_storage.h"
 #include "vision/input_limits.h"
 
 namespace mca::vision {
@@ -26,32 +27,30 @@ cv::Vec3d normalise_line(const cv::Vec3d& l) {
   return n > 0 ? l / n : l;
 }
 
-[[noreturn]] void fail(const std::string& file, const std::string& key, const std::string& what) {
-  throw ConfigError(SourceLocation{file, 0, 0}, "calibration key '" + key + "': " + what);
+[[noreturn]] void fail(const std::string& file, int line, const std::string& key, const std::string& what) {
+  throw ConfigError(SourceLocation{file, line, 0}, "calibration key '" + key + "': " + what);
 }
 
-cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& file, const std::string& key, bool required) {
-  cv::FileNode n = fs[key];
-  if (n.empty()) {
-    if (required) fail(file, key, "missing (a calibration file has M1, D1, M2, D2, R, T)");
+// the line of `key` in the file (0 when absent), for messages
+int line_of(const StorageNode& root, const std::string& key) {
+  const StorageNode* n = root.find(key);
+  return n ? n->line : 0;
+}
+
+// A matrix from the calibration file, CV_64F rows x cols; empty when absent and not required.
+// Calibration matrices are 3x3, 3x1 or up to 1x14 (distortion).
+cv::Mat read_matrix(const StorageNode& root, const std::string& file, const std::string& key, bool required) {
+  const StorageNode* n = root.find(key);
+  if (!n) {
+    if (required) fail(file, 0, key, "missing (a calibration file has M1, D1, M2, D2, R, T)");
     return {};
   }
-  // The header says how large the matrix is; read it before OpenCV allocates rows x cols.
-  // Calibration matrices are 3x3, 3x1 or up to 1x14 (distortion).
-  if (!n.isMap()) fail(file, key, "not a matrix (expected !!opencv-matrix with rows, cols, dt, data)");
-  const cv::FileNode rows = n["rows"], cols = n["cols"];
-  if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(cols) < 1 || int(rows) > 16 || int(cols) > 16)
-    fail(file, key, "not a calibration matrix (rows and cols must be whole numbers in 1..16)");
-  cv::Mat m;
-  try {
-    n >> m;
-  } catch (const cv::Exception& e) {
-    fail(file, key, "not a matrix (" + std::string(e.what()) + ")");
+  StorageMatrix s = read_storage_matrix(*n, file, key, 16);
+  cv::Mat m(s.rows, s.cols, CV_64F);
+  for (size_t i = 0; i < s.data.size(); ++i) {
+    if (!std::isfinite(s.data[i])) fail(file, n->line, key, "contains a value that is not finite");
+    m.ptr<double>()[i] = s.data[i];
   }
-  if (m.empty()) fail(file, key, "empty matrix");
-  m.convertTo(m, CV_64F);
-  for (int i = 0; i < int(m.total()); ++i)
-    if (!std::isfinite(m.ptr<double>()[i])) fail(file, key, "contains a value that is not finite");
   return m;
 }
 
@@ -65,107 +64,92 @@ std::string num(double v) {
 
 std::string shape(const cv::Mat& m) { return std::to_string(m.rows) + "x" + std::to_string(m.cols); }
 
-cv::Matx33d camera_matrix(const cv::Mat& m, const std::string& file, const std::string& key) {
-  if (m.rows != 3 || m.cols != 3) fail(file, key, "expected a 3x3 camera matrix, got " + shape(m));
+cv::Matx33d camera_matrix(const cv::Mat& m, const std::string& file, int line, const std::string& key) {
+  if (m.rows != 3 || m.cols != 3) fail(file, line, key, "expected a 3x3 camera matrix, got " + shape(m));
   cv::Matx33d K(m);
-  if (!(K(0, 0) > 0 && K(1, 1) > 0)) fail(file, key, "focal lengths fx, fy must be > 0");
+  if (!(K(0, 0) > 0 && K(1, 1) > 0)) fail(file, line, key, "focal lengths fx, fy must be > 0");
   if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || std::abs(K(2, 2) - 1) > 1e-9)
-    fail(file, key, "expected [fx s cx; 0 fy cy; 0 0 1]");
+    fail(file, line, key, "expected [fx s cx; 0 fy cy; 0 0 1]");
   // sane ranges: degenerate matrices give NaN epipolar lines and unbounded searches
   const double fx = K(0, 0), fy = K(1, 1);
   if (fx < kMinFocalPx || fy < kMinFocalPx || fx > kMaxFocalPx || fy > kMaxFocalPx)
-    fail(file, key, "focal lengths fx = " + num(fx) + ", fy = " + num(fy) + " px are outside the sane range [1, 1e6] px");
-  if (fx / fy > 100 || fy / fx > 100) fail(file, key, "fx / fy = " + num(fx / fy) + " is ill-conditioned (expected 0.01 .. 100)");
-  if (std::abs(K(0, 1)) > fx) fail(file, key, "skew " + num(K(0, 1)) + " is larger than fx");
+    fail(file, line, key, "focal lengths fx = " + num(fx) + ", fy = " + num(fy) + " px are outside the sane range [1, 1e6] px");
+  if (fx / fy > 100 || fy / fx > 100) fail(file, line, key, "fx / fy = " + num(fx / fy) + " is ill-conditioned (expected 0.01 .. 100)");
+  if (std::abs(K(0, 1)) > fx) fail(file, line, key, "skew " + num(K(0, 1)) + " is larger than fx");
   if (std::abs(K(0, 2)) > kMaxFocalPx || std::abs(K(1, 2)) > kMaxFocalPx)
-    fail(file, key, "principal point (" + num(K(0, 2)) + ", " + num(K(1, 2)) + ") is far outside any image");
+    fail(file, line, key, "principal point (" + num(K(0, 2)) + ", " + num(K(1, 2)) + ") is far outside any image");
   cv::Mat w;
   cv::SVD::compute(cv::Mat(K), w, cv::SVD::NO_UV);
-  if (!(w.at<double>(2) > 0) || w.at<double>(0) / w.at<double>(2) > 1e12) fail(file, key, "camera matrix is ill-conditioned");
+  if (!(w.at<double>(2) > 0) || w.at<double>(0) / w.at<double>(2) > 1e12) fail(file, line, key, "camera matrix is ill-conditioned");
   return K;
 }
 
-cv::Mat distortion(const cv::Mat& m, const std::string& file, const std::string& key) {
+cv::Mat distortion(const cv::Mat& m, const std::string& file, int line, const std::string& key) {
   if (m.empty()) return {};
   cv::Mat d = m.reshape(1, 1);
-  if (m.rows != 1 && m.cols != 1) fail(file, key, "expected a 1xN distortion vector, got " + shape(m));
+  if (m.rows != 1 && m.cols != 1) fail(file, line, key, "expected a 1xN distortion vector, got " + shape(m));
   int n = d.cols;
   if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
-    fail(file, key, "expected 4, 5, 8, 12 or 14 distortion coefficients, got " + std::to_string(n));
+    fail(file, line, key, "expected 4, 5, 8, 12 or 14 distortion coefficients, got " + std::to_string(n));
   for (int i = 0; i < n; ++i)
     if (std::abs(d.at<double>(i)) > kMaxDistortion)
-      fail(file, key, "coefficient " + std::to_string(i + 1) + " = " + num(d.at<double>(i)) + " is outside the sane range |d| <= 1000");
+      fail(file, line, key, "coefficient " + std::to_string(i + 1) + " = " + num(d.at<double>(i)) + " is outside the sane range |d| <= 1000");
   return d.clone();
 }
 
-void check_extrinsics(StereoRig& rig, const cv::Mat& R, const cv::Mat& T, const std::string& file) {
-  if (R.rows != 3 || R.cols != 3) fail(file, "R", "expected a 3x3 rotation matrix, got " + shape(R));
+void check_extrinsics(StereoRig& rig, const cv::Mat& R, const cv::Mat& T, const std::string& file, int line_r, int line_t) {
+  if (R.rows != 3 || R.cols != 3) fail(file, line_r, "R", "expected a 3x3 rotation matrix, got " + shape(R));
   rig.R = cv::Matx33d(R);
   cv::Matx33d should_be_eye = rig.R * rig.R.t();
   if (cv::norm(should_be_eye - cv::Matx33d::eye()) > 1e-6 || cv::determinant(rig.R) < 0)
-    fail(file, "R", "not a rotation (R R^T != I or det(R) < 0)");
-  if (T.total() != 3) fail(file, "T", "expected a 3-vector, got " + shape(T));
+    fail(file, line_r, "R", "not a rotation (R R^T != I or det(R) < 0)");
+  if (T.total() != 3) fail(file, line_t, "T", "expected a 3-vector, got " + shape(T));
   rig.T = cv::Vec3d(T.ptr<double>()[0], T.ptr<double>()[1], T.ptr<double>()[2]);
-  if (cv::norm(rig.T) < 1e-9) fail(file, "T", "baseline is zero");
-  if (cv::norm(rig.T) > kMaxBaseline) fail(file, "T", "baseline " + num(cv::norm(rig.T)) + " is too large (at most 1e6)");
+  if (cv::norm(rig.T) < 1e-9) fail(file, line_t, "T", "baseline is zero");
+  if (cv::norm(rig.T) > kMaxBaseline) fail(file, line_t, "T", "baseline " + num(cv::norm(rig.T)) + " is too large (at most 1e6)");
 }
 
 // The image size, 0x0 when the file does not give it; present sizes must be sane.
-cv::Size read_size(const cv::FileStorage& fs, const std::string& file) {
+cv::Size read_size(const StorageNode& root, const std::string& file) {
   double w = 0, h = 0;
   auto get = [&](const char* key, double& v) {
-    cv::FileNode n = fs[key];
-    if (n.empty()) return;
-    if (!n.isInt() && !n.isReal()) fail(file, key, "expected a number");
-    v = n.real();
+    const StorageNode* n = root.find(key);
+    if (n && !n->number(v)) throw ConfigError(SourceLocation{file, n->line, 0}, std::string("calibration key '") + key + "': expected a number");
   };
   get("image_width", w);
   get("image_height", h);
   const char* key = "image_width";
-  if (!fs["imageSize"].empty()) {
+  int line = line_of(root, key);
+  if (const StorageNode* n = root.find("imageSize")) {
     key = "imageSize";
-    std::vector<double> s;
-    try {
-      fs["imageSize"] >> s;
-    } catch (const cv::Exception&) {
-      fail(file, key, "expected [width, height]");
-    }
-    if (s.size() != 2) fail(file, key, "expected [width, height]");
-    w = s[0], h = s[1];
+    line = n->line;
+    if (!n->is_seq() || n->elements.size() != 2 || !n->elements[0].number(w) || !n->elements[1].number(h))
+      throw ConfigError(SourceLocation{file, n->line, 0}, "calibration key 'imageSize': expected [width, height]");
   }
   if (w == 0 && h == 0) return {0, 0};
   if (!(w >= 1 && h >= 1) || w != std::floor(w) || h != std::floor(h))
-    fail(file, key, "image size " + num(w) + "x" + num(h) + " must be whole numbers >= 1");
+    fail(file, line, key, "image size " + num(w) + "x" + num(h) + " must be whole numbers >= 1");
   if (w > limits::kMaxImageSide || h > limits::kMaxImageSide)
-    fail(file, key, "image size " + num(w) + "x" + num(h) + " is larger than the limit of " + std::to_string(limits::kMaxImageSide) + " px a side");
+    fail(file, line, key, "image size " + num(w) + "x" + num(h) + " is larger than the limit of " + std::to_string(limits::kMaxImageSide) + " px a side");
   return {int(w), int(h)};
 }
 
 // The principal point must lie inside the image or near it (within half the image).
-void check_principal_point(const cv::Matx33d& K, cv::Size s, const std::string& file, const std::string& key) {
+void check_principal_point(const cv::Matx33d& K, cv::Size s, const std::string& file, int line, const std::string& key) {
   if (s.width <= 0) return;
   const double cx = K(0, 2), cy = K(1, 2);
   if (cx < -0.5 * s.width || cx > 1.5 * s.width || cy < -0.5 * s.height || cy > 1.5 * s.height)
-    fail(file, key, "principal point (" + num(cx) + ", " + num(cy) + ") is far outside the " + std::to_string(s.width) + "x" +
+    fail(file, line, key, "principal point (" + num(cx) + ", " + num(cy) + ") is far outside the " + std::to_string(s.width) + "x" +
                         std::to_string(s.height) + " image");
 }
 
-cv::FileStorage open(const std::string& path) {
-  // a FIFO or device would block FileStorage; a huge file would be read whole
-  std::string why = check_text_file(path, limits::kMaxTextFileBytes, "calibration file");
-  if (!why.empty()) {
-    if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file (it does not exist)");
-    throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file: " + why);
-  }
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read calibration file");
-  } catch (const cv::Exception& e) {
-    throw ConfigError(SourceLocation{path, 0, 0}, std::string("cannot parse calibration file: ") + e.what());
-  }
-  if (!fs.root().isMap())  // a list or a scalar at the top: no M1 ... T to look up
-    throw ConfigError(SourceLocation{path, 0, 0}, "a calibration file is a mapping (M1, D1, M2, D2, R, T, image size) at its top level");
-  return fs;
+// Parsed by our own reader (file_storage.h), never by cv::FileStorage: OpenCV 4.6's parser
+// crashes or hangs on some malformed text (fuzzing, tests/fuzz/crashes/calibration).
+StorageNode open(const std::string& path) {
+  StorageNode root = read_storage(path, "calibration file");
+  if (!root.is_map())  // a list or a scalar at the top: no M1 ... T to look up
+    throw ConfigError(SourceLocation{path, root.line, 0}, "a calibration file is a mapping (M1, D1, M2, D2, R, T, image size) at its top level");
+  return root;
 }
 
 }  // namespace
@@ -204,31 +188,32 @@ StereoRig StereoRig::from_head(cv::Size size, double f, cv::Point2d c, double b,
 }
 
 // Intrinsics from one file, extrinsics from another (or the same), validated the same way.
-static StereoRig read_rig(const cv::FileStorage& fi, const std::string& intrinsics, const cv::FileStorage& fe,
+static StereoRig read_rig(const StorageNode& fi, const std::string& intrinsics, const StorageNode& fe,
                           const std::string& extrinsics) {
   StereoRig r;
-  r.M1 = camera_matrix(read_matrix(fi, intrinsics, "M1", true), intrinsics, "M1");
-  r.M2 = camera_matrix(read_matrix(fi, intrinsics, "M2", true), intrinsics, "M2");
-  r.D1 = distortion(read_matrix(fi, intrinsics, "D1", false), intrinsics, "D1");
-  r.D2 = distortion(read_matrix(fi, intrinsics, "D2", false), intrinsics, "D2");
-  check_extrinsics(r, read_matrix(fe, extrinsics, "R", true), read_matrix(fe, extrinsics, "T", true), extrinsics);
+  r.M1 = camera_matrix(read_matrix(fi, intrinsics, "M1", true), intrinsics, line_of(fi, "M1"), "M1");
+  r.M2 = camera_matrix(read_matrix(fi, intrinsics, "M2", true), intrinsics, line_of(fi, "M2"), "M2");
+  r.D1 = distortion(read_matrix(fi, intrinsics, "D1", false), intrinsics, line_of(fi, "D1"), "D1");
+  r.D2 = distortion(read_matrix(fi, intrinsics, "D2", false), intrinsics, line_of(fi, "D2"), "D2");
+  check_extrinsics(r, read_matrix(fe, extrinsics, "R", true), read_matrix(fe, extrinsics, "T", true), extrinsics, line_of(fe, "R"),
+                   line_of(fe, "T"));
   r.image_size = read_size(fi, intrinsics);
-  check_principal_point(r.M1, r.image_size, intrinsics, "M1");
-  check_principal_point(r.M2, r.image_size, intrinsics, "M2");
+  check_principal_point(r.M1, r.image_size, intrinsics, line_of(fi, "M1"), "M1");
+  check_principal_point(r.M2, r.image_size, intrinsics, line_of(fi, "M2"), "M2");
   r.derive();
   bool finite = true;
   for (int i = 0; i < 9; ++i) finite = finite && std::isfinite(r.F.val[i]);
-  if (!finite || cv::norm(r.F) < 1e-300) fail(extrinsics, "T", "the calibration is degenerate (no finite fundamental matrix)");
+  if (!finite || cv::norm(r.F) < 1e-300) fail(extrinsics, line_of(fe, "T"), "T", "the calibration is degenerate (no finite fundamental matrix)");
   return r;
 }
 
 StereoRig StereoRig::load(const std::string& path) {
-  cv::FileStorage fs = open(path);
+  StorageNode fs = open(path);
   return read_rig(fs, path, fs, path);
 }
 
 StereoRig StereoRig::load(const std::string& intrinsics, const std::string& extrinsics) {
-  cv::FileStorage fi = open(intrinsics), fe = open(extrinsics);
+  StorageNode fi = open(intrinsics), fe = open(extrinsics);
   return read_rig(fi, intrinsics, fe, extrinsics);
 }
 

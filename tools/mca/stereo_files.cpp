@@ -1,12 +1,13 @@
 // The points file and the image list of `mca stereo-match` and `mca calibrate`.
 #include "stereo_files.h"
 
+#include "mca/error.h"
+#include "vision/file_storage.h"
 #include "vision/input_limits.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/core/persistence.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -54,20 +55,22 @@ std::vector<std::pair<std::string, std::string>> read_list(const std::string& fi
   };
   std::string ext = fs::path(file).extension().string();
   if (ext == ".xml" || ext == ".yml" || ext == ".yaml") {
-    cv::FileStorage fs;
+    // our own reader, not cv::FileStorage (which crashes or hangs on malformed text)
+    vision::StorageNode root;
     try {
-      fs.open(file, cv::FileStorage::READ);
-    } catch (const cv::Exception& e) {
-      throw std::runtime_error("cannot parse image list '" + file + "': " + e.what());
+      root = vision::read_storage(file, "image list");
+    } catch (const ConfigError& e) {
+      throw std::runtime_error(e.what());
     }
-    if (!fs.isOpened()) throw std::runtime_error("cannot read image list '" + file + "'");
-    cv::FileNode n = fs.getFirstTopLevelNode();
-    if (n.type() != cv::FileNode::SEQ) throw std::runtime_error(file + ": expected a sequence of file names (<imagelist>)");
-    bound(n.size());
+    const char* expected = ": expected a sequence of file names (<imagelist> in XML, a list under a key in YAML)";
+    if (!root.is_map() || root.items.empty()) throw std::runtime_error(file + expected);
+    const vision::StorageNode& n = root.items.front().second;  // the first top-level node, as OpenCV's samples read it
+    if (!n.is_seq()) throw std::runtime_error(file + ":" + std::to_string(n.line) + expected);
+    bound(n.elements.size());
     std::vector<std::string> names;
-    for (auto it = n.begin(); it != n.end(); ++it) {
-      if (!(*it).isString()) throw std::runtime_error(file + ": expected a sequence of file names (<imagelist>)");
-      names.push_back(std::string(*it));
+    for (const auto& e : n.elements) {
+      if (!e.is_scalar() || e.value.empty()) throw std::runtime_error(file + ":" + std::to_string(e.line) + ": expected a file name");
+      names.push_back(e.value);
     }
     if (names.size() % 2) throw std::runtime_error(file + ": an odd number of images; expected left, right pairs");
     for (size_t i = 0; i < names.size(); i += 2) pairs.emplace_back(full(names[i]), full(names[i + 1]));
