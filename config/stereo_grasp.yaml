@@ -18,7 +18,7 @@ blackboards:
 groups:
   vision:
     loop: vision
-    # writers are declared before their readers: a reader then sees this cycle's data
+    # a blackboard's readers run after its writer (derived, like edges): they see this cycle's data
     modules:
       head:
         type: sim.StereoScene

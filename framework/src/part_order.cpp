@@ -84,6 +84,21 @@ static std::vector<Module*> order_children(const Group& g, const std::vector<Con
 
 void Part::order_groups() {
   std::map<const Group*, std::vector<Constraint>> cons[2];  // [0] sense, [1] control
+  // s before d at their lowest common ancestor, in the phases of `phases` (bit 0 sense, bit 1 control)
+  auto add = [&](const Module* s, const Module* d, int phases, const std::string& text) {
+    auto cs = chain_of(s), cd = chain_of(d);
+    size_t k = 0;
+    while (k < cs.size() && k < cd.size() && cs[k] == cd[k]) ++k;
+    if (k == cs.size() || k == cd.size()) return;  // self edge of an enclosing group
+    auto* lca = static_cast<const Group*>(cs[k - 1]);
+    int from = -1, to = -1;
+    for (size_t i = 0; i < lca->children().size(); ++i) {
+      if (lca->children()[i].get() == cs[k]) from = int(i);
+      if (lca->children()[i].get() == cd[k]) to = int(i);
+    }
+    for (int p = 0; p < 2; ++p)
+      if (phases & (1 << p)) cons[p][lca].push_back(Constraint{from, to, text});
+  };
   for (const EdgeInfo& e : edge_infos_) {
     if (e.cross_loop) continue;
     if (e.kind != EdgeKind::kSense && e.kind != EdgeKind::kControl) continue;
@@ -100,17 +115,19 @@ void Part::order_groups() {
                                           "; break it with a control->sense (CO -> SI) edge, which delays by one cycle, "
                                           "or regroup the modules");
     }
-    auto cs = chain_of(s), cd = chain_of(d);
-    size_t k = 0;
-    while (k < cs.size() && k < cd.size() && cs[k] == cd[k]) ++k;
-    if (k == cs.size() || k == cd.size()) continue;  // self edge of an enclosing group
-    auto* lca = static_cast<const Group*>(cs[k - 1]);
-    int from = -1, to = -1;
-    for (size_t i = 0; i < lca->children().size(); ++i) {
-      if (lca->children()[i].get() == cs[k]) from = int(i);
-      if (lca->children()[i].get() == cd[k]) to = int(i);
+    add(s, d, e.kind == EdgeKind::kSense ? 1 : 2, e.spec.from + " -> " + e.spec.to);
+  }
+  // A blackboard's readers in the writer's loop run after the writer, in both phases (a module
+  // may read or write in sense() or control()): they then see the data of the same cycle.
+  // Readers in other loops take the newest version whenever they run.
+  for (const auto& [name, board] : boards_) {
+    const Module* w = board->writer.empty() ? nullptr : find(board->writer);
+    if (!w) continue;
+    for (const std::string& r : board->readers) {
+      const Module* m = find(r);
+      if (!m || m == w || loop_of(*m) != loop_of(*w)) continue;
+      add(w, m, 3, "blackboard '" + name + "': " + w->path() + " writes, " + m->path() + " reads");
     }
-    cons[e.kind == EdgeKind::kSense ? 0 : 1][lca].push_back(Constraint{from, to, e.spec.from + " -> " + e.spec.to});
   }
   std::function<void(Group&)> order = [&](Group& g) {
     std::string label = &g == &root_ ? "part '" + name_ + "'" : "group '" + g.path() + "'";

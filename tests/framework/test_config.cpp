@@ -22,6 +22,19 @@ class CfgImageReader : public Module {
  public:
   BlackboardReader<cv::Mat> in{this, "in"};
 };
+// with data vectors, for ordering: a writer/reader with an input and an output
+class CfgBoardWriterIo : public Module {
+ public:
+  BlackboardWriter<cv::Mat> out{this, "out"};
+  SiElement x{this, "x"};
+  SoElement y{this, "y"};
+};
+class CfgBoardReaderIo : public Module {
+ public:
+  BlackboardReader<cv::Mat> in{this, "in"};
+  SiElement x{this, "x"};
+  SoElement y{this, "y"};
+};
 
 struct TempDir {
   fs::path dir;
@@ -79,6 +92,88 @@ groups:
 
 MCA_REGISTER_MODULE(CfgImageWriter, "test.ImageWriter", "writes an image blackboard")
 MCA_REGISTER_MODULE(CfgImageReader, "test.ImageReader", "reads an image blackboard")
+MCA_REGISTER_MODULE(CfgBoardWriterIo, "test.BoardWriterIo", "writes an image blackboard, has si.x and so.y")
+MCA_REGISTER_MODULE(CfgBoardReaderIo, "test.BoardReaderIo", "reads an image blackboard, has si.x and so.y")
+
+namespace {
+std::vector<std::string> names(const std::vector<Module*>& ms) {
+  std::vector<std::string> n;
+  for (const Module* m : ms) n.push_back(m->name());
+  return n;
+}
+}  // namespace
+
+TEST(Config, BlackboardReadersRunAfterTheirWriterInTheSameLoop) {
+  TempDir t;
+  // readers declared before the writer, in a nested group too: the order puts the writer first
+  auto part = load_part(t.write("p.yaml", R"(loops: {l: {period: 10ms}, other: {period: 20ms}}
+blackboards:
+  out: {type: image, width: 8, height: 8, format: gray8}
+groups:
+  g:
+    loop: l
+    modules:
+      r1: {type: test.BoardReaderIo, blackboards: {in: out}}
+      sub:
+        modules:
+          r2: {type: test.BoardReaderIo, blackboards: {in: out}}
+      w: {type: test.BoardWriterIo}
+  h:
+    loop: other
+    modules:
+      r3: {type: test.BoardReaderIo, blackboards: {in: out}}
+)"));
+  const auto& g = static_cast<const Group&>(*part->find("g"));
+  EXPECT_EQ(names(g.sense_order()), (std::vector<std::string>{"w", "r1", "sub"}));
+  EXPECT_EQ(names(g.control_order()), (std::vector<std::string>{"w", "r1", "sub"}));
+  // without the board, declaration order stands
+  auto plain = load_part(t.write("q.yaml", R"(loops: {l: {period: 10ms}}
+blackboards:
+  out: {type: image, width: 8, height: 8, format: gray8}
+  other: {type: image, width: 8, height: 8, format: gray8}
+groups:
+  g:
+    loop: l
+    modules:
+      r1: {type: test.BoardReaderIo, blackboards: {in: other}}
+      w: {type: test.BoardWriterIo}
+)"));
+  EXPECT_EQ(names(static_cast<const Group&>(*plain->find("g")).sense_order()), (std::vector<std::string>{"r1", "w"}));
+}
+
+TEST(Config, ABlackboardAgainstAnEdgeIsACycleWithItsPath) {
+  std::string m = load_error(R"(loops: {l: {period: 10ms}}
+blackboards:
+  out: {type: image, width: 8, height: 8, format: gray8}
+groups:
+  g:
+    loop: l
+    modules:
+      w: {type: test.BoardWriterIo}
+      r: {type: test.BoardReaderIo, blackboards: {in: out}}
+    edges:
+      - r.so.y -> w.si.x
+)");
+  EXPECT_NE(m.find("cycle in the sense phase of group 'g'"), std::string::npos) << m;
+  EXPECT_NE(m.find("blackboard 'out': g.w writes, g.r reads"), std::string::npos) << m;
+  EXPECT_NE(m.find("r.so.y -> w.si.x"), std::string::npos) << m;
+  // the same edge delayed by one cycle (CO -> SI is not ordered) is fine; so is a reader in another loop
+  EXPECT_EQ(load_error(R"(loops: {l: {period: 10ms}, k: {period: 10ms}}
+blackboards:
+  out: {type: image, width: 8, height: 8, format: gray8}
+groups:
+  g:
+    loop: l
+    modules:
+      w: {type: test.BoardWriterIo}
+  h:
+    loop: k
+    modules:
+      r: {type: test.BoardReaderIo, blackboards: {in: out}}
+edges:
+  - h.r.so.y -> g.w.si.x
+)"), "");
+}
 
 TEST(Config, GoodConfigLoadsAndRuns) {
   TempDir t;
