@@ -137,7 +137,9 @@ TEST(FileStorage, MalformedFilesAreLocatedErrors) {
   // YAML: lines count from the top, the %YAML:1.0 directive included
   EXPECT_EQ(error_of("%YAML:1.0\n---\na: 1\nb: [1, 2\n"), ":5: cannot parse test file: end of sequence flow not found");
   EXPECT_EQ(error_of("%YAML:1.0\na: 1\na: 2\n"), ":3: cannot parse test file: duplicate key 'a'");
-  EXPECT_EQ(error_of("a: 1\n---\nb: 2\n"), ": cannot parse test file: more than one YAML document ('---' a second time)");
+  EXPECT_EQ(error_of("a: 1\n---\nb: 2\n"), ":2: cannot parse test file: text after the document (a second YAML document, or a stray character after it)");
+  // yaml-cpp's LoadAll loops for ever on this one (fuzzing): it must end, with an error
+  EXPECT_NE(error_of("{\"M1\":[0]},").find("cannot parse test file"), std::string::npos);
   // XML
   EXPECT_EQ(error_of("<?xml version=\"1.0\"?>\n<opencv_storage>\n<M1>1 2\n", "a.xml"),
             ":3: cannot parse test file: element <M1> is not closed (expected </M1>)");
