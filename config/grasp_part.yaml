@@ -2,7 +2,10 @@
 #   vision loop (33 ms): synthetic stereo head -> features -> grasp planning -> stereo matching
 #   hand loop (5 ms):    simulated gripper + tactile pads -> tactile features -> tactile-visual
 #                        matching (Hausdorff, eq. 14) -> grasp controller -> gripper
-# The plan crosses from the vision loop to the hand loop through mailboxes (cross-loop edges).
+# One world: sim.StereoScene publishes the true scene (blackboard `world`); the cameras render
+# it and the gripper closes on it, at the 3-D points the vision planned. The plan crosses from
+# the vision loop to the hand loop as one record (blackboard `plan`, vision.PlanRecord), which
+# hand.matcher latches for the duration of a grasp.
 # Prints Table 1, the tactile features per finger and the grasp error over time; writes
 # overlays and tactile heat maps into out/grasp_part.
 part: grasp
@@ -10,6 +13,9 @@ include: stereo_grasp.yaml
 
 loops:
   hand: {period: 5ms, priority: 20}
+
+blackboards:
+  world: {type: sim_world}   # written by vision.head, read by hand.gripper and hand.matcher
 
 params:
   vision.overlay.output_dir: out/grasp_part
@@ -22,7 +28,7 @@ groups:
       gripper:   {type: sim.Gripper, params: {error_u_mm: 6.0}}
       features0: {type: tactile.Features}
       features1: {type: tactile.Features}
-      matcher:   {type: grasp.TactileVisualMatcher, params: {window: 7, calibration: calib/sim_rig.yaml, frames: frames/grasp_frames.yaml}}
+      matcher:   {type: grasp.TactileVisualMatcher, params: {window: 7, frames: frames/grasp_frames.yaml}}
       controller: {type: grasp.Controller, params: {target_force: 3.0, tolerance_mm: 1.0}}
       heatmap:   {type: tactile.HeatMap, params: {output_dir: out/grasp_part, every_n: 40}}
     edges:
@@ -34,13 +40,7 @@ groups:
       - "features1.so[force, contact] -> controller.si[force1, contact1]"
       - "gripper.so[opening, pos_u, pos_v] -> controller.si[opening, pos_u, pos_v]"
       - "matcher.so[valid, seq, cu, cv, error, at_border0, at_border1, hausdorff0, hausdorff1] -> controller.si[match_valid, match_seq, cu, cv, error, at_border0, at_border1, hausdorff0, hausdorff1]"
-      - "controller.co[opening, pos_u, pos_v] -> gripper.ci"
+      - "matcher.so[plan_ok, plan_width, plan_frame, X0, Y0, Z0, X1, Y1, Z1] -> controller.si[plan_ok, width, plan_frame, X0, Y0, Z0, X1, Y1, Z1]"
+      - "controller.co[opening, pos_u, pos_v, X0, Y0, Z0, X1, Y1, Z1] -> gripper.ci[opening, pos_u, pos_v, X0, Y0, Z0, X1, Y1, Z1]"
       - controller.co.measure -> matcher.si.measure     # control -> sense: answered next cycle
-
-edges:   # vision loop -> hand loop, through mailboxes
-  - "vision.matcher.so.accepted -> hand.matcher.si.plan_ok"
-  - "vision.matcher.so.accepted -> hand.controller.si.plan_ok"
-  - "vision.planner.so[u0, v0, u1, v1] -> hand.matcher.si[gu0, gv0, gu1, gv1]"
-  - "vision.matcher.so[X0, Y0, Z0, X1, Y1, Z1] -> hand.matcher.si[X0, Y0, Z0, X1, Y1, Z1]"
-  - "vision.matcher.so.width -> hand.controller.si.width"
-  - "vision.matcher.so.width -> hand.gripper.si.width"
+      - controller.co.hold -> matcher.si.hold           # keeps the plan latched during a grasp

@@ -1,6 +1,7 @@
 # The vision loop of the grasp system (paper sections 2.1, 3.1, 4.1, 4.3) on the synthetic
 # stereo head: both images -> object features (eq. 1) -> grasp planning -> stereo matching
-# of the grasp points along epipolar lines (eqs. 11-13) -> 3-D points; overlays like Fig. 5.
+# of the grasp points along epipolar lines (eqs. 11-13) -> 3-D points -> the plan record (one
+# blackboard version per frame, for a hand); overlays like Fig. 5.
 # At the end of a run the matcher prints the paper's Table 1.
 part: stereo_grasp
 
@@ -14,6 +15,7 @@ blackboards:
   right_features: {type: object_features}
   grasps:         {type: grasp_candidates}
   matches:        {type: stereo_matches}
+  plan:           {type: grasp_plan}      # the plan record: what a hand uses of one frame
 
 groups:
   vision:
@@ -37,6 +39,8 @@ groups:
       matcher:
         type: vision.StereoMatcher
         params: {calibration: calib/sim_rig.yaml, mode: contour, max_deviation_px: 2.0}
+      plan:
+        type: vision.PlanRecord
       overlay:
         type: vision.Overlay
         params: {output_dir: out/stereo_grasp, every_n: 30, calibration: calib/sim_rig.yaml}

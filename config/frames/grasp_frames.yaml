@@ -1,12 +1,8 @@
-# Frames of the simulated grasping system (metres). WCS: the table, z up. HCS: the left
-# camera of the head, 0.7 m from the table origin at 55 degrees elevation, as in
-# config/scenes/two_objects.yaml (columns of the rotation: the camera axes in the world).
-wcs_hcs:
-  translation: [0.0, -0.401503, 0.573413]
-  rotation: [1.0, 0.0, 0.0,
-             0.0, -0.819152, 0.573576,
-             0.0, -0.573576, -0.819152]
-wcs_ocs: {translation: [-0.01, 0.0, 0.0], rpy_deg: [0, 0, 15]}
+# Frames of the simulated grasping system (metres). The head pose over the table (WCS->HCS)
+# and the object poses follow from the scene file (config/scenes/two_objects.yaml) and reach
+# the hand through the world blackboard; they are not restated here. On a robot without a
+# simulated world, give the head pose as
+#   wcs_hcs: {translation: [x, y, z], rotation: [9 values, row-major]}
 # Pads in the gripper frame. GCS: x along the closing line (finger 0 to finger 1, horizontal),
 # z up (the table normal), y = z x x along the object; the grasp modules put GCS at each
 # finger's planned contact. Pad axes: x (8 columns) = GCS y (lateral), y (7 rows) = -GCS z

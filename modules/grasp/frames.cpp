@@ -67,7 +67,7 @@ Frames Frames::load(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw ConfigError(SourceLocation{path, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
   }
-  if (!root.IsMap()) throw ConfigError(SourceLocation{path, 1, 1}, "a frames file is a mapping with 'wcs_hcs:' (the head pose)");
+  if (!root.IsMap()) throw ConfigError(SourceLocation{path, 1, 1}, "a frames file is a mapping of frames (wcs_hcs, wcs_ocs, gcs_tcs_0, gcs_tcs_1)");
   Frames f;
   const char* keys[] = {"wcs_hcs", "wcs_ocs", "gcs_tcs_0", "gcs_tcs_1"};
   for (auto it = root.begin(); it != root.end(); ++it) {
@@ -76,8 +76,12 @@ Frames Frames::load(const std::string& path) {
       throw ConfigError(SourceLocation{path, it->first.Mark().line + 1, it->first.Mark().column + 1},
                         "unknown frame '" + k + "'; known: wcs_hcs, wcs_ocs, gcs_tcs_0, gcs_tcs_1");
   }
-  if (!root["wcs_hcs"]) throw ConfigError(SourceLocation{path, 1, 1}, "frames file needs 'wcs_hcs' (the head pose)");
-  f.wcs_hcs = pose(root["wcs_hcs"], path, "wcs_hcs");
+  if (root["wcs_hcs"]) {
+    f.wcs_hcs = pose(root["wcs_hcs"], path, "wcs_hcs");
+    f.has_head = true;
+    for (auto it = root.begin(); it != root.end(); ++it)  // the key's line
+      if (it->first.Scalar() == "wcs_hcs") f.head_where = SourceLocation{path, it->first.Mark().line + 1, it->first.Mark().column + 1};
+  }
   if (root["wcs_ocs"]) f.wcs_ocs = pose(root["wcs_ocs"], path, "wcs_ocs");
   if (root["gcs_tcs_0"]) f.gcs_tcs[0] = pose(root["gcs_tcs_0"], path, "gcs_tcs_0");
   if (root["gcs_tcs_1"]) f.gcs_tcs[1] = pose(root["gcs_tcs_1"], path, "gcs_tcs_1");

@@ -19,6 +19,8 @@
 #include "mca/config.h"
 #include "mca/registry.h"
 #include "tactile/patch.h"
+#include "sim/world.h"
+#include "vision/grasp_plan.h"
 #include "vision/stereo_rig.h"
 
 namespace mca::grasp {
@@ -29,16 +31,19 @@ constexpr int kPadRows = 7, kPadCols = 8, kPadCells = kPadRows * kPadCols;
 
 class TactileVisualMatcher : public Module {
  public:
-  // SI: 112 cells (finger 0 then 1, row-major), then the plan from the vision loop.
-  struct PlanIn {  // the planned grasp point of finger f: image point (left) and 3-D point (HCS)
-    PlanIn(Module* m, size_t f) : gu{m, indexed("gu", f)}, gv{m, indexed("gv", f)}, X{m, indexed("X", f)}, Y{m, indexed("Y", f)}, Z{m, indexed("Z", f)} {}
-    SiElement gu, gv, X, Y, Z;
-  };
+  // SI: 112 cells (finger 0 then 1, row-major), the controller's measurement request and hold.
   SiBlock cells{this, "cells", tactile::pad_cells(2, kPadRows, kPadCols)};
-  SiElement plan_ok{this, "plan_ok", "", 0, "grasp points matched in both images"};
   SiElement measure{this, "measure", "", 0, "measurement request counter"};
-  std::array<PlanIn, 2> plan{{{this, 0}, {this, 1}}};
+  SiElement hold{this, "hold", "", 0, "1 while a grasp is under way: keep the latched plan"};
+  // The plan from the vision loop: one plan record (vision.PlanRecord), read whole.
+  BlackboardReader<vision::GraspPlan> plan{this, "plan", "the plan record of the vision loop (grasp points, region contours V)"};
+  BlackboardReader<sim::World> world{this, "world", "simulation: the head pose over the table (else the frames file's wcs_hcs)", false};
 
+  struct PlanOut {  // the latched plan's grasp point of finger f, head frame
+    PlanOut(Module* m, size_t f)
+        : X{m, indexed("X", f), "m", 0, f == 0 ? "latched plan: 3-D grasp points (HCS)" : ""}, Y{m, indexed("Y", f), "m"}, Z{m, indexed("Z", f), "m"} {}
+    SoElement X, Y, Z;
+  };
   struct FingerOut {  // the match of finger f
     FingerOut(Module* m, size_t f)
         : cu{m, indexed("cu", f), "mm"}, cv{m, indexed("cv", f), "mm"}, error{m, indexed("error", f), "mm"},
@@ -51,27 +56,59 @@ class TactileVisualMatcher : public Module {
   SoElement cv{this, "cv", "mm", 0, "mean contact offset downwards (pad y)"};
   SoElement error{this, "error", "mm", 0, "grasp error: |mean contact offset|"};
   std::array<FingerOut, 2> fingers{{{this, 0}, {this, 1}}};
+  SoElement plan_ok{this, "plan_ok", "", 0, "latched plan: grasp points accepted in both images"};
+  SoElement plan_frame{this, "plan_frame", "", 0, "latched plan: its vision frame (0: none yet)"};
+  SoElement plan_width{this, "plan_width", "m", 0, "latched plan: |X0 - X1|"};
+  std::array<PlanOut, 2> plan_points{{{this, 0}, {this, 1}}};
 
-  Parameter<std::string> calibration{this, "calibration", "", ParamInfo().file().describe("stereo calibration (for K of the left camera); required")};
-  Parameter<std::string> frames{this, "frames", "", ParamInfo().file().describe("frames file: WCS->HCS, GCS->TCS; required")};
+  Parameter<std::string> frames{this, "frames", "", ParamInfo().file().describe("frames file: GCS->TCS of the pads, and WCS->HCS unless a world gives it; required")};
   Parameter<int> window{this, "window", 7, ParamInfo().range(3, 31).unit("px").describe("search window (odd)").runtime()};
   Parameter<double> threshold_counts{this, "threshold_counts", 50, ParamInfo().range(0, 4095).unit("counts").describe("contact threshold: a cell above it is in contact").runtime()};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
+  EnumParameter<HausdorffMetric> metric{this, "metric", HausdorffMetric::kMean, {{"mean", HausdorffMetric::kMean}, {"max", HausdorffMetric::kMax}},
+                                        ParamInfo().describe("max: eq. 14 as written; mean: its max replaced by the mean (modified Hausdorff), "
+                                                             "which localises a contact area along a contour line").runtime()};
 
   void configure() override {
-    if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (the stereo calibration file)");
     if (frames().empty()) throw ConfigError("parameter 'frames' is required (the frames file)");
-    K_ = vision::load_calibration(calibration(), calibration.base_dir()).M1;
     frames_ = Frames::load(frames.resolve_path(frames()));
+    if (world.connected() && frames_.has_head)
+      throw ConfigError(frames_.head_where, "wcs_hcs restates the head pose, which the world (blackboard '" + world.board()->name() +
+                                                "', the scene file) already gives; remove it from the frames file");
+    if (!world.connected() && !frames_.has_head)
+      throw ConfigError(SourceLocation{frames.resolve_path(frames()), 0, 0}, "frames file needs 'wcs_hcs' (the head pose), as no world is connected");
+  }
+  void start() override {
+    latched_ = vision::GraspPlan{};
+    last_request_ = 0;
+    head_known_ = frames_.has_head;
   }
   void sense() override {
+    if (!head_known_) {  // the world's head pose, once it is published
+      if (auto w = world.read(); w && w->scene) {
+        const cv::Matx33d R = w->scene->table_to_head_rotation();  // x_head = R x_table + t
+        const cv::Vec3d t = w->scene->table_to_head_translation();
+        Eigen::Matrix3d Rh;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) Rh(r, c) = R(c, r);  // the head's axes in the table frame: R^T
+        frames_.wcs_hcs.linear() = Rh;
+        frames_.wcs_hcs.translation() = -Rh * Eigen::Vector3d(t[0], t[1], t[2]);
+        head_known_ = true;
+      }
+    }
+    // Latch: while no grasp is under way, follow the newest plan record; during a grasp keep
+    // the one it started on. Copying the fixed-size record does not allocate.
+    if (hold() < 1) {
+      if (auto p = plan.read(); p && p->frame != latched_.frame) latched_ = *p;
+    }
+    publish_plan();
     const double request = measure();
     if (request == last_request_) return;
     last_request_ = request;
-    bool ok = plan_ok() >= 2;
+    bool ok = latched_.ok() && head_known_;
     double su = 0, sv = 0;
     Eigen::Vector3d P[2];
-    for (size_t f = 0; f < 2; ++f) P[f] = Eigen::Vector3d(plan[f].X(), plan[f].Y(), plan[f].Z());
+    for (size_t f = 0; f < 2; ++f) P[f] = Eigen::Vector3d(latched_.finger[f].X.x, latched_.finger[f].X.y, latched_.finger[f].X.z);
     // the gripper frame from the plan: x closing line (horizontal), z the table normal
     const Eigen::Vector3d z = frames_.table_normal_in_head();
     Eigen::Vector3d x = P[1] - P[0];
@@ -80,13 +117,15 @@ class TactileVisualMatcher : public Module {
     x.normalize();
     const Eigen::Vector3d y = z.cross(x);
     for (int f = 0; f < 2 && ok; ++f) {
+      const vision::GraspPlan::Finger& pf = latched_.finger[f];
       Eigen::Isometry3d hcs_gcs = Eigen::Isometry3d::Identity();
       hcs_gcs.linear().col(0) = x;
       hcs_gcs.linear().col(1) = y;
       hcs_gcs.linear().col(2) = z;
       hcs_gcs.translation() = P[f];
-      const Similarity2 tth = tactile_to_image(frames_.hcs_tcs(hcs_gcs, f), K_);  // TtoH, eq. 10
-      // S: contact cells in the image; V: the grasp region around the planned point
+      // TtoH, eq. 10, with the left camera matrix the plan's 3-D points were computed with
+      const Similarity2 tth = tactile_to_image(frames_.hcs_tcs(hcs_gcs, f), latched_.K);
+      // S: the contact cells back-projected into the left image
       size_t ns = 0;
       cv::Point2d mean;
       for (int r = 0; r < kPadRows; ++r)
@@ -103,15 +142,25 @@ class TactileVisualMatcher : public Module {
         break;
       }
       mean *= 1.0 / double(ns);
-      const cv::Point2d g(plan[size_t(f)].gu(), plan[size_t(f)].gv());
-      const cv::Point2d dir = tth.apply_vector({1, 0}) * (1.0 / tth.s);  // pad x in the image
+      // V: the grasp region's contour points (section 4.3) around the planned point g, as far
+      // along the contour as S extends along it (at least half a cell): the segment of the
+      // real contour that the contact should cover when the finger sits on g. The contour
+      // runs in its own direction in the image (perpendicular to the region's normal), not
+      // along the pad's axes.
+      const cv::Point2d g = pf.left;
+      const double nn = std::hypot(pf.normal.x, pf.normal.y);
+      const cv::Point2d along = nn > 0 ? cv::Point2d(-pf.normal.y / nn, pf.normal.x / nn) : tth.apply_vector({1, 0}) * (1.0 / tth.s);
       double extent = 0;
-      for (size_t i = 0; i < ns; ++i) extent = std::max(extent, std::abs((S_[i] - mean).dot(dir)));
+      for (size_t i = 0; i < ns; ++i) extent = std::max(extent, std::abs((S_[i] - mean).dot(along)));
       extent = std::max(extent, 0.5 * pitch_mm() * tth.s);
       size_t nv = 0;
-      const int kmax = int(std::min<double>(extent, double(kMaxV / 2 - 1)));  // 1 px spacing
-      for (int k = -kmax; k <= kmax; ++k) V_[nv++] = g + double(k) * dir;
-      OffsetMatch m = search_offset(S_, ns, V_, nv, window() / 2, 1.0);
+      for (int i = 0; i < pf.region_points; ++i)
+        if (std::abs((pf.region[i] - g).dot(along)) <= extent) V_[nv++] = pf.region[i];
+      if (nv == 0) {  // a plan without region points: nothing to match against
+        ok = false;
+        break;
+      }
+      OffsetMatch m = search_offset(S_, ns, V_, nv, window() / 2, 1.0, metric());
       // S + offset = V: the contact sits at -offset from the planned point, in pad mm
       const Similarity2 inv = tth.inverse();
       const cv::Point2d c = inv.apply_vector(-m.offset);
@@ -133,9 +182,20 @@ class TactileVisualMatcher : public Module {
   }
 
  private:
-  static constexpr size_t kMaxV = 512;
-  cv::Matx33d K_;
+  void publish_plan() {
+    plan_ok.set(latched_.frame && head_known_ ? double(latched_.accepted) : 0.0);
+    plan_frame.set(double(latched_.frame));
+    plan_width.set(latched_.width);
+    for (size_t f = 0; f < 2; ++f) {
+      plan_points[f].X.set(latched_.finger[f].X.x);
+      plan_points[f].Y.set(latched_.finger[f].X.y);
+      plan_points[f].Z.set(latched_.finger[f].X.z);
+    }
+  }
+  static constexpr size_t kMaxV = vision::GraspPlan::kMaxRegionPoints;
   Frames frames_;
+  bool head_known_ = false;
+  vision::GraspPlan latched_;
   cv::Point2d S_[kPadCells];
   cv::Point2d V_[kMaxV];
   double last_request_ = 0;
@@ -150,8 +210,20 @@ class Controller : public Module {
     static const char* n[] = {"wait-plan", "approach", "contact", "verify", "correct", "hold", "fail", "sensor_lost"};
     return n[int(s)];
   }
+  struct PointIn {  // grasp point of finger f of the latched plan (head frame)
+    PointIn(Module* m, size_t f) : X{m, indexed("X", f), "m"}, Y{m, indexed("Y", f), "m"}, Z{m, indexed("Z", f), "m"} {}
+    SiElement X, Y, Z;
+  };
+  struct PointCmd {  // where finger f is sent: the latched plan's point (head frame)
+    PointCmd(Module* m, size_t f)
+        : X{m, indexed("X", f), "m", 0, f == 0 ? "commanded grasp points (HCS), the latched plan's; 0 while waiting" : ""},
+          Y{m, indexed("Y", f), "m"}, Z{m, indexed("Z", f), "m"} {}
+    CoElement X, Y, Z;
+  };
   SiElement plan_ok{this, "plan_ok", "", 0, "accepted stereo grasp points"};
   SiElement width{this, "width", "m", 0, "object width along the grasp line (vision)"};
+  SiElement plan_frame{this, "plan_frame", "", 0, "vision frame of the plan (0: none)"};
+  std::array<PointIn, 2> plan_points{{{this, 0}, {this, 1}}};
   SiBlock force{this, "force", 2, "N"};      // force0, force1
   SiBlock contact{this, "contact", 2};       // contact0, contact1
   SiElement opening{this, "opening", "mm", 0, "measured opening"};
@@ -169,12 +241,15 @@ class Controller : public Module {
   CoElement pos_u_cmd{this, "pos_u", "mm", 0, "lateral position command"};
   CoElement pos_v_cmd{this, "pos_v", "mm", 0, "vertical position command"};
   CoElement measure_cmd{this, "measure", "", 0, "measurement request counter"};
+  CoElement hold_cmd{this, "hold", "", 0, "1 while a grasp is under way (the plan stays latched)"};
+  std::array<PointCmd, 2> target_cmd{{{this, 0}, {this, 1}}};
   SoElement state_out{this, "state", "", 0, "0 wait-plan 1 approach 2 contact 3 verify 4 correct 5 hold 6 fail 7 sensor_lost"};
   SoElement grasp_error{this, "grasp_error", "mm", 0, "last measured grasp error"};
   SoElement corrections{this, "corrections"};
   SoElement remeasures{this, "remeasures"};
   SoElement state_time{this, "state_time", "s", 0, "time in the current state"};
   SoElement sensor_losses{this, "sensor_losses", "", 0, "times the tactile data became invalid"};
+  SoElement grasp_frame{this, "grasp_frame", "", 0, "vision frame of the plan the grasp runs on"};
 
   Parameter<double> target_force{this, "target_force", 3.0, ParamInfo().min(0).unit("N").describe("grip force to hold").runtime()};
   Parameter<double> contact_force{this, "contact_force", 0.3, ParamInfo().min(0).unit("N").describe("force that counts as contact").runtime()};
@@ -203,6 +278,8 @@ class Controller : public Module {
     started_ = false;
     sensor_losses_ = 0;
     resume_ = State::kWaitPlan;
+    target_ = {};
+    grasp_frame_ = 0;
   }
   void sense() override {
     state_out.set(double(int(state_)));
@@ -232,6 +309,9 @@ class Controller : public Module {
         opening_ = max_opening_mm();
         if (plan_ok() >= 2 && width_mm > 1) {
           opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
+          for (size_t f = 0; f < 2; ++f)  // the grasp runs on this plan (the matcher keeps it latched)
+            target_[f] = {plan_points[f].X(), plan_points[f].Y(), plan_points[f].Z()};
+          grasp_frame_ = plan_frame();
           go(State::kApproach);
         }
         break;
@@ -296,6 +376,14 @@ class Controller : public Module {
     pos_u_cmd.set(pos_u_);
     pos_v_cmd.set(pos_v_);
     measure_cmd.set(measure_);
+    const bool waiting = state_ == State::kWaitPlan;
+    hold_cmd.set(waiting ? 0.0 : 1.0);
+    for (size_t f = 0; f < 2; ++f) {
+      target_cmd[f].X.set(waiting ? 0.0 : target_[f][0]);
+      target_cmd[f].Y.set(waiting ? 0.0 : target_[f][1]);
+      target_cmd[f].Z.set(waiting ? 0.0 : target_[f][2]);
+    }
+    grasp_frame.set(waiting ? 0.0 : grasp_frame_);
     grasp_error.set(error_);
     corrections.set(corrections_);
     remeasures.set(remeasures_);
@@ -328,6 +416,8 @@ class Controller : public Module {
   double opening_ = 0, pos_u_ = 0, pos_v_ = 0, target_u_ = 0, target_v_ = 0, measure_ = 0, error_ = -1;
   int corrections_ = 0, remeasures_ = 0, sensor_losses_ = 0;
   State resume_ = State::kWaitPlan;  // where sensor_lost goes back to
+  std::array<std::array<double, 3>, 2> target_{};  // the latched plan's grasp points
+  double grasp_frame_ = 0;
   TimePoint since_{0}, t0_{0};
   bool started_ = false;
   std::vector<TracePoint> trace_;

@@ -36,6 +36,23 @@ double hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t n
   return std::max(directed_hausdorff(S, ns, V, nv, off), directed_hausdorff(V, nv, S, ns, -off));
 }
 
+static double directed_mean(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d off) {
+  if (ns == 0) return 0;
+  if (nv == 0) return std::numeric_limits<double>::infinity();
+  double sum = 0;
+  for (size_t i = 0; i < ns; ++i) {
+    const cv::Point2d s = S[i] + off;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < nv; ++j) best = std::min(best, d2(s, V[j]));
+    sum += std::sqrt(best);
+  }
+  return sum / double(ns);
+}
+
+double mean_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d off) {
+  return std::max(directed_mean(S, ns, V, nv, off), directed_mean(V, nv, S, ns, -off));
+}
+
 double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, double fraction,
                                   double* scratch, cv::Point2d off) {
   if (ns == 0) return 0;
@@ -52,7 +69,11 @@ double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Poi
   return std::sqrt(scratch[k - 1]);
 }
 
-OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half, double step) {
+OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half, double step,
+                          HausdorffMetric metric) {
+  auto hausdorff = [metric](const cv::Point2d* a, size_t na, const cv::Point2d* b, size_t nb, cv::Point2d off) {
+    return metric == HausdorffMetric::kMean ? mean_hausdorff(a, na, b, nb, off) : grasp::hausdorff(a, na, b, nb, off);
+  };
   OffsetMatch best;
   best.distance = std::numeric_limits<double>::infinity();
   int bi = 0, bj = 0;

@@ -18,14 +18,23 @@ double hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t n
 double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, double fraction,
                                   double* scratch, cv::Point2d offset = {});
 
+// The modified Hausdorff distance (Dubuisson and Jain 1994): eq. 14 with the max over S
+// replaced by the mean, in both directions, M(S, V) = max(mean_s min_v ||s - v||,
+// mean_v min_s ||v - s||). Between a contact area and a contour line the max of eq. 14 is
+// set by the area's width alone and stays flat along the line; the mean is not.
+double mean_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d offset = {});
+
+enum class HausdorffMetric { kMax, kMean };  // hausdorff() or mean_hausdorff()
+
 struct OffsetMatch {
   cv::Point2d offset;    // added to S
-  double distance = 0;   // H(S + offset, V)
+  double distance = 0;   // H(S + offset, V) (or M with HausdorffMetric::kMean)
   bool at_border = false;  // the best offset lies on the window's edge: the true one may be outside
 };
 
 // Tries offsets k * step for k in [-half, half] in both axes (half = 3, step = 1: the paper's
 // 7 x 7 window), then refines around the best in steps of step / 2 and step / 8.
-OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half = 3, double step = 1.0);
+OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half = 3, double step = 1.0,
+                          HausdorffMetric metric = HausdorffMetric::kMax);
 
 }  // namespace mca::grasp

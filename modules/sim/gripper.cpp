@@ -3,17 +3,32 @@
 // pitch), 12-bit values, 112 cells in all. The mock plant of the hand loop.
 //
 // Model (documented in README, "The simulated gripper"): the opening and the gripper's
-// position along the object (pad x: lateral, pad y: downwards, mm, relative to the planned
+// position along the object (pad x: lateral, pad y: downwards, mm, relative to the commanded
 // grasp) follow their commands with rate limits; the fingers land with a systematic
-// positioning error (error_u_mm, error_v_mm) on top. The object, as wide as the vision
-// measured it (SI width), touches each pad in a compliant, locally convex contact at the
-// planned grasp point: so the contact appears on the pad at -(position + error), as a
-// pressure patch whose spread grows with the grip force (sigma ~ F^(1/3), Hertz-like) and
-// whose cells sum to F / newton_per_count; each finger is a spring of `stiffness` N/m.
-// Noise is Gaussian per cell; values are clamped to 0..4095.
+// positioning error (error_u_mm, error_v_mm) on top.
+//
+// With the world (blackboard `world` from sim.StereoScene, one description of the scene for
+// the cameras and the hand) the fingers are placed where the commanded 3-D grasp points (CI
+// X<f> Y<f> Z<f>, the plan's points in the head frame) put them, and close on the *true*
+// object: the true grasp point of finger f is the point of the true object's outline that the
+// planned point's ray through the true left camera passes closest to (what the planned image
+// point depicts); the closing line is horizontal through the commanded points. Each pad
+// touches the object at the true grasp point, so its contact appears on the pad at the true
+// point's offset from the finger centre (lateral and vertical; the component along the
+// closing line only changes when the contact comes), and the object is as wide as the true
+// points are apart along the closing line. Vision errors thus become contact offsets.
+// Without the world (or before a plan is commanded) the object sits at the commanded grasp,
+// as wide as SI width says (the old, vision-trusting model).
+//
+// The contact is compliant and locally convex: a pressure patch whose spread grows with the
+// grip force (sigma ~ F^(1/3), Hertz-like) and whose cells sum to F / newton_per_count; each
+// finger is a spring of `stiffness` N/m (the object centres itself between the fingers, so
+// both see the same force). Noise is Gaussian per cell; values are clamped to 0..4095.
+#include <array>
 #include <cmath>
 
 #include "mca/registry.h"
+#include "sim/world.h"
 #include "tactile/patch.h"
 
 namespace mca::sim {
@@ -24,14 +39,26 @@ class Gripper : public Module {
   CiElement opening_cmd{this, "opening", "mm", 110, "opening command"};
   CiElement pos_u_cmd{this, "pos_u", "mm", 0, "position along the object"};
   CiElement pos_v_cmd{this, "pos_v", "mm", 0, "position downwards"};
-  SiElement width{this, "width", "m", 0, "object width along the grasp line"};
+  struct Target {  // the commanded grasp point of finger f (head frame)
+    Target(Module* m, size_t f)
+        : X{m, indexed("X", f), "m", 0, f == 0 ? "commanded grasp points (head frame), from the plan" : ""}, Y{m, indexed("Y", f), "m"},
+          Z{m, indexed("Z", f), "m"} {}
+    CiElement X, Y, Z;
+  };
+  std::array<Target, 2> target{{{this, 0}, {this, 1}}};
+  SiElement width{this, "width", "m", 0, "object width along the grasp line (used without a world)"};
+  BlackboardReader<World> world{this, "world", "the true scene (sim.StereoScene's world); without it the object is where the plan says", false};
   SoBlock cells{this, "cells", tactile::pad_cells(2, kRows, kCols)};  // finger 0 (7 x 8), then finger 1
   SoElement opening{this, "opening", "mm", 0, "measured opening"};
   SoElement pos_u{this, "pos_u", "mm", 0, "measured position along the object"};
   SoElement pos_v{this, "pos_v", "mm", 0, "measured position downwards"};
   SoElement force0{this, "force0", "N", 0, "true grip force, finger 0"};
   SoElement force1{this, "force1", "N", 0, "finger 1"};
-  SoElement true_error{this, "true_error", "mm", 0, "true distance of the contact from the pad centre"};
+  SoElement true_error{this, "true_error", "mm", 0, "true distance of the contact from the pad centre (mean of the fingers)"};
+  SoElement true_u{this, "true_u", "mm", 0, "true contact offset along the object (pad x), mean of the fingers"};
+  SoElement true_v{this, "true_v", "mm", 0, "true contact offset downwards (pad y), mean of the fingers"};
+  SoElement true_width{this, "true_width", "mm", 0, "the object's true width along the closing line (0: no object there)"};
+  SoElement plan_error{this, "plan_error", "mm", 0, "3-D planning error: mean distance of the commanded points from the true grasp points (-1: no world or plan)"};
   SoElement contact{this, "contact", "", 0, "1 while the fingers touch the object"};
 
   Parameter<double> error_u_mm{this, "error_u_mm", 6.0, ParamInfo().unit("mm").describe("systematic finger positioning error along the object").runtime()};
@@ -62,28 +89,80 @@ class Gripper : public Module {
     v_ = approach(v_, pos_v_cmd(), move_speed());
   }
   void sense() override {
-    const double width_mm = width() * 1000.0;
+    double width_mm = width() * 1000.0;
+    double cu[2], cv[2];
+    for (int f = 0; f < 2; ++f) cu[f] = -(u_ + error_u_mm()), cv[f] = -(v_ + error_v_mm());  // pad coordinates
+    auto w = world.read();
+    double planning = -1;
+    if (w && w->scene && has_target()) width_mm = true_contacts(*w->scene, cu, cv, planning);
     const bool present = object_present() && width_mm > 0;
     double pen = present ? std::max(0.0, 0.5 * (width_mm - opening_)) : 0.0;
     // a finger cannot close through the object: the plant stops where the contact force balances
     const double k_n_per_mm = stiffness() / 1000.0;  // N/m -> N/mm: pen is in mm
     const double F = k_n_per_mm * pen;
-    const double cu = -(u_ + error_u_mm()), cv = -(v_ + error_v_mm());  // contact in pad coordinates
     tactile::PatchModel model{pitch_mm(), sigma_mm(), newton_per_count()};
-    tactile::render_patch(patch_, kRows, kCols, cu, cv, F, model);  // both pads: same contact model
-    for (int f = 0; f < 2; ++f)
+    for (int f = 0; f < 2; ++f) {
+      tactile::render_patch(patch_, kRows, kCols, cu[f], cv[f], F, model);
       for (int i = 0; i < kCells; ++i)
         cells.set(size_t(f * kCells + i), std::clamp(std::round(patch_[i] + noise_counts() * gaussian()), 0.0, 4095.0));
+    }
+    const double mu = 0.5 * (cu[0] + cu[1]), mv = 0.5 * (cv[0] + cv[1]);
     opening.set(opening_);
     pos_u.set(u_);
     pos_v.set(v_);
     force0.set(F);
     force1.set(F);
-    true_error.set(F > 0 ? std::hypot(cu, cv) : -1.0);
+    true_error.set(F > 0 ? std::hypot(mu, mv) : -1.0);
+    true_u.set(mu);
+    true_v.set(mv);
+    true_width.set(present ? width_mm : 0.0);
+    plan_error.set(planning);
     contact.set(F > 0);
   }
 
  private:
+  bool has_target() const {
+    for (const auto& t : target)
+      if (t.Z() <= 0) return false;  // in front of the head: a commanded point
+    return true;
+  }
+  // The world model (see the header): contact offsets on both pads (mm, pad coordinates) and
+  // the true width (mm) along the closing line; 0 when the closing line misses every object.
+  double true_contacts(const StereoScene& scene, double* cu, double* cv, double& planning) const {
+    const cv::Matx33d R = scene.table_to_head_rotation();  // x_head = R x_table + t
+    const cv::Vec3d t = scene.table_to_head_translation();
+    const cv::Matx33d& K = scene.rig().M1;
+    cv::Vec3d P[2], T[2];
+    for (int f = 0; f < 2; ++f) {
+      const cv::Vec3d ph(target[size_t(f)].X(), target[size_t(f)].Y(), target[size_t(f)].Z());
+      P[f] = R.t() * (ph - t);
+      // the planned point as the true left camera sees it (undistorted pixel), and the true
+      // outline point that pixel's ray passes closest to, over all objects
+      const cv::Point2d px(K(0, 0) * ph[0] / ph[2] + K(0, 1) * ph[1] / ph[2] + K(0, 2), K(1, 1) * ph[1] / ph[2] + K(1, 2));
+      double best = 1e300;
+      for (size_t i = 0; i < scene.spec().objects.size(); ++i) {
+        double d = 0;
+        cv::Point3d X = scene.silhouette_point(i, px, &d);
+        if (d < best) best = d, T[f] = R.t() * (cv::Vec3d(X.x, X.y, X.z) - t);
+      }
+      if (best > 0.01) return 0;  // more than 1 cm off every outline: nothing to grasp there
+    }
+    planning = 0.5e3 * (cv::norm(T[0] - P[0]) + cv::norm(T[1] - P[1]));
+    const cv::Vec3d z(0, 0, 1);
+    cv::Vec3d x = P[1] - P[0];
+    x[2] = 0;
+    if (cv::norm(x) < 1e-6) return 0;
+    x *= 1.0 / cv::norm(x);
+    const cv::Vec3d y = z.cross(x);
+    for (int f = 0; f < 2; ++f) {
+      // the finger centre: the commanded point, moved along the object and down, with the error
+      const cv::Vec3d F = P[f] + 1e-3 * ((u_ + error_u_mm()) * y - (v_ + error_v_mm()) * z);
+      const cv::Vec3d o = T[f] - F;
+      cu[f] = 1e3 * o.dot(y);
+      cv[f] = -1e3 * o.dot(z);
+    }
+    return std::max(0.0, 1e3 * (T[1] - T[0]).dot(x));
+  }
   double gaussian() {  // Box-Muller on a xorshift generator: deterministic, no allocation
     auto next = [this] {
       rng_ ^= rng_ << 13;

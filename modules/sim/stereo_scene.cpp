@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "mca/error.h"
@@ -80,6 +81,8 @@ StereoScene::StereoScene(SceneSpec spec) : spec_(std::move(spec)) {
   spec_.light = cv::normalize(spec_.light);
   render(0);
   render(1);
+  if (spec_.blur_px > 0)  // defocus: a Gaussian point spread of blur_px (sigma)
+    for (cv::Mat& c : clean_) cv::GaussianBlur(c, c, cv::Size(), spec_.blur_px, spec_.blur_px, cv::BORDER_REPLICATE);
   std::mt19937 rng(12345);
   std::normal_distribution<float> n(0.f, 1.f);
   noise_.resize(1 << 16);
@@ -256,7 +259,7 @@ static cv::Point3d ray_plane(const cv::Matx33d& R_wl, const cv::Vec3d& t_wl, con
 
 cv::Point3d StereoScene::on_table(cv::Point2d l) const { return ray_plane(R_wl_, t_wl_, rig_.M1, l, 0.0); }
 
-cv::Point3d StereoScene::silhouette_point(size_t i, cv::Point2d l) const {
+cv::Point3d StereoScene::silhouette_point(size_t i, cv::Point2d l, double* distance) const {
   const SceneObject& ob = spec_.objects.at(i);
   const double cs = std::cos(ob.yaw), sn = std::sin(ob.yaw);
   cv::Point3d best;
@@ -277,6 +280,7 @@ cv::Point3d StereoScene::silhouette_point(size_t i, cv::Point2d l) const {
       }
     }
   }
+  if (distance) *distance = best_d;
   return best;
 }
 
@@ -348,6 +352,7 @@ SceneSpec SceneSpec::load(const std::string& path) {
   get(root, "table_texture", s.table_texture, 0, 10);
   get(root, "ambient", s.ambient, 0, 1);
   get(root, "noise_sigma", s.noise_sigma, 0, 255);
+  get(root, "blur_px", s.blur_px, 0, 20);
   double ss = s.supersampling;
   get(root, "supersampling", ss, 1, 8);
   s.supersampling = int(ss);

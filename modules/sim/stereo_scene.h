@@ -43,6 +43,7 @@ struct SceneSpec {
   cv::Vec3d light{0.3, -0.6, 1.0};  // towards the light, table frame
   double ambient = 0.35;
   double noise_sigma = 0.0;         // grey levels
+  double blur_px = 0.0;             // defocus: Gaussian point spread (sigma, px); 0 = sharp
   int supersampling = 4;
   std::vector<SceneObject> objects;
   // Cameras from a calibration file instead of the head's nominal pinhole (the pose of the
@@ -82,7 +83,8 @@ class StereoScene {
   cv::Point3d on_top_plane(size_t object, cv::Point2d left_undistorted) const;
   // The 3-D outline point (top or bottom edge) whose image is this silhouette pixel of the
   // left image: where the pixel's ray passes closest to either outline.
-  cv::Point3d silhouette_point(size_t object, cv::Point2d left_undistorted) const;
+  // `distance` (optional): how far (m, in the object's plane) that ray passes from the outline.
+  cv::Point3d silhouette_point(size_t object, cv::Point2d left_undistorted, double* distance = nullptr) const;
   // Where the ray of an undistorted left pixel meets the table (z = 0).
   cv::Point3d on_table(cv::Point2d left_undistorted) const;
   cv::Matx33d table_to_head_rotation() const { return R_wl_; }

@@ -3,6 +3,7 @@
 #include "mca/config.h"
 #include "mca/registry.h"
 #include "sim/stereo_scene.h"
+#include "sim/world.h"
 
 namespace mca::sim {
 
@@ -10,6 +11,7 @@ class StereoSceneModule : public Module {
  public:
   BlackboardWriter<cv::Mat> left{this, "left", "left camera image (8-bit grey)"};
   BlackboardWriter<cv::Mat> right{this, "right", "right camera image (8-bit grey)"};
+  BlackboardWriter<World> world{this, "world", "the true scene and cameras, for sim.Gripper (published once)", false};
   Parameter<std::string> scene{this, "scene", "", ParamInfo().file().describe("scene file (objects, head pose); required")};
   Parameter<std::string> rig{this, "rig", "", ParamInfo().file().describe("calibration file for the cameras; empty = the scene head's nominal pinhole")};
   Parameter<double> noise_sigma{this, "noise_sigma", -1, ParamInfo().min(-1).unit("grey levels").describe("image noise; -1 = as in the scene file").runtime()};
@@ -24,7 +26,8 @@ class StereoSceneModule : public Module {
       spec.rig = vision::StereoRig::load(rig.resolve_path(rig()));
       spec.use_rig = true;
     }
-    scene_ = std::make_unique<StereoScene>(std::move(spec));
+    scene_ = std::make_shared<StereoScene>(std::move(spec));
+    if (world.connected()) world.for_each_buffer([this](World& w) { w.scene = scene_; });
     file_noise_ = scene_->spec().noise_sigma;
     const cv::Size s = scene_->spec().head.size;
     left.for_each_buffer([s](cv::Mat& m) { m.create(s, CV_8UC1); });
@@ -35,17 +38,24 @@ class StereoSceneModule : public Module {
     scene_->frame(left.begin_write(), right.begin_write(), cycle());
     left.commit();
     right.commit();
+    if (world.connected() && !world_published_) {
+      world.begin_write();  // every buffer already holds the scene
+      world.commit();
+      world_published_ = true;
+    }
     frames.set(double(cycle() + 1));
     objects.set(double(scene_->spec().objects.size()));
   }
   const StereoScene& scene_model() const { return *scene_; }
 
  private:
-  std::unique_ptr<StereoScene> scene_;
+  std::shared_ptr<StereoScene> scene_;
   double file_noise_ = 0;
+  bool world_published_ = false;
 };
 
 }  // namespace mca::sim
 
 MCA_REGISTER_MODULE(mca::sim::StereoSceneModule, "sim.StereoScene",
                     "synthetic stereo head over planar objects on a table (mock cameras)")
+MCA_REGISTER_BLACKBOARD_TYPE(mca::sim::World, "sim_world", "sim::World: the true scene and cameras of a simulation")

@@ -21,6 +21,7 @@ struct StereoMatches {
   int grasp_index = -1;            // which candidate of the GraspList
   std::vector<PointMatch> points;  // per finger
   double max_deviation_px = 0;     // t the points were accepted with (MatchParams)
+  cv::Matx33d K = cv::Matx33d::eye();  // the left camera matrix of the calibration used
 };
 
 }  // namespace mca::vision

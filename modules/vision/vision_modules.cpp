@@ -220,6 +220,7 @@ class StereoMatcherModule : public Module {
     out.points.clear();
     out.frame = g->frame;
     out.max_deviation_px = p.max_deviation_px;
+    out.K = matcher_.rig().M1;
     out.grasp_index = g->grasps.empty() ? -1 : 0;
     if (!g->grasps.empty()) {
       const GraspCandidate& best = g->grasps.front();

@@ -1,5 +1,5 @@
 set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-add_executable(grasp_tests test_hausdorff_similarity.cpp test_grasp_part.cpp)
+add_executable(grasp_tests test_hausdorff_similarity.cpp test_grasp_part.cpp test_grasp_world.cpp)
 target_link_libraries(grasp_tests PRIVATE mcakit::framework GTest::gtest_main)
 mca_link_modules(grasp_tests ${MCA_ALL_MODULES})
 gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

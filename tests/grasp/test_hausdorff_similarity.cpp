@@ -1,6 +1,10 @@
 // Hausdorff distances (eq. 14) against brute force on random sets, the offset search, and
 // the similarity TtoH (eqs. 9-10) from frames and from point pairs.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include <random>
 
@@ -12,6 +16,7 @@
 #include "mca/error.h"
 
 using namespace mca::grasp;
+namespace fs = std::filesystem;
 
 namespace {
 std::vector<cv::Point2d> random_set(std::mt19937& rng, size_t n, double spread) {
@@ -126,9 +131,18 @@ TEST(Similarity, CalibratedCaseFromTheFrames) {
   // rotated by 30 degrees about the viewing axis
   T.linear() = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_NEAR(tactile_to_image(T, K).alpha, M_PI / 6, 1e-6);
-  // the project's frames file: the table normal seen from the head points up and back
+  // the project's frames file gives the pads only: the head pose comes from the scene (world)
   Frames f = Frames::load(mca::test::source_path("config/frames/grasp_frames.yaml"));
-  Eigen::Vector3d n = f.table_normal_in_head();
+  EXPECT_FALSE(f.has_head);
+  // a head 55 degrees above the table: the table normal seen from the head points up and back
+  const fs::path head = fs::temp_directory_path() / ("mca_frames_" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(head) << "wcs_hcs:\n  translation: [0.0, -0.401503, 0.573413]\n"
+                         "  rotation: [1.0, 0.0, 0.0, 0.0, -0.819152, 0.573576, 0.0, -0.573576, -0.819152]\n";
+  Frames fh = Frames::load(head.string());
+  fs::remove(head);
+  EXPECT_TRUE(fh.has_head);
+  EXPECT_EQ(fh.head_where.line, 1);
+  Eigen::Vector3d n = fh.table_normal_in_head();
   EXPECT_NEAR(n.norm(), 1.0, 1e-5);
   EXPECT_NEAR(n.y(), -std::cos(55 * M_PI / 180), 1e-5);
   EXPECT_NEAR(n.z(), -std::sin(55 * M_PI / 180), 1e-5);

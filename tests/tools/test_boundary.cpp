@@ -100,8 +100,8 @@ TEST(Boundary, RelativePathsAreTakenAgainstTheConfigFile) {
   EXPECT_EQ(r.code, 0) << r.out;
   // a file parameter that does not exist is reported as the path it was resolved to
   const std::string bad = d.write("sub/bad.yaml",
-                                  "part: t\nloops: {main: {period: 10ms}}\ngroups:\n  g:\n    modules:\n"
-                                  "      m: {type: grasp.TactileVisualMatcher, params: {calibration: nowhere/rig.yaml, "
+                                  "part: t\nloops: {main: {period: 10ms}}\nblackboards: {plan: {type: grasp_plan}}\ngroups:\n  g:\n    modules:\n"
+                                  "      m: {type: grasp.TactileVisualMatcher, params: {"
                                   "frames: nowhere/frames.yaml}}\n");
   auto b = run("cd / && " + kMca + " check " + bad);
   EXPECT_EQ(b.code, 1) << b.out;
