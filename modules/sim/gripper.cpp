@@ -26,6 +26,8 @@
 // both see the same force). Noise is Gaussian per cell; values are clamped to 0..4095.
 #include <array>
 #include <cmath>
+#include <iomanip>
+#include <ostream>
 
 #include "mca/registry.h"
 #include "sim/world.h"
@@ -73,7 +75,17 @@ class Gripper : public Module {
   Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm")};
 
+  // The ground truth of the run, for the error table of README ("One world, one plan").
+  void report(std::ostream& out) const override {
+    out << "\n" << path() << ": ground truth: ";
+    if (plan_error_ < 0) out << "no world or no commanded grasp";
+    else out << "3-D planning error " << std::fixed << std::setprecision(2) << plan_error_ << " mm";
+    if (first_true_ >= 0)
+      out << ", true contact error at the first contact " << first_true_ << " mm, at the end " << last_true_ << " mm";
+    out << std::defaultfloat << "\n";
+  }
   void start() override {
+    plan_error_ = first_true_ = last_true_ = -1;
     opening_ = max_opening_mm();
     u_ = v_ = 0;
     rng_ = 0x9E3779B97F4A7C15ull;
@@ -117,6 +129,11 @@ class Gripper : public Module {
     true_v.set(mv);
     true_width.set(present ? width_mm : 0.0);
     plan_error.set(planning);
+    if (planning >= 0 && plan_error_ < 0) plan_error_ = planning;
+    if (F > 0) {
+      if (first_true_ < 0) first_true_ = std::hypot(mu, mv);
+      last_true_ = std::hypot(mu, mv);
+    }
     contact.set(F > 0);
   }
 
@@ -174,6 +191,7 @@ class Gripper : public Module {
     return std::sqrt(-2 * std::log(a)) * std::cos(2 * M_PI * b);
   }
   double patch_[kCells] = {};
+  double plan_error_ = -1, first_true_ = -1, last_true_ = -1;
   double opening_ = 110, u_ = 0, v_ = 0;
   uint64_t rng_ = 1;
 };

@@ -116,6 +116,8 @@ TEST(GraspPart, ReportsTableOneFeaturesAndTheErrorTrace) {
   EXPECT_NE(r.find("grasp controller ended in 'hold'"), std::string::npos) << r;
   EXPECT_NE(r.find("grasp error over time"), std::string::npos) << r;
   EXPECT_NE(r.find("tactile features"), std::string::npos) << r;
+  EXPECT_NE(r.find("hand.gripper: ground truth: 3-D planning error"), std::string::npos) << r;
+  EXPECT_NE(r.find("true contact error at the first contact"), std::string::npos) << r;
 }
 
 // Sensor loss while holding: the controller reports sensor_lost (7), keeps the grip exactly as
