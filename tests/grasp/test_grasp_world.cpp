@@ -6,10 +6,17 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
 
 #include "mca/config.h"
+#include "mca/registry.h"
+#include "vision/grasp_plan.h"
 #include "support/source_path.h"
 #include "vision/stereo_rig.h"
 
@@ -112,4 +119,89 @@ TEST(GraspWorld, BaselineTwoPercentLongIsMeasuredAndCorrected) {
   EXPECT_GE(r.corrections, 1.0);
   EXPECT_EQ(r.state, 5.0) << "hold";
   EXPECT_LT(r.final_true, 1.0);
+}
+
+// ---- one plan record on the real clock ----------------------------------------------------
+
+namespace {
+// Burns `ms` of CPU time in every vision cycle after the planner: a deliberately slow vision
+// loop whose matches and plans arrive late and irregularly against the 5 ms hand loop.
+class SlowVision : public Module {
+ public:
+  BlackboardReader<vision::GraspPlan> plan{this, "plan"};
+  Parameter<double> ms{this, "ms", 20.0, ParamInfo().min(0).unit("ms").runtime()};
+  SoElement spins{this, "spins"};
+  void sense() override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(ms());
+    double n = 0;
+    while (std::chrono::steady_clock::now() < until) n += 1;
+    spins.set(n);
+  }
+};
+}  // namespace
+MCA_REGISTER_MODULE(SlowVision, "test.SlowVision", "spins for ms in every cycle (a slow vision loop)")
+
+// Every plan the hand works with is one frame's plan: the 3-D points the hand's matcher
+// latched for frame f are exactly the points the vision loop matched in frame f, never
+// frame f's pixels with another frame's points.
+TEST(GraspWorld, EveryPlanTheHandSeesIsOneFramesPlanOnTheRealClock) {
+  Tmp t;
+  const std::string cfg = (t.dir / "slow.yaml").string();
+  std::ofstream(cfg) << "part: slow_grasp\ninclude: " << mca::test::source_path("config/grasp_part.yaml")
+                     << "\ngroups:\n  slow:\n    loop: vision\n    modules:\n      busy: {type: test.SlowVision, params: {ms: 20}}\n";
+  LoadOptions o;
+  o.sets = {"vision.overlay.output_dir=" + (t.dir / "ov").string(), "hand.heatmap.output_dir=" + (t.dir / "hm").string()};
+  auto part = load_part(cfg, o);
+  Observer& vis = part->observe("vision", {"vision.plan.so.frame", "vision.matcher.so.X0", "vision.matcher.so.Z0", "vision.matcher.so.X1",
+                                           "vision.matcher.so.Z1", "vision.matcher.so.frame"},
+                                1 << 12);
+  Observer& hand = part->observe("hand", {"hand.matcher.so.plan_frame", "hand.matcher.so.X0", "hand.matcher.so.Z0", "hand.matcher.so.X1",
+                                          "hand.matcher.so.Z1", "hand.controller.so.state"},
+                                 1 << 14);
+  std::map<double, std::array<double, 4>> by_frame;  // vision: frame -> its points
+  uint64_t cycle;
+  TimePoint time;
+  std::vector<double> v;
+  size_t hand_samples = 0, checked = 0, mismatches = 0, changed_during_grasp = 0;
+  std::set<double> frames_waiting, frames_grasping;
+  double grasp_frame = -1;
+  auto drain = [&] {
+    while (vis.pop(cycle, time, v))
+      if (v[0] > 0 && v[0] == v[5]) by_frame[v[0]] = {v[1], v[2], v[3], v[4]};  // the plan of the frame just matched
+    while (hand.pop(cycle, time, v)) {
+      ++hand_samples;
+      if (v[0] <= 0) continue;
+      if (v[5] == 0) {
+        frames_waiting.insert(v[0]);
+      } else {  // a grasp is under way: the plan stays the one it started on
+        frames_grasping.insert(v[0]);
+        if (grasp_frame >= 0 && v[0] != grasp_frame) ++changed_during_grasp;
+        grasp_frame = v[0];
+      }
+      auto it = by_frame.find(v[0]);
+      if (it == by_frame.end()) continue;  // the vision sample of that frame was not drained yet
+      ++checked;
+      if (it->second != std::array<double, 4>{v[1], v[2], v[3], v[4]}) ++mismatches;
+    }
+  };
+  // first no point is accepted (t = 0 px): the controller waits and the hand follows every
+  // plan; then t = 2 px: a grasp starts on one plan and keeps it
+  ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "0"), "");
+  part->start();
+  for (int i = 0; i < 40; ++i) {  // 2 s, draining as it runs (the rings are bounded)
+    if (i == 20) ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "2"), "");
+    part->run_for(std::chrono::milliseconds(50));
+    drain();
+  }
+  part->stop();
+  drain();
+  std::cout << "[ figures  ] " << by_frame.size() << " vision plans, " << hand_samples << " hand cycles, " << checked
+            << " checked against their frame, " << frames_waiting.size() << " frames followed while waiting, "
+            << frames_grasping.size() << " during the grasp, " << mismatches << " inconsistent\n";
+  EXPECT_GT(by_frame.size(), 10u) << "the vision loop ran";
+  EXPECT_GT(checked, 100u) << "the hand saw plans";
+  EXPECT_GE(frames_waiting.size(), 3u) << "while waiting the hand follows the newest plan";
+  EXPECT_EQ(frames_grasping.size(), 1u) << "a grasp keeps the plan it started on";
+  EXPECT_EQ(changed_during_grasp, 0u);
+  EXPECT_EQ(mismatches, 0u) << "a plan the hand saw mixes frames";
 }
