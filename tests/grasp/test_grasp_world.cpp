@@ -16,6 +16,8 @@
 
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "sim/stereo_scene.h"
+#include "vision/features.h"
 #include "vision/grasp_plan.h"
 #include "support/source_path.h"
 #include "vision/stereo_rig.h"
@@ -204,4 +206,53 @@ TEST(GraspWorld, EveryPlanTheHandSeesIsOneFramesPlanOnTheRealClock) {
   EXPECT_EQ(frames_grasping.size(), 1u) << "a grasp keeps the plan it started on";
   EXPECT_EQ(changed_during_grasp, 0u);
   EXPECT_EQ(mismatches, 0u) << "a plan the hand saw mixes frames";
+}
+
+// ---- segmentation error -------------------------------------------------------------------
+
+namespace {
+// The scene of the grasp part with a defocused head (a Gaussian point spread of 2 px), so that
+// the grey threshold decides where the silhouette's edge lies.
+std::string blurred_scene(const fs::path& dir) {
+  const std::string path = (dir / "two_objects_blurred.yaml").string();
+  std::ifstream in(mca::test::source_path("config/scenes/two_objects.yaml"));
+  std::ofstream out(path);
+  out << in.rdbuf() << "\nblur_px: 2.0\n";
+  return path;
+}
+// How far the silhouette of the left image moves inwards with `threshold` against Otsu's:
+// the area lost over the perimeter (px), on the clean rendering.
+double shrink_px(const std::string& scene_file, int threshold) {
+  sim::StereoScene scene(sim::SceneSpec::load(scene_file));
+  vision::FeatureExtractor fx;
+  vision::ObjectFeatures otsu, thr;
+  vision::FeatureParams p;
+  p.refine = false;
+  fx.extract(scene.clean_left(), p, otsu);
+  p.grey_threshold = threshold;
+  fx.extract(scene.clean_left(), p, thr);
+  double perimeter = 0;
+  for (size_t i = 0; i < otsu.polygon.size(); ++i) perimeter += cv::norm(otsu.polygon[i] - otsu.polygon[(i + 1) % otsu.polygon.size()]);
+  return (otsu.area - thr.area) / perimeter;
+}
+}  // namespace
+
+TEST(GraspWorld, SegmentationThatShrinksTheSilhouetteIsMeasuredAndCorrected) {
+  Tmp t;
+  const std::string scene = blurred_scene(t.dir);
+  const double shrink = shrink_px(scene, 160);
+  std::cout << "[ figures  ] grey threshold 160 against Otsu's: the silhouette shrinks by " << shrink << " px\n";
+  ASSERT_GT(shrink, 1.5);
+  ASSERT_LT(shrink, 2.5);
+  std::vector<std::string> sets = {"vision.head.scene=" + scene};
+  for (const char* side : {"left", "right"}) {
+    sets.push_back(std::string("vision.") + side + "_features.refine=false");  // pixel edges: the threshold decides
+    sets.push_back(std::string("vision.") + side + "_features.grey_threshold=160");
+  }
+  Outcome r = run_grasp(sets, t.dir);
+  EXPECT_GT(r.planning_error, 1.5) << "the shrunk silhouette moves the planned points";
+  EXPECT_GT(r.first_true, 1.5) << "so the fingers land off the true grasp points";
+  EXPECT_GE(r.corrections, 1.0) << "the match sees it";
+  EXPECT_EQ(r.state, 5.0) << "hold";
+  EXPECT_LT(r.final_true, 1.0);
 }
