@@ -94,6 +94,7 @@ double StereoScene::shade(const cv::Vec3d& o, const cv::Vec3d& d) const {
     cv::Vec3d p = o + best_t * d;
     double lambert = spec_.ambient + (1 - spec_.ambient) * std::max(0.0, spec_.light[2]);
     value = spec_.table_albedo * lambert * texture(p[0], p[1], spec_.table_texture);
+    if (spec_.table_stripes > 0) value *= 1.0 + spec_.table_stripes * std::sin(2 * kPi * p[0] / spec_.stripe_period_m);
   }
   for (const SceneObject& ob : spec_.objects) {
     const double cs = std::cos(ob.yaw), sn = std::sin(ob.yaw);
@@ -346,6 +347,8 @@ SceneSpec SceneSpec::load(const std::string& path) {
   }
   get(root, "table_albedo", s.table_albedo, 0, 10);
   get(root, "table_texture", s.table_texture, 0, 10);
+  get(root, "table_stripes", s.table_stripes, 0, 1);
+  get(root, "stripe_period_m", s.stripe_period_m, 1e-4, 100);
   get(root, "ambient", s.ambient, 0, 1);
   get(root, "noise_sigma", s.noise_sigma, 0, 255);
   double ss = s.supersampling;

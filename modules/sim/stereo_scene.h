@@ -40,6 +40,10 @@ struct SceneSpec {
   HeadSpec head;
   double table_albedo = 0.3;
   double table_texture = 0.25;
+  // A repetitive table pattern: stripes across the table's x axis (the baseline's
+  // direction, so along the epipolar lines), brightness 1 + table_stripes sin(2 pi x / period).
+  double table_stripes = 0.0;
+  double stripe_period_m = 0.012;
   cv::Vec3d light{0.3, -0.6, 1.0};  // towards the light, table frame
   double ambient = 0.35;
   double noise_sigma = 0.0;         // grey levels
