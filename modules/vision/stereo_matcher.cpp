@@ -16,6 +16,26 @@ const char* to_string(MatchStatus s) {
     case MatchStatus::kLowScore: return "correlation below min_score";
     case MatchStatus::kLeftRightMismatch: return "left-right check failed";
     case MatchStatus::kDeviation: return "deviation above threshold";
+    case MatchStatus::kBehind: return "no part of the epipolar line in front of both cameras";
+    case MatchStatus::kOutsideRange: return "no part of the epipolar line in the depth range";
+    case MatchStatus::kNoTexture: return "left window without texture";
+    case MatchStatus::kAmbiguous: return "ambiguous: another peak scores nearly as well";
+  }
+  return "?";
+}
+
+const char* reason(MatchStatus s) {
+  switch (s) {
+    case MatchStatus::kOk: return "ok";
+    case MatchStatus::kOutsideImage: return "outside image";
+    case MatchStatus::kNoRegion: return "no region";
+    case MatchStatus::kLowScore: return "low score";
+    case MatchStatus::kLeftRightMismatch: return "left-right";
+    case MatchStatus::kDeviation: return "deviation above t";
+    case MatchStatus::kBehind: return "behind";
+    case MatchStatus::kOutsideRange: return "outside range";
+    case MatchStatus::kNoTexture: return "no texture";
+    case MatchStatus::kAmbiguous: return "ambiguous";
   }
   return "?";
 }
@@ -29,8 +49,9 @@ double bilinear(const cv::Mat& img, double x, double y) {
   return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
 }
 
-// Zero-mean, unit-norm window so that NCC is a dot product; false if flat.
-bool normalise(std::vector<double>& v) {
+// Zero-mean, unit-norm window so that NCC is a dot product; the standard deviation of the
+// window before (grey levels), 0 (and `v` untouched past the mean) when flat.
+double normalise(std::vector<double>& v) {
   double m = 0;
   for (double x : v) m += x;
   m /= double(v.size());
@@ -39,10 +60,10 @@ bool normalise(std::vector<double>& v) {
     x -= m;
     ss += x * x;
   }
-  if (ss < 1e-9) return false;
+  if (ss < 1e-9) return 0;
   double inv = 1.0 / std::sqrt(ss);
   for (double& x : v) x *= inv;
-  return true;
+  return std::sqrt(ss / double(v.size()));
 }
 }  // namespace
 
@@ -78,17 +99,58 @@ bool StereoMatcher::clip(const cv::Vec3d& l, cv::Size size, cv::Point2d& base, c
   return std::isfinite(lo) && std::isfinite(hi) && hi > lo;
 }
 
-double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool right_camera, double s_lo, double s_hi,
-                             const std::vector<double>& tmpl, int w, double& score, cv::Point2d& base, cv::Point2d& dir) {
-  double lo, hi;
-  if (!clip(line, img.size(), base, dir, lo, hi)) return std::nan("");
-  if (std::isfinite(s_lo)) lo = std::max(lo, s_lo);  // a bound that is not finite does not bound
-  if (std::isfinite(s_hi)) hi = std::min(hi, s_hi);
-  if (!(hi >= lo)) return std::nan("");
+void StereoMatcher::set_rig(const StereoRig& rig) {
+  rig_ = rig;
+  M1inv_ = rig_.M1.inv();  // C_l^-1, C_r^-1 of eq. 8: pixel -> ray
+  M2inv_ = rig_.M2.inv();
+  // the windows at their largest now, so that no later call allocates for them (a path
+  // taken for the first time, such as the first left-right check, must not allocate)
+  const size_t most = size_t(limits::kMaxWindowPx) * size_t(limits::kMaxWindowPx);
+  tmpl_.reserve(most);
+  back_tmpl_.reserve(most);
+}
+
+bool StereoMatcher::depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool right_camera, double zmin, double zmax,
+                                   cv::Point2d base, cv::Point2d dir, double& lo, double& hi) const {
+  // X(lambda) = o + lambda v, lambda > 0 the depth along the fixed camera's ray. Every
+  // condition is linear in lambda: a + lambda b >= c (or <= c) narrows [l0, l1].
+  constexpr double kFront = 1e-6;  // m: "in front" means at least a micrometre deep
+  double l0 = kFront, l1 = 1e6;    // at a million metres the point is at the vanishing point
+  auto bound = [&](double a, double b, double c, bool at_least) {
+    if (!std::isfinite(a) || !std::isfinite(b)) return false;
+    if (std::abs(b) < 1e-15) return at_least ? a >= c : a <= c;
+    const double l = (c - a) / b;
+    if ((b > 0) == at_least) l0 = std::max(l0, l);
+    else l1 = std::min(l1, l);
+    return true;
+  };
+  const cv::Vec3d ro = rig_.R * o + rig_.T, rv = rig_.R * v;
+  // cheirality: in front of the left camera (z) and of the right one (z of R X + T)
+  if (!bound(o[2], v[2], kFront, true) || !bound(ro[2], rv[2], kFront, true)) return false;
+  if (zmin > 0 && !bound(o[2], v[2], zmin, true)) return false;
+  if (zmax > 0 && !bound(o[2], v[2], zmax, false)) return false;
+  if (!(l1 >= l0)) return false;
+  // both ends into the searched image (undistorted pixels); between them the projection of
+  // the ray runs monotonically along the epipolar line, as its depth there stays positive
+  double s[2];
+  for (int k = 0; k < 2; ++k) {
+    const double l = k ? l1 : l0;
+    const cv::Vec3d q = right_camera ? rig_.M2 * (ro + l * rv) : rig_.M1 * (o + l * v);
+    s[k] = (cv::Point2d(q[0] / q[2], q[1] / q[2]) - base).dot(dir);
+  }
+  if (!std::isfinite(s[0]) || !std::isfinite(s[1])) return false;
+  lo = std::max(lo, std::min(s[0], s[1]));
+  hi = std::min(hi, std::max(s[0], s[1]));
+  return hi >= lo;
+}
+
+StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir,
+                                         double lo, double hi, const std::vector<double>& tmpl, int w) {
+  Hit hit;
   // the clipped line is at most the image diagonal long: never more samples than that
   const double diagonal = std::hypot(double(img.cols), double(img.rows));
   const int n = int(std::floor(std::min(hi - lo, diagonal + 1))) + 1;
-  scores_.assign(size_t(n), -2.0);
+  scores_.assign(size_t(n), -2.0);  // within the capacity match_window reserved
   int best = -1;
   const int h = w / 2;
   const double count = double(w) * double(w);
@@ -118,79 +180,107 @@ double StereoMatcher::search(const cv::Mat& img, const cv::Vec3d& line, bool rig
     scores_[size_t(k)] = s;
     if (best < 0 || s > scores_[size_t(best)]) best = k;
   }
-  if (best < 0) return std::nan("");
-  score = scores_[size_t(best)];
+  if (best < 0) return hit;
+  hit.score = scores_[size_t(best)];
+  // the peak of the best: down both flanks while the score keeps falling, at least 1 px;
+  // the runner-up is the best score outside it
+  int a = best, b = best;
+  while (a > 0 && scores_[size_t(a - 1)] > -2 && scores_[size_t(a - 1)] <= scores_[size_t(a)]) --a;
+  while (b + 1 < n && scores_[size_t(b + 1)] > -2 && scores_[size_t(b + 1)] <= scores_[size_t(b)]) ++b;
+  a = std::min(a, best - 1);
+  b = std::max(b, best + 1);
+  for (int k = 0; k < a; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
+  for (int k = b + 1; k < n; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
   double delta = 0;
   if (best > 0 && best + 1 < n && scores_[size_t(best - 1)] > -2 && scores_[size_t(best + 1)] > -2) {
-    double a = scores_[size_t(best - 1)], b = scores_[size_t(best)], c = scores_[size_t(best + 1)];
-    double den = a - 2 * b + c;
-    if (den < 0) delta = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+    double sa = scores_[size_t(best - 1)], sb = scores_[size_t(best)], sc = scores_[size_t(best + 1)];
+    double den = sa - 2 * sb + sc;
+    if (den < 0) delta = std::clamp(0.5 * (sa - sc) / den, -0.5, 0.5);
   }
-  return lo + best + delta;
+  hit.s = std::clamp(lo + best + delta, lo, hi);
+  return hit;
 }
 
 PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::Point2d left_px, const MatchParams& p) {
   PointMatch m;
   m.left = left_px;
+  // scores for the longest line of either image: the back search, which may run for the
+  // first time long after the first call, then does not allocate
+  const size_t longest = size_t(std::hypot(double(std::max(L.cols, R.cols)), double(std::max(L.rows, R.rows)))) + 3;
+  if (scores_.capacity() < longest) scores_.reserve(longest);
   const int w = std::clamp(p.window_px | 1, 3, limits::kMaxWindowPx);
-  if (!sample(L, left_px, w, tmpl_) || !normalise(tmpl_)) {
+  if (!sample(L, left_px, w, tmpl_)) {
     m.status = MatchStatus::kOutsideImage;
     return m;
   }
+  const double texture = normalise(tmpl_);
+  if (!(texture > 0) || texture < p.min_texture) {
+    m.status = MatchStatus::kNoTexture;
+    return m;
+  }
+  // L_r = F G_l (eq. 11), in undistorted pixels, clipped to the right image
   const cv::Point2d ul = rig_.undistort_left(left_px);
-  const cv::Vec3d Lr = rig_.line_in_right(ul);
-  double s_lo = -1e9, s_hi = 1e9;
   cv::Point2d base, dir;
-  if (p.zmax > p.zmin && p.zmin > 0) {
-    // the left ray at zmin and zmax, seen from the right camera, bounds the search
-    double lo, hi;
-    if (!clip(Lr, R.size(), base, dir, lo, hi)) {
-      m.status = MatchStatus::kOutsideImage;
-      return m;
-    }
-    cv::Vec3d ray = rig_.M1.inv() * cv::Vec3d(ul.x, ul.y, 1.0);
-    double s[2];
-    for (int k = 0; k < 2; ++k) {
-      double z = k ? p.zmax : p.zmin;
-      cv::Vec3d X = ray * (z / ray[2]);
-      cv::Vec3d q = rig_.M2 * (rig_.R * X + rig_.T);
-      cv::Point2d qp(q[0] / q[2], q[1] / q[2]);
-      s[k] = (qp - base).dot(dir);
-    }
-    s_lo = std::min(s[0], s[1]) - w;
-    s_hi = std::max(s[0], s[1]) + w;
-  }
-  double score = 0;
-  double s = search(R, Lr, true, s_lo, s_hi, tmpl_, w, score, base, dir);
-  if (std::isnan(s)) {
+  double lo, hi;
+  if (!clip(rig_.line_in_right(ul), R.size(), base, dir, lo, hi)) {
     m.status = MatchStatus::kOutsideImage;
     return m;
   }
-  cv::Point2d ur = base + s * dir;
+  // the left ray through G_l, X = lambda C_l^-1 G_l (eq. 8): where on L_r its points lie
+  // in front of both cameras, and where in the depth range
+  const cv::Vec3d ray = M1inv_ * cv::Vec3d(ul.x, ul.y, 1.0), origin(0, 0, 0);
+  const cv::Vec3d v = ray * (1.0 / ray[2]);
+  double flo = lo, fhi = hi;
+  if (!depth_interval(origin, v, true, 0, 0, base, dir, flo, fhi)) {
+    m.status = MatchStatus::kBehind;
+    return m;
+  }
+  if (!depth_interval(origin, v, true, p.zmin, p.zmax, base, dir, lo, hi)) {
+    m.status = MatchStatus::kOutsideRange;
+    return m;
+  }
+  const Hit hit = search(R, true, base, dir, lo, hi, tmpl_, w);
+  if (std::isnan(hit.s)) {
+    m.status = MatchStatus::kOutsideImage;
+    return m;
+  }
+  const cv::Point2d ur = base + hit.s * dir;
   m.right = rig_.distort_right(ur);
-  m.score = score;
-  if (score < p.min_score) m.status = MatchStatus::kLowScore;
+  m.score = hit.score;
+  m.second = hit.second;
+  if (hit.score < p.min_score) m.status = MatchStatus::kLowScore;
+  else if (hit.second > -2 && hit.score - hit.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
   if (p.lr_check && m.status == MatchStatus::kOk) {
+    // back along L_l = F^T G_r (eq. 11) over the same depth interval, now on the right ray
+    // through G_r: X = -R^T T + lambda R^T C_r^-1 G_r
     std::vector<double>& rt = back_tmpl_;
-    if (sample(R, m.right, w, rt) && normalise(rt)) {
-      const cv::Vec3d Ll = rig_.line_in_left(ur);
-      double sc2 = 0;
+    if (sample(R, m.right, w, rt) && normalise(rt) > 0) {
       cv::Point2d b2, d2;
-      // search back in a band around G_l's position on L_l
       double lo2, hi2;
-      if (!clip(Ll, L.size(), b2, d2, lo2, hi2)) b2 = d2 = cv::Point2d(std::nan(""), std::nan(""));
-      double s0 = (ul - b2).dot(d2);
-      double s2 = search(L, Ll, false, s0 - 4 * w, s0 + 4 * w, rt, w, sc2, b2, d2);
-      if (std::isnan(s2)) {
+      const cv::Vec3d rray = M2inv_ * cv::Vec3d(ur.x, ur.y, 1.0);
+      const cv::Vec3d o2 = -(rig_.R.t() * rig_.T), v2 = rig_.R.t() * (rray * (1.0 / rray[2]));
+      Hit back;
+      if (clip(rig_.line_in_left(ur), L.size(), b2, d2, lo2, hi2) &&
+          depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2))
+        back = search(L, false, b2, d2, lo2, hi2, rt, w);
+      if (std::isnan(back.s)) {
         m.status = MatchStatus::kLeftRightMismatch;
       } else {
-        cv::Point2d back = rig_.distort_left(b2 + s2 * d2);
-        m.lr_error = std::hypot(back.x - left_px.x, back.y - left_px.y);
+        cv::Point2d bp = rig_.distort_left(b2 + back.s * d2);
+        m.lr_error = std::hypot(bp.x - left_px.x, bp.y - left_px.y);
         if (m.lr_error > p.lr_tolerance) m.status = MatchStatus::kLeftRightMismatch;
       }
     }
   }
   finish(m, p);
+  if (m.accepted) {
+    // the triangulated point itself: in front of both cameras and in the range
+    const cv::Vec3d X(m.X.x, m.X.y, m.X.z);
+    const double zr = (rig_.R * X + rig_.T)[2];
+    if (!(m.X.z > 0) || !(zr > 0)) m.status = MatchStatus::kBehind;
+    else if ((p.zmin > 0 && m.X.z < p.zmin) || (p.zmax > 0 && m.X.z > p.zmax)) m.status = MatchStatus::kOutsideRange;
+    m.accepted = m.status == MatchStatus::kOk;
+  }
   return m;
 }
 

@@ -5,14 +5,20 @@
 //     grasp region that matches G_l's region (same orientation relative to the centre of
 //     mass); G_r is the meeting point, or the region's nearest end when L_r misses it; or
 //   - window mode: the best normalised cross-correlation of a w x w window (7 x 7 by
-//     default) along L_r, refined to sub-pixel by a parabola, optionally bounded by a depth
-//     range, and checked left-right (searching back along L_l = F^T G_r must land on G_l).
+//     default) along L_r, refined to sub-pixel by a parabola. Only the part of L_r whose
+//     points triangulate in front of both cameras, at a depth z in [zmin, zmax] (0.2 m to
+//     10 m by default), is searched. A left window without texture (standard deviation
+//     below min_texture), a best score that is not clearly better than the best one outside
+//     its own peak (uniqueness), and a match that the search back along L_l = F^T G_r (over
+//     the same depth interval) does not bring back to within lr_tolerance of G_l are
+//     rejected, each with its reason.
 // Then the deviations d_l, d_r of each point from the other's epipolar line (eq. 12), the
 // cost C = d_l^2 + d_r^2 (eq. 13), acceptance when d_l <= t and d_r <= t, and the 3-D
 // point in the head frame by triangulation. Window mode puts G_r on L_r, so there d_l and
 // d_r only measure the sub-pixel step; contour mode measures how well the independently
 // extracted right contour agrees with the calibration, which is what Table 1 reports.
 #pragma once
+#include <limits>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -23,8 +29,21 @@ namespace mca::vision {
 
 enum class MatchMode { kContour = 0, kWindow = 1 };
 
-enum class MatchStatus { kOk = 0, kOutsideImage, kNoRegion, kLowScore, kLeftRightMismatch, kDeviation };
-const char* to_string(MatchStatus s);
+enum class MatchStatus {
+  kOk = 0,
+  kOutsideImage,       // the window does not fit, or the epipolar line misses the image
+  kNoRegion,           // contour mode: no right grasp region matches
+  kLowScore,           // best NCC below min_score
+  kLeftRightMismatch,  // the search back does not land within lr_tolerance of G_l
+  kDeviation,          // d_l or d_r above t (eq. 12)
+  kBehind,             // no part of L_r in the image lies in front of both cameras
+  kOutsideRange,       // no part of L_r in the image lies in the depth range
+  kNoTexture,          // the left window's standard deviation is below min_texture
+  kAmbiguous,          // another peak along L_r scores nearly as well (uniqueness)
+};
+constexpr int kMatchStatusCount = 10;
+const char* to_string(MatchStatus s);  // a sentence, for reports
+const char* reason(MatchStatus s);     // a short name, for CSV columns: "ok", "behind", ...
 
 struct MatchParams {
   MatchMode mode = MatchMode::kWindow;
@@ -32,8 +51,16 @@ struct MatchParams {
   double max_deviation_px = 2.0;  // t: largest accepted deviation d_l, d_r (eq. 12)
   bool lr_check = true;
   double lr_tolerance = 1.0;      // px
-  double zmin = 0, zmax = 0;      // depth range (m) that bounds the search; 0 = the whole line
+  // Depth range (m, z in the left camera frame) of the searched part of L_r; the search is
+  // always limited to points in front of both cameras. zmin <= 0: no near limit, zmax <= 0:
+  // no far limit.
+  double zmin = 0.2, zmax = 10.0;
   double min_score = 0.5;         // lowest accepted NCC
+  // Uniqueness: with s1 the best NCC and s2 the best one outside s1's peak (the samples
+  // around s1 down to where the score rises again, at least 1 px either side), a match is
+  // ambiguous when s1 - s2 <= uniqueness (an NCC margin; 0: only ties).
+  double uniqueness = 0.02;
+  double min_texture = 2.0;       // grey levels: lowest standard deviation of the left window
   double max_region_angle = 0.6;  // rad: contour mode, normals of matching regions
 };
 
@@ -41,6 +68,7 @@ struct PointMatch {
   cv::Point2d left, right;  // image pixels (as in the images, distorted)
   double d_l = 0, d_r = 0, cost = 0;
   double score = 0;         // NCC (window) or 1 - region mismatch (contour)
+  double second = -2;       // window mode: the best NCC outside the peak of `score` (-2: none)
   double lr_error = 0;
   bool accepted = false;
   MatchStatus status = MatchStatus::kOk;
@@ -50,23 +78,34 @@ struct PointMatch {
 
 class StereoMatcher {
  public:
-  void set_rig(const StereoRig& rig) { rig_ = rig; }
+  void set_rig(const StereoRig& rig);
   const StereoRig& rig() const { return rig_; }
   PointMatch match_window(const cv::Mat& left, const cv::Mat& right, cv::Point2d left_px, const MatchParams& p);
   PointMatch match_contour(const ObjectFeatures& left, const ObjectFeatures& right, cv::Point2d left_px,
                            int left_region, const MatchParams& p);
 
  private:
-  // best NCC position of `tmpl` along the line (undistorted coords) in `img`; returns the
-  // sub-pixel arc position, or NaN
-  double search(const cv::Mat& img, const cv::Vec3d& line, bool right_camera, double s_lo, double s_hi,
-                const std::vector<double>& tmpl, int w, double& score, cv::Point2d& base, cv::Point2d& dir);
+  // The best NCC of `tmpl` along the line base + s dir (undistorted coordinates) of `img`,
+  // for s in [lo, hi]: the sub-pixel arc position (NaN when no window fits), its score and
+  // the best score outside its peak.
+  struct Hit {
+    double s = std::numeric_limits<double>::quiet_NaN();
+    double score = -2, second = -2;
+  };
+  Hit search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir, double lo, double hi,
+             const std::vector<double>& tmpl, int w);
   bool sample(const cv::Mat& img, cv::Point2d c, int w, std::vector<double>& out) const;
   void finish(PointMatch& m, const MatchParams& p) const;
   bool clip(const cv::Vec3d& line, cv::Size size, cv::Point2d& base, cv::Point2d& dir, double& lo, double& hi) const;
+  // Narrows [lo, hi] on the line base + s dir of one image to the points whose rays meet
+  // the ray o + lambda v (head frame, from the other camera) in front of both cameras, with
+  // a left depth in [zmin, zmax] (no limit where <= 0). false when nothing is left.
+  bool depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool right_camera, double zmin, double zmax,
+                      cv::Point2d base, cv::Point2d dir, double& lo, double& hi) const;
 
   StereoRig rig_;
-  std::vector<double> tmpl_, back_tmpl_, cand_, scores_;
+  cv::Matx33d M1inv_ = cv::Matx33d::eye(), M2inv_ = cv::Matx33d::eye();
+  std::vector<double> tmpl_, back_tmpl_, scores_;
 };
 
 }  // namespace mca::vision

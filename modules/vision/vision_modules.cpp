@@ -185,9 +185,11 @@ class StereoMatcherModule : public Module {
   Parameter<double> max_deviation_px{this, "max_deviation_px", 2.0, ParamInfo().min(0).unit("px").describe("t: largest accepted d_l, d_r (eq. 12)").runtime()};
   Parameter<bool> lr_check{this, "lr_check", true, ParamInfo().describe("window mode: left-right consistency").runtime()};
   Parameter<double> lr_tolerance{this, "lr_tolerance", 1.0, ParamInfo().min(0).unit("px").runtime()};
-  Parameter<double> zmin{this, "zmin", 0.0, ParamInfo().min(0).unit("m").describe("depth range start; 0 = unbounded").runtime()};
-  Parameter<double> zmax{this, "zmax", 0.0, ParamInfo().min(0).unit("m").describe("depth range end").runtime()};
+  Parameter<double> zmin{this, "zmin", 0.2, ParamInfo().min(0).unit("m").describe("window mode: nearest depth searched; 0 = just in front of both cameras").runtime()};
+  Parameter<double> zmax{this, "zmax", 10.0, ParamInfo().min(0).unit("m").describe("window mode: farthest depth searched; 0 = no limit").runtime()};
   Parameter<double> min_score{this, "min_score", 0.5, ParamInfo().range(-1, 1).describe("lowest accepted NCC").runtime()};
+  Parameter<double> uniqueness{this, "uniqueness", 0.02, ParamInfo().range(0, 2).describe("window mode: ambiguous when the best NCC beats the best outside its peak by at most this").runtime()};
+  Parameter<double> min_texture{this, "min_texture", 2.0, ParamInfo().range(0, 255).unit("grey levels").describe("window mode: lowest standard deviation of the left window").runtime()};
 
   SoElement accepted{this, "accepted", "", 0, "accepted grasp points"};
   SoElement total_cost{this, "total_cost", "px^2", 0, "sum of C over the points (eq. 13)"};
@@ -216,6 +218,8 @@ class StereoMatcherModule : public Module {
     p.zmin = zmin();
     p.zmax = zmax();
     p.min_score = min_score();
+    p.uniqueness = uniqueness();
+    p.min_texture = min_texture();
     StereoMatches& out = matches.begin_write();
     out.points.clear();
     out.frame = g->frame;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include "sim/stereo_scene.h"
 #include "vision/features.h"
@@ -178,4 +180,128 @@ TEST(ContourMatching, MiscalibrationShowsInTheDeviations) {
   }
   EXPECT_GT(total, 0);
   EXPECT_GT(rejected, 0) << "a 40 px calibration error must push some points beyond t = 2 px";
+}
+
+namespace {
+
+// Window matching of a grid of table points (away from the object) on a scene, against the
+// renderer's truth: accepted, within 1 px of the true right point, and the reasons of the
+// rejections.
+struct TableFigures {
+  int points = 0, accepted = 0, within = 0;
+  std::map<std::string, int> reasons;
+  double precision() const { return accepted ? double(within) / accepted : 0; }
+  double coverage() const { return double(accepted) / points; }
+  std::string text() const {
+    std::ostringstream s;
+    s << points << " points, " << accepted << " accepted (" << 100 * coverage() << " %), " << 100 * precision()
+      << " % of them within 1 px; by reason:";
+    for (const auto& [r, n] : reasons) s << " " << r << " " << n << ";";
+    return s.str();
+  }
+};
+
+TableFigures match_table(const sim::StereoScene& scene, const cv::Mat& L, const cv::Mat& R, const MatchParams& mp) {
+  StereoMatcher m;
+  m.set_rig(scene.rig());
+  TableFigures f;
+  std::vector<cv::Point2d> poly;
+  for (auto& p : scene.top_outline(0)) poly.push_back(scene.rig().project_left(p));
+  for (int v = 40; v < 440; v += 12)
+    for (int u = 40; u < 600; u += 12) {
+      const cv::Point2d q(u, v);
+      bool near_object = false;
+      for (const auto& p : poly) near_object |= cv::norm(p - q) < 120;
+      if (near_object || point_in_polygon(poly, q)) continue;
+      const cv::Point2d truth = scene.rig().project_right(scene.on_table(scene.rig().undistort_left(q)));
+      PointMatch pm = m.match_window(L, R, q, mp);
+      ++f.points;
+      ++f.reasons[reason(pm.status)];
+      if (!pm.accepted) continue;
+      ++f.accepted;
+      f.within += cv::norm(pm.right - truth) <= 1.0;
+    }
+  return f;
+}
+
+sim::SceneSpec striped_table(double noise) {
+  sim::SceneSpec s = scene_spec(20, false);
+  s.table_texture = 0.6;      // a random texture under ...
+  s.table_stripes = 0.4;      // ... stripes along the epipolar lines, every 12 mm (14 px at 0.7 m)
+  s.stripe_period_m = 0.012;
+  s.noise_sigma = noise;
+  s.supersampling = 2;
+  return s;
+}
+
+}  // namespace
+
+TEST(WindowMatching, RepetitiveTextureIsRejectedAsAmbiguousNotMatchedWrongly) {
+  for (double noise : {0.0, 3.0}) {
+    sim::StereoScene scene(striped_table(noise));
+    cv::Mat L, R;
+    scene.frame(L, R, 1);
+    MatchParams mp;  // the defaults: 0.2 m .. 10 m, uniqueness margin 0.02, left-right check
+    TableFigures f = match_table(scene, L, R, mp);
+    std::cout << "[ figures  ] striped table, noise " << noise << ": " << f.text() << "\n";
+    EXPECT_GE(f.points, 300);
+    EXPECT_GE(f.precision(), 0.98) << f.text();
+    EXPECT_GT(f.reasons["ambiguous"], f.points / 4) << "the stripes repeat along L_r: " << f.text();
+    // without the uniqueness check, the left-right check and the depth range (the whole
+    // line in front of the cameras), many more stripes are matched a period off
+    MatchParams off = mp;
+    off.uniqueness = 0;
+    off.lr_check = false;
+    off.zmin = off.zmax = 0;
+    TableFigures g = match_table(scene, L, R, off);
+    std::cout << "[ figures  ] striped table, noise " << noise << ", constraints off: " << g.text() << "\n";
+    EXPECT_LT(g.precision(), f.precision() - 0.05) << g.text();
+  }
+}
+
+TEST(WindowMatching, NoisyTexturedTableMatchesGroundTruth) {
+  sim::SceneSpec s = scene_spec(20, false);
+  s.table_texture = 1.0;  // 7 x 7 windows of the 0.3 texture hold about as much noise as signal
+  s.noise_sigma = 4;
+  s.supersampling = 2;
+  sim::StereoScene scene(s);
+  cv::Mat L, R;
+  scene.frame(L, R, 3);
+  TableFigures f = match_table(scene, L, R, MatchParams());
+  std::cout << "[ figures  ] random texture, noise 4: " << f.text() << "\n";
+  EXPECT_GE(f.precision(), 0.98) << f.text();
+  EXPECT_GE(f.coverage(), 0.8) << f.text();
+}
+
+TEST(WindowMatching, FlatWindowsAndLinesBehindTheCamerasSayWhy) {
+  sim::SceneSpec s = scene_spec(20, false);
+  s.table_texture = 0;  // a flat table: no texture
+  sim::StereoScene scene(s);
+  StereoMatcher m;
+  m.set_rig(scene.rig());
+  PointMatch flat = m.match_window(scene.clean_left(), scene.clean_right(), {60, 400}, MatchParams());
+  EXPECT_EQ(flat.status, MatchStatus::kNoTexture);
+  EXPECT_STREQ(reason(flat.status), "no texture");
+  // the textured object's centre, with a depth range before or beyond it: outside range,
+  // or a match in range that is not the object (then never outside the range)
+  sim::StereoScene textured(scene_spec(20, false));
+  m.set_rig(textured.rig());
+  cv::Point2d c = textured.rig().project_left(textured.centroid_top(0));
+  MatchParams mp;
+  mp.zmin = 20;
+  mp.zmax = 30;
+  PointMatch far = m.match_window(textured.clean_left(), textured.clean_right(), c, mp);
+  if (far.accepted) {
+    EXPECT_GE(far.X.z, 20);
+    EXPECT_LE(far.X.z, 30);
+  }
+  // a right camera that looks the other way (turned by pi about y): nothing on L_r lies in
+  // front of both cameras
+  StereoRig back = textured.rig();
+  back.R = cv::Matx33d(-1, 0, 0, 0, 1, 0, 0, 0, -1) * back.R;
+  back.derive();
+  m.set_rig(back);
+  PointMatch behind = m.match_window(textured.clean_left(), textured.clean_right(), c, MatchParams());
+  EXPECT_FALSE(behind.accepted);
+  EXPECT_EQ(behind.status, MatchStatus::kBehind) << to_string(behind.status);
 }

@@ -4,12 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <map>
+#include <string>
+#include <vector>
 #include <cstdlib>
 #include <new>
 
 #include "support/source_path.h"
 #include "mca/config.h"
 #include "support/alloc_counter.h"
+#include "sim/stereo_scene.h"
+#include "vision/stereo_matcher.h"
 
 using namespace mca;
 
@@ -26,6 +31,56 @@ TEST(VisionAllocation, SteadyStateCyclesAllocateNothing) {
     uint64_t during = test::stop_counting_allocations();
     part->stop();
     EXPECT_EQ(during, 0u) << mode << " mode: heap allocations in 61 vision cycles";
-    EXPECT_EQ(part->get("vision.matcher").so()[0], 2.0) << mode;
+    if (std::string(mode) == "contour") {
+      EXPECT_EQ(part->get("vision.matcher").so()[0], 2.0) << mode;
+    } else {
+      // window mode on these contour points: the object's other edges along L_r score
+      // within the uniqueness margin, so they are rejected as ambiguous (issue 10); the
+      // matcher still ran on every frame's grasp
+      EXPECT_GE(part->get("vision.matcher").so()[2], 60.0) << mode << ": frames matched";
+    }
   }
+}
+
+// Window matching itself: after one call, no path allocates, including those taken for the
+// first time while counting (the first left-right check, a rejection of every kind).
+TEST(VisionAllocation, WindowMatchingAllocatesOnNoPath) {
+  sim::SceneSpec spec;
+  spec.table_texture = 0.6;
+  spec.table_stripes = 0.4;  // repetitive: ambiguous matches
+  spec.supersampling = 1;
+  sim::SceneObject box;
+  box.polygon = {{-0.04, -0.03}, {0.04, -0.03}, {0.04, 0.03}, {-0.04, 0.03}};
+  box.texture = 0;  // a flat top: no texture in the clean images
+  spec.objects.push_back(box);
+  sim::StereoScene scene(spec);
+  scene.set_noise(3);
+  cv::Mat L, R;
+  scene.frame(L, R, 1);
+  vision::StereoMatcher m;
+  m.set_rig(scene.rig());
+  vision::MatchParams near, far;
+  far.zmin = 20;
+  far.zmax = 30;
+  const cv::Point2d centre = scene.rig().project_left(scene.centroid_top(0));
+  (void)m.match_window(L, R, {2, 2}, near);  // the first call: rejected at once
+  std::map<std::string, int> seen;
+  std::vector<std::pair<vision::MatchStatus, bool>> results;
+  results.reserve(4000);
+  test::start_counting_allocations();
+  for (int v = 0; v < 480; v += 16)
+    for (int u = 0; u < 640; u += 16) {
+      const cv::Point2d q(u, v);
+      for (const vision::MatchParams* p : {&near, &far}) {
+        vision::PointMatch a = m.match_window(L, R, q, *p);
+        results.emplace_back(a.status, a.accepted);
+      }
+    }
+  vision::PointMatch flat = m.match_window(scene.clean_left(), scene.clean_right(), centre, near);
+  results.emplace_back(flat.status, flat.accepted);
+  uint64_t during = test::stop_counting_allocations();
+  for (const auto& r : results) ++seen[vision::reason(r.first)];
+  EXPECT_EQ(during, 0u) << "heap allocations in " << results.size() << " window matches";
+  for (const char* reason : {"ok", "ambiguous", "left-right", "outside image", "outside range", "no texture"})
+    EXPECT_GT(seen[reason], 0) << reason << " never happened: the path was not exercised";
 }
