@@ -23,3 +23,11 @@ target_link_libraries(hostile_config_tests PRIVATE GTest::gtest_main Threads::Th
 target_compile_definitions(hostile_config_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(hostile_config_tests mca)
 gtest_discover_tests(hostile_config_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# `mca stereo-match` on opencv-doc's real chessboard pairs, ground truth from chessboard
+# detection (OpenCV in the test, independent of the matcher).
+add_executable(stereo_real_tests test_stereo_real.cpp)
+target_link_libraries(stereo_real_tests PRIVATE GTest::gtest_main opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_compile_definitions(stereo_real_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(stereo_real_tests mca)
+gtest_discover_tests(stereo_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

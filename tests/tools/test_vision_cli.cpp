@@ -90,7 +90,7 @@ TEST(StereoMatchCli, CsvRowPerPointInInputOrder) {
   std::ifstream in(t.dir / "m.csv");
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z");
+  EXPECT_EQ(line, "ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z,reason");
   std::vector<std::vector<double>> rows;
   while (std::getline(in, line)) {
     std::replace(line.begin(), line.end(), ',', ' ');
@@ -103,6 +103,19 @@ TEST(StereoMatchCli, CsvRowPerPointInInputOrder) {
   EXPECT_EQ(rows[1][0], 350);
   EXPECT_EQ(rows[1][1], 320);
   EXPECT_EQ(rows[3][8], 0) << "(1, 1) has no room for the 7x7 window: rejected, row kept";
+  {
+    std::ifstream again(t.dir / "m.csv");
+    std::vector<std::string> reasons;
+    for (std::string l; std::getline(again, l);) reasons.push_back(l.substr(l.rfind(',') + 1));
+    ASSERT_EQ(reasons.size(), 6u);
+    EXPECT_EQ(reasons[4], "outside image") << "the reason of row (1, 1)";
+    for (int i : {1, 2, 3, 5}) EXPECT_EQ(reasons[size_t(i)], "ok") << i;
+  }
+  EXPECT_NE(r.out.find("rejected 1: 0 behind, 0 outside range, 0 no texture, 0 ambiguous, 0 left-right, 0 low score, 0 deviation above t, 1 outside image"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("accepted: disparity "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(searched 0.2 .. 10 m)"), std::string::npos) << "the default depth range\n" << r.out;
   for (int i : {0, 1, 2, 4}) {
     EXPECT_EQ(rows[size_t(i)][8], 1) << i;
     EXPECT_GT(rows[size_t(i)][11], 0.4) << "depth in metres";
@@ -123,6 +136,11 @@ TEST(StereoMatchCli, CsvRowPerPointInInputOrder) {
   EXPECT_NE(e.out.find((t.dir / "bad.txt").string() + ":2: expected 'u v'"), std::string::npos) << e.out;
   EXPECT_EQ(run(base + " --points x --detect 3 --csv y").code, 2);
   EXPECT_EQ(run(base + " --detect 3 --depth-range 2:1 --csv y").code, 2);
+  for (const char* bad : {"--uniqueness -0.1", "--uniqueness nan", "--min-texture 300", "--lr-tolerance inf"}) {
+    auto b = run(base + " --detect 3 --csv y " + bad);
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_NE(b.out.find(std::string("mca stereo-match: --") + (bad + 2)), std::string::npos) << bad << ": " << b.out;
+  }
   auto m = run(kMca + " stereo-match --calib config/calib/sim_rig.yaml --left /nonexistent.png --right x --detect 3 --csv y");
   EXPECT_EQ(m.code, 1);
   EXPECT_NE(m.out.find("image '/nonexistent.png' does not exist"), std::string::npos) << m.out;
