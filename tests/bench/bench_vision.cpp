@@ -1,6 +1,9 @@
 // The whole visual pipeline per 640x480 stereo pair - features on both images, grasp
 // planning, stereo matching of the grasp points, triangulation - single thread, against a
-// floor from the same run: thresholding and findContours on both images.
+// floor from the same run: thresholding and findContours on both images. And window
+// matching of 500 corners: the constrained search (cheirality, depth range, uniqueness,
+// texture, left-right check over the same interval) against the search before issue 10
+// (legacy_window_matcher.h), in the same run.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
@@ -8,6 +11,7 @@
 
 #include "support/source_path.h"
 #include "mca/config.h"
+#include "legacy_window_matcher.h"
 #include "ratio_report.h"
 #include "sim/stereo_scene.h"
 #include "vision/features.h"
@@ -66,6 +70,42 @@ void pipeline(benchmark::State& state, MatchMode mode) {
 void BM_PipelineContour(benchmark::State& s) { pipeline(s, MatchMode::kContour); }
 void BM_PipelineWindow(benchmark::State& s) { pipeline(s, MatchMode::kWindow); }
 
+// The 500 strongest corners of the left image (textured table and objects).
+const std::vector<cv::Point2d>& corners() {
+  static std::vector<cv::Point2d> pts = [] {
+    std::vector<cv::Point2f> c;
+    cv::goodFeaturesToTrack(pair().left, c, 500, 0.001, 5);
+    std::vector<cv::Point2d> out;
+    for (auto& q : c) out.emplace_back(q.x, q.y);
+    return out;
+  }();
+  return pts;
+}
+
+void BM_Match500Constrained(benchmark::State& state) {
+  StereoMatcher m;
+  m.set_rig(pair().rig);
+  MatchParams mp;  // the defaults: 0.2 m .. 10 m, uniqueness, texture floor, left-right check
+  int accepted = 0;
+  for (auto _ : state)
+    for (const auto& q : corners()) accepted += m.match_window(pair().left, pair().right, q, mp).accepted;
+  benchmark::DoNotOptimize(accepted);
+  state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(corners().size()));
+  if (corners().size() != 500) state.SkipWithError("fewer than 500 corners");
+}
+
+void BM_Match500Legacy(benchmark::State& state) {
+  mca::bench::LegacyWindowMatcher m;
+  m.set_rig(pair().rig);
+  MatchParams mp;
+  mp.zmin = mp.zmax = 0;  // the old default: the whole line
+  int accepted = 0;
+  for (auto _ : state)
+    for (const auto& q : corners()) accepted += m.match(pair().left, pair().right, q, mp).ok;
+  benchmark::DoNotOptimize(accepted);
+  state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(corners().size()));
+}
+
 void BM_FeaturesOneImage(benchmark::State& state) {
   FeatureExtractor fx;
   ObjectFeatures f;
@@ -90,6 +130,8 @@ void BM_ThresholdFindContoursFloor(benchmark::State& state) {
 BENCHMARK(BM_PipelineContour)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PipelineWindow)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FeaturesOneImage)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Match500Constrained)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Match500Legacy)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ThresholdFindContoursFloor)->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
@@ -99,6 +141,7 @@ int main(int argc, char** argv) {
       {"visual pipeline per pair, contour matching", "BM_PipelineContour", "BM_ThresholdFindContoursFloor", 3.0},
       {"visual pipeline per pair, window matching", "BM_PipelineWindow", "BM_ThresholdFindContoursFloor", 3.0},
       {"features of one image", "BM_FeaturesOneImage", "BM_ThresholdFindContoursFloor", 0.0, 1.0, 0.5},
+      {"500 window matches, constrained vs legacy", "BM_Match500Constrained", "BM_Match500Legacy", 1.5},
   };
   int rc = mca::bench::run_with_ratios(argc, argv, r);
   return rc;
