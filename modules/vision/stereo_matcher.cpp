@@ -77,14 +77,37 @@ bool StereoMatcher::sample(const cv::Mat& img, cv::Point2d c, int w, std::vector
   return true;
 }
 
-bool StereoMatcher::clip(const cv::Vec3d& l, cv::Size size, cv::Point2d& base, cv::Point2d& dir, double& lo,
+const StereoMatcher::Box& StereoMatcher::image_box(bool right_camera, cv::Size size) {
+  Box& b = box_[right_camera];
+  if (box_size_[right_camera] == size) return b;
+  box_size_[right_camera] = size;
+  const double w = size.width - 1, h = size.height - 1;
+  b = Box{0, 0, w, h};
+  if ((right_camera ? rig_.D2 : rig_.D1).empty()) return b;
+  // the border, every 4 px, undistorted
+  Box u{1e300, 1e300, -1e300, -1e300};
+  auto add = [&](double x, double y) {
+    const cv::Point2d q = right_camera ? rig_.undistort_right({x, y}) : rig_.undistort_left({x, y});
+    if (!std::isfinite(q.x) || !std::isfinite(q.y)) return;
+    u.x0 = std::min(u.x0, q.x), u.y0 = std::min(u.y0, q.y), u.x1 = std::max(u.x1, q.x), u.y1 = std::max(u.y1, q.y);
+  };
+  for (double x = 0; x < w; x += 4) add(x, 0), add(x, h);
+  for (double y = 0; y < h; y += 4) add(0, y), add(w, y);
+  add(w, 0), add(w, h);
+  if (!(u.x1 > u.x0 && u.y1 > u.y0)) return b;  // nothing finite: the image's own rectangle
+  b = Box{std::clamp(std::min(u.x0, 0.0), -w, 0.0), std::clamp(std::min(u.y0, 0.0), -h, 0.0),
+          std::clamp(std::max(u.x1, w), w, 2 * w), std::clamp(std::max(u.y1, h), h, 2 * h)};
+  return b;
+}
+
+bool StereoMatcher::clip(const cv::Vec3d& l, const Box& box, cv::Point2d& base, cv::Point2d& dir, double& lo,
                          double& hi) const {
-  // the line as base + s * dir, |dir| = 1, base the foot of the image centre; a line that
+  // the line as base + s * dir, |dir| = 1, base the foot of the box centre; a line that
   // is not finite (a degenerate calibration) or not normalised misses the image
   if (!std::isfinite(l[0]) || !std::isfinite(l[1]) || !std::isfinite(l[2]) || std::abs(std::hypot(l[0], l[1]) - 1) > 1e-6)
     return false;
   dir = cv::Point2d(-l[1], l[0]);
-  cv::Point2d c(size.width / 2.0, size.height / 2.0);
+  cv::Point2d c((box.x0 + box.x1) / 2, (box.y0 + box.y1) / 2);
   double dist = l[0] * c.x + l[1] * c.y + l[2];
   base = c - dist * cv::Point2d(l[0], l[1]);
   lo = -1e9, hi = 1e9;
@@ -95,12 +118,13 @@ bool StereoMatcher::clip(const cv::Vec3d& l, cv::Size size, cv::Point2d& base, c
     hi = std::min(hi, std::max(s1, s2));
     return true;
   };
-  if (!bound(base.x, dir.x, 0, size.width - 1) || !bound(base.y, dir.y, 0, size.height - 1)) return false;
+  if (!bound(base.x, dir.x, box.x0, box.x1) || !bound(base.y, dir.y, box.y0, box.y1)) return false;
   return std::isfinite(lo) && std::isfinite(hi) && hi > lo;
 }
 
 void StereoMatcher::set_rig(const StereoRig& rig) {
   rig_ = rig;
+  box_size_[0] = box_size_[1] = cv::Size();  // the boxes again, for these cameras
   M1inv_ = rig_.M1.inv();  // C_l^-1, C_r^-1 of eq. 8: pixel -> ray
   M2inv_ = rig_.M2.inv();
   // the windows at their largest now, so that no later call allocates for them (a path
@@ -147,8 +171,8 @@ bool StereoMatcher::depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool 
 StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir,
                                          double lo, double hi, const std::vector<double>& tmpl, int w) {
   Hit hit;
-  // the clipped line is at most the image diagonal long: never more samples than that
-  const double diagonal = std::hypot(double(img.cols), double(img.rows));
+  // the clipped line is at most the diagonal of the image's box long: never more samples
+  const double diagonal = image_box(right_camera, img.size()).diagonal();
   const int n = int(std::floor(std::min(hi - lo, diagonal + 1))) + 1;
   scores_.assign(size_t(n), -2.0);  // within the capacity match_window reserved
   int best = -1;
@@ -206,7 +230,9 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   m.left = left_px;
   // scores for the longest line of either image: the back search, which may run for the
   // first time long after the first call, then does not allocate
-  const size_t longest = size_t(std::hypot(double(std::max(L.cols, R.cols)), double(std::max(L.rows, R.rows)))) + 3;
+  const Box& lbox = image_box(false, L.size());
+  const Box& rbox = image_box(true, R.size());
+  const size_t longest = size_t(std::max(lbox.diagonal(), rbox.diagonal())) + 3;
   if (scores_.capacity() < longest) scores_.reserve(longest);
   const int w = std::clamp(p.window_px | 1, 3, limits::kMaxWindowPx);
   if (!sample(L, left_px, w, tmpl_)) {
@@ -222,7 +248,7 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   const cv::Point2d ul = rig_.undistort_left(left_px);
   cv::Point2d base, dir;
   double lo, hi;
-  if (!clip(rig_.line_in_right(ul), R.size(), base, dir, lo, hi)) {
+  if (!clip(rig_.line_in_right(ul), rbox, base, dir, lo, hi)) {
     m.status = MatchStatus::kOutsideImage;
     return m;
   }
@@ -260,7 +286,7 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
       const cv::Vec3d rray = M2inv_ * cv::Vec3d(ur.x, ur.y, 1.0);
       const cv::Vec3d o2 = -(rig_.R.t() * rig_.T), v2 = rig_.R.t() * (rray * (1.0 / rray[2]));
       Hit back;
-      if (clip(rig_.line_in_left(ur), L.size(), b2, d2, lo2, hi2) &&
+      if (clip(rig_.line_in_left(ur), lbox, b2, d2, lo2, hi2) &&
           depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2))
         back = search(L, false, b2, d2, lo2, hi2, rt, w);
       if (std::isnan(back.s)) {
@@ -269,6 +295,7 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
         cv::Point2d bp = rig_.distort_left(b2 + back.s * d2);
         m.lr_error = std::hypot(bp.x - left_px.x, bp.y - left_px.y);
         if (m.lr_error > p.lr_tolerance) m.status = MatchStatus::kLeftRightMismatch;
+        else if (back.second > -2 && back.score - back.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
       }
     }
   }

@@ -7,17 +7,19 @@
 //   - window mode: the best normalised cross-correlation of a w x w window (7 x 7 by
 //     default) along L_r, refined to sub-pixel by a parabola. Only the part of L_r whose
 //     points triangulate in front of both cameras, at a depth z in [zmin, zmax] (0.2 m to
-//     10 m by default), is searched. A left window without texture (standard deviation
-//     below min_texture), a best score that is not clearly better than the best one outside
-//     its own peak (uniqueness), and a match that the search back along L_l = F^T G_r (over
-//     the same depth interval) does not bring back to within lr_tolerance of G_l are
-//     rejected, each with its reason.
+//     10 m by default), is searched (clipped to where the image lies in undistorted
+//     pixels). A left window without texture (standard deviation below min_texture), a
+//     best score that is not clearly better than the best one outside its own peak
+//     (uniqueness), and a match that the search back along L_l = F^T G_r (over the same
+//     depth interval) does not bring back, unambiguously, to within lr_tolerance of G_l
+//     are rejected, each with its reason.
 // Then the deviations d_l, d_r of each point from the other's epipolar line (eq. 12), the
 // cost C = d_l^2 + d_r^2 (eq. 13), acceptance when d_l <= t and d_r <= t, and the 3-D
 // point in the head frame by triangulation. Window mode puts G_r on L_r, so there d_l and
 // d_r only measure the sub-pixel step; contour mode measures how well the independently
 // extracted right contour agrees with the calibration, which is what Table 1 reports.
 #pragma once
+#include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -58,7 +60,8 @@ struct MatchParams {
   double min_score = 0.5;         // lowest accepted NCC
   // Uniqueness: with s1 the best NCC and s2 the best one outside s1's peak (the samples
   // around s1 down to where the score rises again, at least 1 px either side), a match is
-  // ambiguous when s1 - s2 <= uniqueness (an NCC margin; 0: only ties).
+  // ambiguous when s1 - s2 <= uniqueness (an NCC margin; 0: only ties). The search back
+  // from G_r must be unambiguous in the same sense.
   double uniqueness = 0.02;
   double min_texture = 2.0;       // grey levels: lowest standard deviation of the left window
   double max_region_angle = 0.6;  // rad: contour mode, normals of matching regions
@@ -96,7 +99,15 @@ class StereoMatcher {
              const std::vector<double>& tmpl, int w);
   bool sample(const cv::Mat& img, cv::Point2d c, int w, std::vector<double>& out) const;
   void finish(PointMatch& m, const MatchParams& p) const;
-  bool clip(const cv::Vec3d& line, cv::Size size, cv::Point2d& base, cv::Point2d& dir, double& lo, double& hi) const;
+  // Where an image lies in undistorted pixels: the bounding box of its undistorted border
+  // (beyond the image's own rectangle under barrel distortion), at most one image size
+  // outside it. Computed when a camera's image size first appears (or changes).
+  struct Box {
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    double diagonal() const { return std::hypot(x1 - x0, y1 - y0); }
+  };
+  const Box& image_box(bool right_camera, cv::Size size);
+  bool clip(const cv::Vec3d& line, const Box& box, cv::Point2d& base, cv::Point2d& dir, double& lo, double& hi) const;
   // Narrows [lo, hi] on the line base + s dir of one image to the points whose rays meet
   // the ray o + lambda v (head frame, from the other camera) in front of both cameras, with
   // a left depth in [zmin, zmax] (no limit where <= 0). false when nothing is left.
@@ -106,6 +117,8 @@ class StereoMatcher {
   StereoRig rig_;
   cv::Matx33d M1inv_ = cv::Matx33d::eye(), M2inv_ = cv::Matx33d::eye();
   std::vector<double> tmpl_, back_tmpl_, scores_;
+  Box box_[2];
+  cv::Size box_size_[2];
 };
 
 }  // namespace mca::vision
