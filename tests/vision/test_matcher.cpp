@@ -305,3 +305,43 @@ TEST(WindowMatching, FlatWindowsAndLinesBehindTheCamerasSayWhy) {
   EXPECT_FALSE(behind.accepted);
   EXPECT_EQ(behind.status, MatchStatus::kBehind) << to_string(behind.status);
 }
+
+TEST(WindowMatching, UnderBarrelDistortionTheImageBorderIsSearchedToo) {
+  // with k1 < 0 the undistorted image reaches beyond its own rectangle: an epipolar line
+  // near the top or bottom border lies outside [0, w) x [0, h) in undistorted pixels, yet
+  // in the image
+  sim::SceneSpec s = scene_spec(20, false);
+  s.table_texture = 1.0;
+  s.supersampling = 2;
+  s.head.distortion = (cv::Mat_<double>(1, 5) << -0.3, 0.1, 0, 0, 0);
+  sim::StereoScene scene(s);
+  StereoMatcher m;
+  m.set_rig(scene.rig());
+  int points = 0, accepted = 0, within = 0, outside_rect = 0, outside_accepted = 0;
+  std::map<std::string, int> reasons;
+  for (int v : {6, 10, 14, 466, 470, 474})
+    for (int u = 40; u < 600; u += 8) {
+      const cv::Point2d q(u, v), ul = scene.rig().undistort_left(q);
+      const cv::Point2d truth = scene.rig().project_right(scene.on_table(ul));
+      if (truth.x < 10 || truth.x > 630 || truth.y < 4 || truth.y > 476) continue;  // the true match's window fits
+      const cv::Point2d ur = scene.rig().undistort_right(truth);
+      const bool outside = ur.y < 0 || ur.y > 479;
+      outside_rect += outside;
+      PointMatch pm = m.match_window(scene.clean_left(), scene.clean_right(), q, MatchParams());
+      ++points;
+      ++reasons[reason(pm.status)];
+      if (!pm.accepted) continue;
+      ++accepted;
+      outside_accepted += outside;
+      within += cv::norm(pm.right - truth) <= 1.0;
+    }
+  std::ostringstream text;
+  text << points << " border points, " << accepted << " accepted, " << within << " within 1 px; " << outside_rect
+       << " with the true match outside the image rectangle in undistorted pixels, " << outside_accepted << " of them accepted; by reason:";
+  for (const auto& [r, n] : reasons) text << " " << r << " " << n << ";";
+  std::cout << "[ figures  ] barrel distortion, image border: " << text.str() << "\n";
+  EXPECT_GE(outside_rect, 50) << text.str();
+  EXPECT_GE(outside_accepted, outside_rect * 8 / 10) << text.str();
+  EXPECT_GE(accepted, points * 8 / 10) << text.str();
+  EXPECT_GE(within, accepted * 98 / 100) << text.str();
+}
