@@ -159,8 +159,10 @@ TEST_F(RealPairs, ChessboardCornersMatchTheRightImagesCorners) {
     }
     // the summary agrees with the rows
     auto sum = summary_counts(out);
-    for (const auto& [reason, count] : here)
-      if (reason != "ok") EXPECT_EQ(sum[reason], count) << "pair " << n << ", " << reason << "\n" << out;
+    EXPECT_EQ(sum.size(), 8u) << "every reason in the summary\n" << out;
+    for (const auto& [reason, count] : sum) {
+      EXPECT_EQ(count, here.count(reason) ? here[reason] : 0) << "pair " << n << ", " << reason << "\n" << out;
+    }
     EXPECT_NE(out.find(std::to_string(rows.size()) + " points, " + std::to_string(acc_here) + " accepted"), std::string::npos) << out;
     for (const auto& [reason, count] : here) reasons[reason] += count;
     corners += int(rows.size());
@@ -172,7 +174,7 @@ TEST_F(RealPairs, ChessboardCornersMatchTheRightImagesCorners) {
             << 100 * coverage << " %), " << within << " of them within 1 px of the right corner (" << 100 * precision
             << " %), worst " << worst << " px; by reason:";
   for (const auto& [reason, count] : reasons) std::cout << " " << reason << " " << count << ";";
-  std::cout << "\n";
+  std::cout << "\n[ figures  ] accepted matches more than 1 px from the right corner:\n" << wrong.str();
   RecordProperty("precision", std::to_string(precision));
   RecordProperty("coverage", std::to_string(coverage));
   EXPECT_GE(precision, 0.98) << "accepted matches more than 1 px from the right corner:\n" << wrong.str();
