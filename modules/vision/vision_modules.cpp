@@ -199,6 +199,9 @@ class StereoMatcherModule : public Module {
 
   void configure() override {
     if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (a stereo calibration file)");
+    if (zmax() > 0 && zmin() >= zmax())
+      throw ConfigError("parameters zmin " + zmin.value_text() + " and zmax " + zmax.value_text() +
+                        ": the depth range needs zmin < zmax (zmax 0: no far limit)");
     matcher_.set_rig(load_calibration(calibration(), calibration.base_dir()));
     matches.for_each_buffer([](StereoMatches& m) { m.points.reserve(3); });
   }

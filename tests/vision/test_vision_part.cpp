@@ -199,3 +199,21 @@ TEST(VisionPart, CalibrationAsTheStereoCalibSamplesFilePair) {
   part->stop();
   EXPECT_EQ(part->get("vision.matcher").so()[0], 2.0) << "both grasp points matched with the file pair";
 }
+
+TEST(VisionPart, AnEmptyDepthRangeIsAConfigurationError) {
+  auto err = [](const std::vector<std::string>& sets) {
+    try {
+      LoadOptions o;
+      o.sets = sets;
+      load_part(mca::test::source_path("config/stereo_grasp.yaml"), o);
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  std::string m = err({"vision.matcher.zmin=2", "vision.matcher.zmax=1"});
+  EXPECT_NE(m.find("stereo_grasp.yaml:"), std::string::npos) << m;
+  EXPECT_NE(m.find("module 'vision.matcher' (vision.StereoMatcher)"), std::string::npos) << m;
+  EXPECT_NE(m.find("parameters zmin 2 and zmax 1: the depth range needs zmin < zmax"), std::string::npos) << m;
+  EXPECT_EQ(err({"vision.matcher.zmin=0.5", "vision.matcher.zmax=0"}), "") << "zmax 0: no far limit";
+}
