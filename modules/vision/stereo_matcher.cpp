@@ -49,8 +49,8 @@ double bilinear(const cv::Mat& img, double x, double y) {
   return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
 }
 
-// Zero-mean, unit-norm window so that NCC is a dot product; the standard deviation of the
-// window before (grey levels), 0 (and `v` untouched past the mean) when flat.
+// Zero-mean, unit-norm window so that NCC is a dot product. Returns the window's standard
+// deviation before (grey levels); 0 when flat (then `v` is only made zero-mean).
 double normalise(std::vector<double>& v) {
   double m = 0;
   for (double x : v) m += x;
