@@ -191,7 +191,9 @@ TEST(GraspWorld, EveryPlanTheHandSeesIsOneFramesPlanOnTheRealClock) {
   ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "0"), "");
   part->start();
   for (int i = 0; i < 40; ++i) {  // 2 s, draining as it runs (the rings are bounded)
-    if (i == 20) ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "2"), "");
+    if (i == 20) {
+      ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "2"), "");
+    }
     part->run_for(std::chrono::milliseconds(50));
     drain();
   }
