@@ -35,6 +35,7 @@ void Loop::run_cycle(TimePoint t) {
                     (config_.timing == HookTiming::kSampled && (stats_.cycles & 15u) == 0);
   stats_.commands += commands_.drain();
   for (EdgeCopy* e : incoming_) e->receive();
+  if (ctx_.time_hooks) ctx_.mark = monotonic_now();
   for (Group* g : sense_groups_) g->run_sense();
   for (Group* g : control_groups_) g->run_control();
   for (Observer* o : observers_) o->capture(ctx_);

@@ -1,5 +1,8 @@
 #include "mca/module.h"
 
+#include <cstdint>
+#include <cstring>
+
 #include <cstdio>
 #include <exception>
 #include <ostream>
@@ -120,12 +123,62 @@ bool Module::invoke_guarded(bool sense_phase) {
   return true;
 }
 
+namespace {
+// Whether a class overrides a virtual hook, read from the vtable (Itanium C++ ABI, GCC and
+// Clang): a pointer to a virtual member function holds the byte offset of its vtable slot
+// (x86: 1 + offset; ARM: the offset, with the virtual flag in adj's low bit). On another ABI
+// every hook counts as overridden, which only costs the empty calls.
+template <class Pmf>
+std::ptrdiff_t vtable_offset(Pmf pmf) {
+  struct Rep {
+    std::uintptr_t ptr;
+    std::ptrdiff_t adj;
+  };
+  static_assert(sizeof(Pmf) == sizeof(Rep), "a pointer to member function is two words");
+  Rep r;
+  std::memcpy(&r, &pmf, sizeof r);
+#if defined(__x86_64__) || defined(__i386__)
+  return (r.ptr & 1u) ? std::ptrdiff_t(r.ptr - 1) : -1;
+#elif defined(__aarch64__) || defined(__arm__)
+  return (r.adj & 1) ? std::ptrdiff_t(r.ptr) : -1;
+#else
+  return -1;
+#endif
+}
+const void* vtable_entry(const Module* m, std::ptrdiff_t offset) {
+  const char* vtable;
+  std::memcpy(&vtable, static_cast<const void*>(m), sizeof vtable);
+  const void* f;
+  std::memcpy(&f, vtable + offset, sizeof f);
+  return f;
+}
+}  // namespace
+
+bool Module::implements(bool sense_hook) const {
+  static const std::ptrdiff_t sense_at = vtable_offset(&Module::sense), control_at = vtable_offset(&Module::control);
+  static const Module plain;  // Module's own, empty hooks
+  const std::ptrdiff_t at = sense_hook ? sense_at : control_at;
+  if (at < 0) return true;
+  return vtable_entry(this, at) != vtable_entry(&plain, at);
+}
+
+unsigned Module::plan_phases() {
+  const bool s = implements(true), c = implements(false);
+  hooks_ = static_cast<unsigned char>((s ? 1u : 0u) | (c ? 2u : 0u));
+  // a phase runs for its hook, or for its output edges when the other hook may write them
+  const bool run_s = s || (c && !out_[int(VectorKind::kSO)].empty());
+  const bool run_c = c || (s && !out_[int(VectorKind::kCO)].empty());
+  runs_ = static_cast<unsigned char>((run_s ? 1u : 0u) | (run_c ? 2u : 0u));
+  return runs_;
+}
+
 bool Module::invoke_timed(bool sense_phase) {
   if (is_group()) return invoke_guarded(sense_phase);  // a group's time is its children's
-  TimePoint t0 = monotonic_now();
   bool ok = invoke_guarded(sense_phase);
   HookStats& hs = sense_phase ? stats_.sense : stats_.control;
-  int64_t ns = (monotonic_now() - t0).count();
+  const TimePoint end = monotonic_now();  // one clock read: the start was the previous hook's end
+  int64_t ns = (end - ctx_->mark).count();
+  ctx_->mark = end;
   ++hs.timed;
   hs.total_ns += ns;
   if (ns > hs.max_ns) hs.max_ns = ns;

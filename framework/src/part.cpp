@@ -137,12 +137,13 @@ void Part::build() {
   // 5. edges and order
   resolve_edges(root_);
   order_groups();
+  root_.plan_phases();  // hooks a module does not override are not called; empty phases not run
   for (auto& l : loops_) {
     std::vector<Group*> so, co;
     for (Module* g : root_.sense_order())
-      if (group_loop_[g->name()] == l->name()) so.push_back(static_cast<Group*>(g));
+      if (group_loop_[g->name()] == l->name() && (g->phases() & 1u)) so.push_back(static_cast<Group*>(g));
     for (Module* g : root_.control_order())
-      if (group_loop_[g->name()] == l->name()) co.push_back(static_cast<Group*>(g));
+      if (group_loop_[g->name()] == l->name() && (g->phases() & 2u)) co.push_back(static_cast<Group*>(g));
     l->set_groups(std::move(so), std::move(co));
   }
   built_ = true;

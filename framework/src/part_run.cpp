@@ -9,6 +9,7 @@
 #include <cstring>
 #include <thread>
 
+#include "mca/error.h"
 #include "mca/part.h"
 #include "part_internal.h"
 
@@ -134,6 +135,29 @@ void Part::run_for(Duration d) {
     print_fault_reports();  // one atomic load unless a module faulted
   }
   sim_now_ = end;
+}
+
+void Part::run_cycles(uint64_t k, const std::string& loop_name) {
+  if (!sim_clock_) throw std::logic_error("run_cycles() steps the simulated clock; on the real clock use run_for()");
+  if (!running_) start();
+  if (k == 0 || loops_.empty()) return;
+  size_t target = 0;
+  if (loop_name.empty()) {
+    for (size_t i = 1; i < loops_.size(); ++i)
+      if (loops_[i]->config().period < loops_[target]->config().period) target = i;
+  } else {
+    target = loops_.size();
+    std::string names;
+    for (size_t i = 0; i < loops_.size(); ++i) {
+      if (loops_[i]->name() == loop_name) target = i;
+      names += (names.empty() ? "" : ", ") + loops_[i]->name();
+    }
+    if (target == loops_.size()) throw ConfigError(unknown_message("loop", loop_name, " for run_cycles()", names, "(none)"));
+  }
+  // the k-th cycle from now starts at next + (k - 1) period: run everything due up to it
+  const TimePoint last = sim_next_[target] + loops_[target]->config().period * int64_t(k - 1);
+  run_for(last - sim_now_ + Duration(1));
+  sim_now_ = last;
 }
 
 bool Part::any_loop_faulted() const {

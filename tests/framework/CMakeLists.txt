@@ -1,4 +1,4 @@
-add_executable(framework_tests test_basics.cpp test_scheduler.cpp test_config.cpp test_config_limits.cpp test_module_types.cpp test_elements.cpp)
+add_executable(framework_tests test_basics.cpp test_scheduler.cpp test_config.cpp test_config_limits.cpp test_module_types.cpp test_elements.cpp test_phases.cpp)
 target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

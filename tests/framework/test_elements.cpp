@@ -112,7 +112,7 @@ TEST(Elements, EdgesCopyRangesOfHandleDeclaredVectors) {
   Part part("p");
   part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
   auto& g = part.add_group("g", "l");
-  auto& src = g.add<Handles>("src");
+  g.add<Handles>("src");
   auto& dst = g.add<Handles>("dst");
   g.connect("src.so[1:5]", "dst.si[1:5]");  // cu0 cv0 ok0 cu1 -> cell0..cell3
   g.connect("src.so.valid", "dst.si.in");

@@ -83,6 +83,20 @@ class DataVector {
     }
   }
   const double* data() const { return values_.data(); }
+  // Bulk write of `n` values from `v` at `offset` (a whole vector or a block), marked changed
+  // once when any differs: cheaper than n set() calls. Real-time safe; bounds-checked like set().
+  void write(size_t offset, const double* v, size_t n) {
+    if (n == 0) return;
+    check(offset + n - 1);
+    double* d = values_.data() + offset;
+    bool diff = false;
+    for (size_t k = 0; k < n; ++k) {
+      diff |= !(d[k] == v[k]);
+      d[k] = v[k];
+    }
+    changed_ = changed_ || diff;
+  }
+  void write(const double* v, size_t n) { write(0, v, n); }
   double* mutable_data() { return values_.data(); }  // bulk writes: call mark_changed() after
   void mark_changed() { changed_ = true; }
   // Whether a value changed since the last clear_changed() (the loop clears it after each hook).

@@ -60,15 +60,32 @@ class Group : public Module {
   void set_order(std::vector<Module*> sense, std::vector<Module*> control) {
     sense_order_ = std::move(sense);
     control_order_ = std::move(control);
+    sense_run_ = sense_order_;  // until plan_phases()
+    control_run_ = control_order_;
   }
 
   // ---- hooks (configure/start/stop of the children are called by the Part, each with
   //      its own error context) ------------------------------------------------------------
   void sense() override {
-    for (Module* m : sense_order_) m->run_sense();
+    for (Module* m : sense_run_) m->run_sense();
   }
   void control() override {
-    for (Module* m : control_order_) m->run_control();
+    for (Module* m : control_run_) m->run_control();
+  }
+  // The children with work in each phase, in order (see Module::plan_phases); the group
+  // runs a phase when one of them does.
+  unsigned plan_phases() override {
+    sense_run_.clear();
+    control_run_.clear();
+    unsigned any = 0;
+    for (Module* m : sense_order_)
+      if (m->plan_phases() & 1u) sense_run_.push_back(m);
+    for (Module* m : control_order_)
+      if (m->phases() & 2u) control_run_.push_back(m);
+    if (!sense_run_.empty()) any |= 1u;
+    if (!control_run_.empty()) any |= 2u;
+    set_phases(any);
+    return any;
   }
 
  private:
@@ -77,6 +94,7 @@ class Group : public Module {
   std::unordered_map<std::string, size_t> index_;  // name -> index: lookups and duplicate checks in O(1)
   std::vector<EdgeSpec> edges_;
   std::vector<Module*> sense_order_, control_order_;
+  std::vector<Module*> sense_run_, control_run_;  // the children with work in each phase
 };
 
 }  // namespace mca

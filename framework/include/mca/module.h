@@ -43,6 +43,9 @@ struct CycleContext {
   Duration period{0};    // the loop's period
   uint64_t cycle = 0;    // cycle number, 0-based
   bool time_hooks = false;  // this cycle measures hook durations (LoopConfig::timing)
+  // Timed cycles: when the previous timed hook ended (or the cycle began). One clock read per
+  // hook: its end is the next one's start, so a hook's time includes the edge copies before it.
+  mutable TimePoint mark{0};
   bool simulated = false;  // virtual time: the part runs single-threaded and deterministically
 };
 
@@ -167,6 +170,14 @@ class Module {
   // sense() with input flags, timing, fault isolation and edge propagation; control() likewise.
   inline void run_sense();
   inline void run_control();
+  // Build time, after the edges are attached (Part::build): which phases this module has
+  // work in. A hook the module's class does not override is never called (nor timed); a
+  // phase with no hook and no output edge that another phase's hook may feed is not run at
+  // all. Bit 0: sense, bit 1: control. Groups: what their children need.
+  virtual unsigned plan_phases();
+  unsigned phases() const { return runs_; }
+  void set_phases(unsigned runs) { hooks_ = 3, runs_ = static_cast<unsigned char>(runs); }  // groups: always "call" (runs children)
+  bool implements(bool sense_hook) const;  // the class overrides sense() (or control())
   void freeze_vectors();
   // Prints the pending fault report, if any, to stderr (not on the loop thread). True if it printed.
   bool print_fault_report();
@@ -190,6 +201,8 @@ class Module {
   const CycleContext* ctx_ = nullptr;
   bool si_changed_ = false;
   bool ci_changed_ = false;
+  unsigned char hooks_ = 3;  // bit 0: call sense(), bit 1: call control() (plan_phases)
+  unsigned char runs_ = 3;   // bit 0: run the sense phase, bit 1: the control phase
   ModuleStats stats_;
   FaultReport report_;
   std::string name_, path_, type_name_;
@@ -207,7 +220,9 @@ inline void Module::run_phase() {
   (kSense ? si_changed_ : ci_changed_) = in.changed();
   for (EdgeCopy* e : out_[kIn]) e->run();  // a group's self.si / self.ci -> its children
   bool ok = true;
-  if (ctx_ && ctx_->time_hooks) {
+  if (!(hooks_ & (kSense ? 1u : 2u))) {
+    // no hook of its own in this phase: only the output edges (values another hook wrote)
+  } else if (ctx_ && ctx_->time_hooks) {
     ok = invoke_timed(kSense);
   } else {
     try {

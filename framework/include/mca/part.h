@@ -69,6 +69,11 @@ class Part {
   void stop();
   bool running() const { return running_; }
   void run_for(Duration d);
+  // Simulated clock, headless stepping: runs until `loop` (default: the fastest) has done `k`
+  // more cycles, the other loops interleaved by their periods as in run_for(); afterwards
+  // sim_now() is the time of that loop's last cycle. Throws std::logic_error on the real
+  // clock and ConfigError for an unknown loop.
+  void run_cycles(uint64_t k, const std::string& loop = "");
   // Real clock: runs until SIGINT/SIGTERM/SIGHUP, a faulted loop, or `limit` (0 = none).
   // Returns true when stopped by a signal or the limit, false when a loop faulted; `signal`
   // (optional) receives the signal number, or 0. Module faults are printed from here.
