@@ -222,7 +222,7 @@ void BM_ImageMemcpy(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_ModuleChain)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kNanosecond);
-BENCHMARK(BM_ModuleChainSampledTiming)->Arg(100)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_ModuleChainSampledTiming)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_HandWrittenChain)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_EdgeCopy)->Arg(8)->Arg(64)->Arg(512)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_EdgeCopyPermuted)->Arg(8)->Arg(64)->Arg(512)->Unit(benchmark::kNanosecond);
@@ -236,10 +236,15 @@ int main(int argc, char** argv) {
   std::vector<Ratio> r;
   for (int n : {1, 10, 100, 1000}) {
     std::string s = std::to_string(n);
-    r.push_back({"module step, chain N=" + s + " (per module)", "BM_ModuleChain/" + s, "BM_HandWrittenChain/" + s,
-                 n == 100 ? 1.5 : 0.0, double(n + 1), double(n + 1)});
+    r.push_back({"module step, chain N=" + s + ", timing off", "BM_ModuleChain/" + s, "BM_HandWrittenChain/" + s, 0.0,
+                 double(n + 1), double(n + 1)});
   }
-  r.push_back({"module step N=100, sampled hook timing", "BM_ModuleChainSampledTiming/100", "BM_HandWrittenChain/100", 0.0, 101, 101});
+  // the default settings (sampled hook timing): issue "step cost" targets
+  for (int n : {10, 100, 1000}) {
+    std::string s = std::to_string(n);
+    r.push_back({"module step, chain N=" + s + ", default timing", "BM_ModuleChainSampledTiming/" + s, "BM_HandWrittenChain/" + s,
+                 n == 1000 ? 1.25 : 1.10, double(n + 1), double(n + 1)});
+  }
   for (int n : {8, 64, 512}) {
     std::string s = std::to_string(n);
     r.push_back({"edge copy " + s + " doubles", "BM_EdgeCopy/" + s, "BM_Memcpy/" + s, n == 512 ? 1.3 : 0.0});
