@@ -285,7 +285,7 @@ struct Loader {
     YAML::Node root = parse_config_text(file, text);
     if (root.IsNull()) throw ConfigError(SourceLocation{file, 1, 1}, "the file is empty; expected at least 'loops:' and 'groups:'");
     expect_map(file, root, "the top level of a part config");
-    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params"},
+    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params", "record"},
                "the part config");
     active.insert(canon);
     if (YAML::Node inc = root["include"]) {
@@ -501,6 +501,77 @@ struct Loader {
     part.request_realtime(pv.b);
   }
 
+  // `record: {file, select, compression, required, max_pending_mib, chunk_interval, chunk_mib}`
+  // (or `record: FILE`). Paths relative to the file; checked here, the recorder opens it.
+  static void record(Part& part, const Doc& d) {
+    YAML::Node r = d.root["record"];
+    if (!r) return;
+    RecordConfig& c = part.record_config();
+    if (!c.file.empty())
+      throw ConfigError(at(d.file, r), "'record' is given twice (first at " + c.where.str() + "); give it once");
+    c.where = at(d.file, r);
+    if (r.IsScalar()) {
+      c.file = resolve_relative(r.Scalar(), directory_of(d.file));
+      return;
+    }
+    expect_map(d.file, r, "'record'");
+    check_keys(d.file, r, {"file", "select", "compression", "required", "max_pending_mib", "chunk_interval", "chunk_mib"},
+               "'record'");
+    for (auto it = r.begin(); it != r.end(); ++it) c.where_of[it->first.Scalar()] = at(d.file, it->second);
+    if (!r["file"]) throw ConfigError(c.where, "'record' needs a 'file', e.g. 'record: {file: run.mcap}'");
+    const std::string f = scalar(d.file, r["file"], "record.file");
+    if (f.empty()) throw ConfigError(at(d.file, r["file"]), "record.file must not be empty");
+    c.file = resolve_relative(f, directory_of(d.file));
+    if (YAML::Node s = r["select"]) {
+      std::vector<YAML::Node> items;
+      if (s.IsSequence())
+        for (const auto& i : s) items.push_back(i);
+      else
+        items.push_back(s);
+      for (const auto& i : items) {
+        std::string p = scalar(d.file, i, "a record.select pattern");
+        if (p.empty() || p[0] != '/')
+          throw ConfigError(at(d.file, i), "record.select pattern '" + p + "' must start with '/', like '/hand/*' (topics are /group/module/so)");
+        c.where_of["select." + std::to_string(c.select.size())] = at(d.file, i);
+        c.select.push_back(p);
+      }
+    }
+    if (YAML::Node v = r["compression"]) {
+      c.compression = scalar(d.file, v, "record.compression");
+      if (c.compression != "none" && c.compression != "zstd" && c.compression != "lz4")
+        throw ConfigError(at(d.file, v), unknown_message("compression", c.compression, " for 'record'", "none, zstd, lz4"));
+    }
+    if (YAML::Node v = r["required"]) {
+      ParamValue pv;
+      std::string err = parse_param_text(ParamKind::kBool, scalar(d.file, v, "record.required"), pv);
+      if (!err.empty()) throw ConfigError(at(d.file, v), "record.required: " + err);
+      c.required = pv.b;
+    }
+    auto number = [&](const char* key, double& out, double lo, double hi) {
+      if (YAML::Node v = r[key]) {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kDouble, scalar(d.file, v, key), pv);
+        if (!err.empty()) throw ConfigError(at(d.file, v), std::string("record.") + key + ": " + err);
+        if (!(pv.d >= lo && pv.d <= hi))
+          throw ConfigError(at(d.file, v), std::string("record.") + key + " " + format_param(pv.d) + " is out of range (" +
+                                               format_param(lo) + ".." + format_param(hi) + ")");
+        out = pv.d;
+      }
+    };
+    number("max_pending_mib", c.max_pending_mib, 1, 65536);
+    number("chunk_mib", c.chunk_mib, 0.001, 256);
+    if (YAML::Node v = r["chunk_interval"]) {
+      try {
+        c.chunk_interval = parse_duration(scalar(d.file, v, "record.chunk_interval"));
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(at(d.file, v), std::string("record.chunk_interval: ") + e.what());
+      }
+      if (c.chunk_interval < std::chrono::milliseconds(1) || c.chunk_interval > std::chrono::hours(1))
+        throw ConfigError(at(d.file, v), "record.chunk_interval " + format_duration(c.chunk_interval) +
+                                             " is out of range (1 ms .. 1 h)");
+    }
+  }
+
   static void loops(Part& part, const Doc& d) {
     YAML::Node loops = d.root["loops"];
     if (!loops) return;
@@ -605,6 +676,7 @@ struct Loader {
     };
     each([&](const Doc& d) { load_plugins(d); });
     each([&](const Doc& d) { realtime(*part, d); });
+    each([&](const Doc& d) { record(*part, d); });
     each([&](const Doc& d) { loops(*part, d); });
     each([&](const Doc& d) { blackboards(*part, d); });
     each([&](const Doc& d) { groups(*part, d); });

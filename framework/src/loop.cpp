@@ -37,7 +37,7 @@ void Loop::run_cycle(TimePoint t) {
   for (EdgeCopy* e : incoming_) e->receive();
   for (Group* g : sense_groups_) g->run_sense();
   for (Group* g : control_groups_) g->run_control();
-  for (Observer* o : observers_) o->capture(ctx_);
+  for (Tap* o : observers_) o->capture(ctx_);
   ++stats_.cycles;
 }
 

@@ -28,6 +28,21 @@ void Observer::capture(const CycleContext& ctx) {
   head_.store(head + 1, std::memory_order_release);
 }
 
+const double* Observer::peek(uint64_t& cycle, TimePoint& time) const {
+  size_t tail = tail_.load(std::memory_order_relaxed);
+  size_t head = head_.load(std::memory_order_acquire);
+  if (tail == head) return nullptr;
+  size_t slot = tail % capacity_;
+  cycle = cycles_[slot];
+  time = times_[slot];
+  return values_.data() + slot * probes_.size();
+}
+
+void Observer::release() {
+  size_t tail = tail_.load(std::memory_order_relaxed);
+  if (tail != head_.load(std::memory_order_acquire)) tail_.store(tail + 1, std::memory_order_release);
+}
+
 bool Observer::pop(uint64_t& cycle, TimePoint& time, std::vector<double>& values) {
   size_t tail = tail_.load(std::memory_order_relaxed);
   size_t head = head_.load(std::memory_order_acquire);

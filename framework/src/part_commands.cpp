@@ -87,7 +87,17 @@ Observer& Part::observe(const std::string& loop_name, const std::vector<std::str
                         "', not '" + loop_name + "'");
     probes.push_back(Probe{e, element(e)});
   }
-  observers_.push_back(std::make_unique<Observer>(std::move(probes), capacity));
+  auto obs = std::make_unique<Observer>(std::move(probes), capacity);
+  Observer& o = *obs;
+  add_tap(loop_name, std::move(obs));
+  return o;
+}
+
+Tap& Part::add_tap(const std::string& loop_name, std::unique_ptr<Tap> tap) {
+  Loop* l = loop(loop_name);
+  if (!l) throw ConfigError(unknown_message("loop", loop_name, "", loop_names()));
+  if (running_ && !sim_clock_) throw std::logic_error("add taps before the part starts");
+  observers_.push_back(std::move(tap));
   l->add_observer(observers_.back().get());
   return *observers_.back();
 }

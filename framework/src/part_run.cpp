@@ -131,6 +131,7 @@ void Part::run_for(Duration d) {
     sim_now_ = sim_next_[size_t(best)];
     loops_[size_t(best)]->run_cycle(sim_now_);
     sim_next_[size_t(best)] += loops_[size_t(best)]->config().period;
+    for (auto& fn : sim_consumers_) fn();
     print_fault_reports();  // one atomic load unless a module faulted
   }
   sim_now_ = end;

@@ -1,9 +1,13 @@
 // The `image` blackboard type (cv::Mat, preallocated to the configured size and format),
 // registered by the vision module library: the framework itself knows no OpenCV.
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstring>
 
+#include "mca/channels.h"
 #include "mca/registry.h"
 
 namespace mca {
@@ -37,8 +41,85 @@ std::unique_ptr<BlackboardBase> make_image(const std::string& name, BlackboardOp
   return std::make_unique<Blackboard<cv::Mat>>(name, [=](cv::Mat& m) { m.create(int(h), int(w), type); m = 0; });
 }
 
+// As a channel: foxglove.CompressedImage with a PNG (lossless, so that a replayed image is the
+// recorded one bit for bit). A raw snapshot is a 16-byte header (rows, cols, OpenCV type,
+// 0 as int32) and the pixels row by row; the PNG is made off the loop.
+constexpr size_t kRawHeader = 16;
+
+size_t image_snapshot_size(const BlackboardBase& b) {
+  size_t most = 0;
+  const_cast<Blackboard<cv::Mat>&>(static_cast<const Blackboard<cv::Mat>&>(b)).for_each_buffer(
+      [&](cv::Mat& m) { most = std::max(most, m.total() * m.elemSize()); });
+  return kRawHeader + most;
+}
+
+size_t image_snapshot(const BlackboardBase& b, unsigned char* out, size_t cap) {
+  auto r = static_cast<const Blackboard<cv::Mat>&>(b).read();
+  if (!r) return 0;
+  const cv::Mat& m = *r;
+  const size_t row = m.cols * m.elemSize(), n = kRawHeader + row * size_t(m.rows);
+  if (m.dims != 2 || n > cap) return 0;
+  const int32_t hdr[4] = {m.rows, m.cols, m.type(), 0};
+  std::memcpy(out, hdr, kRawHeader);
+  for (int y = 0; y < m.rows; ++y) std::memcpy(out + kRawHeader + row * size_t(y), m.ptr(y), row);
+  return n;
+}
+
+void image_encode(const unsigned char* raw, size_t n, const std::string& frame_id, uint64_t stamp, std::string& out) {
+  int32_t hdr[4];
+  if (n < kRawHeader) throw std::runtime_error("image snapshot too short");
+  std::memcpy(hdr, raw, kRawHeader);
+  cv::Mat m(hdr[0], hdr[1], hdr[2], const_cast<unsigned char*>(raw + kRawHeader));
+  if (m.type() == CV_32FC1) throw std::runtime_error("float32 images have no PNG form");
+  std::vector<unsigned char> png;  // (3 channels are taken as BGR, OpenCV's order)
+  if (!cv::imencode(".png", m, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw std::runtime_error("PNG encoding failed");
+  out += "{\"timestamp\":{\"sec\":";
+  out += std::to_string(stamp / 1000000000ULL);
+  out += ",\"nsec\":";
+  out += std::to_string(stamp % 1000000000ULL);
+  out += "},\"frame_id\":";
+  append_json_string(out, frame_id);
+  out += ",\"data\":\"";
+  out += base64_encode(png.data(), png.size());
+  out += "\",\"format\":\"png\"}";
+}
+
+// Replay: the PNG of a CompressedImage message into the board's buffer (same size and type).
+std::string image_decode(const std::string& msg, BlackboardBase& b) {
+  const std::string key = "\"data\":\"";
+  size_t at = msg.find(key);
+  if (at == std::string::npos) return "no \"data\" field";
+  at += key.size();
+  size_t end = msg.find('"', at);
+  if (end == std::string::npos) return "unterminated \"data\" field";
+  std::string bytes;
+  if (!base64_decode(std::string_view(msg).substr(at, end - at), bytes)) return "\"data\" is not base64";
+  cv::Mat img = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8UC1, bytes.data()), cv::IMREAD_UNCHANGED);
+  if (img.empty()) return "\"data\" is not an image OpenCV can decode";
+  cv::Mat& dst = static_cast<Blackboard<cv::Mat>&>(b).begin_write();
+  if (img.size() != dst.size() || img.type() != dst.type())
+    return "image " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + " type " + std::to_string(img.type()) +
+           " does not match the board (" + std::to_string(dst.cols) + "x" + std::to_string(dst.rows) + " type " +
+           std::to_string(dst.type()) + ")";
+  img.copyTo(dst);
+  return "";
+}
+
+std::shared_ptr<const BoardCodec> image_codec() {
+  auto c = std::make_shared<BoardCodec>();
+  c->schema_name = "foxglove.CompressedImage";
+  c->schema_encoding = "jsonschema";
+  c->schema = compressed_image_schema();
+  c->snapshot_size = &image_snapshot_size;
+  c->snapshot = &image_snapshot;
+  c->encode = &image_encode;
+  c->decode = &image_decode;
+  return c;
+}
+
 const detail::BlackboardRegistrar image_reg(BlackboardType{
     "image", "cv::Mat image; options: width, height (pixels), format (gray8, bgr8, rgb8, gray16, float32)",
-    std::type_index(typeid(cv::Mat)), &make_image});
+    std::type_index(typeid(cv::Mat)), &make_image, image_codec()});
 }  // namespace
 }  // namespace mca

@@ -75,7 +75,7 @@ class Loop {
     control_groups_ = std::move(control_order);
   }
   void add_incoming(EdgeCopy* e) { incoming_.push_back(e); }
-  void add_observer(Observer* o) { observers_.push_back(o); }
+  void add_observer(Tap* o) { observers_.push_back(o); }
   CommandQueue& commands() { return commands_; }  // any thread: writes for the next cycle boundary
   void set_simulated(bool on) { ctx_.simulated = on; }
 
@@ -101,7 +101,7 @@ class Loop {
   LoopStats stats_;
   std::vector<Group*> sense_groups_, control_groups_;
   std::vector<EdgeCopy*> incoming_;
-  std::vector<Observer*> observers_;
+  std::vector<Tap*> observers_;
   CommandQueue commands_;
   std::thread thread_;
   std::atomic<bool> stop_{false};

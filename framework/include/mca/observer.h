@@ -11,16 +11,29 @@
 
 namespace mca {
 
+// Anything a loop hands its cycle's values to, after the control phase: observers, channel
+// taps of recorders and live servers. capture() runs on the loop's thread and must not
+// allocate, lock or block; what its consumer cannot take it drops and counts.
+class Tap {
+ public:
+  virtual ~Tap() = default;
+  virtual void capture(const CycleContext& ctx) = 0;
+};
+
 struct Probe {
   std::string name;  // "group.module.so.element"
   const double* value;
 };
 
-class Observer {
+class Observer : public Tap {
  public:
   Observer(std::vector<Probe> probes, size_t capacity);
   // Loop side (real-time): copies the probed values, or counts a drop when full.
-  void capture(const CycleContext& ctx);
+  void capture(const CycleContext& ctx) override;
+  // Consumer side, without copying: the oldest snapshot's values (probes().size() of them),
+  // or nullptr when none is waiting; release() hands the slot back to the loop.
+  const double* peek(uint64_t& cycle, TimePoint& time) const;
+  void release();
   // Consumer side: takes the oldest snapshot; false when none is waiting.
   bool pop(uint64_t& cycle, TimePoint& time, std::vector<double>& values);
   const std::vector<Probe>& probes() const { return probes_; }

@@ -29,6 +29,7 @@
 #include "mca/group.h"
 #include "mca/loop.h"
 #include "mca/observer.h"
+#include "mca/record_config.h"
 
 namespace mca {
 
@@ -56,6 +57,9 @@ class Part {
   void set_initial_parameter(const std::string& path, const std::string& value,
                              const SourceLocation& where = {}, const std::string& base_dir = "");
   void request_realtime(bool on) { realtime_ = on; }
+  // What the config's `record:` asks for (file "" = nothing); the part runner records it.
+  RecordConfig& record_config() { return record_; }
+  const RecordConfig& record_config() const { return record_; }
   void use_sim_clock(bool on) { sim_clock_ = on; }
   bool sim_clock() const { return sim_clock_; }
 
@@ -87,6 +91,13 @@ class Part {
   // Snapshots of the named elements after every cycle of `loop`.
   Observer& observe(const std::string& loop, const std::vector<std::string>& elements,
                     size_t capacity = 4096);
+  // Any tap (channel taps of a recorder, say) after every cycle of `loop`; the part owns it.
+  // Before start (under the simulated clock: any time between run_for calls).
+  Tap& add_tap(const std::string& loop, std::unique_ptr<Tap> tap);
+  // Simulated clock only: `fn` runs on the calling thread after every cycle, so that a tool
+  // consumes its taps in step with virtual time and a simulated run stays deterministic
+  // (nothing is dropped for want of a consumer thread). Ignored on the real clock.
+  void add_sim_consumer(std::function<void()> fn) { sim_consumers_.push_back(std::move(fn)); }
 
   // ---- introspection -------------------------------------------------------------------
   Group& root() { return root_; }
@@ -136,7 +147,8 @@ class Part {
   std::vector<std::unique_ptr<EdgeCopy>> copies_;
   std::vector<EdgeInfo> edge_infos_;
   std::map<std::pair<const DataVector*, uint32_t>, const EdgeSpec*> written_;  // input element -> its edge
-  std::vector<std::unique_ptr<Observer>> observers_;
+  std::vector<std::unique_ptr<Tap>> observers_;
+  std::vector<std::function<void()>> sim_consumers_;
   std::vector<TimePoint> sim_next_;
   TimePoint sim_now_{0};
   bool sim_clock_ = false;
@@ -144,6 +156,7 @@ class Part {
   bool built_ = false;
   bool running_ = false;
   std::string rt_warning_;
+  RecordConfig record_;
   std::vector<Module*> modules_;   // every module but the root, for the fault reports (start())
   uint64_t fault_reports_seen_ = ~uint64_t(0);
   sigset_t saved_mask_;

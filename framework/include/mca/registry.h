@@ -14,6 +14,8 @@
 
 namespace mca {
 
+struct BoardCodec;  // mca/channels.h
+
 struct ModuleType {
   std::string name;          // dotted type name, "tactile.Features"
   std::string description;   // one line
@@ -26,6 +28,8 @@ struct BlackboardType {
   std::string description;
   std::type_index type;
   std::function<std::unique_ptr<BlackboardBase>(const std::string& board, BlackboardOptions&)> make;
+  // How its boards become channels of recorders and live views (mca/channels.h); none: not exposed.
+  std::shared_ptr<const BoardCodec> codec = nullptr;
 };
 
 class Registry {

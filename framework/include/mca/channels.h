@@ -1,0 +1,136 @@
+// Channels: the one description of what a part exposes to the outside, shared by the
+// recorder (MCAP files) and the live server (Foxglove WebSocket), so that a channel looks the
+// same in both. A topic per non-empty data vector of every module and group
+// ("/hand/controller/so"), JSON-encoded with a JSON schema whose properties are the element
+// names (units in `description`), so that Foxglove plots "/hand/controller/so.grasp_error";
+// and a topic per blackboard whose type has a codec ("/blackboards/left_image", images as
+// foxglove.CompressedImage).
+//
+// Taps: ChannelTaps hands the values of chosen channels from the loops to one consumer thread
+// through lock-free single-producer/single-consumer rings only (an Observer per loop for the
+// vectors, a ring of raw snapshots per blackboard, filled by the writer's loop). A loop never
+// waits, locks or allocates for the consumer: what the rings cannot take is dropped and
+// counted per channel. Encoding (JSON, PNG) happens on the consumer's thread.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mca/blackboard.h"
+#include "mca/data_vector.h"
+#include "mca/observer.h"
+#include "mca/time.h"
+
+namespace mca {
+
+class Part;
+class Module;
+
+// How a blackboard type becomes messages (registered with its BlackboardType, e.g. the
+// vision library's `image`). Every function but snapshot() runs off the loop.
+struct BoardCodec {
+  std::string schema_name;      // "foxglove.CompressedImage"
+  std::string schema_encoding;  // "jsonschema"
+  std::string schema;           // the schema text
+  // Bytes one raw snapshot of `board` needs at most (configuration time).
+  std::function<size_t(const BlackboardBase& board)> snapshot_size;
+  // Real-time safe: copies the newest version into out[0, capacity) and returns the bytes
+  // used, 0 when nothing is published or it does not fit. No allocation, lock or wait.
+  std::function<size_t(const BlackboardBase& board, unsigned char* out, size_t capacity)> snapshot;
+  // The message for a raw snapshot of `board` published at `stamp` (`stamp_ns`: its time
+  // on the recording's time line). Throws std::runtime_error when it cannot encode.
+  std::function<void(const unsigned char* raw, size_t n, const std::string& frame_id, uint64_t stamp_ns,
+                     std::string& out)> encode;
+  // Replay: writes a message into the buffer `board` hands its writer (begin_write(); the
+  // caller commits). Returns "" or why the message does not fit the board.
+  std::function<std::string(const std::string& message, BlackboardBase& board)> decode;
+};
+
+enum class ChannelKind { kVector, kBlackboard };
+
+struct Channel {
+  uint16_t id = 0;               // 1, 2, ... in the order of part_channels()
+  std::string topic;             // "/hand/controller/so", "/blackboards/left_image"
+  ChannelKind kind = ChannelKind::kVector;
+  std::string message_encoding;  // "json"
+  std::string schema_name;       // "mca.grasp.Controller.so", "foxglove.CompressedImage"
+  std::string schema_encoding;   // "jsonschema"
+  std::string schema;            // JSON schema text
+  std::string loop;              // the loop whose cycles produce it ("" = none: not tappable)
+  // kVector
+  const Module* module = nullptr;
+  VectorKind vector = VectorKind::kSO;
+  std::vector<std::string> elements;  // element names, in vector order
+  // kBlackboard
+  BlackboardBase* board = nullptr;
+  std::shared_ptr<const BoardCodec> codec;
+};
+
+// Every channel of a built part: vectors of every module and group below the root, depth
+// first in declaration order, SI SO CI CO; then blackboards with a codec, by name.
+std::vector<Channel> part_channels(const Part& part);
+// "/g/m/so" for module path "g.m" and kind so.
+std::string vector_topic(const std::string& module_path, VectorKind kind);
+// Glob on topics: '*' any run of characters ('/' included), '?' one character, [..] a set.
+bool topic_matches(const std::string& pattern, const std::string& topic);
+// The channels whose topic matches any pattern (all when `patterns` is empty).
+std::vector<Channel> select_channels(const std::vector<Channel>& all, const std::vector<std::string>& patterns);
+
+// JSON text helpers, shared by the encoders (no JSON library in the core).
+void append_json_string(std::string& out, std::string_view s);
+// Shortest text that reads back as the same double; NaN and infinities become null.
+void append_json_number(std::string& out, double v);
+// {"elem": value, ...} of a vector channel.
+void append_vector_json(const Channel& c, const double* values, std::string& out);
+std::string base64_encode(const unsigned char* data, size_t n);
+// False on characters outside the alphabet or a bad length.
+bool base64_decode(std::string_view text, std::string& out);
+// The foxglove.CompressedImage JSON schema (fields as Foxglove publishes them).
+const std::string& compressed_image_schema();
+
+// A message a tap delivers: its channel (index into ChannelTaps::channels()), the cycle time
+// that produced it (ns on the part's clock) and its encoded bytes.
+struct TapMessage {
+  size_t channel = 0;
+  TimePoint time{0};
+  uint64_t sequence = 0;  // per channel, 0, 1, ...
+  const std::string* data = nullptr;
+};
+
+class ChannelTaps {
+ public:
+  // Attaches taps for `channels` to `part` (built, not yet started; under the simulated clock
+  // also between run_for calls). `budget_bytes` bounds the memory of all rings together.
+  // Channels without a loop (a board nobody writes) are kept but never deliver.
+  ChannelTaps(Part& part, std::vector<Channel> channels, size_t budget_bytes);
+  ~ChannelTaps();
+  ChannelTaps(const ChannelTaps&) = delete;
+  ChannelTaps& operator=(const ChannelTaps&) = delete;
+
+  const std::vector<Channel>& channels() const { return channels_; }
+  // Consumer thread: encodes and hands over every waiting message, oldest first per ring;
+  // returns how many. An encoder error is counted as a drop of that channel, once said in
+  // `error` (when given).
+  size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error = nullptr);
+  // Messages of channel i that the rings could not take, or that failed to encode (any thread).
+  uint64_t dropped(size_t i) const;
+  uint64_t total_dropped() const;
+  size_t ring_bytes() const { return ring_bytes_; }  // memory the rings hold
+
+ private:
+  struct LoopTap;
+  struct BoardTap;
+  std::vector<Channel> channels_;
+  std::vector<LoopTap*> loop_taps_;    // owned by the part
+  std::vector<BoardTap*> board_taps_;  // owned by the part
+  std::vector<uint64_t> sequence_;
+  std::vector<std::atomic<uint64_t>> encode_failures_;
+  std::string scratch_;
+  size_t ring_bytes_ = 0;
+};
+
+}  // namespace mca
