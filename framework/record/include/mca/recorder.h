@@ -1,0 +1,79 @@
+// Recorder: writes the channels of a running part (mca/channels.h) into an MCAP file.
+//
+//   auto rec = std::make_unique<mca::Recorder>(part, part.record_config());  // built, not started
+//   part.start(); rec->start();
+//   ... part runs ...
+//   part.stop(); rec->stop();   // drains what is left, writes drops and the index
+//
+// The loops hand their values through the channel taps' lock-free rings only; the recorder
+// encodes and writes on a thread of its own (real clock) or, under the simulated clock, on
+// the calling thread after every cycle (deterministic: nothing dropped for want of time).
+// Memory is bounded by RecordConfig::max_pending_mib; what does not fit is dropped and counted
+// per channel (the summary, and the file's "mcakit.drops" Metadata record). A chunk reaches the
+// file every chunk_interval or chunk_mib, so a killed part loses at most the last chunk. When
+// the file cannot be written (disk full, file gone), the recorder says so once and stops
+// recording while the part goes on; with `required` it raises SIGTERM so that the part stops.
+// Log times: virtual time under the simulated clock (t = 0 at the start), else the wall clock
+// (ns since the epoch) of each cycle.
+#pragma once
+#include <atomic>
+#include <iosfwd>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mca/channels.h"
+#include "mca/mcap.h"
+#include "mca/part.h"
+#include "mca/record_config.h"
+
+namespace mca {
+
+class Recorder {
+ public:
+  // Selects the channels (a select pattern that matches none is a ConfigError at its
+  // location, listing the topics), attaches the taps and creates the file (std::runtime_error
+  // when it cannot). `part` must be built and not yet started, and outlive the recorder's use.
+  Recorder(Part& part, const RecordConfig& config);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  // After part.start(): the recording starts (its thread on the real clock).
+  void start();
+  // After part.stop(): drains, writes the drops and the index, closes the file. Idempotent.
+  void stop();
+
+  const std::vector<Channel>& channels() const { return taps_->channels(); }
+  const std::string& file() const { return config_.file; }
+  uint64_t messages() const { return messages_.load(); }
+  uint64_t dropped() const { return taps_->total_dropped(); }
+  bool failed() const { return failed_.load(); }
+  std::string error() const;  // the first write error, or ""
+  // One line: "record: FILE: N messages on C channels, K chunks, B MB, D dropped".
+  void print_summary(std::ostream& out) const;
+
+ private:
+  void pump();  // drain the taps into the writer (the recording thread or the sim consumer)
+  void fail(const std::string& why);
+  void thread_main();
+
+  Part& part_;
+  RecordConfig config_;
+  std::unique_ptr<ChannelTaps> taps_;
+  std::unique_ptr<mcap::Writer> writer_;
+  std::vector<uint16_t> ids_;  // MCAP channel id per tap channel
+  int64_t offset_ns_ = 0;      // added to cycle times: wall clock on the real clock
+  std::thread thread_;
+  std::atomic<bool> stop_{false}, started_{false}, stopped_{false}, failed_{false};
+  std::atomic<uint64_t> messages_{0};
+  mutable std::mutex error_mutex_;  // error_ only; never touched by a loop
+  std::string error_;
+  std::string encode_error_;
+  uint64_t chunks_ = 0, bytes_ = 0;
+  std::chrono::steady_clock::time_point chunk_opened_{};
+};
+
+}  // namespace mca

@@ -1,0 +1,461 @@
+// The MCAP reader and `recover`: every length is checked against what is left before it is
+// used, so that a damaged file gives an Error, never a crash, a hang or a huge allocation.
+#include <fcntl.h>
+#include <lz4frame.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zstd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <memory>
+
+#include "mca/mcap.h"
+#include "mcap_internal.h"
+
+namespace mca::mcap {
+
+using detail::Cursor;
+
+namespace {
+constexpr uint64_t kMaxChunk = uint64_t(1) << 30;  // uncompressed bytes of one chunk we accept
+constexpr uint64_t kFooterRecord = 1 + 8 + 20;
+
+std::string hex_op(uint8_t op) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%02X", op);
+  return b;
+}
+}  // namespace
+
+Schema parse_schema(std::string_view content) {
+  Cursor c(content, "Schema record");
+  Schema s;
+  s.id = c.u16();
+  s.name = c.str();
+  s.encoding = c.str();
+  s.data = std::string(c.bytes(c.u32()));
+  if (s.id == 0) throw Error("Schema record: id 0 is reserved");
+  return s;
+}
+
+Channel parse_channel(std::string_view content) {
+  Cursor c(content, "Channel record");
+  Channel ch;
+  ch.id = c.u16();
+  ch.schema_id = c.u16();
+  ch.topic = c.str();
+  ch.message_encoding = c.str();
+  ch.metadata = c.map();
+  return ch;
+}
+
+Message parse_message(std::string_view content) {
+  Cursor c(content, "Message record");
+  Message m;
+  m.channel_id = c.u16();
+  m.sequence = c.u32();
+  m.log_time = c.u64();
+  m.publish_time = c.u64();
+  m.data = c.rest();
+  return m;
+}
+
+Metadata parse_metadata(std::string_view content) {
+  Cursor c(content, "Metadata record");
+  Metadata m;
+  m.name = c.str();
+  m.values = c.map();
+  return m;
+}
+
+Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  struct stat st;
+  if (::fstat(fd_, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
+  size_ = uint64_t(st.st_size);
+  if (size_ == 0) throw Error(path + ": empty file (0 bytes), not an MCAP file");
+  if (size_ < 8 || read_at(0, 8, "magic") != std::string_view(reinterpret_cast<const char*>(kMagic), 8))
+    throw Error(path + ": not an MCAP file (it does not start with the MCAP magic 89 4D 43 41 50 30 0D 0A)");
+  // Header
+  if (size_ < 8 + 9) fail(8, "truncated: no Header record");
+  std::string hdr = read_at(8, 9, "Header");
+  Cursor hc(hdr, "Header");
+  if (hc.u8() != kHeader) fail(8, "the first record is not a Header");
+  uint64_t hlen = hc.u64();
+  if (hlen > size_ - 17) fail(8, "Header length " + std::to_string(hlen) + " runs past the end of the file");
+  std::string h = read_at(17, hlen, "Header");
+  Cursor c(h, "Header record");
+  profile = c.str();
+  library = c.str();
+  data_end_ = size_;
+  // Footer and summary
+  if (size_ < 17 + hlen + kFooterRecord + 8 ||
+      read_at(size_ - 8, 8, "magic") != std::string_view(reinterpret_cast<const char*>(kMagic), 8)) {
+    if (allow_incomplete) {
+      complete_ = false;
+      return;
+    }
+    fail(size_, "incomplete: no Footer and closing magic (was the writer killed? `mca mcap recover IN OUT` rebuilds the index)");
+  }
+  const uint64_t fpos = size_ - 8 - kFooterRecord;
+  std::string f = read_at(fpos, kFooterRecord, "Footer");
+  Cursor fc(f, "Footer");
+  if (fc.u8() != kFooter || fc.u64() != 20) fail(fpos, "no Footer record before the closing magic");
+  const uint64_t summary_start = fc.u64(), summary_offset_start = fc.u64();
+  const uint32_t crc = fc.u32();
+  data_end_ = fpos;
+  if (summary_start != 0) {
+    if (summary_start < 17 + hlen || summary_start > fpos)
+      fail(fpos, "Footer: summary_start " + std::to_string(summary_start) + " lies outside the file's records");
+    if (summary_offset_start != 0 && (summary_offset_start < summary_start || summary_offset_start > fpos))
+      fail(fpos, "Footer: summary_offset_start " + std::to_string(summary_offset_start) + " lies outside the summary");
+    read_summary(summary_start, summary_offset_start ? summary_offset_start : fpos, crc);
+    data_end_ = summary_start;
+  }
+}
+
+Reader::~Reader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void Reader::fail(uint64_t offset, const std::string& what) const {
+  throw Error(path_ + ": at offset " + std::to_string(offset) + ": " + what);
+}
+
+std::string Reader::read_at(uint64_t offset, uint64_t n, const char* what) {
+  if (offset > size_ || n > size_ - offset)
+    fail(offset, std::string(what) + " of " + std::to_string(n) + " bytes runs past the end of the file (" +
+                     std::to_string(size_) + " bytes)");
+  std::string out(size_t(n), '\0');
+  size_t done = 0;
+  while (done < n) {
+    ssize_t r = ::pread(fd_, out.data() + done, size_t(n) - done, off_t(offset + done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) fail(offset, std::string("cannot read ") + what + ": " + (r < 0 ? std::strerror(errno) : "file shrank"));
+    done += size_t(r);
+  }
+  return out;
+}
+
+void Reader::read_summary(uint64_t start, uint64_t end, uint32_t crc) {
+  const uint64_t fpos = size_ - 8 - kFooterRecord;
+  std::string all = read_at(start, fpos + 1 + 8 + 16 - start, "summary");
+  if (crc != 0 && crc32(all.data(), all.size()) != crc)
+    fail(start, "summary CRC mismatch (the summary or the footer is damaged; `mca mcap recover` rebuilds it)");
+  has_summary_ = true;
+  std::string_view s(all.data(), size_t(end - start));
+  size_t pos = 0;
+  while (pos < s.size()) {
+    const uint64_t at = start + pos;
+    if (s.size() - pos < 9) fail(at, "truncated record in the summary");
+    Cursor rc(s.substr(pos, 9), "record");
+    uint8_t op = rc.u8();
+    uint64_t len = rc.u64();
+    if (len > s.size() - pos - 9) fail(at, "record " + hex_op(op) + " of " + std::to_string(len) + " bytes runs past the summary");
+    std::string_view content = s.substr(pos + 9, size_t(len));
+    pos += 9 + size_t(len);
+    try {
+      if (op == kSchema) {
+        Schema sc = parse_schema(content);
+        schemas[sc.id] = std::move(sc);
+      } else if (op == kChannel) {
+        Channel ch = parse_channel(content);
+        channels[ch.id] = std::move(ch);
+      } else if (op == kChunkIndex) {
+        Cursor c(content, "ChunkIndex record");
+        ChunkIndex ci;
+        ci.start_time = c.u64();
+        ci.end_time = c.u64();
+        ci.offset = c.u64();
+        ci.length = c.u64();
+        Cursor m(c.bytes(c.u32()), "ChunkIndex record");
+        while (m.left()) {
+          uint16_t ch = m.u16();
+          ci.message_index_offsets[ch] = m.u64();
+        }
+        ci.message_index_length = c.u64();
+        ci.compression = c.str();
+        ci.compressed_size = c.u64();
+        ci.uncompressed_size = c.u64();
+        chunks.push_back(std::move(ci));
+      } else if (op == kStatistics) {
+        Cursor c(content, "Statistics record");
+        Statistics st;
+        st.message_count = c.u64();
+        st.schema_count = c.u16();
+        st.channel_count = c.u32();
+        st.attachment_count = c.u32();
+        st.metadata_count = c.u32();
+        st.chunk_count = c.u32();
+        st.start_time = c.u64();
+        st.end_time = c.u64();
+        Cursor m(c.bytes(c.u32()), "Statistics record");
+        while (m.left()) {
+          uint16_t ch = m.u16();
+          st.channel_message_counts[ch] = m.u64();
+        }
+        statistics = std::move(st);
+      } else if (op == kMetadataIndex) {
+        Cursor c(content, "MetadataIndex record");
+        uint64_t off = c.u64(), len2 = c.u64();
+        metadata_index.push_back({c.str(), {off, len2}});
+      }
+    } catch (const Error& e) {
+      fail(at, e.what());
+    }
+  }
+  for (const auto& kv : channels)
+    if (kv.second.schema_id != 0 && !schemas.count(kv.second.schema_id))
+      fail(start, "channel " + std::to_string(kv.first) + " (" + kv.second.topic + ") names schema " +
+                      std::to_string(kv.second.schema_id) + ", which the summary does not have");
+}
+
+void Reader::chunk_records(std::string_view content, uint64_t offset, std::string& out) {
+  std::string_view records;
+  uint64_t usize = 0;
+  uint32_t crc = 0;
+  std::string comp;
+  try {
+    Cursor c(content, "Chunk record");
+    c.u64();
+    c.u64();
+    usize = c.u64();
+    crc = c.u32();
+    comp = c.str();
+    records = c.bytes(c.u64());
+  } catch (const Error& e) {
+    fail(offset, e.what());
+  }
+  if (usize > kMaxChunk)
+    fail(offset, "chunk claims " + std::to_string(usize) + " uncompressed bytes (more than the 1 GiB this reader takes)");
+  out.clear();
+  if (comp.empty()) {
+    if (records.size() != usize)
+      fail(offset, "uncompressed chunk holds " + std::to_string(records.size()) + " bytes, its header says " +
+                       std::to_string(usize));
+    out.assign(records);
+  } else if (comp == "zstd") {
+    unsigned long long fs = ZSTD_getFrameContentSize(records.data(), records.size());
+    if (fs == ZSTD_CONTENTSIZE_ERROR) fail(offset, "zstd chunk: not a zstd frame");
+    if (fs != ZSTD_CONTENTSIZE_UNKNOWN && fs != usize)
+      fail(offset, "zstd chunk: frame holds " + std::to_string(fs) + " bytes, the chunk says " + std::to_string(usize));
+    out.resize(size_t(usize));
+    size_t n = ZSTD_decompress(out.data(), out.size(), records.data(), records.size());
+    if (ZSTD_isError(n)) fail(offset, std::string("zstd chunk: ") + ZSTD_getErrorName(n));
+    if (n != usize) fail(offset, "zstd chunk: " + std::to_string(n) + " bytes decompressed, the chunk says " + std::to_string(usize));
+  } else if (comp == "lz4") {
+    LZ4F_dctx* ctx = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) fail(offset, "lz4: no decompression context");
+    std::unique_ptr<LZ4F_dctx, size_t (*)(LZ4F_dctx*)> guard(ctx, &LZ4F_freeDecompressionContext);
+    out.resize(size_t(usize));
+    size_t in_at = 0, out_at = 0;
+    for (;;) {
+      size_t in_n = records.size() - in_at, out_n = out.size() - out_at;
+      size_t r = LZ4F_decompress(ctx, out.data() + out_at, &out_n, records.data() + in_at, &in_n, nullptr);
+      if (LZ4F_isError(r)) fail(offset, std::string("lz4 chunk: ") + LZ4F_getErrorName(r));
+      in_at += in_n;
+      out_at += out_n;
+      if (r == 0) break;  // frame complete
+      if (in_n == 0 && out_n == 0)
+        fail(offset, "lz4 chunk: the frame needs more than the " + std::to_string(usize) + " bytes the chunk says, or is cut short");
+    }
+    if (out_at != usize)
+      fail(offset, "lz4 chunk: " + std::to_string(out_at) + " bytes decompressed, the chunk says " + std::to_string(usize));
+  } else {
+    fail(offset, "chunk uses unknown compression '" + comp + "' (known: none, zstd, lz4)");
+  }
+  if (crc != 0 && crc32(out.data(), out.size()) != crc) fail(offset, "chunk CRC mismatch (the chunk's data is damaged)");
+}
+
+void Reader::messages_of(std::string_view records, uint64_t chunk_offset, const std::function<bool(const Message&)>& fn,
+                         bool& go_on) {
+  size_t pos = 0;
+  while (pos < records.size() && go_on) {
+    if (records.size() - pos < 9) fail(chunk_offset, "chunk ends inside a record header");
+    Cursor rc(records.substr(pos, 9), "record");
+    uint8_t op = rc.u8();
+    uint64_t len = rc.u64();
+    if (len > records.size() - pos - 9)
+      fail(chunk_offset, "record " + hex_op(op) + " in the chunk claims " + std::to_string(len) + " bytes, more than the chunk holds");
+    std::string_view content = records.substr(pos + 9, size_t(len));
+    pos += 9 + size_t(len);
+    try {
+      if (op == kMessage) {
+        Message m = parse_message(content);
+        if (!channels.count(m.channel_id))
+          fail(chunk_offset, "message for channel " + std::to_string(m.channel_id) + ", which the file does not define");
+        go_on = fn(m);
+      } else if (op == kSchema) {
+        Schema s = parse_schema(content);
+        schemas[s.id] = s;
+      } else if (op == kChannel) {
+        Channel ch = parse_channel(content);
+        channels[ch.id] = ch;
+      }
+    } catch (const Error& e) {
+      if (std::string_view(e.what()).substr(0, path_.size()) == path_) throw;
+      fail(chunk_offset, e.what());
+    }
+  }
+}
+
+void Reader::read_messages(const std::function<bool(const Message&)>& fn) {
+  bool go_on = true;
+  std::string records;
+  if (has_summary_) {
+    for (const ChunkIndex& ci : chunks) {
+      if (!go_on) return;
+      if (ci.offset < 8 || ci.offset > data_end_ || ci.length > data_end_ - ci.offset || ci.length < 9)
+        fail(ci.offset, "the chunk index points outside the data section");
+      std::string rec = read_at(ci.offset, ci.length, "chunk");
+      Cursor rc(std::string_view(rec).substr(0, 9), "record");
+      if (rc.u8() != kChunk || rc.u64() != ci.length - 9) fail(ci.offset, "the chunk index does not point at a chunk record");
+      chunk_records(std::string_view(rec).substr(9), ci.offset, records);
+      messages_of(records, ci.offset, fn, go_on);
+    }
+    return;
+  }
+  std::string stop = scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+    if (!go_on) return;
+    if (op == kChunk) {
+      chunk_records(content, offset, records);
+      messages_of(records, offset, fn, go_on);
+    } else if (op == kMessage) {
+      Message m = parse_message(content);
+      if (!channels.count(m.channel_id))
+        fail(offset, "message for channel " + std::to_string(m.channel_id) + ", which the file does not define");
+      go_on = fn(m);
+    } else if (op == kSchema) {
+      Schema s = parse_schema(content);
+      schemas[s.id] = s;
+    } else if (op == kChannel) {
+      Channel ch = parse_channel(content);
+      channels[ch.id] = ch;
+    }
+  });
+  if (!stop.empty() && go_on) fail(size_, stop);
+}
+
+std::vector<Metadata> Reader::metadata() {
+  std::vector<Metadata> out;
+  for (const auto& mi : metadata_index) {
+    const auto [off, len] = mi.second;
+    if (len < 9) fail(off, "MetadataIndex names a record shorter than a record header");
+    std::string rec = read_at(off, len, "metadata");
+    Cursor rc(std::string_view(rec).substr(0, 9), "record");
+    if (rc.u8() != kMetadata || rc.u64() != len - 9) fail(off, "the metadata index does not point at a Metadata record");
+    try {
+      out.push_back(parse_metadata(std::string_view(rec).substr(9)));
+    } catch (const Error& e) {
+      fail(off, e.what());
+    }
+  }
+  return out;
+}
+
+std::string Reader::scan(const std::function<void(uint8_t, std::string_view, uint64_t)>& fn) {
+  std::string hdr = read_at(8, 9, "Header");
+  Cursor hc(hdr, "Header");
+  hc.u8();
+  uint64_t pos = 17 + hc.u64();
+  for (;;) {
+    if (pos == size_) return "the data ends at offset " + std::to_string(pos) + " without DataEnd or Footer";
+    if (size_ - pos < 9) return "a record header at offset " + std::to_string(pos) + " is cut short";
+    std::string h = read_at(pos, 9, "record");
+    Cursor c(h, "record");
+    uint8_t op = c.u8();
+    uint64_t len = c.u64();
+    if (len > size_ - pos - 9)
+      return "record " + hex_op(op) + " at offset " + std::to_string(pos) + " claims " + std::to_string(len) +
+             " bytes, only " + std::to_string(size_ - pos - 9) + " are left (cut short)";
+    if (op == kDataEnd || op == kFooter) return "";
+    std::string content = read_at(pos + 9, len, "record");
+    try {
+      fn(op, content, pos);
+    } catch (const Error& e) {
+      if (std::string_view(e.what()).substr(0, path_.size()) == path_) throw;
+      fail(pos, e.what());
+    }
+    pos += 9 + len;
+  }
+}
+
+RecoverReport recover(const std::string& in, const std::string& out, Compression compression) {
+  Reader r(in, true);
+  WriterOptions wo;
+  wo.compression = compression;
+  wo.profile = r.profile;
+  Writer w(out, wo);
+  RecoverReport rep;
+  std::map<uint16_t, uint16_t> schema_ids, channel_ids;
+  bool bad = false;
+  auto record = [&](uint8_t op, std::string_view content, uint64_t offset) {
+    if (op == kSchema) {
+      Schema s = parse_schema(content);
+      if (!schema_ids.count(s.id)) {
+        schema_ids[s.id] = w.add_schema(s.name, s.encoding, s.data);
+        ++rep.schemas;
+      }
+    } else if (op == kChannel) {
+      Channel ch = parse_channel(content);
+      if (channel_ids.count(ch.id)) return;
+      uint16_t sid = 0;
+      if (ch.schema_id != 0) {
+        auto it = schema_ids.find(ch.schema_id);
+        if (it == schema_ids.end())
+          throw Error("at offset " + std::to_string(offset) + ": channel " + ch.topic + " names an unknown schema");
+        sid = it->second;
+      }
+      channel_ids[ch.id] = w.add_channel(sid, ch.topic, ch.message_encoding, ch.metadata);
+      ++rep.channels;
+    } else if (op == kMessage) {
+      Message m = parse_message(content);
+      auto it = channel_ids.find(m.channel_id);
+      if (it == channel_ids.end())
+        throw Error("at offset " + std::to_string(offset) + ": message for undefined channel " + std::to_string(m.channel_id));
+      w.write(it->second, m.sequence, m.log_time, m.publish_time, m.data.data(), m.data.size());
+      ++rep.messages;
+    } else if (op == kMetadata) {
+      Metadata md = parse_metadata(content);
+      w.add_metadata(md.name, md.values);
+    }
+  };
+  std::string records;
+  std::string stopped = r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+    if (bad) return;
+    try {
+      if (op != kChunk) {
+        record(op, content, offset);
+        return;
+      }
+      // a chunk counts only when all of it is sound: check it whole before writing any of it
+      r.chunk_records(content, offset, records);
+      std::vector<std::pair<uint8_t, std::string_view>> inner;
+      std::string_view rs(records);
+      size_t pos = 0;
+      while (pos < rs.size()) {
+        if (rs.size() - pos < 9) throw Error("at offset " + std::to_string(offset) + ": chunk ends inside a record header");
+        detail::Cursor c(rs.substr(pos, 9), "record");
+        uint8_t iop = c.u8();
+        uint64_t len = c.u64();
+        if (len > rs.size() - pos - 9) throw Error("at offset " + std::to_string(offset) + ": a record overruns its chunk");
+        inner.emplace_back(iop, rs.substr(pos + 9, size_t(len)));
+        pos += 9 + size_t(len);
+      }
+      for (const auto& rec : inner) record(rec.first, rec.second, offset);
+      ++rep.chunks;
+    } catch (const Error& e) {
+      bad = true;
+      rep.stopped = e.what();
+    }
+  });
+  if (rep.stopped.empty()) rep.stopped = stopped;
+  w.add_metadata("mcakit.recovered", {{"from", in}, {"stopped", rep.stopped.empty() ? "complete" : rep.stopped}});
+  w.finish();
+  return rep;
+}
+
+}  // namespace mca::mcap

@@ -1,0 +1,333 @@
+// The MCAP writer: records are built in memory and reach the file a chunk at a time.
+#include <fcntl.h>
+#include <lz4frame.h>
+#include <unistd.h>
+#include <zstd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "mca/mcap.h"
+#include "mcap_internal.h"
+
+namespace mca::mcap {
+
+uint32_t crc32(const void* data, size_t n, uint32_t crc) {
+  static const auto table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  const auto* p = static_cast<const unsigned char*>(data);
+  crc = ~crc;
+  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
+
+const char* to_string(Compression c) {
+  switch (c) {
+    case Compression::kZstd: return "zstd";
+    case Compression::kLz4: return "lz4";
+    default: return "";
+  }
+}
+
+std::optional<Compression> parse_compression(std::string_view s) {
+  if (s.empty() || s == "none") return Compression::kNone;
+  if (s == "zstd") return Compression::kZstd;
+  if (s == "lz4") return Compression::kLz4;
+  return std::nullopt;
+}
+
+namespace detail {
+
+void put_record(std::string& out, uint8_t op, const std::string& content) {
+  out += char(op);
+  put_u64(out, content.size());
+  out += content;
+}
+
+void compress(Compression c, int level, const std::string& in, std::string& out) {
+  if (c == Compression::kZstd) {
+    out.resize(ZSTD_compressBound(in.size()));
+    size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), level);
+    if (ZSTD_isError(n)) throw Error(std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
+    out.resize(n);
+  } else if (c == Compression::kLz4) {
+    LZ4F_preferences_t prefs;
+    std::memset(&prefs, 0, sizeof prefs);
+    prefs.frameInfo.contentSize = in.size();
+    out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
+    size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
+    if (LZ4F_isError(n)) throw Error(std::string("lz4 compression failed: ") + LZ4F_getErrorName(n));
+    out.resize(n);
+  } else {
+    out = in;
+  }
+}
+
+}  // namespace detail
+
+using namespace detail;
+
+Writer::Writer(const std::string& path, WriterOptions options) : path_(path), opt_(std::move(options)) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error("cannot create '" + path + "': " + std::strerror(errno));
+  std::string out(reinterpret_cast<const char*>(kMagic), 8);
+  std::string h;
+  put_str(h, opt_.profile);
+  put_str(h, opt_.library);
+  put_record(out, kHeader, h);
+  emit(out);
+}
+
+Writer::~Writer() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void Writer::write_all(const char* p, size_t n) {
+  while (n > 0) {
+    ssize_t w = ::write(fd_, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
+    }
+    p += w;
+    n -= size_t(w);
+  }
+}
+
+void Writer::emit(const std::string& bytes) {
+  if (fd_ < 0) throw Error("'" + path_ + "' is closed");
+  write_all(bytes.data(), bytes.size());
+  data_crc_ = crc32(bytes.data(), bytes.size(), data_crc_);
+  offset_ += bytes.size();
+}
+
+uint16_t Writer::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
+  Schema s{uint16_t(schemas_.size() + 1), name, encoding, data};
+  std::string c, out;
+  put_u16(c, s.id);
+  put_str(c, name);
+  put_str(c, encoding);
+  put_u32(c, uint32_t(data.size()));
+  c += data;
+  put_record(out, kSchema, c);
+  emit(out);
+  schemas_.push_back(std::move(s));
+  return schemas_.back().id;
+}
+
+static std::string channel_content(const Channel& ch) {
+  std::string c;
+  put_u16(c, ch.id);
+  put_u16(c, ch.schema_id);
+  put_str(c, ch.topic);
+  put_str(c, ch.message_encoding);
+  put_map(c, ch.metadata);
+  return c;
+}
+
+uint16_t Writer::add_channel(uint16_t schema_id, const std::string& topic, const std::string& enc, const StringMap& md) {
+  Channel ch{uint16_t(channels_.size() + 1), schema_id, topic, enc, md};
+  std::string out;
+  put_record(out, kChannel, channel_content(ch));
+  emit(out);
+  channels_.push_back(std::move(ch));
+  stats_.channel_message_counts[channels_.back().id] = 0;
+  return channels_.back().id;
+}
+
+void Writer::write(uint16_t channel, uint32_t seq, uint64_t log_time, uint64_t publish_time, const void* data, size_t n) {
+  if (channel == 0 || channel > channels_.size()) throw Error("message for unknown channel " + std::to_string(channel));
+  if (chunk_messages_ == 0) {
+    chunk_start_ = chunk_end_ = log_time;
+  }
+  chunk_start_ = std::min(chunk_start_, log_time);
+  chunk_end_ = std::max(chunk_end_, log_time);
+  chunk_index_[channel].emplace_back(log_time, chunk_.size());
+  chunk_ += char(kMessage);
+  put_u64(chunk_, 2 + 4 + 8 + 8 + n);
+  put_u16(chunk_, channel);
+  put_u32(chunk_, seq);
+  put_u64(chunk_, log_time);
+  put_u64(chunk_, publish_time);
+  chunk_.append(static_cast<const char*>(data), n);
+  ++chunk_messages_;
+  ++stats_.message_count;
+  ++stats_.channel_message_counts[channel];
+  if (!any_message_ || log_time < stats_.start_time) stats_.start_time = log_time;
+  if (!any_message_ || log_time > stats_.end_time) stats_.end_time = log_time;
+  any_message_ = true;
+  if (chunk_.size() >= opt_.chunk_bytes) flush_chunk();
+}
+
+void Writer::flush_chunk() {
+  if (chunk_messages_ == 0) return;
+  compress(opt_.compression, opt_.zstd_level, chunk_, compressed_);
+  ChunkIndex ci;
+  ci.start_time = chunk_start_;
+  ci.end_time = chunk_end_;
+  ci.offset = offset_;
+  ci.compression = to_string(opt_.compression);
+  ci.compressed_size = compressed_.size();
+  ci.uncompressed_size = chunk_.size();
+  std::string c, out;
+  put_u64(c, chunk_start_);
+  put_u64(c, chunk_end_);
+  put_u64(c, chunk_.size());
+  put_u32(c, crc32(chunk_.data(), chunk_.size()));
+  put_str(c, ci.compression);
+  put_u64(c, compressed_.size());
+  c += compressed_;
+  put_record(out, kChunk, c);
+  ci.length = out.size();
+  uint64_t at = offset_ + out.size();
+  for (const auto& kv : chunk_index_) {
+    std::string m;
+    put_u16(m, kv.first);
+    put_u32(m, uint32_t(kv.second.size() * 16));
+    for (const auto& e : kv.second) {
+      put_u64(m, e.first);
+      put_u64(m, e.second);
+    }
+    ci.message_index_offsets[kv.first] = at;
+    size_t before = out.size();
+    put_record(out, kMessageIndex, m);
+    at += out.size() - before;
+  }
+  ci.message_index_length = out.size() - ci.length;
+  emit(out);  // one write(2): the chunk and its indexes reach the file together
+  chunk_indexes_.push_back(std::move(ci));
+  ++stats_.chunk_count;
+  chunk_.clear();
+  chunk_index_.clear();
+  chunk_messages_ = 0;
+}
+
+void Writer::add_metadata(const std::string& name, const StringMap& values) {
+  flush_chunk();
+  std::string c, out;
+  put_str(c, name);
+  put_map(c, values);
+  put_record(out, kMetadata, c);
+  metadata_pos_.emplace_back(offset_, out.size());
+  metadata_.push_back({name, values});
+  emit(out);
+  ++stats_.metadata_count;
+}
+
+void Writer::finish() {
+  if (finished_) return;
+  flush_chunk();
+  {
+    std::string c, out;
+    put_u32(c, data_crc_);
+    put_record(out, kDataEnd, c);
+    emit(out);
+  }
+  const uint64_t summary_start = offset_;
+  std::string s;
+  struct Group {
+    uint8_t op;
+    uint64_t start, length;
+  };
+  std::vector<Group> groups;
+  auto group = [&](uint8_t op, const std::function<void()>& body) {
+    uint64_t start = summary_start + s.size();
+    body();
+    uint64_t len = summary_start + s.size() - start;
+    if (len) groups.push_back({op, start, len});
+  };
+  group(kSchema, [&] {
+    for (const auto& sc : schemas_) {
+      std::string c;
+      put_u16(c, sc.id);
+      put_str(c, sc.name);
+      put_str(c, sc.encoding);
+      put_u32(c, uint32_t(sc.data.size()));
+      c += sc.data;
+      put_record(s, kSchema, c);
+    }
+  });
+  group(kChannel, [&] {
+    for (const auto& ch : channels_) put_record(s, kChannel, channel_content(ch));
+  });
+  group(kStatistics, [&] {
+    std::string c;
+    stats_.schema_count = uint16_t(schemas_.size());
+    stats_.channel_count = uint32_t(channels_.size());
+    put_u64(c, stats_.message_count);
+    put_u16(c, stats_.schema_count);
+    put_u32(c, stats_.channel_count);
+    put_u32(c, stats_.attachment_count);
+    put_u32(c, stats_.metadata_count);
+    put_u32(c, stats_.chunk_count);
+    put_u64(c, stats_.start_time);
+    put_u64(c, stats_.end_time);
+    put_u32(c, uint32_t(stats_.channel_message_counts.size() * 10));
+    for (const auto& kv : stats_.channel_message_counts) {
+      put_u16(c, kv.first);
+      put_u64(c, kv.second);
+    }
+    put_record(s, kStatistics, c);
+  });
+  group(kChunkIndex, [&] {
+    for (const auto& ci : chunk_indexes_) {
+      std::string c;
+      put_u64(c, ci.start_time);
+      put_u64(c, ci.end_time);
+      put_u64(c, ci.offset);
+      put_u64(c, ci.length);
+      put_u32(c, uint32_t(ci.message_index_offsets.size() * 10));
+      for (const auto& kv : ci.message_index_offsets) {
+        put_u16(c, kv.first);
+        put_u64(c, kv.second);
+      }
+      put_u64(c, ci.message_index_length);
+      put_str(c, ci.compression);
+      put_u64(c, ci.compressed_size);
+      put_u64(c, ci.uncompressed_size);
+      put_record(s, kChunkIndex, c);
+    }
+  });
+  group(kMetadataIndex, [&] {
+    for (size_t i = 0; i < metadata_.size(); ++i) {
+      std::string c;
+      put_u64(c, metadata_pos_[i].first);
+      put_u64(c, metadata_pos_[i].second);
+      put_str(c, metadata_[i].name);
+      put_record(s, kMetadataIndex, c);
+    }
+  });
+  const uint64_t summary_offset_start = summary_start + s.size();
+  for (const auto& g : groups) {
+    std::string c;
+    c += char(g.op);
+    put_u64(c, g.start);
+    put_u64(c, g.length);
+    put_record(s, kSummaryOffset, c);
+  }
+  // Footer: summary_crc covers the summary, the summary offsets and the footer up to the CRC.
+  s += char(kFooter);
+  put_u64(s, 8 + 8 + 4);
+  put_u64(s, summary_start);
+  put_u64(s, summary_offset_start);
+  put_u32(s, crc32(s.data(), s.size()));
+  s.append(reinterpret_cast<const char*>(kMagic), 8);
+  emit(s);
+  if (::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS)
+    throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
+  }
+  fd_ = -1;
+  finished_ = true;
+}
+
+}  // namespace mca::mcap

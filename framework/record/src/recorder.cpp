@@ -1,0 +1,183 @@
+#include "mca/recorder.h"
+
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <iomanip>
+#include <iostream>
+#include <map>
+
+namespace mca {
+
+namespace {
+int64_t realtime_minus_monotonic() {
+  timespec rt, mono;
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (int64_t(rt.tv_sec) - int64_t(mono.tv_sec)) * 1000000000LL + (rt.tv_nsec - mono.tv_nsec);
+}
+}  // namespace
+
+Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config_(config) {
+  if (!part.built()) throw std::logic_error("Recorder: build the part first");
+  const auto compression = mcap::parse_compression(config_.compression);
+  if (!compression)
+    throw ConfigError(config_.where_of.count("compression") ? config_.where_of.at("compression") : config_.where,
+                      unknown_message("compression", config_.compression, " for recording", "none, zstd, lz4"));
+  std::vector<Channel> all = part_channels(part);
+  for (size_t i = 0; i < config_.select.size(); ++i) {
+    bool any = false;
+    for (const auto& c : all) any = any || topic_matches(config_.select[i], c.topic);
+    if (!any) {
+      std::string topics;
+      for (const auto& c : all) topics += (topics.empty() ? "" : ", ") + c.topic;
+      auto w = config_.where_of.find("select." + std::to_string(i));
+      throw ConfigError(w != config_.where_of.end() ? w->second : config_.where,
+                        "record select pattern '" + config_.select[i] + "' matches no channel; channels: " + topics);
+    }
+  }
+  std::vector<Channel> chosen = select_channels(all, config_.select);
+  const size_t chunk_bytes = size_t(config_.chunk_mib * 1048576.0);
+  const size_t pending = size_t(config_.max_pending_mib * 1048576.0);
+  const size_t ring_budget = std::max<size_t>(size_t(1) << 20, pending > 2 * chunk_bytes ? pending - 2 * chunk_bytes : 0);
+  taps_ = std::make_unique<ChannelTaps>(part, std::move(chosen), ring_budget);
+  mcap::WriterOptions wo;
+  wo.compression = *compression;
+  wo.chunk_bytes = std::max<size_t>(1024, chunk_bytes);
+  try {
+    writer_ = std::make_unique<mcap::Writer>(config_.file, wo);
+    std::map<std::pair<std::string, std::string>, uint16_t> schemas;
+    for (const Channel& c : taps_->channels()) {
+      auto key = std::make_pair(c.schema_name, c.schema);
+      auto it = schemas.find(key);
+      uint16_t sid = it != schemas.end() ? it->second
+                                         : (schemas[key] = writer_->add_schema(c.schema_name, c.schema_encoding, c.schema));
+      mcap::StringMap md{{"loop", c.loop}, {"kind", c.kind == ChannelKind::kVector ? "vector" : "blackboard"}};
+      ids_.push_back(writer_->add_channel(sid, c.topic, c.message_encoding, md));
+    }
+  } catch (const mcap::Error& e) {
+    throw std::runtime_error(std::string("recording: ") + e.what());
+  }
+  offset_ns_ = part.sim_clock() ? 0 : realtime_minus_monotonic();
+  if (part.sim_clock()) part.add_sim_consumer([this] {
+      if (started_.load() && !stopped_.load()) pump();
+    });
+}
+
+Recorder::~Recorder() {
+  try {
+    stop();
+  } catch (...) {
+  }
+}
+
+void Recorder::start() {
+  if (started_.exchange(true)) return;
+  const int64_t start_ns = part_.sim_clock() ? part_.sim_now().count() : monotonic_now().count() + offset_ns_;
+  try {
+    writer_->add_metadata("mcakit", {{"part", part_.name()},
+                                     {"clock", part_.sim_clock() ? "simulated" : "real"},
+                                     {"start_time_ns", std::to_string(start_ns)},
+                                     {"compression", config_.compression}});
+  } catch (const mcap::Error& e) {
+    fail(e.what());
+  }
+  chunk_opened_ = std::chrono::steady_clock::now();
+  if (!part_.sim_clock()) thread_ = std::thread([this] { thread_main(); });
+}
+
+void Recorder::pump() {
+  if (failed_.load()) return;  // the rings fill and count what is lost
+  try {
+    const int64_t interval = config_.chunk_interval.count();
+    taps_->drain(
+        [&](const TapMessage& m) {
+          const uint64_t t = uint64_t(m.time.count() + offset_ns_);
+          // by log time: deterministic under the simulated clock
+          if (writer_->chunk_open() && int64_t(t - writer_->chunk_start_time()) >= interval) writer_->flush_chunk();
+          writer_->write(ids_[m.channel], uint32_t(m.sequence), t, t, m.data->data(), m.data->size());
+          messages_.fetch_add(1, std::memory_order_relaxed);
+        },
+        &encode_error_);
+    if (!encode_error_.empty()) {
+      std::cerr << "mca: recording: cannot encode " << encode_error_ << " (counted as dropped)\n";
+      encode_error_ = "-";  // said once
+    }
+  } catch (const mcap::Error& e) {
+    fail(e.what());
+  }
+}
+
+void Recorder::thread_main() {
+  const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(config_.chunk_interval);
+  bool was_open = false;
+  while (!stop_.load()) {
+    pump();
+    if (failed_.load()) break;
+    const bool open = writer_->chunk_open();
+    const auto now = std::chrono::steady_clock::now();
+    if (open && !was_open) chunk_opened_ = now;
+    was_open = open;
+    if (open && now - chunk_opened_ >= interval) {  // a quiet part still reaches the disk in time
+      try {
+        writer_->flush_chunk();
+      } catch (const mcap::Error& e) {
+        fail(e.what());
+      }
+      was_open = false;
+    }
+    // Not a real-time thread: it polls the lock-free rings (a loop never signals anyone).
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+void Recorder::fail(const std::string& why) {
+  {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    if (!error_.empty()) return;
+    error_ = why;
+  }
+  failed_.store(true);
+  std::cerr << "mca: recording to '" << config_.file << "' failed: " << why
+            << (config_.required ? "; record.required is set: stopping the part" : "; the part goes on without recording")
+            << std::endl;
+  if (config_.required) kill(getpid(), SIGTERM);
+}
+
+std::string Recorder::error() const {
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  return error_;
+}
+
+void Recorder::stop() {
+  if (!started_.load() || stopped_.exchange(true)) return;
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  pump();  // what is left in the rings
+  if (failed_.load()) return;
+  try {
+    mcap::StringMap drops{{"total", std::to_string(taps_->total_dropped())}};
+    for (size_t i = 0; i < taps_->channels().size(); ++i)
+      if (uint64_t d = taps_->dropped(i)) drops[taps_->channels()[i].topic] = std::to_string(d);
+    writer_->add_metadata("mcakit.drops", drops);
+    writer_->finish();
+    chunks_ = writer_->statistics().chunk_count;
+    bytes_ = writer_->bytes_written();
+  } catch (const mcap::Error& e) {
+    fail(e.what());
+  }
+}
+
+void Recorder::print_summary(std::ostream& out) const {
+  out << "record: " << config_.file << ": " << messages() << " messages on " << taps_->channels().size() << " channels";
+  if (writer_ && writer_->finished())
+    out << ", " << chunks_ << " chunks, " << std::fixed << std::setprecision(2) << double(bytes_) / 1e6 << " MB"
+        << std::defaultfloat;
+  out << ", " << dropped() << " dropped";
+  if (failed()) out << " (failed: " << error() << ")";
+  out << "\n";
+}
+
+}  // namespace mca
