@@ -23,5 +23,6 @@ int list_modules(std::ostream& out, std::ostream& err, const std::string& only, 
 int render_scene(int argc, char** argv);
 int stereo_match(int argc, char** argv);
 int calibrate(int argc, char** argv);
+int mcap_command(int argc, char** argv);  // mca mcap info|echo|recover
 
 }  // namespace mca::tool

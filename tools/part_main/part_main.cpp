@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "mca/config.h"
+#include "mca/recorder.h"
 #include "mca/registry.h"
 
 namespace po = boost::program_options;
@@ -30,6 +31,8 @@ struct RunOptions {
   long long cycles = 0;
   std::vector<std::string> sets, probes, plugins;
   std::string trace_file;
+  std::string record_file, record_compression;
+  std::vector<std::string> record_select;
   bool sim = false, realtime = false, quiet = false;
 };
 
@@ -78,6 +81,9 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     ("realtime", "ask for SCHED_FIFO priorities and mlockall (says once if not permitted)")
     ("trace", po::value(&o.trace_file), "write the probed elements of every cycle to this CSV file")
     ("probe", po::value(&o.probes)->composing(), "element to trace, e.g. axis.plant.so.position (repeatable, one loop)")
+    ("record", po::value(&o.record_file), "record every channel (or the --record-select ones) into this MCAP file (overrides the config's record.file)")
+    ("record-select", po::value(&o.record_select)->composing(), "record only topics matching this glob, e.g. '/hand/*' (repeatable)")
+    ("record-compression", po::value(&o.record_compression), "chunk compression of the recording: zstd (default), lz4 or none")
     ("quiet,q", "no summary");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&o.config));
@@ -100,8 +106,11 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
               << "wake-up latency per loop, time and faults per module.\n\n"
               << opts
               << "\nOn the real clock it prints 'mca: running' on stderr once every loop runs.\n"
+              << "Recording (--record or 'record:' in the config) writes an indexed MCAP file that Foxglove and the\n"
+              << "MCAP tools open; Ctrl-C ends it complete. Inspect it with 'mca mcap info FILE'.\n"
               << "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted, 4 a module\n"
-              << "faulted, 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP before starting.\n";
+              << "faulted, 5 the recording failed and record.required is set, 130/143/129 interrupted by\n"
+              << "SIGINT/SIGTERM/SIGHUP before starting.\n";
     return std::nullopt;
   }
   if (o.config.empty()) o.config = default_config;
@@ -110,6 +119,11 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
   if (o.cycles < 0) throw UsageError{"--cycles must be positive"};
   if (!o.probes.empty() && o.trace_file.empty()) throw UsageError{"--probe needs --trace FILE"};
   if (!o.trace_file.empty() && o.probes.empty()) throw UsageError{"--trace needs at least one --probe ELEMENT"};
+  if (o.record_file.empty() && vm.count("record")) throw UsageError{"--record needs a file name"};
+  for (const auto& s : o.record_select)
+    if (s.empty() || s[0] != '/') throw UsageError{"--record-select '" + s + "' must start with '/', like '/hand/*'"};
+  if (!o.record_compression.empty() && !mcap::parse_compression(o.record_compression))
+    throw UsageError{"--record-compression '" + o.record_compression + "': known: none, zstd, lz4"};
   if (!duration_text.empty()) {
     try {
       o.duration = parse_duration(duration_text);
@@ -143,6 +157,30 @@ std::unique_ptr<Part> load(RunOptions& o) {
     o.duration = fastest * o.cycles;
   }
   return part;
+}
+
+// Step 3a: the recording asked for by the config or the command line (the command line wins).
+std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
+  RecordConfig rc = part.record_config();
+  if (!o.record_file.empty()) {
+    rc.file = o.record_file;
+    rc.where = SourceLocation{"--record " + o.record_file, 0, 0};
+  }
+  if (!o.record_select.empty()) {
+    rc.select = o.record_select;
+    for (size_t i = 0; i < o.record_select.size(); ++i)
+      rc.where_of["select." + std::to_string(i)] = SourceLocation{"--record-select " + o.record_select[i], 0, 0};
+  }
+  if (!o.record_compression.empty()) {
+    rc.compression = o.record_compression;
+    rc.where_of["compression"] = SourceLocation{"--record-compression " + o.record_compression, 0, 0};
+  }
+  if (rc.file.empty()) {
+    if (!o.record_select.empty() || !o.record_compression.empty())
+      throw UsageError{"--record-select and --record-compression need --record FILE (or record: in the config)"};
+    return nullptr;
+  }
+  return std::make_unique<Recorder>(part, rc);
 }
 
 // Step 3: the CSV trace of the probed elements (all of one loop). Throws ConfigError/UsageError.
@@ -190,9 +228,10 @@ void say_stopping(const std::string& program, int sig) {
 }
 
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
-int run(Part& part, RunOptions& o, Trace& trace, const std::string& program) {
+int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::string& program) {
   int rc = 0;
   part.start();
+  if (recorder) recorder->start();
   if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
   if (o.sim) {
     if (o.duration == Duration(0)) o.duration = std::chrono::seconds(10);
@@ -226,13 +265,15 @@ int run(Part& part, RunOptions& o, Trace& trace, const std::string& program) {
   }
   part.stop();
   trace.drain();
+  if (recorder) recorder->stop();
   return rc;
 }
 
 // Step 5: summary, module reports, trace drops.
-void report(const Part& part, const Trace& trace) {
+void report(const Part& part, const Trace& trace, const Recorder* recorder) {
   part.print_summary(std::cout);
   report_all(part.root(), std::cout);
+  if (recorder) recorder->print_summary(std::cout);
   if (trace.obs && trace.obs->dropped())
     std::cout << "trace: " << trace.obs->dropped() << " snapshots dropped (the writer fell behind)\n";
 }
@@ -260,12 +301,14 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   block_stop_signals();
   std::optional<RunOptions> o;
   std::unique_ptr<Part> part;
+  std::unique_ptr<Recorder> recorder;  // destroyed before the part
   Trace trace;
   try {
     o = parse_options(argc, argv, program, default_config);
     if (!o) return 0;
     part = load(*o);
     attach_trace(*part, *o, trace);
+    recorder = attach_recorder(*part, *o);
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;
@@ -282,13 +325,14 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   }
   int rc = 0;
   try {
-    rc = run(*part, *o, trace, program);
+    rc = run(*part, *o, trace, recorder.get(), program);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return 1;
   }
-  if (!o->quiet) report(*part, trace);
+  if (!o->quiet) report(*part, trace, recorder.get());
   if (part->any_loop_faulted()) rc = 3;
+  if (recorder && recorder->failed() && part->record_config().required) rc = 5;
   std::string which;
   if (size_t n = faulted_modules(part->root(), which)) {
     std::cout.flush();
