@@ -46,6 +46,16 @@ std::string vector_schema(const Module& m, VectorKind k, const DataVector& v) {
   return s + "}}";
 }
 
+// The registered type name ("grasp.Controller"); "Group" for groups; "vector" for modules
+// added in code under a C++ name.
+std::string schema_type(const Module& m) {
+  if (m.is_group()) return "Group";
+  const std::string& t = m.type_name();
+  if (t.empty() || t.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.") != std::string::npos)
+    return "vector";
+  return t;
+}
+
 }  // namespace
 
 std::vector<Channel> part_channels(const Part& part) {
@@ -60,7 +70,7 @@ std::vector<Channel> part_channels(const Part& part) {
       c.topic = vector_topic(m.path(), VectorKind(k));
       c.kind = ChannelKind::kVector;
       c.message_encoding = "json";
-      c.schema_name = "mca." + (m.type_name().empty() ? std::string("Group") : m.type_name()) + "." + to_string(VectorKind(k));
+      c.schema_name = "mca." + schema_type(m) + "." + to_string(VectorKind(k));
       c.schema_encoding = "jsonschema";
       c.schema = vector_schema(m, VectorKind(k), v);
       c.loop = l ? l->name() : "";

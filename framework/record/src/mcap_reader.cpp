@@ -87,9 +87,13 @@ Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
   uint64_t hlen = hc.u64();
   if (hlen > size_ - 17) fail(8, "Header length " + std::to_string(hlen) + " runs past the end of the file");
   std::string h = read_at(17, hlen, "Header");
-  Cursor c(h, "Header record");
-  profile = c.str();
-  library = c.str();
+  try {
+    Cursor c(h, "Header record");
+    profile = c.str();
+    library = c.str();
+  } catch (const Error& e) {
+    fail(17, e.what());
+  }
   data_end_ = size_;
   // Footer and summary
   if (size_ < 17 + hlen + kFooterRecord + 8 ||

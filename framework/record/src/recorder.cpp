@@ -89,7 +89,10 @@ void Recorder::start() {
 }
 
 void Recorder::pump() {
-  if (failed_.load()) return;  // the rings fill and count what is lost
+  if (failed_.load()) {  // what can no longer be written is lost: counted as dropped
+    taps_->drain([&](const TapMessage&) { lost_.fetch_add(1, std::memory_order_relaxed); });
+    return;
+  }
   try {
     const int64_t interval = config_.chunk_interval.count();
     taps_->drain(

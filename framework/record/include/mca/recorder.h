@@ -49,7 +49,8 @@ class Recorder {
   const std::vector<Channel>& channels() const { return taps_->channels(); }
   const std::string& file() const { return config_.file; }
   uint64_t messages() const { return messages_.load(); }
-  uint64_t dropped() const { return taps_->total_dropped(); }
+  // Messages lost: not taken by the rings, failed to encode, or after a write error.
+  uint64_t dropped() const { return taps_->total_dropped() + lost_.load(); }
   bool failed() const { return failed_.load(); }
   std::string error() const;  // the first write error, or ""
   // One line: "record: FILE: N messages on C channels, K chunks, B MB, D dropped".
@@ -68,7 +69,7 @@ class Recorder {
   int64_t offset_ns_ = 0;      // added to cycle times: wall clock on the real clock
   std::thread thread_;
   std::atomic<bool> stop_{false}, started_{false}, stopped_{false}, failed_{false};
-  std::atomic<uint64_t> messages_{0};
+  std::atomic<uint64_t> messages_{0}, lost_{0};
   mutable std::mutex error_mutex_;  // error_ only; never touched by a loop
   std::string error_;
   std::string encode_error_;
