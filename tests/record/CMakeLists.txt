@@ -3,3 +3,12 @@ add_executable(record_tests test_record.cpp)
 target_link_libraries(record_tests PRIVATE mcakit::framework mcakit::record GTest::gtest_main opencv_core opencv_imgcodecs)
 mca_link_modules(record_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# From the command line: mca run --record, mca mcap, Ctrl-C and kill -9 while recording, and
+# the independent Node reader of tests/node (installed by tools/setup.sh).
+add_executable(record_cli_tests test_record_cli.cpp)
+target_link_libraries(record_cli_tests PRIVATE mcakit::record GTest::gtest_main)
+target_compile_definitions(record_cli_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
+                                                  MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(record_cli_tests mca axis_part grasp_part)
+gtest_discover_tests(record_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -39,6 +39,9 @@ Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config
     }
   }
   std::vector<Channel> chosen = select_channels(all, config_.select);
+  // A file size limit (ulimit -f) is then a write error the recorder reports, not the death
+  // of the part by SIGXFSZ.
+  signal(SIGXFSZ, SIG_IGN);
   const size_t chunk_bytes = size_t(config_.chunk_mib * 1048576.0);
   const size_t pending = size_t(config_.max_pending_mib * 1048576.0);
   const size_t ring_budget = std::max<size_t>(size_t(1) << 20, pending > 2 * chunk_bytes ? pending - 2 * chunk_bytes : 0);
