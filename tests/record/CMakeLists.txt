@@ -12,3 +12,9 @@ target_compile_definitions(record_cli_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>
                                                   MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(record_cli_tests mca axis_part grasp_part)
 gtest_discover_tests(record_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Its own binary: it replaces the global operator new to count allocations.
+add_executable(record_alloc_tests test_record_alloc.cpp)
+target_link_libraries(record_alloc_tests PRIVATE mcakit::framework mcakit::record GTest::gtest_main mca_alloc_counter opencv_core)
+mca_link_modules(record_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+gtest_discover_tests(record_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
