@@ -85,27 +85,6 @@ void image_encode(const unsigned char* raw, size_t n, const std::string& frame_i
   out += "\",\"format\":\"png\"}";
 }
 
-// Replay: the PNG of a CompressedImage message into the board's buffer (same size and type).
-std::string image_decode(const std::string& msg, BlackboardBase& b) {
-  const std::string key = "\"data\":\"";
-  size_t at = msg.find(key);
-  if (at == std::string::npos) return "no \"data\" field";
-  at += key.size();
-  size_t end = msg.find('"', at);
-  if (end == std::string::npos) return "unterminated \"data\" field";
-  std::string bytes;
-  if (!base64_decode(std::string_view(msg).substr(at, end - at), bytes)) return "\"data\" is not base64";
-  cv::Mat img = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8UC1, bytes.data()), cv::IMREAD_UNCHANGED);
-  if (img.empty()) return "\"data\" is not an image OpenCV can decode";
-  cv::Mat& dst = static_cast<Blackboard<cv::Mat>&>(b).begin_write();
-  if (img.size() != dst.size() || img.type() != dst.type())
-    return "image " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + " type " + std::to_string(img.type()) +
-           " does not match the board (" + std::to_string(dst.cols) + "x" + std::to_string(dst.rows) + " type " +
-           std::to_string(dst.type()) + ")";
-  img.copyTo(dst);
-  return "";
-}
-
 std::shared_ptr<const BoardCodec> image_codec() {
   auto c = std::make_shared<BoardCodec>();
   c->schema_name = "foxglove.CompressedImage";
@@ -114,7 +93,6 @@ std::shared_ptr<const BoardCodec> image_codec() {
   c->snapshot_size = &image_snapshot_size;
   c->snapshot = &image_snapshot;
   c->encode = &image_encode;
-  c->decode = &image_decode;
   return c;
 }
 

@@ -575,3 +575,47 @@ TEST(McapRecover, KeepsEveryCompleteChunk) {
   std::remove(out.c_str());
   std::remove(temp_path("valid_zstd.mcap").c_str());
 }
+
+// replay.Mcap reading 100 random mutations of a recording: it loads, or refuses with a
+// ConfigError; never a crash, a hang or another exception.
+TEST(ReplayModule, HundredMutatedRecordingsNeverCrash) {
+  const std::string src = temp_path("replay_src.mcap"), p = temp_path("replay_mutant.mcap"), cfg = temp_path("replay.yaml");
+  {
+    TwoLoops t;
+    RecordConfig rc;
+    rc.file = src;
+    rc.chunk_mib = 0.005;
+    Recorder rec(t.part, rc);
+    t.part.start();
+    rec.start();
+    t.part.run_for(milliseconds(200));
+    t.part.stop();
+    rec.stop();
+  }
+  std::ofstream(cfg) << "loops: {l: {period: 1ms}}\ngroups:\n  g:\n    loop: l\n    modules:\n"
+                        "      r: {type: replay.Mcap, params: {file: " << p << ", topic: /f/w1/so}}\n";
+  const std::string good = slurp(src);
+  spit(p, good);
+  {
+    auto part = load_part(cfg);
+    EXPECT_EQ(part->get("g.r").so().names(), "a, b");
+  }
+  std::mt19937 rng(99);
+  int refused = 0;
+  for (int i = 0; i < 100; ++i) {
+    std::string b = good;
+    if (i % 2) b.resize(rng() % b.size());
+    else for (int k = 0; k < 3; ++k) b[rng() % b.size()] = char(rng());
+    spit(p, b);
+    try {
+      load_part(cfg);
+    } catch (const ConfigError& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find("replay: "), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "mutation " << i << ": not a ConfigError: " << e.what();
+    }
+  }
+  EXPECT_GT(refused, 80);
+  for (const auto& f : {src, p, cfg}) std::remove(f.c_str());
+}

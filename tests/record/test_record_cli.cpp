@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <regex>
@@ -386,4 +387,89 @@ TEST(RecordCli, WriteFailureGoesOnOrStopsWhenRequired) {
   EXPECT_EQ(r.code, 5) << r.out;
   EXPECT_NE(r.out.find("record.required is set: stopping the part"), std::string::npos) << r.out;
   for (const auto& p : {f, cfg, cfg2}) std::remove(p.c_str());
+}
+
+namespace {
+// The lines of `mca mcap echo FILE TOPIC` (time, sequence, JSON).
+std::string echo_of(const std::string& file, const std::string& topic) {
+  Result r = sh(kMca + " mcap echo " + file + " " + topic);
+  EXPECT_EQ(r.code, 0) << r.out;
+  return r.out;
+}
+
+// The Table 1 block the stereo matcher prints at the end of a run.
+std::string table1(const std::string& out) {
+  size_t a = out.find("Table 1");
+  if (a == std::string::npos) return "";
+  std::istringstream in(out.substr(a));
+  std::string line, t;
+  std::getline(in, t);  // the title, then its indented rows
+  while (std::getline(in, line) && line.rfind("  ", 0) == 0) t += "\n" + line;
+  return t;
+}
+}  // namespace
+
+// The grasp part's images recorded, then replayed into the vision pipeline without the
+// synthetic head (config/stereo_grasp_replay.yaml): the same features, grasp points and
+// stereo matches, bit for bit (the JSON of every message is the same text), and Table 1.
+TEST(Replay, RecordedGraspImagesGiveTheSameGraspPointsBitForBit) {
+  const std::string rec = tmp("grasp_images.mcap"), again = tmp("replayed.mcap");
+  Result a = sh(kMca + " run config/grasp_part.yaml --sim-clock -d 1s --record " + rec +
+                " --record-select '/blackboards/*' --record-select '/vision/*' --set vision.overlay.every_n=0"
+                " --set hand.heatmap.every_n=0");
+  ASSERT_EQ(a.code, 0) << a.out;
+  Result b = sh(kMca + " run config/stereo_grasp_replay.yaml --sim-clock -d 1s --set vision.head.file=" + rec +
+                " --set vision.overlay.every_n=0 --record " + again + " --record-select '/vision/*'");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("vision.head: played 31 of 31 vector messages, 62 of 62 images"), std::string::npos) << b.out;
+  for (const char* t : {"/vision/left_features/so", "/vision/right_features/so", "/vision/planner/so", "/vision/matcher/so"}) {
+    const std::string x = echo_of(rec, t), y = echo_of(again, t);
+    EXPECT_EQ(std::count(x.begin(), x.end(), '\n'), 31) << t;
+    EXPECT_EQ(x, y) << t;
+  }
+  // the planner did plan: grasp points are there (not all zero)
+  EXPECT_NE(echo_of(rec, "/vision/planner/so").find("\"u0\":"), std::string::npos);
+  ASSERT_NE(table1(a.out), "") << a.out;
+  EXPECT_EQ(table1(a.out), table1(b.out));
+  std::remove(rec.c_str());
+  std::remove(again.c_str());
+}
+
+// A vector topic plays into the replay module's so, element by element, in the recorded cycles.
+TEST(Replay, VectorsPlayByElementNameAtTheRecordedTimes) {
+  const std::string rec = tmp("axis_src.mcap"), again = tmp("axis_again.mcap"), cfg = tmp("replay_axis.yaml");
+  ASSERT_EQ(sh(kMca + " run config/axis_part.yaml --sim-clock -d 500ms -q --record " + rec).code, 0);
+  std::ofstream(cfg) << "loops: {servo: {period: 1ms}}\ngroups:\n  g:\n    loop: servo\n    modules:\n"
+                        "      r: {type: replay.Mcap, params: {file: " << rec << ", topic: /axis/servo/plant/so}}\n";
+  Result m = sh(kMca + " modules replay.Mcap");
+  EXPECT_NE(m.out.find("replay.Mcap"), std::string::npos) << m.out;
+  Result r = sh(kMca + " run " + cfg + " --sim-clock -d 500ms -q --record " + again);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string x = echo_of(rec, "/axis/servo/plant/so"), y = echo_of(again, "/g/r/so");
+  EXPECT_EQ(std::count(x.begin(), x.end(), '\n'), 500);
+  EXPECT_EQ(x, y);
+  for (const auto& p : {rec, again, cfg}) std::remove(p.c_str());
+}
+
+// replay.Mcap on bad input: a configuration error that names the file and says what is wrong.
+TEST(Replay, BadRecordingsAreConfigurationErrors) {
+  const std::string cfg = tmp("replay_bad.yaml"), f = tmp("replay_bad.mcap"), good = tmp("replay_good.mcap");
+  ASSERT_EQ(sh(kMca + " run config/axis_part.yaml --sim-clock -d 100ms -q --record " + good).code, 0);
+  auto check = [&](const std::string& topic, const std::string& expect, const std::string& label) {
+    std::ofstream(cfg) << "loops: {servo: {period: 1ms}}\ngroups:\n  g:\n    loop: servo\n    modules:\n"
+                          "      r: {type: replay.Mcap, params: {file: " << f << ", topic: " << topic << "}}\n";
+    Result r = sh(kMca + " check " + cfg);
+    EXPECT_EQ(r.code, 1) << label << ": " << r.out;
+    EXPECT_NE(r.out.find(expect), std::string::npos) << label << ": " << r.out;
+    EXPECT_NE(r.out.find(cfg + ":6:"), std::string::npos) << label << ": " << r.out;
+  };
+  std::ofstream(f) << "";
+  check("/axis/servo/plant/so", "empty file (0 bytes)", "zero-length");
+  std::ifstream gf(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(gf)), {});
+  std::ofstream(f, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  check("/axis/servo/plant/so", "incomplete: no Footer", "truncated");
+  std::ofstream(f, std::ios::binary) << bytes;
+  check("/axis/servo/plant/si", "has no topic '/axis/servo/plant/si'; topics: ", "unknown topic");
+  for (const auto& p : {cfg, f, good}) std::remove(p.c_str());
 }

@@ -45,9 +45,6 @@ struct BoardCodec {
   // on the recording's time line). Throws std::runtime_error when it cannot encode.
   std::function<void(const unsigned char* raw, size_t n, const std::string& frame_id, uint64_t stamp_ns,
                      std::string& out)> encode;
-  // Replay: writes a message into the buffer `board` hands its writer (begin_write(); the
-  // caller commits). Returns "" or why the message does not fit the board.
-  std::function<std::string(const std::string& message, BlackboardBase& board)> decode;
 };
 
 enum class ChannelKind { kVector, kBlackboard };
