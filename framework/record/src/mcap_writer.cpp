@@ -1,6 +1,7 @@
 // The MCAP writer: records are built in memory and reach the file a chunk at a time.
 #include <fcntl.h>
 #include <lz4frame.h>
+#include <sys/uio.h>
 #include <unistd.h>
 #include <zstd.h>
 
@@ -12,19 +13,29 @@
 
 namespace mca::mcap {
 
+// Slicing by 8: eight tables, eight bytes a step (a few GB/s instead of a few hundred MB/s).
 uint32_t crc32(const void* data, size_t n, uint32_t crc) {
-  static const auto table = [] {
-    std::array<uint32_t, 256> t{};
+  static const auto t = [] {
+    std::array<std::array<uint32_t, 256>, 8> t{};
     for (uint32_t i = 0; i < 256; ++i) {
       uint32_t c = i;
       for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
+      t[0][i] = c;
     }
+    for (uint32_t i = 0; i < 256; ++i)
+      for (int s = 1; s < 8; ++s) t[size_t(s)][i] = (t[size_t(s) - 1][i] >> 8) ^ t[0][t[size_t(s) - 1][i] & 0xFF];
     return t;
   }();
   const auto* p = static_cast<const unsigned char*>(data);
   crc = ~crc;
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  while (n >= 8) {
+    const uint32_t lo = crc ^ (uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24);
+    crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^ t[3][p[4]] ^ t[2][p[5]] ^
+          t[1][p[6]] ^ t[0][p[7]];
+    p += 8;
+    n -= 8;
+  }
+  while (n--) crc = t[0][(crc ^ *p++) & 0xFF] ^ (crc >> 8);
   return ~crc;
 }
 
@@ -66,7 +77,7 @@ void compress(Compression c, int level, const std::string& in, std::string& out)
     if (LZ4F_isError(n)) throw Error(std::string("lz4 compression failed: ") + LZ4F_getErrorName(n));
     out.resize(n);
   } else {
-    out = in;
+    out.clear();  // (uncompressed chunks are written from `in` itself)
   }
 }
 
@@ -89,23 +100,34 @@ Writer::~Writer() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void Writer::write_all(const char* p, size_t n) {
-  while (n > 0) {
-    ssize_t w = ::write(fd_, p, n);
+void Writer::emit(const std::string& bytes) { emit3(bytes, {}, {}); }
+
+// Up to three pieces in one writev(2) call: a chunk's header, its records, its indexes.
+void Writer::emit3(std::string_view a, std::string_view b, std::string_view c) {
+  if (fd_ < 0) throw Error("'" + path_ + "' is closed");
+  const std::string_view parts[3] = {a, b, c};
+  const size_t total = a.size() + b.size() + c.size();
+  size_t done = 0;
+  while (done < total) {  // (a short write continues where it stopped)
+    iovec iov[3];
+    int n = 0;
+    size_t before = 0;
+    for (const auto& p : parts) {
+      if (done < before + p.size()) {
+        const size_t off = done > before ? done - before : 0;
+        iov[n++] = {const_cast<char*>(p.data() + off), p.size() - off};
+      }
+      before += p.size();
+    }
+    ssize_t w = ::writev(fd_, iov, n);
     if (w < 0) {
       if (errno == EINTR) continue;
       throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
     }
-    p += w;
-    n -= size_t(w);
+    done += size_t(w);
   }
-}
-
-void Writer::emit(const std::string& bytes) {
-  if (fd_ < 0) throw Error("'" + path_ + "' is closed");
-  write_all(bytes.data(), bytes.size());
-  data_crc_ = crc32(bytes.data(), bytes.size(), data_crc_);
-  offset_ += bytes.size();
+  for (const auto& p : parts) data_crc_ = crc32(p.data(), p.size(), data_crc_);
+  offset_ += total;
 }
 
 uint16_t Writer::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
@@ -150,12 +172,17 @@ void Writer::write(uint16_t channel, uint32_t seq, uint64_t log_time, uint64_t p
   chunk_start_ = std::min(chunk_start_, log_time);
   chunk_end_ = std::max(chunk_end_, log_time);
   chunk_index_[channel].emplace_back(log_time, chunk_.size());
-  chunk_ += char(kMessage);
-  put_u64(chunk_, 2 + 4 + 8 + 8 + n);
-  put_u16(chunk_, channel);
-  put_u32(chunk_, seq);
-  put_u64(chunk_, log_time);
-  put_u64(chunk_, publish_time);
+  unsigned char h[1 + 8 + 2 + 4 + 8 + 8];  // the record header and fields, then one append
+  auto le = [&h](size_t at, uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) h[at + size_t(i)] = (unsigned char)(v >> (8 * i));
+  };
+  h[0] = kMessage;
+  le(1, 2 + 4 + 8 + 8 + n, 8);
+  le(9, channel, 2);
+  le(11, seq, 4);
+  le(15, log_time, 8);
+  le(23, publish_time, 8);
+  chunk_.append(reinterpret_cast<const char*>(h), sizeof h);
   chunk_.append(static_cast<const char*>(data), n);
   ++chunk_messages_;
   ++stats_.message_count;
@@ -169,24 +196,26 @@ void Writer::write(uint16_t channel, uint32_t seq, uint64_t log_time, uint64_t p
 void Writer::flush_chunk() {
   if (chunk_messages_ == 0) return;
   compress(opt_.compression, opt_.zstd_level, chunk_, compressed_);
+  const std::string& body = opt_.compression == Compression::kNone ? chunk_ : compressed_;
   ChunkIndex ci;
   ci.start_time = chunk_start_;
   ci.end_time = chunk_end_;
   ci.offset = offset_;
   ci.compression = to_string(opt_.compression);
-  ci.compressed_size = compressed_.size();
+  ci.compressed_size = body.size();
   ci.uncompressed_size = chunk_.size();
-  std::string c, out;
+  std::string c, head, out;
   put_u64(c, chunk_start_);
   put_u64(c, chunk_end_);
   put_u64(c, chunk_.size());
   put_u32(c, crc32(chunk_.data(), chunk_.size()));
   put_str(c, ci.compression);
-  put_u64(c, compressed_.size());
-  c += compressed_;
-  put_record(out, kChunk, c);
-  ci.length = out.size();
-  uint64_t at = offset_ + out.size();
+  put_u64(c, body.size());
+  head += char(kChunk);
+  put_u64(head, c.size() + body.size());
+  head += c;
+  ci.length = head.size() + body.size();
+  uint64_t at = offset_ + ci.length;
   for (const auto& kv : chunk_index_) {
     std::string m;
     put_u16(m, kv.first);
@@ -200,8 +229,8 @@ void Writer::flush_chunk() {
     put_record(out, kMessageIndex, m);
     at += out.size() - before;
   }
-  ci.message_index_length = out.size() - ci.length;
-  emit(out);  // one write(2): the chunk and its indexes reach the file together
+  ci.message_index_length = out.size();
+  emit3(head, body, out);  // one writev(2): the chunk and its indexes reach the file together
   chunk_indexes_.push_back(std::move(ci));
   ++stats_.chunk_count;
   chunk_.clear();

@@ -119,7 +119,7 @@ class Writer {
 
  private:
   void emit(const std::string& bytes);  // to the file, CRC and offset updated
-  void write_all(const char* p, size_t n);
+  void emit3(std::string_view a, std::string_view b, std::string_view c);
 
   std::string path_;
   WriterOptions opt_;
