@@ -29,5 +29,6 @@ fi
 root="$(cd "$(dirname "$0")/.." && pwd)"
 if [ -f "$root/tests/node/package-lock.json" ] && [ ! -d "$root/tests/node/node_modules" ]; then
   echo "setup: npm ci in tests/node"
-  (cd "$root/tests/node" && npm ci --no-audit --no-fund --loglevel=error)
+  (cd "$root/tests/node" && npm ci --no-audit --no-fund --loglevel=error) ||
+    echo "setup: warning: npm ci in tests/node failed (no network?); the Node reader tests fail until it works"
 fi

@@ -117,6 +117,19 @@ std::vector<Channel> select_channels(const std::vector<Channel>& all, const std:
   return out;
 }
 
+void check_record_select(const std::vector<Channel>& all, const RecordConfig& config) {
+  for (size_t i = 0; i < config.select.size(); ++i) {
+    bool any = false;
+    for (const auto& c : all) any = any || topic_matches(config.select[i], c.topic);
+    if (any) continue;
+    std::string topics;
+    for (const auto& c : all) topics += (topics.empty() ? "" : ", ") + c.topic;
+    auto w = config.where_of.find("select." + std::to_string(i));
+    throw ConfigError(w != config.where_of.end() ? w->second : config.where,
+                      "record select pattern '" + config.select[i] + "' matches no channel; channels: " + topics);
+  }
+}
+
 // ---- JSON and base64 -------------------------------------------------------------------
 
 void append_json_string(std::string& out, std::string_view s) {
@@ -225,7 +238,8 @@ const std::string& compressed_image_schema() {
       R"("timestamp":{"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}},"description":"Timestamp of image"},)"
       R"("frame_id":{"type":"string","description":"Frame of reference for the image. The origin of the frame is the optical center of the camera. +x points to the right in the image, +y points down, and +z points into the plane of the image."},)"
       R"("data":{"type":"string","contentEncoding":"base64","description":"Compressed image data"},)"
-      R"("format":{"type":"string","description":"Image format\n\nSupported values: `jpeg`, `png`, `webp`, `avif`"}}})";
+      R"("format":{"type":"string","description":"Image format\n\nSupported values: `jpeg`, `png`, `webp`, `avif`"}},)"
+      R"("required":["timestamp","frame_id","data","format"]})";
   return s;
 }
 

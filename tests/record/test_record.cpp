@@ -108,6 +108,8 @@ TEST(Channels, OneTopicPerVectorWithElementNamesAndUnits) {
   json img = json::parse(ch[4].schema);
   for (const char* f : {"timestamp", "frame_id", "data", "format"}) EXPECT_TRUE(img["properties"].contains(f)) << f;
   EXPECT_EQ(img["properties"]["timestamp"]["properties"]["nsec"]["maximum"], 999999999);
+  EXPECT_EQ(img["required"], json::parse(R"(["timestamp","frame_id","data","format"])"));
+  EXPECT_EQ(img["properties"]["data"]["contentEncoding"], "base64");
   EXPECT_EQ(select_channels(ch, {"/s/*"}).size(), 2u);
   EXPECT_EQ(select_channels(ch, {"/f/w1/s?", "/blackboards/*"}).size(), 2u);
   EXPECT_TRUE(topic_matches("/*/so", "/a/b/so"));  // '*' crosses '/'
@@ -337,6 +339,29 @@ TEST(Recorder, DiskFullStopsTheRecordingNotThePart) {
   while (obs.pop(c, tp, v)) ++n;
   EXPECT_EQ(n, 600u);
   std::remove(rc.file.c_str());
+}
+
+// A file deleted while recording: the writes would go on into nothing; the recorder says so.
+TEST(Recorder, AFileDeletedWhileRecordingIsAnError) {
+  TwoLoops t;
+  RecordConfig rc;
+  rc.file = temp_path("vanishing.mcap");
+  rc.chunk_mib = 0.01;
+  ::testing::internal::CaptureStderr();
+  Recorder rec(t.part, rc);
+  t.part.start();
+  rec.start();
+  t.part.run_for(milliseconds(100));
+  EXPECT_FALSE(rec.failed());
+  ASSERT_EQ(std::remove(rc.file.c_str()), 0);
+  t.part.run_for(milliseconds(300));
+  t.part.stop();
+  rec.stop();
+  std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_TRUE(rec.failed());
+  EXPECT_NE(rec.error().find("was deleted while recording"), std::string::npos) << rec.error();
+  EXPECT_EQ(err.find("failed: "), err.rfind("failed: ")) << "said once: " << err;
+  EXPECT_EQ(t.part.loops()[0]->stats().cycles, 400u);
 }
 
 TEST(RecordConfigKey, ValidatedWithFileAndLine) {

@@ -363,6 +363,17 @@ TEST(RecordCli, UsageAndConfigErrors) {
                        "/planner/waypoints/so, /planner/waypoints/co"),
             std::string::npos)
       << r.out;
+  // mca check validates a config's record: with file and line, like the rest of the config
+  const std::string cfg = tmp("check_sel.yaml");
+  std::ofstream(cfg) << "include: " MCA_SOURCE_DIR "/config/axis_part.yaml\nrecord:\n  file: x.mcap\n  select: [/axis/*, /hand/*]\n";
+  r = sh(kMca + " check " + cfg);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(cfg + ":4:21: record select pattern '/hand/*' matches no channel"), std::string::npos) << r.out;
+  std::ofstream(cfg) << "include: " MCA_SOURCE_DIR "/config/axis_part.yaml\nrecord:\n  file: x.mcap\n  compression: gzip\n";
+  r = sh(kMca + " check " + cfg);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(cfg + ":4:16: unknown compression 'gzip'"), std::string::npos) << r.out;
+  std::remove(cfg.c_str());
   r = sh(kMca + " run config/axis_part.yaml --sim-clock -d 10ms --record /nonexistent-dir/x.mcap");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("cannot create '/nonexistent-dir/x.mcap'"), std::string::npos) << r.out;

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "mca/channels.h"
 #include "mca/config.h"
 #include "mca/part_main.h"
 #include "mca/registry.h"
@@ -63,6 +64,7 @@ static int check_or_graph(int argc, char** argv, bool graph) {
     mca::LoadOptions lo;
     lo.sets = sets;
     auto part = mca::load_part(config, lo);
+    mca::check_record_select(mca::part_channels(*part), part->record_config());
     if (graph) {
       if (output.empty()) {
         mca::tool::write_dot(*part, std::cout);

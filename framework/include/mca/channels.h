@@ -23,6 +23,7 @@
 #include "mca/blackboard.h"
 #include "mca/data_vector.h"
 #include "mca/observer.h"
+#include "mca/record_config.h"
 #include "mca/time.h"
 
 namespace mca {
@@ -76,6 +77,9 @@ std::string vector_topic(const std::string& module_path, VectorKind kind);
 bool topic_matches(const std::string& pattern, const std::string& topic);
 // The channels whose topic matches any pattern (all when `patterns` is empty).
 std::vector<Channel> select_channels(const std::vector<Channel>& all, const std::vector<std::string>& patterns);
+// Throws ConfigError at the pattern's location (RecordConfig::where_of "select.N") when a
+// pattern of `select` matches no channel of `all`, listing the topics.
+void check_record_select(const std::vector<Channel>& all, const RecordConfig& config);
 
 // JSON text helpers, shared by the encoders (no JSON library in the core).
 void append_json_string(std::string& out, std::string_view s);

@@ -1,6 +1,7 @@
 // The MCAP writer: records are built in memory and reach the file a chunk at a time.
 #include <fcntl.h>
 #include <lz4frame.h>
+#include <sys/stat.h>
 #include <sys/uio.h>
 #include <unistd.h>
 #include <zstd.h>
@@ -231,6 +232,9 @@ void Writer::flush_chunk() {
   }
   ci.message_index_length = out.size();
   emit3(head, body, out);  // one writev(2): the chunk and its indexes reach the file together
+  struct stat st;
+  if (::fstat(fd_, &st) == 0 && st.st_nlink == 0)  // writes to a deleted file succeed: say so
+    throw Error("'" + path_ + "' was deleted while recording");
   chunk_indexes_.push_back(std::move(ci));
   ++stats_.chunk_count;
   chunk_.clear();

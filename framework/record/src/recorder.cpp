@@ -27,17 +27,7 @@ Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config
     throw ConfigError(config_.where_of.count("compression") ? config_.where_of.at("compression") : config_.where,
                       unknown_message("compression", config_.compression, " for recording", "none, zstd, lz4"));
   std::vector<Channel> all = part_channels(part);
-  for (size_t i = 0; i < config_.select.size(); ++i) {
-    bool any = false;
-    for (const auto& c : all) any = any || topic_matches(config_.select[i], c.topic);
-    if (!any) {
-      std::string topics;
-      for (const auto& c : all) topics += (topics.empty() ? "" : ", ") + c.topic;
-      auto w = config_.where_of.find("select." + std::to_string(i));
-      throw ConfigError(w != config_.where_of.end() ? w->second : config_.where,
-                        "record select pattern '" + config_.select[i] + "' matches no channel; channels: " + topics);
-    }
-  }
+  check_record_select(all, config_);
   std::vector<Channel> chosen = select_channels(all, config_.select);
   // A file size limit (ulimit -f) is then a write error the recorder reports, not the death
   // of the part by SIGXFSZ.
