@@ -235,6 +235,36 @@ TEST(Recorder, ChunksCloseEveryIntervalOfLogTime) {
   std::remove(rc.file.c_str());
 }
 
+// A recorder that falls behind (here: not started while the part runs 20 s of virtual time)
+// keeps what its bounded rings hold and counts the rest per channel: in dropped() and in the
+// file's mcakit.drops Metadata record, which mca mcap info shows.
+TEST(Recorder, DropsAreCountedPerChannelInTheFile) {
+  TwoLoops t;
+  RecordConfig rc;
+  rc.file = temp_path("drops.mcap");
+  rc.max_pending_mib = 1;  // rings of 1 MiB: 16384 snapshots of each loop (3 doubles and a time)
+  Recorder rec(t.part, rc);
+  t.part.start();
+  t.part.run_for(std::chrono::seconds(20));  // 20000 fast cycles, 6667 slow ones
+  rec.start();
+  t.part.run_for(milliseconds(3));  // the first of these cycles still finds the ring full
+  t.part.stop();
+  rec.stop();
+  EXPECT_EQ(rec.dropped(), 2u * (20001u - 16384u));  // /f/w1/so and /f/w1/co; the slow loop fits
+  mcap::Reader r(rc.file);
+  std::map<std::string, std::string> drops;
+  for (const auto& m : r.metadata())
+    if (m.name == "mcakit.drops") drops = m.values;
+  EXPECT_EQ(drops["total"], std::to_string(2 * (20001 - 16384)));
+  EXPECT_EQ(drops["/f/w1/so"], std::to_string(20001 - 16384));
+  EXPECT_EQ(drops["/f/w1/co"], std::to_string(20001 - 16384));
+  EXPECT_EQ(drops.count("/s/w2/so"), 0u);
+  auto all = read_all(rc.file);
+  EXPECT_EQ(all["/f/w1/so"].size(), 16384u + 2u);
+  EXPECT_EQ(all["/s/w2/so"].size(), 6667u + 1u);
+  std::remove(rc.file.c_str());
+}
+
 // An image board: foxglove.CompressedImage with a PNG that decodes to the image, bit for bit.
 TEST(Recorder, ImagesAreCompressedImagePngsOfTheBoard) {
   TwoLoops t(true);
