@@ -1,6 +1,8 @@
 #include "mca/recorder.h"
 
 #include <signal.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -107,6 +109,9 @@ void Recorder::pump() {
 }
 
 void Recorder::thread_main() {
+  // Below the loops: with every CPU busy, a loop thread wins over the recorder (whose lag is
+  // absorbed by the rings, and at worst counted as drops). Linux: nice is per thread.
+  setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
   const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(config_.chunk_interval);
   bool was_open = false;
   while (!stop_.load()) {
