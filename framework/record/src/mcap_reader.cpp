@@ -254,8 +254,18 @@ void Reader::chunk_records(std::string_view content, uint64_t offset, std::strin
     LZ4F_dctx* ctx = nullptr;
     if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) fail(offset, "lz4: no decompression context");
     std::unique_ptr<LZ4F_dctx, size_t (*)(LZ4F_dctx*)> guard(ctx, &LZ4F_freeDecompressionContext);
+    // Before allocating: the frame's own content size (when it has one) must agree, and LZ4
+    // cannot expand more than about 255 times.
+    LZ4F_frameInfo_t info;
+    size_t in_at = records.size();
+    size_t r0 = LZ4F_getFrameInfo(ctx, &info, records.data(), &in_at);
+    if (LZ4F_isError(r0)) fail(offset, std::string("lz4 chunk: ") + LZ4F_getErrorName(r0));
+    if (info.contentSize != 0 && info.contentSize != usize)
+      fail(offset, "lz4 chunk: frame holds " + std::to_string(info.contentSize) + " bytes, the chunk says " + std::to_string(usize));
+    if (usize > uint64_t(records.size()) * 256 + 4096)
+      fail(offset, "lz4 chunk: " + std::to_string(records.size()) + " compressed bytes cannot hold " + std::to_string(usize));
     out.resize(size_t(usize));
-    size_t in_at = 0, out_at = 0;
+    size_t out_at = 0;
     for (;;) {
       size_t in_n = records.size() - in_at, out_n = out.size() - out_at;
       size_t r = LZ4F_decompress(ctx, out.data() + out_at, &out_n, records.data() + in_at, &in_n, nullptr);
