@@ -216,6 +216,41 @@ TEST_P(RoundTrip, EveryMessageInOrderWithTheObservedValues) {
 
 INSTANTIATE_TEST_SUITE_P(Compression, RoundTrip, ::testing::Values("none", "zstd", "lz4"));
 
+// On the real clock the recorder drains the rings from its own thread while the loops run
+// theirs: every cycle of both loops arrives (nothing dropped), with wall-clock log times.
+TEST(Recorder, RealClockRecordsEveryCycleFromItsOwnThread) {
+  TwoLoops t;
+  t.part.use_sim_clock(false);
+  RecordConfig rc;
+  rc.file = temp_path("realclock.mcap");
+  rc.compression = "lz4";
+  rc.chunk_interval = milliseconds(50);
+  Recorder rec(t.part, rc);
+  const uint64_t wall_before = uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                            std::chrono::system_clock::now().time_since_epoch()).count());
+  t.part.start();
+  rec.start();
+  t.part.run_for(milliseconds(300));
+  t.part.stop();
+  rec.stop();
+  EXPECT_FALSE(rec.failed()) << rec.error();
+  EXPECT_EQ(rec.dropped(), 0u);
+  const uint64_t fast = t.part.loop("fast")->stats().cycles, slow = t.part.loop("slow")->stats().cycles;
+  auto all = read_all(rc.file);
+  EXPECT_EQ(all["/f/w1/so"].size(), fast);
+  EXPECT_EQ(all["/s/w2/co"].size(), slow);
+  EXPECT_EQ(rec.messages(), 2 * fast + 2 * slow);
+  ASSERT_FALSE(all["/f/w1/so"].empty());
+  EXPECT_GE(all["/f/w1/so"].front().first.log_time + 5000000, wall_before);  // the wall clock (5 ms slack)
+  for (size_t i = 0; i < all["/f/w1/so"].size(); ++i) {
+    EXPECT_EQ(all["/f/w1/so"][i].first.sequence, i);
+    EXPECT_EQ(json::parse(all["/f/w1/so"][i].second)["b"].get<double>(), double(i) / 3.0) << i;
+  }
+  mcap::Reader r(rc.file);
+  EXPECT_GE(r.chunks.size(), 3u);  // 50 ms chunks of a 300 ms run
+  std::remove(rc.file.c_str());
+}
+
 // Chunks close by log time too: 1 s of a 1 kHz loop with a 100 ms interval is ~10 chunks.
 TEST(Recorder, ChunksCloseEveryIntervalOfLogTime) {
   TwoLoops t;
