@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -520,6 +521,25 @@ TEST(McapReader, ReadsWhatTheWriterWrote) {
     EXPECT_EQ(r.metadata()[0].values.at("k"), "v");
     std::remove(p.c_str());
   }
+}
+
+namespace {
+size_t open_descriptors() {
+  size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) n += !e.path().empty();
+  return n;
+}
+}  // namespace
+
+// A file refused in the constructor closes its descriptor (found by fuzzing: after a few
+// thousand bad files the process had none left).
+TEST(McapReader, RefusedFilesLeaveNoOpenDescriptor) {
+  const std::string p = temp_path("leak.mcap");
+  spit(p, "\x89MCAP0\r\nnot really");
+  const size_t before = open_descriptors();
+  for (int i = 0; i < 200; ++i) EXPECT_NE(read_or_error(p).find("at offset"), std::string::npos);
+  EXPECT_EQ(open_descriptors(), before);
+  std::remove(p.c_str());
 }
 
 TEST(McapReader, CrcIsZlibs) {

@@ -70,10 +70,10 @@ Metadata parse_metadata(std::string_view content) {
 }
 
 Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  fd_.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_.fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
   struct stat st;
-  if (::fstat(fd_, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
+  if (::fstat(fd_.fd, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
   size_ = uint64_t(st.st_size);
   if (size_ == 0) throw Error(path + ": empty file (0 bytes), not an MCAP file");
@@ -121,9 +121,7 @@ Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
   }
 }
 
-Reader::~Reader() {
-  if (fd_ >= 0) ::close(fd_);
-}
+Reader::~Reader() = default;
 
 void Reader::fail(uint64_t offset, const std::string& what) const {
   throw Error(path_ + ": at offset " + std::to_string(offset) + ": " + what);
@@ -136,7 +134,7 @@ std::string Reader::read_at(uint64_t offset, uint64_t n, const char* what) {
   std::string out(size_t(n), '\0');
   size_t done = 0;
   while (done < n) {
-    ssize_t r = ::pread(fd_, out.data() + done, size_t(n) - done, off_t(offset + done));
+    ssize_t r = ::pread(fd_.fd, out.data() + done, size_t(n) - done, off_t(offset + done));
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) fail(offset, std::string("cannot read ") + what + ": " + (r < 0 ? std::strerror(errno) : "file shrank"));
     done += size_t(r);

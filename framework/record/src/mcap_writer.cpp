@@ -87,8 +87,8 @@ void compress(Compression c, int level, const std::string& in, std::string& out)
 using namespace detail;
 
 Writer::Writer(const std::string& path, WriterOptions options) : path_(path), opt_(std::move(options)) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw Error("cannot create '" + path + "': " + std::strerror(errno));
+  fd_.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_.fd < 0) throw Error("cannot create '" + path + "': " + std::strerror(errno));
   std::string out(reinterpret_cast<const char*>(kMagic), 8);
   std::string h;
   put_str(h, opt_.profile);
@@ -97,15 +97,22 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
   emit(out);
 }
 
-Writer::~Writer() {
-  if (fd_ >= 0) ::close(fd_);
+Writer::~Writer() = default;
+
+detail::Fd::~Fd() { close(); }
+
+int detail::Fd::close() {
+  if (fd < 0) return 0;
+  const int rc = ::close(fd);
+  fd = -1;
+  return rc;
 }
 
 void Writer::emit(const std::string& bytes) { emit3(bytes, {}, {}); }
 
 // Up to three pieces in one writev(2) call: a chunk's header, its records, its indexes.
 void Writer::emit3(std::string_view a, std::string_view b, std::string_view c) {
-  if (fd_ < 0) throw Error("'" + path_ + "' is closed");
+  if (fd_.fd < 0) throw Error("'" + path_ + "' is closed");
   const std::string_view parts[3] = {a, b, c};
   const size_t total = a.size() + b.size() + c.size();
   size_t done = 0;
@@ -120,7 +127,7 @@ void Writer::emit3(std::string_view a, std::string_view b, std::string_view c) {
       }
       before += p.size();
     }
-    ssize_t w = ::writev(fd_, iov, n);
+    ssize_t w = ::writev(fd_.fd, iov, n);
     if (w < 0) {
       if (errno == EINTR) continue;
       throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
@@ -233,7 +240,7 @@ void Writer::flush_chunk() {
   ci.message_index_length = out.size();
   emit3(head, body, out);  // one writev(2): the chunk and its indexes reach the file together
   struct stat st;
-  if (::fstat(fd_, &st) == 0 && st.st_nlink == 0)  // writes to a deleted file succeed: say so
+  if (::fstat(fd_.fd, &st) == 0 && st.st_nlink == 0)  // writes to a deleted file succeed: say so
     throw Error("'" + path_ + "' was deleted while recording");
   chunk_indexes_.push_back(std::move(ci));
   ++stats_.chunk_count;
@@ -353,13 +360,9 @@ void Writer::finish() {
   put_u32(s, crc32(s.data(), s.size()));
   s.append(reinterpret_cast<const char*>(kMagic), 8);
   emit(s);
-  if (::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS)
+  if (::fsync(fd_.fd) != 0 && errno != EINVAL && errno != EROFS)
     throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
-  if (::close(fd_) != 0) {
-    fd_ = -1;
-    throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
-  }
-  fd_ = -1;
+  if (fd_.close() != 0) throw Error("cannot write '" + path_ + "': " + std::strerror(errno));
   finished_ = true;
 }
 

@@ -41,6 +41,18 @@ enum Op : uint8_t {
 
 using StringMap = std::map<std::string, std::string>;
 
+namespace detail {
+// An open file descriptor, closed when its owner goes, also when the owner's constructor throws.
+struct Fd {
+  int fd = -1;
+  Fd() = default;
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd();
+  int close();  // 0, or -1 with errno
+};
+}  // namespace detail
+
 struct Schema {
   uint16_t id = 0;
   std::string name, encoding, data;
@@ -123,7 +135,7 @@ class Writer {
 
   std::string path_;
   WriterOptions opt_;
-  int fd_ = -1;
+  detail::Fd fd_;
   uint64_t offset_ = 0;
   uint32_t data_crc_ = 0;
   bool finished_ = false;
@@ -184,7 +196,7 @@ class Reader {
                    bool& go_on);
 
   std::string path_;
-  int fd_ = -1;
+  detail::Fd fd_;
   uint64_t size_ = 0;
   bool has_summary_ = false;
   bool complete_ = true;
