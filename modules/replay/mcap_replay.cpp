@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <array>
 #include <ostream>
@@ -18,6 +19,7 @@
 #include "mca/channels.h"
 #include "mca/mcap.h"
 #include "mca/registry.h"
+#include "vision/image_board.h"
 
 namespace mca::replay {
 
@@ -168,6 +170,7 @@ class McapReplay : public Module {
         if (!base64_decode(j["data"].get<std::string>(), png)) throw ConfigError(where + ": \"data\" is not base64");
         cv::Mat img = cv::imdecode(cv::Mat(1, int(png.size()), CV_8UC1, png.data()), cv::IMREAD_UNCHANGED);
         if (img.empty()) throw ConfigError(where + ": \"data\" is not an image OpenCV can decode");
+        if (img.channels() == 3 && vision::image_board_is_rgb(*t.port->board())) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
         cv::Size board_size;
         int board_type = -1;
         t.port->for_each_buffer([&](cv::Mat& b) {

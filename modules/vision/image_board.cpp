@@ -9,9 +9,21 @@
 
 #include "mca/channels.h"
 #include "mca/registry.h"
+#include "vision/image_board.h"
 
 namespace mca {
 namespace {
+
+// An image board that knows whether its 3 channels are RGB (format rgb8) or BGR.
+class ImageBoard : public Blackboard<cv::Mat> {
+ public:
+  ImageBoard(std::string name, std::function<void(cv::Mat&)> prototype, bool rgb)
+      : Blackboard<cv::Mat>(std::move(name), std::move(prototype)), rgb_(rgb) {}
+  bool rgb() const { return rgb_; }
+
+ private:
+  bool rgb_;
+};
 
 constexpr size_t kMaxImageBytes = size_t(64) << 20;  // one image (each slot holds one)
 
@@ -38,12 +50,12 @@ std::unique_ptr<BlackboardBase> make_image(const std::string& name, BlackboardOp
                                          std::to_string(int(h)) + " " + f + " needs " +
                                          std::to_string((long long)(bytes) >> 20) + " MiB a slot; at most " +
                                          std::to_string(kMaxImageBytes >> 20) + " MiB");
-  return std::make_unique<Blackboard<cv::Mat>>(name, [=](cv::Mat& m) { m.create(int(h), int(w), type); m = 0; });
+  return std::make_unique<ImageBoard>(name, [=](cv::Mat& m) { m.create(int(h), int(w), type); m = 0; }, f == "rgb8");
 }
 
 // As a channel: foxglove.CompressedImage with a PNG (lossless, so that a replayed image is the
 // recorded one bit for bit). A raw snapshot is a 16-byte header (rows, cols, OpenCV type,
-// 0 as int32) and the pixels row by row; the PNG is made off the loop.
+// 1 for RGB order else 0, as int32) and the pixels row by row; the PNG is made off the loop.
 constexpr size_t kRawHeader = 16;
 
 size_t image_snapshot_size(const BlackboardBase& b) {
@@ -59,7 +71,7 @@ size_t image_snapshot(const BlackboardBase& b, unsigned char* out, size_t cap) {
   const cv::Mat& m = *r;
   const size_t row = m.cols * m.elemSize(), n = kRawHeader + row * size_t(m.rows);
   if (m.dims != 2 || n > cap) return 0;
-  const int32_t hdr[4] = {m.rows, m.cols, m.type(), 0};
+  const int32_t hdr[4] = {m.rows, m.cols, m.type(), vision::image_board_is_rgb(b) ? 1 : 0};
   std::memcpy(out, hdr, kRawHeader);
   for (int y = 0; y < m.rows; ++y) std::memcpy(out + kRawHeader + row * size_t(y), m.ptr(y), row);
   return n;
@@ -71,8 +83,10 @@ void image_encode(const unsigned char* raw, size_t n, const std::string& frame_i
   std::memcpy(hdr, raw, kRawHeader);
   cv::Mat m(hdr[0], hdr[1], hdr[2], const_cast<unsigned char*>(raw + kRawHeader));
   if (m.type() == CV_32FC1) throw std::runtime_error("float32 images have no PNG form");
-  std::vector<unsigned char> png;  // (3 channels are taken as BGR, OpenCV's order)
-  if (!cv::imencode(".png", m, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+  cv::Mat bgr = m;  // PNG encoding takes OpenCV's BGR order
+  if (hdr[3] == 1 && m.channels() == 3) cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", bgr, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
     throw std::runtime_error("PNG encoding failed");
   out += "{\"timestamp\":{\"sec\":";
   out += std::to_string(stamp / 1000000000ULL);
@@ -100,4 +114,10 @@ const detail::BlackboardRegistrar image_reg(BlackboardType{
     "image", "cv::Mat image; options: width, height (pixels), format (gray8, bgr8, rgb8, gray16, float32)",
     std::type_index(typeid(cv::Mat)), &make_image, image_codec()});
 }  // namespace
+
+bool vision::image_board_is_rgb(const BlackboardBase& board) {
+  const auto* b = dynamic_cast<const ImageBoard*>(&board);
+  return b && b->rgb();
+}
+
 }  // namespace mca

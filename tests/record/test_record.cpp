@@ -54,16 +54,16 @@ std::string temp_path(const std::string& name) {
   return ::testing::TempDir() + "mca_record_" + std::to_string(getpid()) + "_" + name;
 }
 
-std::unique_ptr<BlackboardBase> image_board(const std::string& name, int w, int h) {
+std::unique_ptr<BlackboardBase> image_board(const std::string& name, int w, int h, const std::string& format = "bgr8") {
   BlackboardOptions o;
-  o.values = {{"type", "image"}, {"width", std::to_string(w)}, {"height", std::to_string(h)}};
+  o.values = {{"type", "image"}, {"width", std::to_string(w)}, {"height", std::to_string(h)}, {"format", format}};
   return Registry::instance().find_blackboard("image")->make(name, o);
 }
 
 // fast (1 ms): w1 (Wave); slow (3 ms): w2 (Wave) and a camera writing a 32x24 image.
 struct TwoLoops {
   Part part{"rec"};
-  TwoLoops(bool camera = false) {
+  explicit TwoLoops(bool camera = false, const std::string& format = "bgr8") {
     part.add_loop("fast", LoopConfig{milliseconds(1)});
     part.add_loop("slow", LoopConfig{milliseconds(3)});
     part.add_group("f", "fast").add<Wave>("w1");
@@ -71,7 +71,7 @@ struct TwoLoops {
     s.add<Wave>("w2");
     if (camera) {
       s.add<Camera>("cam");
-      part.add_blackboard(image_board("img", 32, 24));
+      part.add_blackboard(image_board("img", 32, 24, format));
     }
     part.build();
     part.use_sim_clock(true);
@@ -332,6 +332,48 @@ TEST(Recorder, ImagesAreCompressedImagePngsOfTheBoard) {
   ASSERT_EQ(got.type(), expected.type());
   EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0.0);
   std::remove(rc.file.c_str());
+}
+
+// An rgb8 board is recorded as a PNG in the right colours (PNG encoders take BGR), and
+// replay.Mcap turns it back into RGB: the board gets the recorded pixels.
+TEST(Recorder, RgbImagesKeepTheirColoursThroughRecordingAndReplay) {
+  const std::string file = temp_path("rgb.mcap"), cfg = temp_path("rgb.yaml");
+  cv::Mat first;
+  {
+    TwoLoops t(true, "rgb8");
+    RecordConfig rc;
+    rc.file = file;
+    rc.select = {"/blackboards/img"};
+    Recorder rec(t.part, rc);
+    t.part.start();
+    rec.start();
+    t.part.run_for(milliseconds(3));  // one camera frame
+    first = t.part.blackboard_as<cv::Mat>("img").read()->clone();
+    t.part.stop();
+    rec.stop();
+  }
+  auto all = read_all(file);
+  ASSERT_EQ(all["/blackboards/img"].size(), 1u);
+  std::string png;
+  ASSERT_TRUE(base64_decode(json::parse(all["/blackboards/img"][0].second)["data"].get<std::string>(), png));
+  cv::Mat bgr = cv::imdecode(cv::Mat(1, int(png.size()), CV_8UC1, png.data()), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(bgr.type(), CV_8UC3);
+  EXPECT_EQ(bgr.at<cv::Vec3b>(5, 7)[2], first.at<cv::Vec3b>(5, 7)[0]);  // R is R
+  EXPECT_EQ(bgr.at<cv::Vec3b>(5, 7)[0], first.at<cv::Vec3b>(5, 7)[2]);
+  std::ofstream(cfg) << "loops: {l: {period: 3ms}}\nblackboards: {img: {type: image, width: 32, height: 24, format: rgb8}}\n"
+                        "groups:\n  g:\n    loop: l\n    modules:\n"
+                        "      r: {type: replay.Mcap, params: {file: " << file << "}, blackboards: {image0: img}}\n";
+  auto part = load_part(cfg);
+  part->use_sim_clock(true);
+  part->start();
+  part->run_for(milliseconds(3));
+  auto got = part->blackboard_as<cv::Mat>("img").read();
+  ASSERT_TRUE(got.valid());
+  EXPECT_EQ(cv::norm(*got, first, cv::NORM_INF), 0.0);
+  got.release();
+  part->stop();
+  std::remove(file.c_str());
+  std::remove(cfg.c_str());
 }
 
 TEST(Recorder, ASelectPatternThatMatchesNothingNamesItAndTheTopics) {
