@@ -278,8 +278,6 @@ class Controller : public Module {
     started_ = false;
     sensor_losses_ = 0;
     resume_ = State::kWaitPlan;
-    target_ = {};
-    grasp_frame_ = 0;
   }
   void sense() override {
     state_out.set(double(int(state_)));
@@ -309,9 +307,6 @@ class Controller : public Module {
         opening_ = max_opening_mm();
         if (plan_ok() >= 2 && width_mm > 1) {
           opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
-          for (size_t f = 0; f < 2; ++f)  // the grasp runs on this plan (the matcher keeps it latched)
-            target_[f] = {plan_points[f].X(), plan_points[f].Y(), plan_points[f].Z()};
-          grasp_frame_ = plan_frame();
           go(State::kApproach);
         }
         break;
@@ -376,14 +371,16 @@ class Controller : public Module {
     pos_u_cmd.set(pos_u_);
     pos_v_cmd.set(pos_v_);
     measure_cmd.set(measure_);
+    // from the cycle a grasp starts, the matcher keeps the plan latched (CO hold): its points
+    // on SI are the grasp's plan, sent to the fingers as they are
     const bool waiting = state_ == State::kWaitPlan;
     hold_cmd.set(waiting ? 0.0 : 1.0);
     for (size_t f = 0; f < 2; ++f) {
-      target_cmd[f].X.set(waiting ? 0.0 : target_[f][0]);
-      target_cmd[f].Y.set(waiting ? 0.0 : target_[f][1]);
-      target_cmd[f].Z.set(waiting ? 0.0 : target_[f][2]);
+      target_cmd[f].X.set(waiting ? 0.0 : plan_points[f].X());
+      target_cmd[f].Y.set(waiting ? 0.0 : plan_points[f].Y());
+      target_cmd[f].Z.set(waiting ? 0.0 : plan_points[f].Z());
     }
-    grasp_frame.set(waiting ? 0.0 : grasp_frame_);
+    grasp_frame.set(waiting ? 0.0 : plan_frame());
     grasp_error.set(error_);
     corrections.set(corrections_);
     remeasures.set(remeasures_);
@@ -416,8 +413,6 @@ class Controller : public Module {
   double opening_ = 0, pos_u_ = 0, pos_v_ = 0, target_u_ = 0, target_v_ = 0, measure_ = 0, error_ = -1;
   int corrections_ = 0, remeasures_ = 0, sensor_losses_ = 0;
   State resume_ = State::kWaitPlan;  // where sensor_lost goes back to
-  std::array<std::array<double, 3>, 2> target_{};  // the latched plan's grasp points
-  double grasp_frame_ = 0;
   TimePoint since_{0}, t0_{0};
   bool started_ = false;
   std::vector<TracePoint> trace_;

@@ -19,25 +19,13 @@
 #include <thread>
 
 #include "mca/mcap.h"
+#include "tools/cli_support.h"
 
 namespace {
 
-struct Result {
-  int code;  // exit code; -1 when killed by a signal
-  std::string out;
-};
-
+using mca::test::Result;
 // Runs `cmd` through the shell in the source folder; stdout and stderr together.
-Result sh(const std::string& cmd) {
-  std::string full = "cd " + std::string(MCA_SOURCE_DIR) + " && " + cmd + " 2>&1";
-  FILE* p = popen(full.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Result sh(const std::string& cmd) { return mca::test::run(cmd); }
 
 std::string tmp(const std::string& name) {
   return ::testing::TempDir() + "mca_reccli_" + std::to_string(getpid()) + "_" + name;
@@ -225,7 +213,8 @@ TEST(RecordCli, CtrlCEndsWithACompleteIndexedFile) {
   // some data first: the first chunk (1 s) reached the file
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (complete_chunks(f) < 1 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polls the file's condition, with a deadline
+  ASSERT_GE(complete_chunks(f), 1u) << "no chunk reached the file within 30 s";
   kill(c.pid, SIGINT);
   c.finish();
   ASSERT_TRUE(WIFEXITED(c.status)) << c.err;
@@ -261,7 +250,7 @@ TEST(RecordCli, KillNineThenRecover) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   size_t chunks = 0;
   while ((chunks = complete_chunks(f)) < 5 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polls the file's condition, with a deadline
   ASSERT_GE(chunks, 5u);
   kill(c.pid, SIGKILL);
   c.finish();
