@@ -248,7 +248,7 @@ const std::string& compressed_image_schema() {
 // One ring per loop: every cycle the values of all tapped vectors of that loop.
 struct ChannelTaps::LoopTap : Tap {
   struct Span {
-    const double* src;
+    const DataVector* src;  // its data() is read at capture time (values move into the arena at build)
     size_t n, offset, channel;
   };
   std::vector<Span> spans;
@@ -267,7 +267,7 @@ struct ChannelTaps::LoopTap : Tap {
     }
     size_t slot = h % capacity;
     double* out = values.data() + slot * stride;
-    for (const Span& s : spans) std::memcpy(out + s.offset, s.src, s.n * sizeof(double));
+    for (const Span& s : spans) std::memcpy(out + s.offset, s.src->data(), s.n * sizeof(double));
     times[slot] = ctx.now;
     head.store(h + 1, std::memory_order_release);
   }
@@ -326,7 +326,7 @@ ChannelTaps::ChannelTaps(Part& part, std::vector<Channel> channels, size_t budge
     auto tap = std::make_unique<LoopTap>();
     for (size_t i : kv.second) {
       const DataVector& v = channels_[i].module->vec(channels_[i].vector);
-      tap->spans.push_back({v.data(), v.size(), tap->stride, i});
+      tap->spans.push_back({&v, v.size(), tap->stride, i});
       tap->stride += v.size();
     }
     // this loop's share of the budget, in proportion to its values per cycle

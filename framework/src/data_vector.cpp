@@ -31,23 +31,41 @@ void index_out_of_range(size_t i, size_t size, const char* what) {
 }
 }  // namespace detail
 
+DataVector::Meta& DataVector::meta() {
+  if (!meta_) meta_ = std::make_unique<Meta>();
+  return *meta_;
+}
+
+const std::vector<ElementSpec>& DataVector::elements() const {
+  static const std::vector<ElementSpec> none;
+  return meta_ ? meta_->specs : none;
+}
+
+const std::vector<BlockSpec>& DataVector::blocks() const {
+  static const std::vector<BlockSpec> none;
+  return meta_ ? meta_->blocks : none;
+}
+
 void DataVector::declare(std::vector<ElementSpec> elements) {
   if (frozen_) throw std::logic_error("DataVector::declare after configuration");
-  specs_.clear();
-  values_.clear();
-  blocks_.clear();
+  Meta& m = meta();
+  m.specs.clear();
+  m.own.clear();
+  m.blocks.clear();
   // Checked with a set (a long interface list is not a quadratic scan), then appended.
   std::unordered_set<std::string_view> seen;
   for (const auto& e : elements) {
     if (e.name.empty()) throw std::invalid_argument("data vector element without a name");
     if (!seen.insert(e.name).second) throw std::invalid_argument("element '" + e.name + "' is declared twice");
   }
-  specs_.reserve(elements.size());
-  values_.reserve(elements.size());
+  m.specs.reserve(elements.size());
+  m.own.reserve(elements.size());
   for (auto& e : elements) {
-    values_.push_back(e.default_value);
-    specs_.push_back(std::move(e));
+    m.own.push_back(e.default_value);
+    m.specs.push_back(std::move(e));
   }
+  data_ = m.own.data();
+  size_ = uint32_t(m.own.size());
 }
 
 size_t DataVector::add(ElementSpec element) {
@@ -55,28 +73,40 @@ size_t DataVector::add(ElementSpec element) {
   if (element.name.empty()) throw std::invalid_argument("data vector element without a name");
   if (find(element.name))
     throw std::invalid_argument("element '" + element.name + "' is declared twice");
-  values_.push_back(element.default_value);
-  specs_.push_back(std::move(element));
-  return specs_.size() - 1;
+  Meta& m = meta();
+  m.own.push_back(element.default_value);
+  m.specs.push_back(std::move(element));
+  data_ = m.own.data();
+  size_ = uint32_t(m.own.size());
+  return m.specs.size() - 1;
 }
 
 size_t DataVector::add_block(const std::string& name, std::vector<ElementSpec> elements) {
-  const size_t first = values_.size(), n = elements.size();
+  const size_t first = size_, n = elements.size();
   for (auto& e : elements) add(std::move(e));
-  if (!name.empty() && n > 1) blocks_.push_back(BlockSpec{name, first, n});
+  if (!name.empty() && n > 1) meta().blocks.push_back(BlockSpec{name, first, n});
   return first;
 }
 
+void DataVector::relocate(double* dst) {
+  if (!frozen_) throw std::logic_error("DataVector::relocate before the layout is frozen");
+  for (size_t i = 0; i < size_; ++i) dst[i] = data_[i];
+  data_ = dst;
+  if (meta_) std::vector<double>().swap(meta_->own);
+}
+
 std::optional<size_t> DataVector::find(std::string_view name) const {
-  for (size_t i = 0; i < specs_.size(); ++i)
-    if (specs_[i].name == name) return i;
+  if (!meta_) return std::nullopt;
+  const auto& specs = meta_->specs;
+  for (size_t i = 0; i < specs.size(); ++i)
+    if (specs[i].name == name) return i;
   return std::nullopt;
 }
 
 std::string DataVector::names() const {
-  if (specs_.empty()) return "(none: the vector is empty)";
+  if (size_ == 0) return "(none: the vector is empty)";
   std::string s;
-  for (const auto& e : specs_) {
+  for (const auto& e : meta_->specs) {
     if (!s.empty()) s += ", ";
     s += e.name;
   }
@@ -84,7 +114,7 @@ std::string DataVector::names() const {
 }
 
 void DataVector::reset_to_defaults() {
-  for (size_t i = 0; i < specs_.size(); ++i) values_[i] = specs_[i].default_value;
+  for (size_t i = 0; i < size_; ++i) data_[i] = meta_->specs[i].default_value;
   changed_ = true;
 }
 

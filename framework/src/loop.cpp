@@ -9,6 +9,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -28,6 +29,183 @@ Loop::~Loop() {
   join();
 }
 
+// ---- the compiled schedule ----------------------------------------------------------------
+
+namespace {
+const Group& plain_group() {
+  static const Group g;
+  return g;
+}
+// A group whose phase is Group's own (run the children in order) is unfolded into the
+// schedule; a Group subclass with a hook of its own stays one opaque step.
+bool unfoldable(const Module* m, bool sense) { return m->is_group() && m->same_hook_as(plain_group(), sense); }
+}  // namespace
+
+void Loop::place(Module* m, bool sense, size_t& at, bool count_only) {
+  const VectorKind kinds[2] = {sense ? VectorKind::kSI : VectorKind::kCI, sense ? VectorKind::kSO : VectorKind::kCO};
+  for (VectorKind k : kinds) {
+    DataVector& v = m->vec(k);
+    if (v.empty() || v.relocated()) continue;
+    if (!count_only) v.relocate(arena_[0].v + at);
+    at += v.size();
+  }
+  if (!m->is_group()) return;
+  const Group* g = static_cast<const Group*>(m);
+  for (Module* c : sense ? g->sense_order() : g->control_order()) place(c, sense, at, count_only);
+}
+
+void Loop::unfold(Module* m, bool sense, std::vector<Step>& steps) {
+  const VectorKind in = sense ? VectorKind::kSI : VectorKind::kCI;
+  const VectorKind out = sense ? VectorKind::kSO : VectorKind::kCO;
+  auto add_copies = [&](VectorKind from) {
+    for (EdgeCopy* e : m->attached_edges(from)) {
+      Copy c{};
+      c.src_changed = e->source()->changed_flag();
+      c.dst_changed = e->target()->changed_flag();
+      c.n = uint32_t(e->size());
+      if (e->cross_loop()) {
+        c.edge = e;
+      } else if (e->contiguous()) {
+        c.contiguous = true;
+        c.src = e->source()->data() + e->source_offset();
+        c.dst = e->target()->mutable_data() + e->target_offset();
+      } else {
+        c.src = e->source()->data();
+        c.dst = e->target()->mutable_data();
+        c.src_idx = e->source_index();
+        c.dst_idx = e->target_index();
+      }
+      copies_.push_back(c);
+    }
+    return uint32_t(copies_.size());
+  };
+  Step st{m, uint32_t(copies_.size()), 0, 0, kHook};
+  if (unfoldable(m, sense)) {
+    st.kind = kEnter;
+    st.post = st.end = add_copies(in);
+    steps.push_back(st);
+    const Group* g = static_cast<const Group*>(m);
+    for (Module* c : sense ? g->sense_run() : g->control_run()) unfold(c, sense, steps);
+    Step ex{m, uint32_t(copies_.size()), uint32_t(copies_.size()), 0, kExit};
+    ex.end = add_copies(out);
+    steps.push_back(ex);
+    return;
+  }
+  st.post = add_copies(in);
+  st.end = add_copies(out);
+  const bool hook = m->is_group() || (m->hooks_ & (sense ? 1u : 2u));
+  st.kind = hook ? kHook : kEdges;
+  steps.push_back(st);
+}
+
+void Loop::compile(std::vector<Group*> sense_order, std::vector<Group*> control_order) {
+  sense_groups_ = std::move(sense_order);
+  control_groups_ = std::move(control_order);
+  // 1. the arena: every vector of the loop's groups, sense vectors in sense order, then the
+  //    control vectors in control order (groups without work in a phase included).
+  std::vector<Group*> all = sense_groups_;
+  for (Group* g : control_groups_)
+    if (std::find(all.begin(), all.end(), g) == all.end()) all.push_back(g);
+  size_t n = 0;
+  for (Group* g : all) place(g, true, n, true);
+  for (Group* g : all) place(g, false, n, true);
+  arena_doubles_ = n;
+  arena_.reset(new ArenaLine[(n + 7) / 8 + 1]);
+  n = 0;
+  for (Group* g : all) place(g, true, n, false);
+  for (Group* g : all) place(g, false, n, false);
+  // 2. the steps and their copies, with the values' final addresses
+  sense_steps_.clear();
+  control_steps_.clear();
+  copies_.clear();
+  for (Group* g : sense_groups_) unfold(g, true, sense_steps_);
+  for (Group* g : control_groups_) unfold(g, false, control_steps_);
+}
+
+Loop::ScheduleInfo Loop::schedule_info() const {
+  return ScheduleInfo{sense_steps_.size(), control_steps_.size(), copies_.size(), arena_doubles_};
+}
+
+namespace {
+// Small contiguous copies in 4-double chunks (two 16-byte moves each), no call.
+inline void copy_doubles(double* d, const double* s, uint32_t n) {
+  if (n > 32) {
+    std::memcpy(d, s, size_t(n) * sizeof(double));
+    return;
+  }
+  for (; n >= 4; n -= 4, d += 4, s += 4) std::memcpy(d, s, 4 * sizeof(double));
+  for (; n; --n) *d++ = *s++;
+}
+}  // namespace
+
+template <bool kSense, bool kTimed>
+void Loop::run_steps(const std::vector<Step>& steps) {
+  constexpr int kIn = kSense ? int(VectorKind::kSI) : int(VectorKind::kCI);
+  constexpr int kOut = kSense ? int(VectorKind::kSO) : int(VectorKind::kCO);
+  const Copy* copies = copies_.data();
+  auto run_copies = [copies](uint32_t b, uint32_t e) {
+    for (; b != e; ++b) {
+      const Copy& c = copies[b];
+      if (!*c.src_changed) continue;
+      if (c.edge) {
+        c.edge->run();  // cross-loop: into its mailbox
+        continue;
+      }
+      if (c.contiguous) {
+        copy_doubles(c.dst, c.src, c.n);
+      } else {
+        for (uint32_t k = 0; k < c.n; ++k) c.dst[c.dst_idx[k]] = c.src[c.src_idx[k]];
+      }
+      *c.dst_changed = true;
+    }
+  };
+  for (const Step& st : steps) {
+    Module* m = st.module;
+    DataVector& in = m->vec_[kIn];
+    switch (st.kind) {
+      case kEnter:
+        (kSense ? m->si_changed_ : m->ci_changed_) = in.changed();
+        run_copies(st.pre, st.post);
+        break;
+      case kExit:
+        in.clear_changed();
+        run_copies(st.post, st.end);
+        m->vec_[kOut].clear_changed();
+        break;
+      case kEdges:
+        (kSense ? m->si_changed_ : m->ci_changed_) = in.changed();
+        run_copies(st.pre, st.post);
+        in.clear_changed();
+        run_copies(st.post, st.end);
+        m->vec_[kOut].clear_changed();
+        break;
+      case kHook: {
+        (kSense ? m->si_changed_ : m->ci_changed_) = in.changed();
+        run_copies(st.pre, st.post);
+        bool ok = true;
+        try {
+          if constexpr (kSense) m->sense();
+          else m->control();
+        } catch (...) {
+          m->record_current_fault(kSense);  // zero cost unless thrown
+          ok = false;
+        }
+        if constexpr (kTimed) {
+          if (!m->is_group()) {  // (an opaque group's children time themselves)
+            const uint64_t t = hook_ticks();  // one clock read: the start was the previous hook's end
+            (kSense ? m->stats_.sense : m->stats_.control).add(int64_t(t - ctx_.mark));
+            ctx_.mark = t;
+          }
+        }
+        in.clear_changed();
+        if (ok) run_copies(st.post, st.end);
+        m->vec_[kOut].clear_changed();
+        break;
+      }
+    }
+  }
+}
+
 void Loop::run_cycle(TimePoint t) {
   ctx_.now = t;
   ctx_.cycle = stats_.cycles;
@@ -35,9 +213,14 @@ void Loop::run_cycle(TimePoint t) {
                     (config_.timing == HookTiming::kSampled && (stats_.cycles & 15u) == 0);
   stats_.commands += commands_.drain();
   for (EdgeCopy* e : incoming_) e->receive();
-  if (ctx_.time_hooks) ctx_.mark = monotonic_now();
-  for (Group* g : sense_groups_) g->run_sense();
-  for (Group* g : control_groups_) g->run_control();
+  if (ctx_.time_hooks) {
+    ctx_.mark = hook_ticks();
+    run_steps<true, true>(sense_steps_);
+    run_steps<false, true>(control_steps_);
+  } else {
+    run_steps<true, false>(sense_steps_);
+    run_steps<false, false>(control_steps_);
+  }
   for (Tap* o : observers_) o->capture(ctx_);
   ++stats_.cycles;
 }

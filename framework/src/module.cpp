@@ -162,6 +162,13 @@ bool Module::implements(bool sense_hook) const {
   return vtable_entry(this, at) != vtable_entry(&plain, at);
 }
 
+bool Module::same_hook_as(const Module& other, bool sense_hook) const {
+  static const std::ptrdiff_t sense_at = vtable_offset(&Module::sense), control_at = vtable_offset(&Module::control);
+  const std::ptrdiff_t at = sense_hook ? sense_at : control_at;
+  if (at < 0) return false;
+  return vtable_entry(this, at) == vtable_entry(&other, at);
+}
+
 unsigned Module::plan_phases() {
   const bool s = implements(true), c = implements(false);
   hooks_ = static_cast<unsigned char>((s ? 1u : 0u) | (c ? 2u : 0u));
@@ -176,12 +183,9 @@ bool Module::invoke_timed(bool sense_phase) {
   if (is_group()) return invoke_guarded(sense_phase);  // a group's time is its children's
   bool ok = invoke_guarded(sense_phase);
   HookStats& hs = sense_phase ? stats_.sense : stats_.control;
-  const TimePoint end = monotonic_now();  // one clock read: the start was the previous hook's end
-  int64_t ns = (end - ctx_->mark).count();
+  const uint64_t end = hook_ticks();  // one clock read: the start was the previous hook's end
+  hs.add(int64_t(end - ctx_->mark));
   ctx_->mark = end;
-  ++hs.timed;
-  hs.total_ns += ns;
-  if (ns > hs.max_ns) hs.max_ns = ns;
   return ok;
 }
 

@@ -22,7 +22,7 @@ void Observer::capture(const CycleContext& ctx) {
   }
   size_t slot = head % capacity_;
   double* out = &values_[slot * probes_.size()];
-  for (size_t i = 0; i < probes_.size(); ++i) out[i] = *probes_[i].value;
+  for (size_t i = 0; i < probes_.size(); ++i) out[i] = probes_[i].vector->data()[probes_[i].index];
   cycles_[slot] = ctx.cycle;
   times_[slot] = ctx.now;
   head_.store(head + 1, std::memory_order_release);

@@ -144,7 +144,7 @@ void Part::build() {
       if (group_loop_[g->name()] == l->name() && (g->phases() & 1u)) so.push_back(static_cast<Group*>(g));
     for (Module* g : root_.control_order())
       if (group_loop_[g->name()] == l->name() && (g->phases() & 2u)) co.push_back(static_cast<Group*>(g));
-    l->set_groups(std::move(so), std::move(co));
+    l->compile(std::move(so), std::move(co));
   }
   built_ = true;
 }

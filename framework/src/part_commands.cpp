@@ -85,7 +85,11 @@ Observer& Part::observe(const std::string& loop_name, const std::vector<std::str
     if (loop_of(m) != l)
       throw ConfigError("element '" + e + "' belongs to loop '" + (loop_of(m) ? loop_of(m)->name() : "?") +
                         "', not '" + loop_name + "'");
-    probes.push_back(Probe{e, element(e)});
+    const DataVector& v = m.vec(ep.kind);
+    auto idx = detail::select_elements(v, ep, m.path() + "." + to_string(ep.kind), {});
+    if (!ep.has_selection || idx.size() != 1)
+      throw ConfigError("'" + e + "' must name exactly one element, like 'group.module.so.position'");
+    probes.push_back(Probe{e, &v, idx[0]});
   }
   auto obs = std::make_unique<Observer>(std::move(probes), capacity);
   Observer& o = *obs;

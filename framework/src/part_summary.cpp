@@ -44,8 +44,8 @@ void Part::print_summary(std::ostream& out) const {
       return;
     }
     const ModuleStats& s = m.stats();
-    auto mean = [](const HookStats& h) { return h.timed ? us(h.total_ns / int64_t(h.timed)) + "us" : std::string("-"); };
-    auto mx = [](const HookStats& h) { return h.timed ? us(h.max_ns) + "us" : std::string("-"); };
+    auto mean = [](const HookStats& h) { return h.timed ? us(h.total_ns() / int64_t(h.timed)) + "us" : std::string("-"); };
+    auto mx = [](const HookStats& h) { return h.timed ? us(h.max_ns()) + "us" : std::string("-"); };
     out << std::left << std::setw(34) << m.path() << std::setw(22) << m.type_name() << std::right << std::setw(13)
         << mean(s.sense) << std::setw(12) << mx(s.sense) << std::setw(13) << mean(s.control) << std::setw(12)
         << mx(s.control) << std::setw(8) << s.faults << "\n";

@@ -7,9 +7,76 @@
 #include <cstdlib>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
+#endif
 
 namespace mca {
+
+namespace {
+bool invariant_tsc() {
+#if defined(__x86_64__) || defined(__i386__)
+  if (std::getenv("MCA_HOOK_CLOCK") && std::string(std::getenv("MCA_HOOK_CLOCK")) == "monotonic") return false;
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (__get_cpuid_max(0x80000000u, nullptr) < 0x80000007u) return false;
+  __cpuid(0x80000007u, a, b, c, d);
+  return (d & (1u << 8)) != 0;
+#else
+  return false;
+#endif
+}
+
+// The calibration: a pair (ticks, CLOCK_MONOTONIC) taken when the library loads, and the rate
+// measured against it when ticks are first converted; refined until the span is 1 s.
+struct TickCalibration {
+  std::mutex mutex;
+  uint64_t tick0 = 0;
+  int64_t ns0 = 0;
+  double ns_per_tick = 0;  // 0: not measured yet
+  bool final = false;
+};
+TickCalibration& calibration() {
+  static TickCalibration c;
+  return c;
+}
+}  // namespace
+
+namespace detail {
+const bool g_hook_clock_tsc = invariant_tsc();
+}
+
+namespace {
+// Takes the first pair at load time (after g_hook_clock_tsc, defined above in this file).
+const bool g_calibration_started = [] {
+  TickCalibration& c = calibration();
+  c.ns0 = monotonic_now().count();
+  c.tick0 = hook_ticks();
+  return true;
+}();
+}  // namespace
+
+const char* hook_clock_name() { return detail::g_hook_clock_tsc ? "tsc" : "CLOCK_MONOTONIC"; }
+
+int64_t hook_ticks_to_ns(int64_t ticks) {
+  if (!detail::g_hook_clock_tsc) return ticks;
+  TickCalibration& c = calibration();
+  std::lock_guard<std::mutex> lock(c.mutex);
+  if (!c.final) {
+    (void)g_calibration_started;
+    int64_t ns = monotonic_now().count();
+    if (ns - c.ns0 < 20000000) {  // too short a span for a good rate: wait for 20 ms
+      std::this_thread::sleep_for(std::chrono::nanoseconds(20000000 - (ns - c.ns0)));
+      ns = monotonic_now().count();
+    }
+    const uint64_t t = hook_ticks();
+    if (t > c.tick0) c.ns_per_tick = double(ns - c.ns0) / double(t - c.tick0);
+    c.final = ns - c.ns0 >= 1000000000;
+  }
+  return int64_t(double(ticks) * c.ns_per_tick + 0.5);
+}
 
 TimePoint monotonic_now() {
   timespec ts;

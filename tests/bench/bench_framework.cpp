@@ -19,7 +19,8 @@ namespace {
 
 constexpr size_t kWidth = 8;
 
-// The framework's pass-through module: SI -> SO in sense(), CI -> CO in control().
+// The framework's pass-through module: SI -> SO in sense() with the bulk write (the way a
+// module that writes a whole vector writes it). Pass8Set does the same with 8 set() calls.
 class Pass8 : public Module {
  public:
   Pass8() {
@@ -28,6 +29,10 @@ class Pass8 : public Module {
     declare(VectorKind::kSI, e);
     declare(VectorKind::kSO, e);
   }
+  void sense() override { so().write(si().data(), kWidth); }
+};
+class Pass8Set : public Pass8 {
+ public:
   void sense() override {
     for (size_t i = 0; i < kWidth; ++i) so().set(i, si()[i]);
   }
@@ -41,10 +46,13 @@ class Source8 : public Module {
     declare(VectorKind::kSO, e);
   }
   void sense() override {
-    for (size_t i = 0; i < kWidth; ++i) so().set(i, double(cycle() + i));
+    double v[kWidth];
+    for (size_t i = 0; i < kWidth; ++i) v[i] = double(cycle() + i);
+    so().write(v, kWidth);
   }
 };
 
+template <class P = Pass8>
 struct Chain {
   Part part{"bench"};
   Loop* loop;
@@ -55,7 +63,7 @@ struct Chain {
     Group& g = part.add_group("g", "l");
     g.add<Source8>("src");
     for (int i = 0; i < n; ++i) {
-      g.add<Pass8>("p" + std::to_string(i));
+      g.add<P>("p" + std::to_string(i));
       g.connect((i == 0 ? std::string("src") : "p" + std::to_string(i - 1)) + ".so", "p" + std::to_string(i) + ".si");
     }
     part.use_sim_clock(true);
@@ -64,20 +72,32 @@ struct Chain {
 };
 
 void BM_ModuleChain(benchmark::State& state) {
-  Chain chain(int(state.range(0)), HookTiming::kOff);
+  Chain<> chain(int(state.range(0)), HookTiming::kOff);
   int64_t t = 0;
   for (auto _ : state) chain.loop->run_cycle(TimePoint(t += 1000000));
   state.counters["modules"] = double(state.range(0));
 }
 
 void BM_ModuleChainSampledTiming(benchmark::State& state) {
-  Chain chain(int(state.range(0)), HookTiming::kSampled);
+  Chain<> chain(int(state.range(0)), HookTiming::kSampled);
   int64_t t = 0;
   for (auto _ : state) chain.loop->run_cycle(TimePoint(t += 1000000));
 }
 
-// The floor: the same work written by hand. Objects with virtual sense()/control(), each
-// comparing and storing 8 values with a changed flag, then copying 8 values to the next.
+void BM_ModuleChainSetCalls(benchmark::State& state) {
+  Chain<Pass8Set> chain(int(state.range(0)), HookTiming::kSampled);
+  int64_t t = 0;
+  for (auto _ : state) chain.loop->run_cycle(TimePoint(t += 1000000));
+}
+
+// The floor: the same work written by hand, as well as we can. Objects with virtual
+// sense()/control(), each comparing and storing 8 values with a changed flag (in the same
+// branch-free form as DataVector::write), then copying 8 values to the next.
+// Instructions per module step, callgrind (tools: valgrind --tool=callgrind on a driver that
+// runs 1000 and 3000 cycles of a chain of 100, the difference over 2000 x 101 module steps),
+// measured 2026-12-13 on this machine:
+//   floor (this loop)                         see the README's performance table
+//   mcakit, timing off / sampled              (same table: before and after issue 11)
 struct HandBase {
   virtual ~HandBase() = default;
   virtual void sense() = 0;
@@ -88,24 +108,25 @@ struct HandBase {
 };
 struct HandPass : HandBase {
   void sense() override {
-    for (size_t i = 0; i < kWidth; ++i)
-      if (!(out[i] == in[i])) {
-        out[i] = in[i];
-        out_changed = true;
-      }
+    bool diff = false;
+    for (size_t i = 0; i < kWidth; ++i) {
+      diff |= !(out[i] == in[i]);
+      out[i] = in[i];
+    }
+    out_changed = out_changed || diff;
   }
   void control() override {}
 };
 struct HandSource : HandBase {
   uint64_t cycle = 0;
   void sense() override {
+    bool diff = false;
     for (size_t i = 0; i < kWidth; ++i) {
       double v = double(cycle + i);
-      if (!(out[i] == v)) {
-        out[i] = v;
-        out_changed = true;
-      }
+      diff |= !(out[i] == v);
+      out[i] = v;
     }
+    out_changed = out_changed || diff;
     ++cycle;
   }
   void control() override {}
@@ -127,7 +148,6 @@ void BM_HandWrittenChain(benchmark::State& state) {
       }
       m->out_changed = false;
     }
-    for (auto& m : mods) m->control();
     benchmark::ClobberMemory();
   }
 }
@@ -223,6 +243,7 @@ void BM_ImageMemcpy(benchmark::State& state) {
 
 BENCHMARK(BM_ModuleChain)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_ModuleChainSampledTiming)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_ModuleChainSetCalls)->Arg(100)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_HandWrittenChain)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_EdgeCopy)->Arg(8)->Arg(64)->Arg(512)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_EdgeCopyPermuted)->Arg(8)->Arg(64)->Arg(512)->Unit(benchmark::kNanosecond);
@@ -245,6 +266,8 @@ int main(int argc, char** argv) {
     r.push_back({"module step, chain N=" + s + ", default timing", "BM_ModuleChainSampledTiming/" + s, "BM_HandWrittenChain/" + s,
                  n == 1000 ? 1.25 : 1.10, double(n + 1), double(n + 1)});
   }
+  r.push_back({"module step, chain N=100, 8 set() calls per step", "BM_ModuleChainSetCalls/100", "BM_HandWrittenChain/100",
+               0.0, 101.0, 101.0});
   for (int n : {8, 64, 512}) {
     std::string s = std::to_string(n);
     r.push_back({"edge copy " + s + " doubles", "BM_EdgeCopy/" + s, "BM_Memcpy/" + s, n == 512 ? 1.3 : 0.0});

@@ -257,15 +257,20 @@ TEST(Blackboard, ManyReaderThreadsAlwaysSeeCompleteVersions) {
   for (int r = 0; r < 3; ++r)
     readers.emplace_back([&] {
       uint64_t last = 0;
-      while (!stop.load()) {
+      for (;;) {
+        // one more read after the writer finished: on a loaded machine a reader may get its
+        // first time slice only then, and it must still see a complete version
+        const bool last_round = stop.load();
         auto v = bb.read();
-        if (!v) continue;
-        for (int i = 1; i < 64; ++i)
-          if (v->a[i] != v->a[0]) ++torn;
-        if (v.sequence() < last) ++backwards;
-        if (v->a[0] + 1 != v.sequence()) ++torn;
-        last = v.sequence();
-        ++reads;
+        if (v) {
+          for (int i = 1; i < 64; ++i)
+            if (v->a[i] != v->a[0]) ++torn;
+          if (v.sequence() < last) ++backwards;
+          if (v->a[0] + 1 != v.sequence()) ++torn;
+          last = v.sequence();
+          ++reads;
+        }
+        if (last_round) break;
       }
     });
   for (uint64_t k = 0; k < 200000; ++k) {

@@ -4,6 +4,8 @@
 // edges and the receiving module whether anything new arrived.
 #pragma once
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -49,6 +51,10 @@ struct BlockSpec {
 
 class DataVector {
  public:
+  DataVector() = default;
+  DataVector(DataVector&&) = default;
+  DataVector& operator=(DataVector&&) = default;
+
   // ---- declaration (configuration time only; throws std::logic_error once frozen) --------
   // Replaces all elements (generic code; modules declare with element handles, element.h).
   void declare(std::vector<ElementSpec> elements);
@@ -60,35 +66,40 @@ class DataVector {
   // Called by the part after configure(): the layout is final from then on.
   void freeze() { frozen_ = true; }
   bool frozen() const { return frozen_; }
+  // Build time, frozen vectors only: moves the values to `dst` (size() doubles that live as
+  // long as the vector: the loop's arena, laid out in execution order) and frees the own
+  // storage. data() is `dst` from then on.
+  void relocate(double* dst);
+  bool relocated() const { return size_ != 0 && (!meta_ || data_ != meta_->own.data()); }
 
   // ---- introspection (any time; not for the loop) --------------------------------------
-  size_t size() const { return values_.size(); }
-  bool empty() const { return values_.empty(); }
-  const ElementSpec& element(size_t i) const { return specs_[i]; }
-  const std::vector<ElementSpec>& elements() const { return specs_; }
-  const std::vector<BlockSpec>& blocks() const { return blocks_; }
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const ElementSpec& element(size_t i) const { return meta_->specs[i]; }
+  const std::vector<ElementSpec>& elements() const;
+  const std::vector<BlockSpec>& blocks() const;
   std::optional<size_t> find(std::string_view name) const;  // index of the element named so
   std::string names() const;  // "a, b, c" for error messages
 
   // ---- real-time access: inline, no allocation, no lock --------------------------------
   // Value of element i (checked under MCA_BOUNDS_CHECK).
-  double operator[](size_t i) const { return values_[check(i)]; }
-  double get(size_t i) const { return values_[check(i)]; }
+  double operator[](size_t i) const { return data_[check(i)]; }
+  double get(size_t i) const { return data_[check(i)]; }
   // Writes element i; marks the vector changed when the value differs.
   void set(size_t i, double v) {
-    double& slot = values_[check(i)];
+    double& slot = data_[check(i)];
     if (!(slot == v)) {  // also true for NaN, which then always counts as new
       slot = v;
       changed_ = true;
     }
   }
-  const double* data() const { return values_.data(); }
+  const double* data() const { return data_; }
   // Bulk write of `n` values from `v` at `offset` (a whole vector or a block), marked changed
   // once when any differs: cheaper than n set() calls. Real-time safe; bounds-checked like set().
   void write(size_t offset, const double* v, size_t n) {
     if (n == 0) return;
     check(offset + n - 1);
-    double* d = values_.data() + offset;
+    double* d = data_ + offset;
     bool diff = false;
     for (size_t k = 0; k < n; ++k) {
       diff |= !(d[k] == v[k]);
@@ -97,27 +108,37 @@ class DataVector {
     changed_ = changed_ || diff;
   }
   void write(const double* v, size_t n) { write(0, v, n); }
-  double* mutable_data() { return values_.data(); }  // bulk writes: call mark_changed() after
+  double* mutable_data() { return data_; }  // bulk writes: call mark_changed() after
   void mark_changed() { changed_ = true; }
   // Whether a value changed since the last clear_changed() (the loop clears it after each hook).
   bool changed() const { return changed_; }
   void clear_changed() { changed_ = false; }
+  // The changed flag itself, for the loop's compiled schedule (build time).
+  bool* changed_flag() { return &changed_; }
+  const bool* changed_flag() const { return &changed_; }
   // Every element back to its default; marks changed. Not real-time safe in general use.
   void reset_to_defaults();
 
  private:
   size_t check(size_t i) const {
 #ifdef MCA_BOUNDS_CHECK
-    if (i >= values_.size()) detail::index_out_of_range(i, values_.size(), "data vector");
+    if (i >= size_) detail::index_out_of_range(i, size_, "data vector");
 #endif
     return i;
   }
+  struct Meta {                     // what the loop never touches
+    std::vector<ElementSpec> specs;
+    std::vector<BlockSpec> blocks;
+    std::vector<double> own;        // the values until relocate()
+  };
+  Meta& meta();                     // created on the first declaration
 
-  std::vector<double> values_;  // hot: first
+  // hot: 16 bytes, so that a module's four vectors share its first cache lines
+  double* data_ = nullptr;
+  uint32_t size_ = 0;
   bool changed_ = false;
   bool frozen_ = false;
-  std::vector<ElementSpec> specs_;
-  std::vector<BlockSpec> blocks_;
+  std::unique_ptr<Meta> meta_;
 };
 
 }  // namespace mca

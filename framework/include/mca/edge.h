@@ -107,6 +107,14 @@ class EdgeCopy {
   bool cross_loop() const { return mailbox_ != nullptr; }
   const Mailbox* mailbox() const { return mailbox_.get(); }  // nullptr for a same-loop edge
   size_t size() const { return n_; }  // elements copied
+  // The compiled form, for the loop's flat schedule (build time).
+  const DataVector* source() const { return src_; }
+  DataVector* target() const { return dst_; }
+  bool contiguous() const { return contiguous_; }
+  uint32_t source_offset() const { return src_off_; }
+  uint32_t target_offset() const { return dst_off_; }
+  const uint32_t* source_index() const { return src_idx_.data(); }
+  const uint32_t* target_index() const { return dst_idx_.data(); }
 
  private:
   const DataVector* src_;

@@ -57,6 +57,9 @@ class Group : public Module {
   // The order of the children per phase, computed once by Part::build().
   const std::vector<Module*>& sense_order() const { return sense_order_; }
   const std::vector<Module*>& control_order() const { return control_order_; }
+  // The children with work in each phase, in order (after plan_phases()).
+  const std::vector<Module*>& sense_run() const { return sense_run_; }
+  const std::vector<Module*>& control_run() const { return control_run_; }
   void set_order(std::vector<Module*> sense, std::vector<Module*> control) {
     sense_order_ = std::move(sense);
     control_order_ = std::move(control);

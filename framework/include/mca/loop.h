@@ -69,11 +69,19 @@ class Loop {
   bool faulted() const { return faulted_.load(); }       // too many consecutive overruns (any thread)
   const std::vector<Group*>& groups() const { return sense_groups_; }  // in sense order
 
-  // Configuration (by the Part, before start).
-  void set_groups(std::vector<Group*> sense_order, std::vector<Group*> control_order) {
-    sense_groups_ = std::move(sense_order);
-    control_groups_ = std::move(control_order);
-  }
+  // Configuration (by the Part, before start). compile() takes the loop's top-level groups
+  // in phase order (only those with work in the phase, after Module::plan_phases()) and
+  // builds the flat cycle schedule: every (module hook, edge copies) step of a phase, groups
+  // unfolded, in one contiguous array, the edge copies as (source, target, count) records in
+  // the order they run, and the values of every vector of the loop's modules moved into one
+  // arena laid out in execution order, so that a cycle walks memory forward.
+  void compile(std::vector<Group*> sense_order, std::vector<Group*> control_order);
+  struct ScheduleInfo {
+    size_t sense_steps = 0, control_steps = 0;  // steps per phase (hooks, group entries/exits)
+    size_t copies = 0;                          // edge copy records
+    size_t arena_doubles = 0;                   // values in the arena
+  };
+  ScheduleInfo schedule_info() const;
   void add_incoming(EdgeCopy* e) { incoming_.push_back(e); }
   void add_observer(Tap* o) { observers_.push_back(o); }
   CommandQueue& commands() { return commands_; }  // any thread: writes for the next cycle boundary
@@ -95,10 +103,44 @@ class Loop {
   void thread_main(bool realtime);
   bool wait_until(TimePoint t);  // false: a stop was requested
 
+  // One step of a phase's schedule. kHook and kEdges: a module (kHook: its hook is called);
+  // kEnter / kExit: a group's start (its input flag, its self.si/self.ci edges) and end (its
+  // output edges) around its unfolded children.
+  enum StepKind : uint8_t { kHook, kEdges, kEnter, kExit };
+  struct Step {
+    Module* module;
+    uint32_t pre, post, end;  // copies_[pre, post) before the hook, [post, end) after it
+    StepKind kind;
+  };
+  // A same-loop edge copy in compiled form; a cross-loop one hands its values to the edge's
+  // mailbox (edge != nullptr).
+  struct Copy {
+    const bool* src_changed;
+    bool* dst_changed;
+    const double* src;       // contiguous: the first source value; mapped: the source vector
+    double* dst;
+    uint32_t n;
+    bool contiguous;
+    const uint32_t* src_idx;  // mapped copies
+    const uint32_t* dst_idx;
+    EdgeCopy* edge;           // cross-loop: its mailbox
+  };
+  struct alignas(64) ArenaLine {
+    double v[8];
+  };
+  void unfold(Module* m, bool sense, std::vector<Step>& steps);
+  void place(Module* m, bool sense, size_t& at, bool count_only);
+  template <bool kSense, bool kTimed>
+  void run_steps(const std::vector<Step>& steps);
+
   std::string name_;
   LoopConfig config_;
   CycleContext ctx_;
   LoopStats stats_;
+  std::vector<Step> sense_steps_, control_steps_;
+  std::vector<Copy> copies_;
+  std::unique_ptr<ArenaLine[]> arena_;
+  size_t arena_doubles_ = 0;
   std::vector<Group*> sense_groups_, control_groups_;
   std::vector<EdgeCopy*> incoming_;
   std::vector<Tap*> observers_;

@@ -45,14 +45,23 @@ struct CycleContext {
   bool time_hooks = false;  // this cycle measures hook durations (LoopConfig::timing)
   // Timed cycles: when the previous timed hook ended (or the cycle began). One clock read per
   // hook: its end is the next one's start, so a hook's time includes the edge copies before it.
-  mutable TimePoint mark{0};
+  mutable uint64_t mark = 0;  // in hook_ticks() (mca/time.h)
   bool simulated = false;  // virtual time: the part runs single-threaded and deterministically
 };
 
 struct HookStats {           // (every hook runs once per cycle of its loop)
   uint64_t timed = 0;       // calls whose duration was measured
-  int64_t total_ns = 0;     // over the timed calls
-  int64_t max_ns = 0;
+  int64_t total_ticks = 0;  // over the timed calls, in hook_ticks() (mca/time.h)
+  int64_t max_ticks = 0;
+  // In nanoseconds (not on the loop thread: the first conversion may calibrate the clock).
+  int64_t total_ns() const { return hook_ticks_to_ns(total_ticks); }
+  int64_t max_ns() const { return hook_ticks_to_ns(max_ticks); }
+  void add(int64_t ticks) {
+    if (ticks < 0) ticks = 0;  // (a thread moved between CPUs whose counters differ slightly)
+    ++timed;
+    total_ticks += ticks;
+    if (ticks > max_ticks) max_ticks = ticks;
+  }
 };
 
 // The message of a fault, in fixed storage: recording it on the loop thread allocates nothing
@@ -88,7 +97,7 @@ struct FaultReport {
 // Incremented whenever any module fills its report slot: a cheap "anything to print?" check.
 uint64_t fault_report_generation();
 
-class Module {
+class alignas(64) Module {
  public:
   Module();
   virtual ~Module();
@@ -178,6 +187,8 @@ class Module {
   unsigned phases() const { return runs_; }
   void set_phases(unsigned runs) { hooks_ = 3, runs_ = static_cast<unsigned char>(runs); }  // groups: always "call" (runs children)
   bool implements(bool sense_hook) const;  // the class overrides sense() (or control())
+  // Whether this module's sense() (or control()) is the very function `other`'s class has.
+  bool same_hook_as(const Module& other, bool sense_hook) const;
   void freeze_vectors();
   // Prints the pending fault report, if any, to stderr (not on the loop thread). True if it printed.
   bool print_fault_report();
@@ -195,14 +206,17 @@ class Module {
   void record_fault(bool sense_phase, const char* what);
   void record_current_fault(bool sense_phase);
 
-  // hot in the loop first: vectors, edges, context, flags
+  friend class Loop;  // its compiled schedule runs the hooks (loop.cpp)
+
+  // Hot in the loop, in the object's first two cache lines (the object is 64-byte aligned):
+  // the vtable pointer, the four vectors' values pointers and changed flags, the context.
   DataVector vec_[kVectorKinds];
-  std::vector<EdgeCopy*> out_[kVectorKinds];
   const CycleContext* ctx_ = nullptr;
   bool si_changed_ = false;
   bool ci_changed_ = false;
   unsigned char hooks_ = 3;  // bit 0: call sense(), bit 1: call control() (plan_phases)
   unsigned char runs_ = 3;   // bit 0: run the sense phase, bit 1: the control phase
+  std::vector<EdgeCopy*> out_[kVectorKinds];
   ModuleStats stats_;
   FaultReport report_;
   std::string name_, path_, type_name_;

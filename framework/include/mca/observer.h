@@ -22,7 +22,8 @@ class Tap {
 
 struct Probe {
   std::string name;  // "group.module.so.element"
-  const double* value;
+  const DataVector* vector;  // read at capture time: the part moves values into its loops' arenas at build
+  size_t index;
 };
 
 class Observer : public Tap {

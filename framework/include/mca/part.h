@@ -143,8 +143,9 @@ class Part {
   std::string loop_names() const;  // "fast, slow" for messages
 
   std::string name_;
-  Group root_;
+  // Before root_, so destroyed after it: the loops own the arenas that hold the modules' values.
   std::vector<std::unique_ptr<Loop>> loops_;
+  Group root_;
   std::map<std::string, std::string> group_loop_;  // top-level group -> loop
   std::map<std::string, std::unique_ptr<BlackboardBase>> boards_;
   std::vector<Binding> bindings_;
