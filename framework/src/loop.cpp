@@ -127,14 +127,25 @@ Loop::ScheduleInfo Loop::schedule_info() const {
 }
 
 namespace {
-// Small contiguous copies in 4-double chunks (two 16-byte moves each), no call.
+// Contiguous copies of source and target that do not overlap each other, without a call or a
+// loop for the common small sizes: two fixed-size moves that overlap in the middle cover any
+// n in [k, 2k] (the overlap is written twice, with the same values).
+template <size_t k>
+inline void copy_pair(double* d, const double* s, uint32_t n) {
+  std::memcpy(d, s, k * sizeof(double));
+  std::memcpy(d + n - k, s + n - k, k * sizeof(double));
+}
 inline void copy_doubles(double* d, const double* s, uint32_t n) {
-  if (n > 32) {
+  if (n >= 8) {
+    if (n <= 16) return copy_pair<8>(d, s, n);
     std::memcpy(d, s, size_t(n) * sizeof(double));
-    return;
+  } else if (n >= 4) {
+    copy_pair<4>(d, s, n);
+  } else if (n >= 2) {
+    copy_pair<2>(d, s, n);
+  } else if (n == 1) {
+    *d = *s;
   }
-  for (; n >= 4; n -= 4, d += 4, s += 4) std::memcpy(d, s, 4 * sizeof(double));
-  for (; n; --n) *d++ = *s++;
 }
 }  // namespace
 
@@ -147,14 +158,13 @@ void Loop::run_steps(const std::vector<Step>& steps) {
     for (; b != e; ++b) {
       const Copy& c = copies[b];
       if (!*c.src_changed) continue;
-      if (c.edge) {
-        c.edge->run();  // cross-loop: into its mailbox
-        continue;
-      }
       if (c.contiguous) {
         copy_doubles(c.dst, c.src, c.n);
-      } else {
+      } else if (!c.edge) {
         for (uint32_t k = 0; k < c.n; ++k) c.dst[c.dst_idx[k]] = c.src[c.src_idx[k]];
+      } else {
+        c.edge->run();  // cross-loop: into its mailbox
+        continue;
       }
       *c.dst_changed = true;
     }

@@ -10,6 +10,9 @@
 #include <string>
 #include <string_view>
 #include <vector>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 // Index checks on element access: on in builds without NDEBUG (Debug) and in sanitizer
 // builds (CMake option MCA_BOUNDS_CHECK), off in Release where the loop must stay lean.
@@ -96,12 +99,24 @@ class DataVector {
   const double* data() const { return data_; }
   // Bulk write of `n` values from `v` at `offset` (a whole vector or a block), marked changed
   // once when any differs: cheaper than n set() calls. Real-time safe; bounds-checked like set().
+  // (`v` must not overlap the vector's values.)
   void write(size_t offset, const double* v, size_t n) {
     if (n == 0) return;
     check(offset + n - 1);
     double* d = data_ + offset;
+    size_t k = 0;
     bool diff = false;
-    for (size_t k = 0; k < n; ++k) {
+#ifdef __SSE2__
+    // two at a time: "not equal or unordered" is true for NaN, as in set()
+    __m128d acc = _mm_setzero_pd();
+    for (; k + 2 <= n; k += 2) {
+      const __m128d x = _mm_loadu_pd(v + k);
+      acc = _mm_or_pd(acc, _mm_cmpneq_pd(_mm_loadu_pd(d + k), x));
+      _mm_storeu_pd(d + k, x);
+    }
+    diff = _mm_movemask_pd(acc) != 0;
+#endif
+    for (; k < n; ++k) {
       diff |= !(d[k] == v[k]);
       d[k] = v[k];
     }
