@@ -3,6 +3,10 @@
 // per hook, headless stepping by cycles, and bulk writes of a vector.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
 #include "mca/part.h"
 
 using namespace mca;
@@ -137,4 +141,134 @@ TEST(Phases, BulkWritesMarkChangedOnlyWhenAValueDiffers) {
   EXPECT_TRUE(v.changed());
   EXPECT_EQ(v[0], 1.0);
   EXPECT_EQ(v[2], 5.0);
+}
+
+TEST(Phases, BulkWriteSeesEveryDifferenceAtEveryPositionAndNaN) {
+  for (size_t n = 1; n <= 9; ++n) {  // pairs of two and the odd tail
+    for (size_t at = 0; at < n; ++at) {
+      std::vector<ElementSpec> e;
+      for (size_t i = 0; i < n; ++i) e.push_back({"e" + std::to_string(i), "", 1.0, ""});
+      DataVector v;
+      v.declare(e);
+      v.freeze();
+      std::vector<double> x(n, 1.0);
+      v.write(x.data(), n);
+      EXPECT_FALSE(v.changed()) << "n " << n << ": equal values";
+      x[at] = 2.0;
+      v.write(x.data(), n);
+      EXPECT_TRUE(v.changed()) << "n " << n << ", element " << at << " differs";
+      EXPECT_EQ(v[at], 2.0);
+      v.clear_changed();
+      x[at] = std::nan("");
+      v.write(x.data(), n);
+      v.clear_changed();
+      v.write(x.data(), n);
+      EXPECT_TRUE(v.changed()) << "n " << n << ": NaN counts as new every time, as with set()";
+      v.clear_changed();
+      x[at] = 0.0;
+      v.write(x.data(), n);
+      v.clear_changed();
+      x[at] = -0.0;
+      v.write(x.data(), n);
+      EXPECT_FALSE(v.changed()) << "n " << n << ": -0 == +0";
+    }
+  }
+}
+
+class SenseCount : public Module {
+ public:
+  SoBlock out{this, "x", 8};
+  SiBlock in{this, "y", 8};
+  void sense() override {
+    double v[8];
+    for (size_t i = 0; i < 8; ++i) v[i] = in[i] + 1;
+    out.assign(v);
+  }
+};
+
+TEST(Schedule, ValuesOfALoopLiveInOneArenaInExecutionOrder) {
+  Part part("p");
+  part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
+  auto& g = part.add_group("g", "l");
+  // declared out of order; the sense edges order them c, a, b
+  auto& a = g.add<SenseCount>("a");
+  auto& b = g.add<SenseCount>("b");
+  auto& c = g.add<SenseCount>("c");
+  g.connect("c.so", "a.si");
+  g.connect("a.so", "b.si");
+  part.use_sim_clock(true);
+  part.build();
+  const Loop::ScheduleInfo info = part.loop("l")->schedule_info();
+  EXPECT_EQ(info.sense_steps, 5u) << "g's entry, c, a, b, g's exit";
+  EXPECT_EQ(info.control_steps, 0u) << "nobody has a control() or a control edge";
+  EXPECT_EQ(info.copies, 2u);
+  EXPECT_EQ(info.arena_doubles, 3u * 16u);
+  // each module's SO follows its SI, and the next module in execution order follows it
+  // (SenseCount declares SO first, but the arena holds SI, then SO)
+  EXPECT_EQ(c.so().data(), c.si().data() + 8);
+  EXPECT_EQ(a.si().data(), c.so().data() + 8);
+  EXPECT_EQ(a.so().data(), a.si().data() + 8);
+  EXPECT_EQ(b.si().data(), a.so().data() + 8);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(c.si().data()) % 64, 0u) << "the arena starts on a cache line";
+  part.run_cycles(3);
+  for (size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(c.so()[i], 1.0);
+    EXPECT_EQ(a.so()[i], 2.0);
+    EXPECT_EQ(b.so()[i], 3.0);
+  }
+  EXPECT_EQ(*part.element("g.b.so.x3"), 3.0) << "element() points into the arena";
+  part.stop();
+}
+
+class CountingGroup : public Group {
+ public:
+  int calls = 0;
+  void sense() override {
+    ++calls;
+    Group::sense();
+  }
+};
+
+TEST(Schedule, AGroupWithAHookOfItsOwnStaysOneStepAndRunsItsChildren) {
+  Part part("p");
+  part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
+  auto& g = part.add_group("g", "l");
+  auto& sub = g.add<CountingGroup>("sub");
+  auto& x = sub.add<SenseOnly>("x");
+  auto& y = sub.add<SenseOnly>("y");
+  sub.connect("x.so.out", "y.si.in");
+  part.use_sim_clock(true);
+  auto& obs = part.observe("l", {"g.sub.y.so.out"});
+  part.build();
+  EXPECT_EQ(part.loop("l")->schedule_info().sense_steps, 3u) << "g's entry, sub (opaque), g's exit";
+  part.run_cycles(4);
+  EXPECT_EQ(sub.calls, 4);
+  EXPECT_EQ(x.out(), 1.0);
+  EXPECT_EQ(y.out(), 2.0);
+  uint64_t cycle = 0;
+  TimePoint t{0};
+  std::vector<double> v;
+  int seen = 0;
+  while (obs.pop(cycle, t, v)) {
+    ++seen;
+    EXPECT_EQ(v.at(0), 2.0) << "an observer made before build() reads the arena (cycle " << cycle << ")";
+  }
+  EXPECT_EQ(seen, 4);
+  part.stop();
+}
+
+TEST(HookClock, TicksConvertToNanosecondsOfTheMonotonicClock) {
+  // a correctness check of the conversion, not a performance claim: 100 ms measured with
+  // both clocks agree within 5 % (a descheduled thread between the two reads of a pair adds
+  // at most what it is descheduled for, on both ends alike)
+  const uint64_t t0 = hook_ticks();
+  const TimePoint m0 = monotonic_now();
+  while (monotonic_now() - m0 < std::chrono::milliseconds(100)) {
+  }
+  const TimePoint m1 = monotonic_now();
+  const uint64_t t1 = hook_ticks();
+  const double ns = double(hook_ticks_to_ns(int64_t(t1 - t0)));
+  const double ref = double((m1 - m0).count());
+  EXPECT_NEAR(ns / ref, 1.0, 0.05) << hook_clock_name() << ": " << ns << " ns for " << ref << " ns";
+  EXPECT_EQ(hook_ticks_to_ns(0), 0);
 }

@@ -233,7 +233,23 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
   part.start();
   if (recorder) recorder->start();
   if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
-  if (o.sim) {
+  if (o.sim && o.cycles > 0) {
+    // headless stepping: exactly --cycles cycles of the fastest loop (Part::run_cycles), in
+    // chunks of about 100 ms of virtual time, so that the trace drains and Ctrl-C is seen
+    Duration fastest = part.loops().front()->config().period;
+    for (const auto& l : part.loops()) fastest = std::min(fastest, l->config().period);
+    const uint64_t chunk = uint64_t(std::max<int64_t>(1, std::chrono::milliseconds(100) / fastest));
+    for (uint64_t done = 0; done < uint64_t(o.cycles);) {
+      const uint64_t k = std::min<uint64_t>(chunk, uint64_t(o.cycles) - done);
+      part.run_cycles(k);
+      done += k;
+      trace.drain();
+      if (int sig = take_pending_signal()) {
+        say_stopping(program, sig);
+        break;
+      }
+    }
+  } else if (o.sim) {
     if (o.duration == Duration(0)) o.duration = std::chrono::seconds(10);
     const Duration chunk = std::chrono::milliseconds(100);
     for (Duration done{0}; done < o.duration;) {
