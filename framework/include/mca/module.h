@@ -208,14 +208,15 @@ class alignas(64) Module {
 
   friend class Loop;  // its compiled schedule runs the hooks (loop.cpp)
 
-  // Hot in the loop, in the object's first two cache lines (the object is 64-byte aligned):
-  // the vtable pointer, the four vectors' values pointers and changed flags, the context.
-  DataVector vec_[kVectorKinds];
+  // Hot in the loop, in the object's first cache lines (the object is 64-byte aligned): the
+  // vtable pointer, the context, the input flags and the vectors' values pointers and changed
+  // flags; a sense step touches the first line only (SI and SO), a control step the second.
   const CycleContext* ctx_ = nullptr;
   bool si_changed_ = false;
   bool ci_changed_ = false;
   unsigned char hooks_ = 3;  // bit 0: call sense(), bit 1: call control() (plan_phases)
   unsigned char runs_ = 3;   // bit 0: run the sense phase, bit 1: the control phase
+  DataVector vec_[kVectorKinds];
   std::vector<EdgeCopy*> out_[kVectorKinds];
   ModuleStats stats_;
   FaultReport report_;
