@@ -64,16 +64,16 @@ void Loop::unfold(Module* m, bool sense, std::vector<Step>& steps) {
       c.dst_changed = e->target()->changed_flag();
       c.n = uint32_t(e->size());
       if (e->cross_loop()) {
-        c.edge = e;
+        slow_.push_back(SlowCopy{nullptr, nullptr, e});
+        c.slow = uint32_t(slow_.size());
       } else if (e->contiguous()) {
-        c.contiguous = true;
         c.src = e->source()->data() + e->source_offset();
         c.dst = e->target()->mutable_data() + e->target_offset();
       } else {
         c.src = e->source()->data();
         c.dst = e->target()->mutable_data();
-        c.src_idx = e->source_index();
-        c.dst_idx = e->target_index();
+        slow_.push_back(SlowCopy{e->source_index(), e->target_index(), nullptr});
+        c.slow = uint32_t(slow_.size());
       }
       copies_.push_back(c);
     }
@@ -118,6 +118,7 @@ void Loop::compile(std::vector<Group*> sense_order, std::vector<Group*> control_
   sense_steps_.clear();
   control_steps_.clear();
   copies_.clear();
+  slow_.clear();
   for (Group* g : sense_groups_) unfold(g, true, sense_steps_);
   for (Group* g : control_groups_) unfold(g, false, control_steps_);
 }
@@ -149,24 +150,33 @@ inline void copy_doubles(double* d, const double* s, uint32_t n) {
 }
 }  // namespace
 
+// Mapped and cross-loop copies: out of line, so that the common contiguous copy keeps the
+// step loop's registers.
+[[gnu::noinline]] void Loop::run_slow_copy(const Copy& c, const SlowCopy& x) {
+  if (x.edge) {
+    x.edge->run();  // cross-loop: into its mailbox
+    return;
+  }
+  for (uint32_t k = 0; k < c.n; ++k) c.dst[x.dst_idx[k]] = c.src[x.src_idx[k]];
+  *c.dst_changed = true;
+}
+
 template <bool kSense, bool kTimed>
 void Loop::run_steps(const std::vector<Step>& steps) {
   constexpr int kIn = kSense ? int(VectorKind::kSI) : int(VectorKind::kCI);
   constexpr int kOut = kSense ? int(VectorKind::kSO) : int(VectorKind::kCO);
   const Copy* copies = copies_.data();
-  auto run_copies = [copies](uint32_t b, uint32_t e) {
+  const SlowCopy* slow = slow_.data();
+  auto run_copies = [copies, slow](uint32_t b, uint32_t e) {
     for (; b != e; ++b) {
       const Copy& c = copies[b];
       if (!*c.src_changed) continue;
-      if (c.contiguous) {
+      if (c.slow == 0) {
         copy_doubles(c.dst, c.src, c.n);
-      } else if (!c.edge) {
-        for (uint32_t k = 0; k < c.n; ++k) c.dst[c.dst_idx[k]] = c.src[c.src_idx[k]];
+        *c.dst_changed = true;
       } else {
-        c.edge->run();  // cross-loop: into its mailbox
-        continue;
+        run_slow_copy(c, slow[c.slow - 1]);
       }
-      *c.dst_changed = true;
     }
   };
   for (const Step& st : steps) {

@@ -112,15 +112,18 @@ class Loop {
     uint32_t pre, post, end;  // copies_[pre, post) before the hook, [post, end) after it
     StepKind kind;
   };
-  // A same-loop edge copy in compiled form; a cross-loop one hands its values to the edge's
-  // mailbox (edge != nullptr).
+  // An edge copy in compiled form, 40 bytes: contiguous copies (the common case) need nothing
+  // else; mapped ones and cross-loop ones (which hand their values to the edge's mailbox) keep
+  // the rest in slow_[slow - 1].
   struct Copy {
     const bool* src_changed;
     bool* dst_changed;
-    const double* src;       // contiguous: the first source value; mapped: the source vector
+    const double* src;  // contiguous: the first source value; mapped: the source vector
     double* dst;
     uint32_t n;
-    bool contiguous;
+    uint32_t slow;  // 0: contiguous
+  };
+  struct SlowCopy {
     const uint32_t* src_idx;  // mapped copies
     const uint32_t* dst_idx;
     EdgeCopy* edge;           // cross-loop: its mailbox
@@ -128,6 +131,7 @@ class Loop {
   struct alignas(64) ArenaLine {
     double v[8];
   };
+  static void run_slow_copy(const Copy& c, const SlowCopy& x);
   void unfold(Module* m, bool sense, std::vector<Step>& steps);
   void place(Module* m, bool sense, size_t& at, bool count_only);
   template <bool kSense, bool kTimed>
@@ -139,6 +143,7 @@ class Loop {
   LoopStats stats_;
   std::vector<Step> sense_steps_, control_steps_;
   std::vector<Copy> copies_;
+  std::vector<SlowCopy> slow_;
   std::unique_ptr<ArenaLine[]> arena_;
   size_t arena_doubles_ = 0;
   std::vector<Group*> sense_groups_, control_groups_;
