@@ -233,9 +233,18 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
   part.start();
   if (recorder) recorder->start();
   if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
+  // Simulated clock: in chunks of about 100 ms of virtual time, so that the trace drains and a
+  // Ctrl-C is seen between them. chunk_done(): false when a stop signal came.
+  auto chunk_done = [&] {
+    trace.drain();
+    if (int sig = take_pending_signal()) {
+      say_stopping(program, sig);
+      return false;
+    }
+    return true;
+  };
   if (o.sim && o.cycles > 0) {
-    // headless stepping: exactly --cycles cycles of the fastest loop (Part::run_cycles), in
-    // chunks of about 100 ms of virtual time, so that the trace drains and Ctrl-C is seen
+    // headless stepping: exactly --cycles cycles of the fastest loop (Part::run_cycles)
     Duration fastest = part.loops().front()->config().period;
     for (const auto& l : part.loops()) fastest = std::min(fastest, l->config().period);
     const uint64_t chunk = uint64_t(std::max<int64_t>(1, std::chrono::milliseconds(100) / fastest));
@@ -243,11 +252,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
       const uint64_t k = std::min<uint64_t>(chunk, uint64_t(o.cycles) - done);
       part.run_cycles(k);
       done += k;
-      trace.drain();
-      if (int sig = take_pending_signal()) {
-        say_stopping(program, sig);
-        break;
-      }
+      if (!chunk_done()) break;
     }
   } else if (o.sim) {
     if (o.duration == Duration(0)) o.duration = std::chrono::seconds(10);
@@ -256,11 +261,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
       Duration step = std::min(chunk, o.duration - done);
       part.run_for(step);
       done += step;
-      trace.drain();
-      if (int sig = take_pending_signal()) {
-        say_stopping(program, sig);
-        break;
-      }
+      if (!chunk_done()) break;
     }
   } else {
     std::atomic<bool> finished{false};
