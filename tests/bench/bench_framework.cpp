@@ -93,11 +93,15 @@ void BM_ModuleChainSetCalls(benchmark::State& state) {
 // The floor: the same work written by hand, as well as we can. Objects with virtual
 // sense()/control(), each comparing and storing 8 values with a changed flag (in the same
 // branch-free form as DataVector::write), then copying 8 values to the next.
-// Instructions per module step, callgrind (tools: valgrind --tool=callgrind on a driver that
-// runs 1000 and 3000 cycles of a chain of 100, the difference over 2000 x 101 module steps),
-// measured 2026-12-13 on this machine:
-//   floor (this loop)                         see the README's performance table
-//   mcakit, timing off / sampled              (same table: before and after issue 11)
+// Instructions per module step, measured once with callgrind (a driver with this file's
+// modules and floor runs 1000 and 3000 cycles of a chain of N = 100; the difference of the
+// totals over 2000 x 101 module steps; -O3 as the Release build), 2026-12-13:
+//   floor (this loop)                                        88
+//   mcakit before issue 11's schedule (ff48264), timing off  145, sampled 149 (write()); 139 / 143 (set())
+//   mcakit now, timing off                                   99, sampled 101 (write()); 128 / 130 (set())
+// D1 cache lines missed per module step at N = 1000 (cachegrind, same driver): floor 2.63,
+// before 12.80, now 4.01. The floor's compare is plain C++ (the compiler unrolls it);
+// DataVector::write compares two values at a time with SSE2.
 struct HandBase {
   virtual ~HandBase() = default;
   virtual void sense() = 0;
