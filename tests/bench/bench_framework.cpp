@@ -93,9 +93,9 @@ void BM_ModuleChainSetCalls(benchmark::State& state) {
 // The floor: the same work written by hand, as well as we can. Objects with virtual
 // sense()/control(), each comparing and storing 8 values with a changed flag (in the same
 // branch-free form as DataVector::write), then copying 8 values to the next.
-// Instructions per module step, measured once with callgrind (a driver with this file's
-// modules and floor runs 1000 and 3000 cycles of a chain of N = 100; the difference of the
-// totals over 2000 x 101 module steps; -O3 as the Release build), 2026-12-13:
+// Instructions per module step, measured once with callgrind (tools/count-step-instructions.sh:
+// tests/bench/chain_driver.cpp, this file's modules and floor, runs 1000 and 3000 cycles of a
+// chain of N = 100; the difference of the totals over 2000 x 101 module steps), 2026-12-13:
 //   floor (this loop)                                        88
 //   mcakit before issue 11's schedule (ff48264), timing off  145, sampled 149 (write()); 139 / 143 (set())
 //   mcakit now, timing off                                   99, sampled 101 (write()); 128 / 130 (set())
