@@ -23,6 +23,7 @@ add_library(mcakit_framework SHARED
   src/part_summary.cpp
   src/paths.cpp
   src/registry.cpp
+  src/remote.cpp
   src/resolve.cpp
   src/stats.cpp
   src/time.cpp
@@ -48,3 +49,7 @@ install(TARGETS mcakit_framework EXPORT mcakitTargets
 install(DIRECTORY include/mca DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set_source_files_properties(src/config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")  # yaml-cpp 0.7 headers trip GCC 12
 add_subdirectory(record)
+option(MCAKIT_DDS "Build mcakit::dds (remote edges over Cyclone DDS; Debian: cyclonedds-dev cyclonedds-tools)" ON)
+if(MCAKIT_DDS)
+  add_subdirectory(dds)
+endif()

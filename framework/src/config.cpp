@@ -17,6 +17,7 @@
 
 #include "mca/paths.h"
 #include "mca/registry.h"
+#include "mca/remote.h"
 #include "part_internal.h"
 
 namespace fs = std::filesystem;
@@ -285,7 +286,7 @@ struct Loader {
     YAML::Node root = parse_config_text(file, text);
     if (root.IsNull()) throw ConfigError(SourceLocation{file, 1, 1}, "the file is empty; expected at least 'loops:' and 'groups:'");
     expect_map(file, root, "the top level of a part config");
-    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params", "record"},
+    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params", "record", "remote"},
                "the part config");
     active.insert(canon);
     if (YAML::Node inc = root["include"]) {
@@ -572,6 +573,180 @@ struct Loader {
     }
   }
 
+
+  // `remote: {domain, publish: [...], subscribe: [...]}` (mca/remote.h). Subscriptions become
+  // RemoteInput modules in the group of their target; everything else is checked against the
+  // built part by check_remote().
+  static Duration duration_of(const std::string& file, const YAML::Node& v, const std::string& what) {
+    Duration d;
+    try {
+      d = parse_duration(scalar(file, v, what));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(at(file, v), what + ": " + e.what());
+    }
+    if (d < Duration(0) || d > std::chrono::hours(24))
+      throw ConfigError(at(file, v), what + " " + format_duration(d) + " is out of range (0 .. 24 h)");
+    return d;
+  }
+  static RemoteQos qos_of(const std::string& file, const YAML::Node& q, const std::string& what) {
+    RemoteQos c;
+    expect_map(file, q, what);
+    check_keys(file, q, {"reliability", "history", "durability", "deadline", "liveliness"}, what);
+    if (YAML::Node v = q["reliability"]) {
+      std::string r = scalar(file, v, what + ".reliability");
+      if (r == "reliable") c.reliable = true;
+      else if (r == "best_effort") c.reliable = false;
+      else throw ConfigError(at(file, v), unknown_message("reliability", r, " in " + what, "reliable, best_effort"));
+    }
+    if (YAML::Node v = q["history"]) {
+      std::string h = scalar(file, v, what + ".history");
+      if (h == "all") {
+        c.keep_all = true;
+      } else {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kInt, h, pv);
+        if (!err.empty() || pv.i < 1 || pv.i > 10000)
+          throw ConfigError(at(file, v), what + ".history '" + h + "': expected 'all' or a depth 1..10000 (keep last N)");
+        c.depth = int(pv.i);
+      }
+    }
+    if (YAML::Node v = q["durability"]) {
+      std::string r = scalar(file, v, what + ".durability");
+      if (r == "volatile") c.transient_local = false;
+      else if (r == "transient_local") c.transient_local = true;
+      else throw ConfigError(at(file, v), unknown_message("durability", r, " in " + what, "volatile, transient_local"));
+    }
+    if (YAML::Node v = q["deadline"]) c.deadline = duration_of(file, v, what + ".deadline");
+    if (YAML::Node v = q["liveliness"]) c.lease = duration_of(file, v, what + ".liveliness");
+    return c;
+  }
+  static std::string topic_of(const std::string& file, const YAML::Node& e, const std::string& what) {
+    if (!e["topic"]) throw ConfigError(at(file, e), what + " needs a 'topic', e.g. 'topic: grasp/plan'");
+    std::string t = scalar(file, e["topic"], what + ".topic");
+    if (!t.empty() && t[0] == '/') t = t.substr(1);  // a ROS name: /grasp/plan and grasp/plan are one topic
+    bool ok = !t.empty() && t.back() != '/' && !(t[0] >= '0' && t[0] <= '9');
+    for (size_t i = 0; ok && i < t.size(); ++i) {
+      const char c = t[i];
+      ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || (c == '/' && i > 0 && t[i - 1] != '/');
+    }
+    if (!ok)
+      throw ConfigError(at(file, e["topic"]), what + ".topic '" + t + "' is not a ROS topic name (letters, digits, '_', "
+                                              "'/' between words, not starting with a digit), e.g. grasp/plan");
+    return t;
+  }
+  static RemoteType type_of(const std::string& file, const YAML::Node& e, const std::string& what) {
+    if (!e["type"]) return RemoteType::kFloat64MultiArray;
+    std::string t = scalar(file, e["type"], what + ".type");
+    const RemoteType* r = parse_ros_type(t);
+    if (!r) throw ConfigError(at(file, e["type"]), unknown_message("topic type", t, " for " + what, known_ros_types()));
+    return *r;
+  }
+  static void remote(Part& part, const Doc& d) {
+    YAML::Node r = d.root["remote"];
+    if (!r) return;
+    RemoteConfig& c = part.remote_config();
+    if (c.enabled) throw ConfigError(at(d.file, r), "'remote' is given twice (first at " + c.where.str() + "); give it once");
+    c.enabled = true;
+    c.where = at(d.file, r);
+    expect_map(d.file, r, "'remote'");
+    check_keys(d.file, r, {"domain", "publish", "subscribe"}, "'remote'");
+    if (YAML::Node v = r["domain"]) {
+      ParamValue pv;
+      std::string err = parse_param_text(ParamKind::kInt, scalar(d.file, v, "remote.domain"), pv);
+      if (!err.empty()) throw ConfigError(at(d.file, v), "remote.domain: " + err);
+      if (pv.i < 0 || pv.i > 232) throw ConfigError(at(d.file, v), "remote.domain " + std::to_string(pv.i) + " is out of range (0..232)");
+      c.domain = int(pv.i);
+    }
+    auto list = [&](const char* key) {
+      std::vector<YAML::Node> items;
+      if (YAML::Node l = r[key]) {
+        if (!l.IsSequence()) throw ConfigError(at(d.file, l), std::string("remote.") + key + " must be a list of entries, e.g. '- {topic: grasp/plan, ...}'");
+        for (const auto& i : l) items.push_back(i);
+      }
+      return items;
+    };
+    for (const YAML::Node& e : list("publish")) {
+      RemotePublish p;
+      const std::string what = "remote.publish entry";
+      expect_map(d.file, e, what);
+      check_keys(d.file, e, {"topic", "type", "from", "from_blackboard", "rate", "qos"}, what);
+      p.where = at(d.file, e);
+      for (auto it = e.begin(); it != e.end(); ++it) p.where_of[it->first.Scalar()] = at(d.file, it->second);
+      p.topic = topic_of(d.file, e, what);
+      p.type = type_of(d.file, e, what);
+      if (bool(e["from"]) == bool(e["from_blackboard"]))
+        throw ConfigError(p.where, what + " rt/" + p.topic + " needs exactly one of 'from' (a vector, e.g. vision.matcher.so) and 'from_blackboard'");
+      if (e["from"]) p.from = scalar(d.file, e["from"], what + ".from");
+      if (e["from_blackboard"]) p.from_blackboard = scalar(d.file, e["from_blackboard"], what + ".from_blackboard");
+      if (YAML::Node v = e["rate"]) {
+        std::string t = scalar(d.file, v, what + ".rate");
+        std::string num = t;
+        if (num.size() > 2 && num.compare(num.size() - 2, 2, "Hz") == 0) num = num.substr(0, num.size() - 2);
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kDouble, num, pv);
+        if (!err.empty() || !(pv.d > 0) || pv.d > 100000)
+          throw ConfigError(at(d.file, v), what + ".rate '" + t + "': expected a rate like '10Hz' (0 < rate <= 100 kHz)");
+        p.rate_hz = pv.d;
+      }
+      if (YAML::Node q = e["qos"]) p.qos = qos_of(d.file, q, what + " qos");
+      for (const auto& o : c.publish)
+        if (o.topic == p.topic) throw ConfigError(p.where, "rt/" + p.topic + " is published twice (first at " + o.where.str() + ")");
+      c.publish.push_back(std::move(p));
+    }
+    for (const YAML::Node& e : list("subscribe")) {
+      RemoteSubscribe s;
+      const std::string what = "remote.subscribe entry";
+      expect_map(d.file, e, what);
+      check_keys(d.file, e, {"topic", "type", "to", "name", "group", "size", "max_age", "qos"}, what);
+      s.where = at(d.file, e);
+      for (auto it = e.begin(); it != e.end(); ++it) s.where_of[it->first.Scalar()] = at(d.file, it->second);
+      s.topic = topic_of(d.file, e, what);
+      s.type = type_of(d.file, e, what);
+      if (YAML::Node v = e["qos"]) s.qos = qos_of(d.file, v, what + " qos");
+      s.max_age = s.qos.deadline;
+      if (YAML::Node v = e["max_age"]) s.max_age = duration_of(d.file, v, what + ".max_age");
+      if (YAML::Node v = e["to"]) s.to = scalar(d.file, v, what + ".to");
+      if (YAML::Node v = e["size"]) {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kInt, scalar(d.file, v, what + ".size"), pv);
+        if (!err.empty() || pv.i < 1 || pv.i > 1000000)
+          throw ConfigError(at(d.file, v), what + ".size: expected a number of elements 1..1000000");
+        s.size = int(pv.i);
+      }
+      if (s.to.empty() == (s.size == 0))
+        throw ConfigError(s.where, what + " rt/" + s.topic + " needs exactly one of 'to' (an input, e.g. hand.matcher.si) and 'size' (with 'group')");
+      s.name = s.topic.substr(s.topic.rfind('/') + 1);
+      if (YAML::Node v = e["name"]) s.name = scalar(d.file, v, what + ".name");
+      check_name(s.name, "subscription", s.where_of.count("name") ? s.where_of["name"] : s.where);
+      std::string rel;
+      if (!s.to.empty()) {
+        Endpoint ep = parse_endpoint(s.to, s.where_of["to"]);
+        if (ep.path.size() < 2)
+          throw ConfigError(s.where_of["to"], what + ".to '" + s.to + "' must name a module inside a group, like 'hand.matcher.si'");
+        s.group = ep.path[0];
+        rel = s.to.substr(s.to.find('.') + 1);
+      }
+      if (YAML::Node v = e["group"]) s.group = scalar(d.file, v, what + ".group");
+      if (s.group.empty()) throw ConfigError(s.where, what + " rt/" + s.topic + " needs a 'group' to join (it has no 'to')");
+      Module* gm = part.root().child(s.group);
+      if (!gm || !gm->is_group())
+        throw ConfigError(s.where_of.count("group") ? s.where_of["group"] : s.where_of["to"],
+                          unknown_message("group", s.group, " for the subscription rt/" + s.topic, part.root().child_names()));
+      Group& g = static_cast<Group&>(*gm);
+      if (g.child(s.name))
+        throw ConfigError(s.where, "subscription rt/" + s.topic + ": group '" + s.group + "' already has a child '" + s.name +
+                                       "'; give the subscription another 'name'");
+      auto in = std::make_unique<RemoteInput>();
+      in->target = rel;
+      in->fixed_size = size_t(s.size);
+      in->max_age = s.max_age;
+      in->topic = s.topic;
+      in->where = s.where;
+      g.add(s.name, std::move(in), "remote.Subscription", s.where);
+      c.subscribe.push_back(std::move(s));
+    }
+  }
+
   static void loops(Part& part, const Doc& d) {
     YAML::Node loops = d.root["loops"];
     if (!loops) return;
@@ -684,6 +859,7 @@ struct Loader {
       if (YAML::Node e = d.root["edges"]) edges(d.file, e, part->root(), "the part");
     });
     each([&](const Doc& d) { part_params(*part, d); });
+    each([&](const Doc& d) { remote(*part, d); });  // after the groups: subscriptions join them
     return part;
   }
 };
@@ -713,6 +889,7 @@ std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& opti
       if (part->loops().empty())
         throw ConfigError(SourceLocation{file, 1, 1}, "part '" + part->name() + "' has no loops; declare one under 'loops:'");
       part->build();
+      check_remote(*part);
     }
     return part;
   } catch (const ConfigError& e) {

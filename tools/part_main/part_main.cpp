@@ -15,6 +15,9 @@
 #include <thread>
 
 #include "mca/config.h"
+#ifdef MCA_HAVE_DDS
+#include "mca/dds_bridge.h"
+#endif
 #include "mca/recorder.h"
 #include "mca/registry.h"
 
@@ -183,6 +186,25 @@ std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
   return std::make_unique<Recorder>(part, rc);
 }
 
+// Step 3b: the remote edges of the config's `remote:` block (mcakit::dds).
+#ifdef MCA_HAVE_DDS
+using RemoteBridge = DdsBridge;
+#else
+struct RemoteBridge {
+  void start() {}
+  void stop() {}
+  void print_summary(std::ostream&) const {}
+};
+#endif
+std::unique_ptr<RemoteBridge> attach_remote(Part& part) {
+  if (!part.remote_config().enabled) return nullptr;
+#ifdef MCA_HAVE_DDS
+  return std::make_unique<DdsBridge>(part);
+#else
+  throw ConfigError(part.remote_config().where, "'remote' needs mcakit::dds, which this build leaves out (configure with -DMCAKIT_DDS=ON)");
+#endif
+}
+
 // Step 3: the CSV trace of the probed elements (all of one loop). Throws ConfigError/UsageError.
 void attach_trace(Part& part, const RunOptions& o, Trace& trace) {
   if (o.trace_file.empty()) return;
@@ -228,10 +250,11 @@ void say_stopping(const std::string& program, int sig) {
 }
 
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
-int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::string& program) {
+int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridge* remote, const std::string& program) {
   int rc = 0;
   part.start();
   if (recorder) recorder->start();
+  if (remote) remote->start();
   if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
   if (o.sim) {
     if (o.duration == Duration(0)) o.duration = std::chrono::seconds(10);
@@ -263,6 +286,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
     drainer.join();
     if (!ok) rc = 3;
   }
+  if (remote) remote->stop();
   part.stop();
   trace.drain();
   if (recorder) recorder->stop();
@@ -270,10 +294,11 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
 }
 
 // Step 5: summary, module reports, trace drops.
-void report(const Part& part, const Trace& trace, const Recorder* recorder) {
+void report(const Part& part, const Trace& trace, const Recorder* recorder, const RemoteBridge* remote) {
   part.print_summary(std::cout);
   report_all(part.root(), std::cout);
   if (recorder) recorder->print_summary(std::cout);
+  if (remote) remote->print_summary(std::cout);
   if (trace.obs && trace.obs->dropped())
     std::cout << "trace: " << trace.obs->dropped() << " snapshots dropped (the writer fell behind)\n";
 }
@@ -302,6 +327,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   std::optional<RunOptions> o;
   std::unique_ptr<Part> part;
   std::unique_ptr<Recorder> recorder;  // destroyed before the part
+  std::unique_ptr<RemoteBridge> remote;  // likewise
   Trace trace;
   try {
     o = parse_options(argc, argv, program, default_config);
@@ -309,6 +335,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
     part = load(*o);
     attach_trace(*part, *o, trace);
     recorder = attach_recorder(*part, *o);
+    remote = attach_remote(*part);
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;
@@ -325,12 +352,12 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   }
   int rc = 0;
   try {
-    rc = run(*part, *o, trace, recorder.get(), program);
+    rc = run(*part, *o, trace, recorder.get(), remote.get(), program);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return 1;
   }
-  if (!o->quiet) report(*part, trace, recorder.get());
+  if (!o->quiet) report(*part, trace, recorder.get(), remote.get());
   if (part->any_loop_faulted()) rc = 3;
   if (recorder && recorder->failed() && part->record_config().required) rc = 5;
   std::string which;

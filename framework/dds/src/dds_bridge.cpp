@@ -1,0 +1,349 @@
+// The Cyclone DDS side of remote edges (mca/dds_bridge.h): one participant per part, a
+// writer per publication fed by a publishing thread from the loops' taps, a reader per
+// subscription whose listener (Cyclone's thread) validates samples and hands the newest to the
+// RemoteInput's mailbox, and a reader of the built-in publication topic that notices
+// publishers of a subscribed topic name with another type.
+#include "mca/dds_bridge.h"
+
+#include <dds/dds.h>
+#include <time.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "mca/part.h"
+#include "mca/remote.h"
+#include "ros_types.h"
+
+namespace mca {
+
+namespace {
+
+// USER_DATA of every endpoint, in the "key=value;" form ROS 2 uses (rmw_cyclonedds puts
+// "typehash=RIHS01_...;" there; without a typehash ROS 2 treats the hash as unknown and still
+// matches).
+constexpr char kEndpointUserData[] = "mcakit=0.1;";
+constexpr char kParticipantUserData[] = "enclave=/;";
+
+std::string dds_error(const char* what, dds_return_t rc) {
+  return std::string(what) + ": " + dds_strretcode(rc < 0 ? rc : -rc);
+}
+
+dds_duration_t to_dds(Duration d) { return d.count() > 0 ? dds_duration_t(d.count()) : DDS_INFINITY; }
+
+dds_qos_t* make_qos(const RemoteQos& q) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
+  dds_qset_history(qos, q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
+  dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_deadline(qos, to_dds(q.deadline));
+  dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, to_dds(q.lease));
+  dds_qset_userdata(qos, kEndpointUserData, sizeof kEndpointUserData - 1);
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos, 1, &xcdr1);
+  return qos;
+}
+
+const dds_topic_descriptor_t* descriptor(RemoteType t) {
+  switch (t) {
+    case RemoteType::kFloat64MultiArray: return &std_msgs_msg_dds__Float64MultiArray__desc;
+    case RemoteType::kJointState: return &sensor_msgs_msg_dds__JointState__desc;
+    case RemoteType::kImage: return &sensor_msgs_msg_dds__Image__desc;
+  }
+  return nullptr;
+}
+
+void stamp_now(builtin_interfaces_msg_dds__Time_& t) {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  t.sec = int32_t(ts.tv_sec);
+  t.nanosec = uint32_t(ts.tv_nsec);
+}
+
+}  // namespace
+
+struct DdsBridge::Impl {
+  struct Pub {
+    RemotePublish config;
+    RemoteSource source;
+    RemoteOutlet* outlet = nullptr;  // owned by the part
+    dds_entity_t topic = 0, writer = 0;
+    std::string label;                 // "a,b,c": the element names, the layout's dimension label
+    std::vector<char*> names;          // JointState names
+    std::atomic<uint64_t> written{0};
+    std::atomic<uint64_t> failed{0};
+    std::atomic<int> matched{0};
+  };
+  struct Sub {
+    RemoteSubscribe config;
+    RemoteInput* input = nullptr;
+    dds_entity_t topic = 0, reader = 0;
+    std::atomic<int> matched{0};
+    Impl* impl = nullptr;
+  };
+
+  Part& part;
+  dds_entity_t participant = 0;
+  dds_entity_t builtin_pubs = 0;
+  std::vector<std::unique_ptr<Pub>> pubs;
+  std::vector<std::unique_ptr<Sub>> subs;
+  std::atomic<int> wake{0};
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  std::mutex say_mutex;  // stderr lines of the listener threads
+
+  explicit Impl(Part& p) : part(p) {}
+  ~Impl() {
+    stop_thread();
+    if (participant > 0) dds_delete(participant);  // deletes every child entity, waits for the listeners
+  }
+
+  void say(const std::string& line) {
+    std::lock_guard<std::mutex> lock(say_mutex);
+    std::cerr << "mca: remote: " << line << std::endl;
+  }
+
+  void stop_thread() {
+    if (!thread.joinable()) return;
+    stop.store(true);
+    futex_wake(&wake);
+    thread.join();
+  }
+
+  // ---- subscriptions (Cyclone's listener thread) -------------------------------------------
+  static void on_data(dds_entity_t reader, void* arg) {
+    Sub& s = *static_cast<Sub*>(arg);
+    RemoteInput& in = *s.input;
+    constexpr int kMax = 16;
+    void* samples[kMax] = {nullptr};
+    dds_sample_info_t infos[kMax];
+    for (;;) {
+      const int n = dds_take(reader, samples, infos, kMax, kMax);
+      if (n <= 0) break;
+      const std_msgs_msg_dds__Float64MultiArray_* newest = nullptr;
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* m = static_cast<const std_msgs_msg_dds__Float64MultiArray_*>(samples[i]);
+        in.received.fetch_add(1, std::memory_order_relaxed);
+        if (m->data._length != in.size()) {
+          if (in.rejected_size.fetch_add(1) == 0)
+            s.impl->say("rt/" + s.config.topic + ": a sample of " + std::to_string(m->data._length) + " values, expected " +
+                        std::to_string(in.size()) + " (" + s.input->path() + "): rejected (counted in the summary)");
+          continue;
+        }
+        bool finite = true;
+        for (uint32_t k = 0; k < m->data._length; ++k) finite &= std::isfinite(m->data._buffer[k]);
+        if (!finite) {
+          if (in.rejected_nan.fetch_add(1) == 0)
+            s.impl->say("rt/" + s.config.topic + ": a sample with NaN or infinity: rejected (counted in the summary)");
+          continue;
+        }
+        newest = m;
+      }
+      if (newest) {
+        double* out = in.mailbox().write_buffer();
+        std::memcpy(out, newest->data._buffer, in.size() * sizeof(double));
+        out[in.size()] = double(monotonic_now().count());
+        in.mailbox().publish();
+        in.writer_alive.store(true, std::memory_order_relaxed);
+      }
+      dds_return_loan(reader, samples, n);
+      if (n < kMax) break;
+    }
+  }
+  static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+    Sub& s = *static_cast<Sub*>(arg);
+    s.input->writer_alive.store(status.alive_count > 0, std::memory_order_relaxed);
+    if (status.alive_count_change < 0) {
+      s.input->lost_writers.fetch_add(1);
+      s.impl->say("rt/" + s.config.topic + ": publisher lost (" + std::to_string(status.alive_count) + " alive)");
+    }
+  }
+  static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status, void* arg) {
+    Sub& s = *static_cast<Sub*>(arg);
+    s.input->deadline_missed.fetch_add(status.total_count_change);
+  }
+  static void on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
+    Sub& s = *static_cast<Sub*>(arg);
+    s.matched.store(int(status.current_count));
+    if (status.current_count == 0) s.input->writer_alive.store(false);
+    s.impl->say("rt/" + s.config.topic + ": " + std::to_string(status.current_count) + " publisher(s) matched");
+  }
+  static void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
+    Pub& p = *static_cast<Pub*>(arg);
+    p.matched.store(int(status.current_count));
+  }
+  // Built-in DCPSPublication: a writer of a subscribed topic name with another type.
+  static void on_builtin_pub(dds_entity_t reader, void* arg) {
+    Impl& b = *static_cast<Impl*>(arg);
+    constexpr int kMax = 16;
+    void* samples[kMax] = {nullptr};
+    dds_sample_info_t infos[kMax];
+    const int n = dds_take(reader, samples, infos, kMax, kMax);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || infos[i].view_state != DDS_VST_NEW) continue;
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      if (!e->topic_name || !e->type_name) continue;
+      for (auto& s : b.subs) {
+        if (("rt/" + s->config.topic) != e->topic_name) continue;
+        if (std::strcmp(e->type_name, dds_type_name(s->config.type)) == 0) continue;
+        if (s->input->foreign_type.fetch_add(1) == 0)
+          b.say(std::string("rt/") + s->config.topic + ": a publisher of type " + e->type_name + ", not " +
+                dds_type_name(s->config.type) + ": it cannot match (counted in the summary)");
+      }
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+  }
+
+  // ---- publications (the bridge's thread) ---------------------------------------------------
+  void publish_loop() {
+    std::vector<std_msgs_msg_dds__MultiArrayDimension_> dims(pubs.size());
+    while (!stop.load()) {
+      const int seen = wake.load(std::memory_order_acquire);
+      for (size_t i = 0; i < pubs.size(); ++i) {
+        Pub& p = *pubs[i];
+        const double* v = p.outlet->take();
+        if (!v) continue;
+        const uint32_t n = uint32_t(p.outlet->size());
+        dds_return_t rc;
+        if (p.config.type == RemoteType::kJointState) {
+          sensor_msgs_msg_dds__JointState_ m{};
+          stamp_now(m.header.stamp);
+          m.header.frame_id = const_cast<char*>("");
+          m.name._length = m.name._maximum = n;
+          m.name._buffer = p.names.data();
+          m.position._length = m.position._maximum = n;
+          m.position._buffer = const_cast<double*>(v);
+          rc = dds_write(p.writer, &m);
+        } else {
+          std_msgs_msg_dds__Float64MultiArray_ m{};
+          dims[i].label = const_cast<char*>(p.label.c_str());
+          dims[i].size = n;
+          dims[i].stride = n;
+          m.layout.dim._length = m.layout.dim._maximum = 1;
+          m.layout.dim._buffer = &dims[i];
+          m.layout.data_offset = 0;
+          m.data._length = m.data._maximum = n;
+          m.data._buffer = const_cast<double*>(v);
+          rc = dds_write(p.writer, &m);
+        }
+        if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
+        else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
+      }
+      futex_wait(&wake, seen, std::chrono::milliseconds(200));
+    }
+  }
+};
+
+DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
+  Impl& b = *impl_;
+  check_remote(part);
+  const RemoteConfig& rc = part.remote_config();
+  dds_qos_t* pq = dds_create_qos();
+  dds_qset_userdata(pq, kParticipantUserData, sizeof kParticipantUserData - 1);
+  b.participant = dds_create_participant(dds_domainid_t(rc.domain), pq, nullptr);
+  dds_delete_qos(pq);
+  if (b.participant < 0)
+    throw std::runtime_error(dds_error(("remote: cannot create a DDS participant on domain " + std::to_string(rc.domain) +
+                                        " (is CYCLONEDDS_URI a valid configuration?)").c_str(),
+                                       b.participant));
+  auto topic = [&](const std::string& name, RemoteType t) {
+    dds_entity_t tp = dds_create_topic(b.participant, descriptor(t), ("rt/" + name).c_str(), nullptr, nullptr);
+    if (tp < 0) throw std::runtime_error(dds_error(("remote: cannot create topic rt/" + name).c_str(), tp));
+    return tp;
+  };
+  for (const RemotePublish& p : rc.publish) {
+    auto pub = std::make_unique<Impl::Pub>();
+    pub->config = p;
+    pub->source = resolve_remote_source(part, p);
+    for (size_t i = 0; i < pub->source.names.size(); ++i) pub->label += (i ? "," : "") + pub->source.names[i];
+    for (const auto& nm : pub->source.names) pub->names.push_back(const_cast<char*>(nm.c_str()));
+    pub->topic = topic(p.topic, p.type);
+    dds_qos_t* q = make_qos(p.qos);
+    dds_listener_t* l = dds_create_listener(pub.get());
+    dds_lset_publication_matched(l, Impl::on_pub_matched);
+    pub->writer = dds_create_writer(b.participant, pub->topic, q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    if (pub->writer < 0) throw std::runtime_error(dds_error(("remote: cannot create a writer for rt/" + p.topic).c_str(), pub->writer));
+    uint64_t every = 1;
+    if (p.rate_hz > 0) every = std::max<uint64_t>(1, uint64_t(std::llround(1.0 / (p.rate_hz * to_seconds(pub->source.loop_period)))));
+    auto tap = std::make_unique<RemoteOutlet>(&pub->source.module->vec(pub->source.kind), pub->source.indices, every, &b.wake);
+    pub->outlet = tap.get();
+    part.add_tap(pub->source.loop, std::move(tap));
+    b.pubs.push_back(std::move(pub));
+  }
+  for (const RemoteSubscribe& s : rc.subscribe) {
+    auto sub = std::make_unique<Impl::Sub>();
+    sub->config = s;
+    sub->impl = &b;
+    sub->input = dynamic_cast<RemoteInput*>(part.find(s.group + "." + s.name));
+    if (!sub->input) throw std::logic_error("remote: subscription module " + s.group + "." + s.name + " is missing");
+    sub->input->writer_alive.store(false);
+    sub->topic = topic(s.topic, s.type);
+    dds_qos_t* q = make_qos(s.qos);
+    dds_listener_t* l = dds_create_listener(sub.get());
+    dds_lset_data_available(l, Impl::on_data);
+    dds_lset_liveliness_changed(l, Impl::on_liveliness);
+    dds_lset_requested_deadline_missed(l, Impl::on_deadline);
+    dds_lset_subscription_matched(l, Impl::on_sub_matched);
+    sub->reader = dds_create_reader(b.participant, sub->topic, q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    if (sub->reader < 0) throw std::runtime_error(dds_error(("remote: cannot create a reader for rt/" + s.topic).c_str(), sub->reader));
+    b.subs.push_back(std::move(sub));
+  }
+  if (!b.subs.empty()) {
+    dds_listener_t* l = dds_create_listener(&b);
+    dds_lset_data_available(l, Impl::on_builtin_pub);
+    b.builtin_pubs = dds_create_reader(b.participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, l);
+    dds_delete_listener(l);
+  }
+}
+
+DdsBridge::~DdsBridge() = default;
+
+void DdsBridge::start() {
+  if (impl_->thread.joinable() || impl_->pubs.empty()) return;
+  impl_->stop.store(false);
+  impl_->thread = std::thread([this] { impl_->publish_loop(); });
+}
+
+void DdsBridge::stop() { impl_->stop_thread(); }
+
+uint64_t DdsBridge::written(size_t i) const { return impl_->pubs.at(i)->written.load(); }
+
+int DdsBridge::publishers(size_t i) const { return impl_->subs.at(i)->matched.load(); }
+
+bool DdsBridge::all_matched() const {
+  for (const auto& p : impl_->pubs)
+    if (p->matched.load() == 0) return false;
+  for (const auto& s : impl_->subs)
+    if (s->matched.load() == 0) return false;
+  return true;
+}
+
+void DdsBridge::print_summary(std::ostream& out) const {
+  const Impl& b = *impl_;
+  out << "remote (DDS domain " << b.part.remote_config().domain << "):\n";
+  for (const auto& p : b.pubs)
+    out << "  publish   rt/" << p->config.topic << " (" << ros_type_name(p->config.type) << ", " << p->outlet->size()
+        << " values from " << p->config.from << "): " << p->written.load() << " written, " << p->failed.load()
+        << " failed, " << p->matched.load() << " subscriber(s)\n";
+  for (const auto& s : b.subs) {
+    const RemoteInput& in = *s->input;
+    out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", " << in.size() << " values into "
+        << (s->config.to.empty() ? in.path() : s->config.to) << "): received " << in.received.load() << ", rejected "
+        << in.rejected_size.load() << " of a wrong size and " << in.rejected_nan.load() << " with NaN/inf, "
+        << in.foreign_type.load() << " publisher(s) of another type, " << in.lost_writers.load() << " publisher(s) lost, "
+        << in.deadline_missed.load() << " deadline(s) missed\n";
+  }
+}
+
+}  // namespace mca

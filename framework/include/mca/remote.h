@@ -1,0 +1,162 @@
+// Remote edges: what a part publishes to and subscribes from other parts (`remote:` in a
+// config), and the real-time ends of those edges. The middleware itself (Cyclone DDS, topics
+// as ROS 2 sees them) is the mcakit::dds library (mca/dds_bridge.h); this core side has no
+// dependency, so that `mca check` validates a `remote:` block in any build.
+//
+//  - A subscription is a module (RemoteInput, named like the subscription, added to the group
+//    of its target) whose SO holds the newest accepted sample followed by status elements
+//    `<name>_age_s` (seconds since the sample arrived; -1 before the first), `<name>_alive`
+//    (1 while a sample younger than max_age is there and the publisher is alive) and
+//    `<name>_received`. An edge from its SO to the target (`to:`) is added when the part is
+//    built, so the sample reaches the target in the cycle it is taken, like a cross-loop edge:
+//    the middleware's thread writes into a lock-free latest-value mailbox, the module takes the
+//    newest sample at the start of its sense phase.
+//  - A publication is a tap (RemoteOutlet) on the source's loop: after the cycle it copies the
+//    selected values into a latest-value mailbox and wakes the publishing thread (a futex wake,
+//    no lock, no allocation); that thread writes the sample.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mca/edge.h"
+#include "mca/error.h"
+#include "mca/module.h"
+#include "mca/observer.h"
+#include "mca/time.h"
+
+namespace mca {
+
+class Part;
+
+// QoS of one endpoint; the defaults are ROS 2's (rmw_qos_profile_default).
+struct RemoteQos {
+  bool reliable = true;          // reliability: reliable | best_effort
+  bool keep_all = false;         // history: all | N (keep last N)
+  int depth = 10;
+  bool transient_local = false;  // durability: volatile | transient_local
+  Duration deadline{0};          // 0 = none (infinite)
+  Duration lease{0};             // liveliness lease (automatic); 0 = infinite
+};
+
+// The ROS 2 types a remote edge may carry.
+enum class RemoteType { kFloat64MultiArray, kJointState, kImage };
+const char* ros_type_name(RemoteType t);  // "std_msgs/msg/Float64MultiArray"
+const char* dds_type_name(RemoteType t);  // "std_msgs::msg::dds_::Float64MultiArray_"
+// nullptr when unknown; `known` lists the accepted names.
+const RemoteType* parse_ros_type(const std::string& name);
+const std::string& known_ros_types();
+
+struct RemotePublish {
+  std::string topic;  // ROS name without the leading slash: "grasp/plan" (DDS: "rt/grasp/plan")
+  RemoteType type = RemoteType::kFloat64MultiArray;
+  std::string from;             // "vision.matcher.so[a, b]" (a vector, from the part root) ...
+  std::string from_blackboard;  // ... or a blackboard (images)
+  double rate_hz = 0;           // 0 = every cycle of the source's loop
+  RemoteQos qos;
+  SourceLocation where;
+  std::map<std::string, SourceLocation> where_of;  // per key
+};
+
+struct RemoteSubscribe {
+  std::string topic;
+  RemoteType type = RemoteType::kFloat64MultiArray;
+  std::string name;   // the subscription module's name (default: the topic's last word)
+  std::string group;  // the top-level group it joins (default: the target's)
+  std::string to;     // "hand.controller.si[plan_ok, width]"; "" = only the module's SO
+  int size = 0;       // elements expected when there is no target (0 = from the target)
+  Duration max_age{0};  // a sample older than this is stale (0 = never); default: the deadline
+  RemoteQos qos;
+  SourceLocation where;
+  std::map<std::string, SourceLocation> where_of;
+};
+
+struct RemoteConfig {
+  bool enabled = false;
+  int domain = 0;
+  std::vector<RemotePublish> publish;
+  std::vector<RemoteSubscribe> subscribe;
+  SourceLocation where;
+};
+
+// The receiving end of a subscription (see above). The middleware side writes the mailbox
+// and the counters from its own thread; the loop reads them.
+class RemoteInput : public Module {
+ public:
+  // Set by the loader before build().
+  std::string target;   // endpoint relative to the parent group ("controller.si[a, b]"), or ""
+  size_t fixed_size = 0;  // without a target
+  Duration max_age{0};
+  std::string topic;
+  SourceLocation where;
+
+  void configure() override;
+  void start() override;
+  void sense() override;
+  void health(std::ostream& out) const override;
+
+  size_t size() const { return n_; }  // values per sample
+  const std::vector<std::string>& element_names() const { return names_; }
+  // Middleware thread: the newest accepted sample goes into mailbox().write_buffer()
+  // [0, size()), its arrival time (monotonic ns) into [size()], then mailbox().publish().
+  Mailbox& mailbox() { return *mailbox_; }
+  std::atomic<bool> writer_alive{true};  // false while the publisher is lost (liveliness, deadline)
+  std::atomic<uint64_t> received{0}, rejected_size{0}, rejected_nan{0}, deadline_missed{0}, foreign_type{0};
+  std::atomic<uint64_t> lost_writers{0};
+
+ private:
+  size_t n_ = 0;
+  std::vector<std::string> names_;
+  std::unique_ptr<Mailbox> mailbox_;
+  TimePoint arrival_{0};
+  bool have_ = false;
+  uint64_t taken_ = 0;
+};
+
+// The sending end of a vector publication: a tap on the source's loop.
+class RemoteOutlet : public Tap {
+ public:
+  RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, std::atomic<int>* wake);
+  void capture(const CycleContext& ctx) override;  // real-time safe
+  // Publishing thread: the newest values (size() of them, then the capture time in ns on the
+  // monotonic clock) if new since the last call, else nullptr.
+  const double* take() { return mailbox_.take(); }
+  size_t size() const { return idx_.size(); }
+  uint64_t captured() const { return mailbox_.published(); }
+
+ private:
+  const DataVector* src_;
+  std::vector<uint32_t> idx_;
+  uint64_t every_n_;
+  uint64_t count_ = 0;
+  std::atomic<int>* wake_;
+  Mailbox mailbox_;
+};
+
+// What a vector publication reads, resolved in a built part.
+struct RemoteSource {
+  const Module* module = nullptr;
+  VectorKind kind = VectorKind::kSO;
+  std::vector<uint32_t> indices;
+  std::vector<std::string> names;
+  std::string loop;
+  Duration loop_period{0};
+};
+// Throws ConfigError at the entry's `from` location.
+RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p);
+
+// Checks a built part's `remote:` block: sources resolve, the type fits the source (vectors:
+// Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
+// the source loop's rate, a topic published and subscribed in one part has one type and one
+// size. Throws ConfigError with the entry's file:line.
+void check_remote(const Part& part);
+
+// Wakes a thread waiting on `word` (futex); real-time safe (one system call, no lock).
+void futex_wake(std::atomic<int>* word);
+// Waits until `word` differs from `seen` or `timeout` passed.
+void futex_wait(std::atomic<int>* word, int seen, Duration timeout);
+
+}  // namespace mca

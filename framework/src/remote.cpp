@@ -1,0 +1,219 @@
+// The core side of remote edges (mca/remote.h): the subscription module, the publication
+// tap, and the checks of a `remote:` block against a built part.
+#include "mca/remote.h"
+
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <ostream>
+#include <set>
+
+#include "mca/part.h"
+#include "part_internal.h"
+
+namespace mca {
+
+namespace {
+struct TypeName {
+  RemoteType type;
+  const char* ros;
+  const char* dds;
+};
+const TypeName kTypes[] = {
+    {RemoteType::kFloat64MultiArray, "std_msgs/msg/Float64MultiArray", "std_msgs::msg::dds_::Float64MultiArray_"},
+    {RemoteType::kJointState, "sensor_msgs/msg/JointState", "sensor_msgs::msg::dds_::JointState_"},
+    {RemoteType::kImage, "sensor_msgs/msg/Image", "sensor_msgs::msg::dds_::Image_"},
+};
+}  // namespace
+
+const char* ros_type_name(RemoteType t) { return kTypes[int(t)].ros; }
+const char* dds_type_name(RemoteType t) { return kTypes[int(t)].dds; }
+const RemoteType* parse_ros_type(const std::string& name) {
+  for (const auto& t : kTypes)
+    if (name == t.ros) return &t.type;
+  return nullptr;
+}
+const std::string& known_ros_types() {
+  static const std::string s = [] {
+    std::string r;
+    for (const auto& t : kTypes) r += (r.empty() ? "" : ", ") + std::string(t.ros);
+    return r;
+  }();
+  return s;
+}
+
+void futex_wake(std::atomic<int>* word) {
+  word->fetch_add(1, std::memory_order_release);
+  syscall(SYS_futex, reinterpret_cast<int*>(word), FUTEX_WAKE | FUTEX_PRIVATE_FLAG, 1, nullptr, nullptr, 0);
+}
+
+void futex_wait(std::atomic<int>* word, int seen, Duration timeout) {
+  if (word->load(std::memory_order_acquire) != seen) return;
+  timespec ts{time_t(timeout.count() / 1000000000LL), long(timeout.count() % 1000000000LL)};
+  syscall(SYS_futex, reinterpret_cast<int*>(word), FUTEX_WAIT | FUTEX_PRIVATE_FLAG, seen, &ts, nullptr, 0);
+}
+
+// ---- RemoteInput ------------------------------------------------------------------------
+
+void RemoteInput::configure() {
+  names_.clear();
+  if (!target.empty()) {
+    Endpoint ep = parse_endpoint(target, where);
+    Group* g = parent();
+    Module& m = detail::walk(*g, ep.path, where, target);
+    const std::string vname = m.path() + "." + to_string(ep.kind);
+    if (is_output(ep.kind))
+      throw ConfigError(where, "subscription '" + name() + "': 'to: " + vname + "' is an output; a subscription writes an input (si or ci)");
+    const DataVector& v = m.vec(ep.kind);
+    for (uint32_t i : detail::select_elements(v, ep, vname, where)) names_.push_back(v.element(i).name);
+  } else {
+    for (size_t i = 0; i < fixed_size; ++i) names_.push_back("v" + std::to_string(i));
+  }
+  n_ = names_.size();
+  if (n_ == 0) throw ConfigError(where, "subscription '" + name() + "' has no elements (an empty target, or size 0)");
+  std::vector<ElementSpec> spec;
+  for (const auto& e : names_) spec.push_back(ElementSpec{e, "", 0.0, "received on rt/" + topic});
+  for (const auto& e : spec)
+    if (e.name == name() + "_age_s" || e.name == name() + "_alive" || e.name == name() + "_received")
+      throw ConfigError(where, "subscription '" + name() + "': target element '" + e.name + "' clashes with a status element");
+  spec.push_back(ElementSpec{name() + "_age_s", "s", -1.0, "age of the newest sample (-1: none yet)"});
+  spec.push_back(ElementSpec{name() + "_alive", "", 0.0, "1 while a sample younger than max_age is there and its publisher lives"});
+  spec.push_back(ElementSpec{name() + "_received", "", 0.0, "samples taken"});
+  declare(VectorKind::kSO, std::move(spec));
+  mailbox_ = std::make_unique<Mailbox>(n_ + 1);
+  if (!target.empty()) {
+    // The edge into the target, resolved with the part's other edges after configure().
+    EdgeSpec e;
+    e.from = name() + ".so[0:" + std::to_string(n_) + "]";
+    e.to = target;
+    e.where = where;
+    parent()->connect(std::move(e));
+  }
+}
+
+void RemoteInput::start() {
+  have_ = false;
+  taken_ = 0;
+  while (mailbox_->take()) {
+  }
+}
+
+void RemoteInput::sense() {
+  if (const double* in = mailbox_->take()) {
+    so().write(0, in, n_);
+    // Under the simulated clock virtual time has no relation to the arrival: the cycle that
+    // takes the sample is its arrival.
+    arrival_ = simulated_clock() ? now() : TimePoint(int64_t(in[n_]));
+    have_ = true;
+    ++taken_;
+    so().set(n_ + 2, double(taken_));
+  }
+  double age = -1;
+  bool alive = false;
+  if (have_) {
+    age = std::max(0.0, to_seconds(now() - arrival_));
+    alive = (max_age.count() == 0 || age <= to_seconds(max_age)) && writer_alive.load(std::memory_order_relaxed);
+  }
+  so().set(n_, age);
+  so().set(n_ + 1, alive ? 1.0 : 0.0);
+}
+
+void RemoteInput::health(std::ostream& out) const {
+  out << "rt/" << topic << ": received " << received.load() << ", rejected " << rejected_size.load()
+      << " of a wrong size, " << rejected_nan.load() << " with NaN/inf; deadline missed " << deadline_missed.load()
+      << ", publishers lost " << lost_writers.load() << ", publishers of another type " << foreign_type.load();
+}
+
+// ---- RemoteOutlet -----------------------------------------------------------------------
+
+RemoteOutlet::RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, std::atomic<int>* wake)
+    : src_(src), idx_(std::move(idx)), every_n_(every_n ? every_n : 1), wake_(wake), mailbox_(idx_.size() + 1) {}
+
+void RemoteOutlet::capture(const CycleContext& ctx) {
+  if (count_++ % every_n_ != 0) return;
+  double* out = mailbox_.write_buffer();
+  const double* s = src_->data();
+  const size_t n = idx_.size();
+  for (size_t k = 0; k < n; ++k) out[k] = s[idx_[k]];
+  out[n] = double((ctx.simulated ? ctx.now : monotonic_now()).count());
+  mailbox_.publish();
+  if (wake_) futex_wake(wake_);
+}
+
+// ---- checks -----------------------------------------------------------------------------
+
+RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p) {
+  auto it = p.where_of.find("from");
+  const SourceLocation w = it != p.where_of.end() ? it->second : p.where;
+  Endpoint ep = parse_endpoint(p.from, w);
+  RemoteSource s;
+  Module& m = detail::walk(const_cast<Group&>(part.root()), ep.path, w, p.from);
+  s.module = &m;
+  s.kind = ep.kind;
+  const std::string vname = m.path() + "." + to_string(ep.kind);
+  const DataVector& v = m.vec(ep.kind);
+  s.indices = detail::select_elements(v, ep, vname, w);
+  if (s.indices.empty()) throw ConfigError(w, "publication rt/" + p.topic + ": " + vname + " has no elements to publish");
+  for (uint32_t i : s.indices) s.names.push_back(v.element(i).name);
+  Loop* l = part.loop_of(m);
+  if (!l) throw ConfigError(w, "publication rt/" + p.topic + ": " + m.path() + " belongs to no loop");
+  s.loop = l->name();
+  s.loop_period = l->config().period;
+  return s;
+}
+
+void check_remote(const Part& part) {
+  const RemoteConfig& rc = part.remote_config();
+  if (!rc.enabled) return;
+  struct Seen {
+    RemoteType type;
+    size_t size;  // 0 = unknown
+    SourceLocation where;
+  };
+  std::map<std::string, Seen> topics;
+  auto note = [&](const std::string& topic, RemoteType type, size_t size, const SourceLocation& where) {
+    auto it = topics.find(topic);
+    if (it == topics.end()) {
+      topics[topic] = Seen{type, size, where};
+      return;
+    }
+    if (it->second.type != type)
+      throw ConfigError(where, "topic rt/" + topic + " is " + ros_type_name(type) + " here but " + ros_type_name(it->second.type) +
+                                   " at " + it->second.where.str() + "; one topic has one type");
+    if (size && it->second.size && size != it->second.size)
+      throw ConfigError(where, "topic rt/" + topic + " carries " + std::to_string(size) + " values here but " +
+                                   std::to_string(it->second.size) + " at " + it->second.where.str());
+    if (!it->second.size) it->second.size = size;
+  };
+  for (const RemotePublish& p : rc.publish) {
+    if (!p.from.empty()) {
+      RemoteSource s = resolve_remote_source(part, p);
+      if (p.type == RemoteType::kImage)
+        throw ConfigError(p.where_of.count("type") ? p.where_of.at("type") : p.where,
+                          "publication rt/" + p.topic + ": a vector is published as std_msgs/msg/Float64MultiArray or "
+                          "sensor_msgs/msg/JointState, not sensor_msgs/msg/Image (images come from_blackboard)");
+      if (p.rate_hz > 0 && p.rate_hz > 1.0 / to_seconds(s.loop_period) * 1.000001)
+        throw ConfigError(p.where_of.count("rate") ? p.where_of.at("rate") : p.where,
+                          "publication rt/" + p.topic + ": rate " + std::to_string(p.rate_hz) + " Hz is above the rate of loop '" +
+                              s.loop + "' (" + format_duration(s.loop_period) + " period)");
+      note(p.topic, p.type, s.indices.size(), p.where);
+    } else {
+      const SourceLocation w = p.where_of.count("from_blackboard") ? p.where_of.at("from_blackboard") : p.where;
+      throw ConfigError(w, "publication rt/" + p.topic + ": publishing blackboard '" + p.from_blackboard +
+                               "' is not supported by this build yet (vectors only)");
+    }
+  }
+  for (const RemoteSubscribe& s : rc.subscribe) {
+    if (s.type != RemoteType::kFloat64MultiArray)
+      throw ConfigError(s.where_of.count("type") ? s.where_of.at("type") : s.where,
+                        std::string("subscription rt/") + s.topic + ": only std_msgs/msg/Float64MultiArray can be received into a "
+                        "vector, not " + ros_type_name(s.type));
+    const RemoteInput* in = nullptr;
+    if (Module* m = part.find(s.group + "." + s.name)) in = dynamic_cast<const RemoteInput*>(m);
+    note(s.topic, s.type, in ? in->size() : 0, s.where);
+  }
+}
+
+}  // namespace mca

@@ -1,0 +1,27 @@
+# Remote edges over Cyclone DDS (mcakit::dds). Loopback only (config/dds/loopback.xml); every
+# test has a DDS domain id of its own so that ctest -j runs them side by side.
+enable_language(C)
+find_package(CycloneDDS REQUIRED)
+
+# The wire test's own std_msgs types, generated from its own IDL (one file per message, as in
+# a ROS 2 install): independent of framework/dds.
+idlc_generate(TARGET dds_test_ros_types
+  FILES idl/MultiArrayDimension.idl idl/MultiArrayLayout.idl idl/Float64MultiArray.idl idl/JointState.idl
+  INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl DEFAULT_EXTENSIBILITY final)
+add_executable(dds_wire_tests test_dds_wire.cpp)
+target_link_libraries(dds_wire_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+target_compile_definitions(dds_wire_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
+add_dependencies(dds_wire_tests mca)
+gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The core side (no DDS): config diagnostics, the subscription module under the simulated clock.
+add_executable(remote_tests test_remote.cpp)
+target_link_libraries(remote_tests PRIVATE mcakit::framework GTest::gtest_main)
+mca_link_modules(remote_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# mcakit::dds in one process, with the allocation counter (its own binary: it replaces operator new).
+add_executable(dds_bridge_tests test_dds_bridge.cpp)
+target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter)
+mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,0 +1,215 @@
+// The core side of remote edges (mca/remote.h), without any middleware: the `remote:` block's
+// diagnostics (file:line:column like the rest of the loader), and the subscription module's
+// semantics under the simulated clock - values reach the target in the cycle they are taken,
+// age and alive are right in that same cycle, a stale sample is not alive.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "mca/config.h"
+#include "mca/part.h"
+#include "mca/remote.h"
+
+namespace fs = std::filesystem;
+using namespace mca;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct TempDir {
+  fs::path dir;
+  TempDir() {
+    static int counter = 0;
+    dir = fs::temp_directory_path() / ("mca_remote_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::create_directories(dir);
+  }
+  ~TempDir() { fs::remove_all(dir); }
+  std::string write(const std::string& name, const std::string& text) {
+    fs::path p = dir / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+};
+
+const std::string kHead = R"(part: r
+loops:
+  fast: {period: 5ms}
+groups:
+  hand:
+    loop: fast
+    modules:
+      features: {type: tactile.Features}
+      pid: {type: control.Pid}
+)";
+
+// The error of loading kHead + `remote` ("" if it loads), the temp folder cut off.
+std::string load_error(const std::string& remote) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + remote);
+  try {
+    load_part(f);
+    return "";
+  } catch (const ConfigError& e) {
+    std::string m = e.what();
+    size_t cut = m.find(t.dir.string());
+    if (cut != std::string::npos) m.replace(cut, t.dir.string().size() + 1, "");
+    return m;
+  }
+}
+
+TEST(RemoteConfig, AGoodBlockLoads) {
+  EXPECT_EQ(load_error(R"(remote:
+  domain: 3
+  publish:
+    - {topic: hand/cells, from: "hand.features.si[0:8]", rate: 100Hz, qos: {reliability: best_effort, history: 1, deadline: 200ms}}
+  subscribe:
+    - {topic: grasp/plan, to: "hand.features.si[8:16]", max_age: 200ms, qos: {liveliness: 1s, durability: transient_local}}
+)"),
+            "");
+}
+
+TEST(RemoteConfig, UnknownTypeNamesFileLineAndKnownTypes) {
+  std::string e = load_error(R"(remote:
+  publish:
+    - {topic: a, from: hand.pid.so, type: std_msgs/msg/Float32MultiArray}
+)");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown topic type 'std_msgs/msg/Float32MultiArray'"), std::string::npos) << e;
+  EXPECT_NE(e.find("std_msgs/msg/Float64MultiArray, sensor_msgs/msg/JointState, sensor_msgs/msg/Image"), std::string::npos) << e;
+}
+
+TEST(RemoteConfig, SizeMismatchBetweenPublishedVectorAndSubscriptionTarget) {
+  std::string e = load_error(R"(remote:
+  publish:
+    - {topic: cells, from: "hand.features.si[0:8]"}
+  subscribe:
+    - {topic: cells, to: "hand.features.si[8:17]"}
+)");
+  EXPECT_NE(e.find("part.yaml:14:"), std::string::npos) << e;
+  EXPECT_NE(e.find("rt/cells carries 9 values here but 8 at"), std::string::npos) << e;
+}
+
+TEST(RemoteConfig, OneTopicOneType) {
+  std::string e = load_error(R"(remote:
+  publish:
+    - {topic: js, from: hand.pid.so, type: sensor_msgs/msg/JointState}
+  subscribe:
+    - {topic: js, to: "hand.features.si[0:2]"}
+)");
+  EXPECT_NE(e.find("part.yaml:14:"), std::string::npos) << e;
+  EXPECT_NE(e.find("one topic has one type"), std::string::npos) << e;
+}
+
+TEST(RemoteConfig, BadQosValues) {
+  std::string e = load_error(R"(remote:
+  subscribe:
+    - {topic: a, to: hand.pid.si, qos: {reliability: sometimes}}
+)");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown reliability 'sometimes'"), std::string::npos) << e;
+  EXPECT_NE(e.find("reliable, best_effort"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {history: 0}}\n");
+  EXPECT_NE(e.find("qos.history '0': expected 'all' or a depth 1..10000"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {deadline: soon}}\n");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("qos.deadline"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {durability: forever}}\n");
+  EXPECT_NE(e.find("unknown durability 'forever'"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {ownership: exclusive}}\n");
+  EXPECT_NE(e.find("unknown key 'ownership'"), std::string::npos) << e;
+}
+
+TEST(RemoteConfig, BadRatesAndDurations) {
+  std::string e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.pid.so, rate: ten}\n");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("rate 'ten': expected a rate like '10Hz'"), std::string::npos) << e;
+  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.pid.so, rate: 1000Hz}\n");
+  EXPECT_NE(e.find("rate 1000"), std::string::npos) << e;
+  EXPECT_NE(e.find("above the rate of loop 'fast' (5ms period)"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, max_age: -5ms}\n");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("max_age"), std::string::npos) << e;
+}
+
+TEST(RemoteConfig, EndpointsAndNames) {
+  std::string e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.so}\n");
+  EXPECT_NE(e.find("is an output; a subscription writes an input"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.nobody.si}\n");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("nobody"), std::string::npos) << e;
+  e = load_error("remote:\n  publish:\n    - {topic: a, from: \"hand.pid.so[nope]\"}\n");
+  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("nope"), std::string::npos) << e;
+  e = load_error("remote:\n  publish:\n    - {topic: /bad//name, from: hand.pid.so}\n");
+  EXPECT_NE(e.find("is not a ROS topic name"), std::string::npos) << e;
+  e = load_error("remote:\n  subscribe:\n    - {topic: a/pid, to: hand.features.si}\n");
+  EXPECT_NE(e.find("already has a child 'pid'"), std::string::npos) << e;
+  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.pid.so}\n    - {topic: a, from: hand.pid.si}\n");
+  EXPECT_NE(e.find("part.yaml:13:"), std::string::npos) << e;
+  EXPECT_NE(e.find("rt/a is published twice"), std::string::npos) << e;
+}
+
+// Subscription semantics, simulated clock, the mailbox written as the middleware would.
+TEST(RemoteInput, ValuesAgeAndAliveInTheCycleTheSampleIsTaken) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + R"(remote:
+  subscribe:
+    - {topic: grasp/plan, to: "hand.features.si[0:3]", max_age: 50ms}
+)");
+  auto part = load_part(f);
+  part->use_sim_clock(true);
+  auto& in = dynamic_cast<RemoteInput&>(part->get("hand.plan"));
+  ASSERT_EQ(in.size(), 3u);
+  EXPECT_EQ(in.so().size(), 6u);  // 3 values, plan_age_s, plan_alive, plan_received
+  const double* age = part->element("hand.plan.so.plan_age_s");
+  const double* alive = part->element("hand.plan.so.plan_alive");
+  const DataVector& target = part->get("hand.features").si();
+  part->start();
+  part->run_cycles(2);
+  EXPECT_EQ(*age, -1.0);
+  EXPECT_EQ(*alive, 0.0);
+  double* w = in.mailbox().write_buffer();
+  w[0] = 10, w[1] = 20, w[2] = 30, w[3] = 0;
+  in.mailbox().publish();
+  part->run_cycles(1);
+  EXPECT_EQ(target[0], 10.0);  // through the edge into the target, same cycle
+  EXPECT_EQ(target[2], 30.0);
+  EXPECT_EQ(*age, 0.0);
+  EXPECT_EQ(*alive, 1.0);
+  part->run_cycles(10);  // 50 ms later: still just within max_age
+  EXPECT_NEAR(*age, 0.050, 1e-9);
+  EXPECT_EQ(*alive, 1.0);
+  part->run_cycles(1);  // 55 ms: stale, seen in that cycle
+  EXPECT_NEAR(*age, 0.055, 1e-9);
+  EXPECT_EQ(*alive, 0.0);
+  EXPECT_EQ(target[0], 10.0);  // the values stay (the status says they are stale)
+  w = in.mailbox().write_buffer();
+  w[0] = 11, w[1] = 21, w[2] = 31, w[3] = 0;
+  in.mailbox().publish();
+  in.writer_alive.store(false);  // liveliness lost: not alive however young the sample
+  part->run_cycles(1);
+  EXPECT_EQ(target[0], 11.0);
+  EXPECT_EQ(*alive, 0.0);
+  in.writer_alive.store(true);
+  part->run_cycles(1);
+  EXPECT_EQ(*alive, 1.0);
+  EXPECT_EQ(*part->element("hand.plan.so.plan_received"), 2.0);
+  part->stop();
+}
+
+TEST(RemoteInput, WithoutTargetTheModuleHoldsTheValues) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + R"(remote:
+  subscribe:
+    - {topic: cmd, group: hand, size: 4, qos: {deadline: 20ms}}
+)");
+  auto part = load_part(f);
+  auto& in = dynamic_cast<RemoteInput&>(part->get("hand.cmd"));
+  EXPECT_EQ(in.size(), 4u);
+  EXPECT_EQ(in.max_age, 20ms);  // max_age defaults to the deadline
+  EXPECT_TRUE(part->element("hand.cmd.so.v3"));
+}
+
+}  // namespace
