@@ -9,6 +9,7 @@
 #include <cmath>
 #include <ostream>
 #include <set>
+#include <sstream>
 
 #include "mca/part.h"
 #include "part_internal.h"
@@ -144,6 +145,12 @@ void RemoteOutlet::capture(const CycleContext& ctx) {
 
 // ---- checks -----------------------------------------------------------------------------
 
+static std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p) {
   auto it = p.where_of.find("from");
   const SourceLocation w = it != p.where_of.end() ? it->second : p.where;
@@ -196,7 +203,7 @@ void check_remote(const Part& part) {
                           "sensor_msgs/msg/JointState, not sensor_msgs/msg/Image (images come from_blackboard)");
       if (p.rate_hz > 0 && p.rate_hz > 1.0 / to_seconds(s.loop_period) * 1.000001)
         throw ConfigError(p.where_of.count("rate") ? p.where_of.at("rate") : p.where,
-                          "publication rt/" + p.topic + ": rate " + std::to_string(p.rate_hz) + " Hz is above the rate of loop '" +
+                          "publication rt/" + p.topic + ": rate " + number_text(p.rate_hz) + " Hz is above the rate of loop '" +
                               s.loop + "' (" + format_duration(s.loop_period) + " period)");
       note(p.topic, p.type, s.indices.size(), p.where);
     } else {

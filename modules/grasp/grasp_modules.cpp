@@ -236,6 +236,7 @@ class Controller : public Module {
   SiElement error{this, "error", "mm", 0, "measured grasp error"};
   SiBlock at_border{this, "at_border", 2};   // at_border0, at_border1
   SiBlock hausdorff{this, "hausdorff", 2, "px"};  // hausdorff0, hausdorff1
+  SiElement plan_alive{this, "plan_alive", "", 1, "0: the plan is stale or its publisher lost (a remote plan's <name>_alive): no grasp starts on it; default 1"};
   SiElement tactile_valid{this, "tactile_valid", "", 1, "0: tactile data stale or link down (sensor loss); default 1 (no edge: always valid)"};
   CoElement opening_cmd{this, "opening", "mm", 110, "opening command"};
   CoElement pos_u_cmd{this, "pos_u", "mm", 0, "lateral position command"};
@@ -305,7 +306,7 @@ class Controller : public Module {
     switch (state_) {
       case State::kWaitPlan:
         opening_ = max_opening_mm();
-        if (plan_ok() >= 2 && width_mm > 1) {
+        if (plan_ok() >= 2 && width_mm > 1 && plan_alive() >= 1) {  // a stale plan is no plan
           opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
           go(State::kApproach);
         }

@@ -54,8 +54,43 @@ class StereoSceneModule : public Module {
   bool world_published_ = false;
 };
 
+// sim.World: the world of a scene file without cameras, for a part that simulates the hand
+// only (the hand part of a distributed grasp system): the same scene file gives the same world
+// as the vision part's sim.StereoScene.
+class WorldModule : public Module {
+ public:
+  BlackboardWriter<World> world{this, "world", "the true scene and cameras, for sim.Gripper (published once)"};
+  Parameter<std::string> scene{this, "scene", "", ParamInfo().file().describe("scene file (objects, head pose); required")};
+  Parameter<std::string> rig{this, "rig", "", ParamInfo().file().describe("calibration file for the cameras; empty = the scene head's nominal pinhole")};
+  SoElement objects{this, "objects", "", 0, "objects in the scene"};
+
+  void configure() override {
+    if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
+    SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
+    if (!rig().empty()) {
+      spec.rig = vision::StereoRig::load(rig.resolve_path(rig()));
+      spec.use_rig = true;
+    }
+    scene_ = std::make_shared<StereoScene>(std::move(spec));
+    world.for_each_buffer([this](World& w) { w.scene = scene_; });
+  }
+  void start() override { published_ = false; }
+  void sense() override {
+    if (published_) return;
+    world.begin_write();
+    world.commit();
+    published_ = true;
+    objects.set(double(scene_->spec().objects.size()));
+  }
+
+ private:
+  std::shared_ptr<StereoScene> scene_;
+  bool published_ = false;
+};
+
 }  // namespace mca::sim
 
+MCA_REGISTER_MODULE(mca::sim::WorldModule, "sim.World", "the world of a scene file without cameras (for a hand-only part)")
 MCA_REGISTER_MODULE(mca::sim::StereoSceneModule, "sim.StereoScene",
                     "synthetic stereo head over planar objects on a table (mock cameras)")
 MCA_REGISTER_BLACKBOARD_TYPE(mca::sim::World, "sim_world", "sim::World: the true scene and cameras of a simulation")

@@ -25,3 +25,11 @@ add_executable(dds_bridge_tests test_dds_bridge.cpp)
 target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter)
 mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The grasp system as a vision part and a hand part (config/vision_part.yaml, hand_part.yaml),
+# against the one-process grasp part; about 25 s, most of it the vision part's start-up.
+add_executable(grasp_distributed_tests test_grasp_distributed.cpp)
+target_link_libraries(grasp_distributed_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+target_compile_definitions(grasp_distributed_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_GRASP_PART="$<TARGET_FILE:grasp_part>")
+add_dependencies(grasp_distributed_tests mca grasp_part)
+gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

@@ -73,7 +73,7 @@ TEST(RemoteConfig, AGoodBlockLoads) {
 TEST(RemoteConfig, UnknownTypeNamesFileLineAndKnownTypes) {
   std::string e = load_error(R"(remote:
   publish:
-    - {topic: a, from: hand.pid.so, type: std_msgs/msg/Float32MultiArray}
+    - {topic: a, from: hand.features.so, type: std_msgs/msg/Float32MultiArray}
 )");
   EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown topic type 'std_msgs/msg/Float32MultiArray'"), std::string::npos) << e;
@@ -94,7 +94,7 @@ TEST(RemoteConfig, SizeMismatchBetweenPublishedVectorAndSubscriptionTarget) {
 TEST(RemoteConfig, OneTopicOneType) {
   std::string e = load_error(R"(remote:
   publish:
-    - {topic: js, from: hand.pid.so, type: sensor_msgs/msg/JointState}
+    - {topic: js, from: hand.features.so, type: sensor_msgs/msg/JointState}
   subscribe:
     - {topic: js, to: "hand.features.si[0:2]"}
 )");
@@ -122,12 +122,11 @@ TEST(RemoteConfig, BadQosValues) {
 }
 
 TEST(RemoteConfig, BadRatesAndDurations) {
-  std::string e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.pid.so, rate: ten}\n");
+  std::string e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.features.so, rate: ten}\n");
   EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
   EXPECT_NE(e.find("rate 'ten': expected a rate like '10Hz'"), std::string::npos) << e;
-  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.pid.so, rate: 1000Hz}\n");
-  EXPECT_NE(e.find("rate 1000"), std::string::npos) << e;
-  EXPECT_NE(e.find("above the rate of loop 'fast' (5ms period)"), std::string::npos) << e;
+  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.features.so, rate: 1000Hz}\n");
+  EXPECT_NE(e.find("rate 1000 Hz is above the rate of loop 'fast' (5 ms period)"), std::string::npos) << e;
   e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, max_age: -5ms}\n");
   EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
   EXPECT_NE(e.find("max_age"), std::string::npos) << e;
@@ -142,11 +141,11 @@ TEST(RemoteConfig, EndpointsAndNames) {
   e = load_error("remote:\n  publish:\n    - {topic: a, from: \"hand.pid.so[nope]\"}\n");
   EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
   EXPECT_NE(e.find("nope"), std::string::npos) << e;
-  e = load_error("remote:\n  publish:\n    - {topic: /bad//name, from: hand.pid.so}\n");
+  e = load_error("remote:\n  publish:\n    - {topic: /bad//name, from: hand.features.so}\n");
   EXPECT_NE(e.find("is not a ROS topic name"), std::string::npos) << e;
   e = load_error("remote:\n  subscribe:\n    - {topic: a/pid, to: hand.features.si}\n");
   EXPECT_NE(e.find("already has a child 'pid'"), std::string::npos) << e;
-  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.pid.so}\n    - {topic: a, from: hand.pid.si}\n");
+  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.features.so}\n    - {topic: a, from: hand.features.si}\n");
   EXPECT_NE(e.find("part.yaml:13:"), std::string::npos) << e;
   EXPECT_NE(e.find("rt/a is published twice"), std::string::npos) << e;
 }
@@ -210,6 +209,34 @@ TEST(RemoteInput, WithoutTargetTheModuleHoldsTheValues) {
   EXPECT_EQ(in.size(), 4u);
   EXPECT_EQ(in.max_age, 20ms);  // max_age defaults to the deadline
   EXPECT_TRUE(part->element("hand.cmd.so.v3"));
+}
+
+// grasp.Controller's plan_alive gate: a plan that is stale (plan_alive 0, a remote plan's
+// <name>_alive) starts no grasp, however good it looks; a live one does.
+TEST(RemoteInput, TheGraspControllerStartsNoGraspOnAStalePlan) {
+  TempDir t;
+  std::string f = t.write("part.yaml", R"(part: gate
+loops:
+  hand: {period: 5ms}
+groups:
+  hand:
+    loop: hand
+    modules:
+      controller: {type: grasp.Controller}
+)");
+  auto part = load_part(f);
+  part->use_sim_clock(true);
+  const double* state = part->element("hand.controller.so.state");
+  part->start();
+  ASSERT_EQ(part->set_value("hand.controller.si.plan_ok", 2), "");
+  ASSERT_EQ(part->set_value("hand.controller.si.width", 0.05), "");
+  ASSERT_EQ(part->set_value("hand.controller.si.plan_alive", 0), "");
+  part->run_cycles(20);
+  EXPECT_EQ(*state, 0.0) << "left wait-plan on a stale plan";
+  ASSERT_EQ(part->set_value("hand.controller.si.plan_alive", 1), "");
+  part->run_cycles(3);
+  EXPECT_EQ(*state, 1.0) << "a live plan starts the approach";
+  part->stop();
 }
 
 }  // namespace

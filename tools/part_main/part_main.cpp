@@ -37,6 +37,7 @@ struct RunOptions {
   std::string record_file, record_compression;
   std::vector<std::string> record_select;
   bool sim = false, realtime = false, quiet = false;
+  int domain = -1;  // --domain: the DDS domain of the remote: block (-1: the config's)
 };
 
 // The probed elements of every cycle, written as CSV rows by drain().
@@ -87,6 +88,7 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     ("record", po::value(&o.record_file), "record every channel (or the --record-select ones) into this MCAP file (overrides the config's record.file)")
     ("record-select", po::value(&o.record_select)->composing(), "record only topics matching this glob, e.g. '/hand/*' (repeatable)")
     ("record-compression", po::value(&o.record_compression), "chunk compression of the recording: zstd (default), lz4 or none")
+    ("domain", po::value(&o.domain), "DDS domain id of the config's remote: block (overrides remote.domain; 0..232)")
     ("quiet,q", "no summary");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&o.config));
@@ -118,6 +120,7 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
   }
   if (o.config.empty()) o.config = default_config;
   if (o.config.empty()) throw UsageError{"no config file given"};
+  if (vm.count("domain") && (o.domain < 0 || o.domain > 232)) throw UsageError{"--domain " + std::to_string(o.domain) + " is out of range (0..232)"};
   if (vm.count("duration") && vm.count("cycles")) throw UsageError{"give --duration or --cycles, not both"};
   if (o.cycles < 0) throw UsageError{"--cycles must be positive"};
   if (!o.probes.empty() && o.trace_file.empty()) throw UsageError{"--probe needs --trace FILE"};
@@ -196,8 +199,12 @@ struct RemoteBridge {
   void print_summary(std::ostream&) const {}
 };
 #endif
-std::unique_ptr<RemoteBridge> attach_remote(Part& part) {
-  if (!part.remote_config().enabled) return nullptr;
+std::unique_ptr<RemoteBridge> attach_remote(Part& part, const RunOptions& o) {
+  if (!part.remote_config().enabled) {
+    if (o.domain >= 0) throw UsageError{"--domain needs a config with a remote: block"};
+    return nullptr;
+  }
+  if (o.domain >= 0) part.remote_config().domain = o.domain;
 #ifdef MCA_HAVE_DDS
   return std::make_unique<DdsBridge>(part);
 #else
@@ -335,7 +342,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
     part = load(*o);
     attach_trace(*part, *o, trace);
     recorder = attach_recorder(*part, *o);
-    remote = attach_remote(*part);
+    remote = attach_remote(*part, *o);
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;

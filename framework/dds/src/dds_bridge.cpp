@@ -79,6 +79,7 @@ struct DdsBridge::Impl {
     std::atomic<uint64_t> written{0};
     std::atomic<uint64_t> failed{0};
     std::atomic<int> matched{0};
+    Impl* impl = nullptr;
   };
   struct Sub {
     RemoteSubscribe config;
@@ -178,6 +179,7 @@ struct DdsBridge::Impl {
   static void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
     Pub& p = *static_cast<Pub*>(arg);
     p.matched.store(int(status.current_count));
+    p.impl->say("rt/" + p.config.topic + ": " + std::to_string(status.current_count) + " subscriber(s) matched");
   }
   // Built-in DCPSPublication: a writer of a subscribed topic name with another type.
   static void on_builtin_pub(dds_entity_t reader, void* arg) {
@@ -261,8 +263,12 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   for (const RemotePublish& p : rc.publish) {
     auto pub = std::make_unique<Impl::Pub>();
     pub->config = p;
+    pub->impl = &b;
     pub->source = resolve_remote_source(part, p);
+    // The layout's one dimension is labelled with the element names, "a,b,c"; a long vector
+    // (a flat record) with its first and last, "p0..p1582", to keep every sample small.
     for (size_t i = 0; i < pub->source.names.size(); ++i) pub->label += (i ? "," : "") + pub->source.names[i];
+    if (pub->label.size() > 1024) pub->label = pub->source.names.front() + ".." + pub->source.names.back();
     for (const auto& nm : pub->source.names) pub->names.push_back(const_cast<char*>(nm.c_str()));
     pub->topic = topic(p.topic, p.type);
     dds_qos_t* q = make_qos(p.qos);

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The grasp system as two processes over Cyclone DDS (issue #14): config/hand_part.yaml and
+# config/vision_part.yaml, each its own `mca run`, their lines prefixed [hand] / [vision].
+# Watches both: when one ends (or Ctrl-C, SIGTERM), the other is stopped with SIGINT, so both
+# print their summaries. The network is CYCLONEDDS_URI (default: config/dds/loopback.xml, this
+# machine only). Arguments go to both parts (default --duration 6s), e.g.
+#   tools/run-distributed.sh --duration 10s
+#   SKIP_BUILD=1 tools/run-distributed.sh            (use build/ as it is)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ -z "${SKIP_BUILD:-}" ]; then
+  tools/setup.sh
+  tools/build.sh > build.log 2>&1 || { tail -50 build.log; exit 1; }
+fi
+export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/config/dds/loopback.xml}"
+if [ $# -eq 0 ]; then set -- --duration 6s; fi
+mca=build/tools/mca
+# Ctrl-C in a terminal reaches both children (one process group); a SIGINT/SIGTERM sent to
+# this script alone is forwarded.
+stop_both() { kill -INT "$hand" "$vision" 2>/dev/null || true; }
+trap stop_both INT TERM
+"$mca" run config/hand_part.yaml "$@" > >(sed -u 's/^/[hand] /') 2>&1 &
+hand=$!
+"$mca" run config/vision_part.yaml "$@" > >(sed -u 's/^/[vision] /') 2>&1 &
+vision=$!
+rc=0
+wait -n "$hand" "$vision" || rc=$?
+stop_both
+wait "$hand" 2>/dev/null || rc=$((rc ? rc : $?))
+wait "$vision" 2>/dev/null || rc=$((rc ? rc : $?))
+exit "$rc"
