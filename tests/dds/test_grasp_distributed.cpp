@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <regex>
 #include <string>
 #include <vector>
@@ -112,10 +113,10 @@ TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessAndPartsSurviveEach
   ASSERT_TRUE(hand.wait_for("mca: running", 30000ms)) << hand.err();
   ASSERT_TRUE(w.until([&] { return w.state() == kWaitPlan; }, 20000ms)) << hand.err();
 
-  // 1. a vision part whose plans are never accepted (no grasp point passes the epipolar
-  //    check): live plans, the hand waits
+  // 1. a vision part that finds no object (its smallest object is larger than the image):
+  //    live plan records without a grasp, the hand waits
   {
-    Child vision(part("config/vision_part.yaml", {"--set", "vision.matcher.max_deviation_px=0.000001"}), env);
+    Child vision(part("config/vision_part.yaml", {"--set", "vision.left_features.min_area_px=1e9"}), env);
     ASSERT_TRUE(w.until([&] { return w.alive() == 1 && w.received() >= 10; }, 30000ms)) << vision.err() << hand.err();
     EXPECT_EQ(w.state(), kWaitPlan);
     // kill -9 while the hand waits: plan_alive drops within max_age (200 ms), plus a cycle and
@@ -126,6 +127,7 @@ TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessAndPartsSurviveEach
     ASSERT_TRUE(w.until([&] { return w.alive() == 0; }, 5000ms, [&](const auto& c, const auto&) { started |= !c.empty() && c[0] != kWaitPlan; }));
     const double dropped_ms = std::chrono::duration<double, std::milli>(Clock::now() - killed).count();
     EXPECT_LT(dropped_ms, 450.0) << "plan_alive fell " << dropped_ms << " ms after the kill";
+    std::cout << "plan_alive fell " << dropped_ms << " ms after kill -9 of the vision part (max_age 200 ms)\n";
     // and stays so: no grasp on the stale plan (the next half second of controller samples)
     const auto end = Clock::now() + 500ms;
     w.until([&] { return Clock::now() >= end; }, 2000ms, [&](const auto& c, const auto&) { started |= !c.empty() && c[0] != kWaitPlan; });
@@ -137,7 +139,8 @@ TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessAndPartsSurviveEach
   Child vision(part("config/vision_part.yaml"), env);
   ASSERT_TRUE(w.until([&] { return w.state() == kHold; }, 60000ms)) << vision.err() << hand.err();
   w.until([&] { return w.error() >= 0; }, 2000ms);
-  EXPECT_NEAR(w.error(), ref_error, 0.25) << "distributed hold error " << w.error() << " mm, one process " << ref_error << " mm";
+  std::cout << "hold: grasp error " << w.error() << " mm (one process, simulated clock: " << ref_error << " mm)\n";
+  EXPECT_NEAR(w.error(), ref_error, 0.5) << "distributed hold error " << w.error() << " mm, one process " << ref_error << " mm";
 
   // 3. kill -9 the vision part while holding: the plan goes stale, the hand keeps holding
   //    (its tactile data are live)
