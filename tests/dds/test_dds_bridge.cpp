@@ -14,6 +14,7 @@
 #include "mca/config.h"
 #include "mca/dds_bridge.h"
 #include "mca/part.h"
+#include "mca/remote.h"
 #include "support/alloc_counter.h"
 
 namespace fs = std::filesystem;

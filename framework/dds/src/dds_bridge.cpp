@@ -153,6 +153,7 @@ struct DdsBridge::Impl {
         out[in.size()] = double(monotonic_now().count());
         in.mailbox().publish();
         in.writer_alive.store(true, std::memory_order_relaxed);
+        if (in.notify) futex_wake(in.notify);
       }
       dds_return_loan(reader, samples, n);
       if (n < kMax) break;

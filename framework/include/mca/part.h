@@ -30,7 +30,7 @@
 #include "mca/loop.h"
 #include "mca/observer.h"
 #include "mca/record_config.h"
-#include "mca/remote.h"
+#include "mca/remote_config.h"
 
 namespace mca {
 
@@ -61,7 +61,7 @@ class Part {
   // What the config's `record:` asks for (file "" = nothing); the part runner records it.
   RecordConfig& record_config() { return record_; }
   const RecordConfig& record_config() const { return record_; }
-  // What the config's `remote:` asks for (mca/remote.h); mcakit::dds (mca/dds_bridge.h) runs it.
+  // What the config's `remote:` asks for (mca/remote_config.h); mcakit::dds (mca/dds_bridge.h) runs it.
   RemoteConfig& remote_config() { return remote_; }
   const RemoteConfig& remote_config() const { return remote_; }
   void use_sim_clock(bool on) { sim_clock_ = on; }

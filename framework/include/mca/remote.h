@@ -26,61 +26,12 @@
 #include "mca/error.h"
 #include "mca/module.h"
 #include "mca/observer.h"
+#include "mca/remote_config.h"
 #include "mca/time.h"
 
 namespace mca {
 
 class Part;
-
-// QoS of one endpoint; the defaults are ROS 2's (rmw_qos_profile_default).
-struct RemoteQos {
-  bool reliable = true;          // reliability: reliable | best_effort
-  bool keep_all = false;         // history: all | N (keep last N)
-  int depth = 10;
-  bool transient_local = false;  // durability: volatile | transient_local
-  Duration deadline{0};          // 0 = none (infinite)
-  Duration lease{0};             // liveliness lease (automatic); 0 = infinite
-};
-
-// The ROS 2 types a remote edge may carry.
-enum class RemoteType { kFloat64MultiArray, kJointState, kImage };
-const char* ros_type_name(RemoteType t);  // "std_msgs/msg/Float64MultiArray"
-const char* dds_type_name(RemoteType t);  // "std_msgs::msg::dds_::Float64MultiArray_"
-// nullptr when unknown; `known` lists the accepted names.
-const RemoteType* parse_ros_type(const std::string& name);
-const std::string& known_ros_types();
-
-struct RemotePublish {
-  std::string topic;  // ROS name without the leading slash: "grasp/plan" (DDS: "rt/grasp/plan")
-  RemoteType type = RemoteType::kFloat64MultiArray;
-  std::string from;             // "vision.matcher.so[a, b]" (a vector, from the part root) ...
-  std::string from_blackboard;  // ... or a blackboard (images)
-  double rate_hz = 0;           // 0 = every cycle of the source's loop
-  RemoteQos qos;
-  SourceLocation where;
-  std::map<std::string, SourceLocation> where_of;  // per key
-};
-
-struct RemoteSubscribe {
-  std::string topic;
-  RemoteType type = RemoteType::kFloat64MultiArray;
-  std::string name;   // the subscription module's name (default: the topic's last word)
-  std::string group;  // the top-level group it joins (default: the target's)
-  std::string to;     // "hand.controller.si[plan_ok, width]"; "" = only the module's SO
-  int size = 0;       // elements expected when there is no target (0 = from the target)
-  Duration max_age{0};  // a sample older than this is stale (0 = never); default: the deadline
-  RemoteQos qos;
-  SourceLocation where;
-  std::map<std::string, SourceLocation> where_of;
-};
-
-struct RemoteConfig {
-  bool enabled = false;
-  int domain = 0;
-  std::vector<RemotePublish> publish;
-  std::vector<RemoteSubscribe> subscribe;
-  SourceLocation where;
-};
 
 // The receiving end of a subscription (see above). The middleware side writes the mailbox
 // and the counters from its own thread; the loop reads them.
@@ -106,6 +57,8 @@ class RemoteInput : public Module {
   std::atomic<bool> writer_alive{true};  // false while the publisher is lost (liveliness, deadline)
   std::atomic<uint64_t> received{0}, rejected_size{0}, rejected_nan{0}, deadline_missed{0}, foreign_type{0};
   std::atomic<uint64_t> lost_writers{0};
+  // Optional (benchmarks, tools): a futex word the middleware wakes after each published sample.
+  std::atomic<int>* notify = nullptr;
 
  private:
   size_t n_ = 0;

@@ -1,0 +1,249 @@
+// One-way latency of an 8-double remote edge between two processes on this machine, against
+// a bare Cyclone DDS writer and reader of the same type, QoS and size in the same run
+// (interleaved sample by sample, each at 500 Hz). The sender process stamps value 0 with
+// CLOCK_MONOTONIC (the framework: in the source module's sense(), the tap then hands the
+// vector to the publishing thread; the floor: right before dds_write); the receiver takes the
+// time in the listener as the sample arrives (the framework: the arrival stamp it writes into
+// the subscription's mailbox; the floor: its own listener). Same machine, one clock.
+//   build/tests/bench/bench_dds [--samples N]       (default 3000 of each)
+#include <dds/dds.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "Float64MultiArray.h"
+#include "mca/dds_bridge.h"
+#include "mca/part.h"
+#include "mca/registry.h"
+#include "mca/remote.h"
+
+using namespace mca;
+
+namespace {
+
+constexpr int kDomain = 65;
+constexpr size_t kN = 8;
+
+class BenchSource : public Module {
+ public:
+  BenchSource() {
+    std::vector<ElementSpec> e;
+    for (size_t i = 0; i < kN; ++i) e.push_back({"v" + std::to_string(i), "", 0, ""});
+    declare(VectorKind::kSO, e);
+  }
+  void sense() override {
+    so().set(0, double(monotonic_now().count()));
+    so().set(1, double(cycle()));
+  }
+};
+
+dds_qos_t* ros_qos() {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &xcdr1);
+  return q;
+}
+
+struct FloorReader {
+  std::vector<double> lat;
+  std::atomic<size_t> n{0};
+};
+void on_floor(dds_entity_t r, void* arg) {
+  auto& f = *static_cast<FloorReader*>(arg);
+  void* s[8] = {nullptr};
+  dds_sample_info_t si[8];
+  int k = dds_take(r, s, si, 8, 8);
+  const double now = double(monotonic_now().count());
+  for (int i = 0; i < k; ++i) {
+    auto* m = static_cast<std_msgs_msg_dds__Float64MultiArray_*>(s[i]);
+    if (!si[i].valid_data || m->data._length != kN) continue;
+    size_t at = f.n.load();
+    if (at < f.lat.size()) f.lat[at] = now - m->data._buffer[0], f.n.store(at + 1);
+  }
+  if (k > 0) dds_return_loan(r, s, k);
+}
+
+double pct(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(p * double(v.size())))];
+}
+
+// The receiving process: prints "subject p50 p90 p99 n" and "floor ..." in microseconds.
+int receiver(size_t samples, int ready_fd) {
+  Part part("bench_rx");
+  part.add_loop("rx", LoopConfig(std::chrono::milliseconds(1)));
+  Group& g = part.add_group("g", "rx");
+  auto in_owner = std::make_unique<RemoteInput>();
+  RemoteInput* in = in_owner.get();
+  in->fixed_size = kN;
+  in->topic = "bench/edge";
+  g.add("edge", std::move(in_owner), "remote.Subscription");
+  RemoteConfig& rc = part.remote_config();
+  rc.enabled = true;
+  rc.domain = kDomain;
+  RemoteSubscribe s;
+  s.topic = "bench/edge";
+  s.name = "edge";
+  s.group = "g";
+  rc.subscribe.push_back(s);
+  part.build();
+  std::atomic<int> word{0};
+  in->notify = &word;
+  DdsBridge bridge(part);
+
+  FloorReader floor;
+  floor.lat.resize(samples);
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_entity_t tp = dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/bench/floor", nullptr, nullptr);
+  dds_listener_t* l = dds_create_listener(&floor);
+  dds_lset_data_available(l, on_floor);
+  dds_qos_t* q = ros_qos();
+  dds_create_reader(pp, tp, q, l);
+  dds_delete_qos(q);
+  dds_delete_listener(l);
+  if (write(ready_fd, "r", 1) != 1) return 1;
+
+  std::vector<double> lat;
+  lat.reserve(samples);
+  // until all arrived, or 1 s without a sample once they began (a few may be lost before both
+  // ends finished matching), or 60 s
+  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
+  TimePoint last = monotonic_now();
+  size_t had = 0;
+  while ((lat.size() < samples || floor.n.load() < samples) && monotonic_now() < end) {
+    const int seen = word.load();
+    while (const double* v = in->mailbox().take())
+      if (lat.size() < samples) lat.push_back(v[kN] - v[0]);
+    futex_wait(&word, seen, std::chrono::milliseconds(100));
+    const size_t now_had = lat.size() + floor.n.load();
+    if (now_had != had) had = now_had, last = monotonic_now();
+    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
+  }
+  std::vector<double> fl(floor.lat.begin(), floor.lat.begin() + long(floor.n.load()));
+  for (auto* v : {&lat, &fl})
+    for (double& x : *v) x /= 1000.0;
+  std::printf("subject %.2f %.2f %.2f %zu\n", pct(lat, 0.5), pct(lat, 0.9), pct(lat, 0.99), lat.size());
+  std::printf("floor %.2f %.2f %.2f %zu\n", pct(fl, 0.5), pct(fl, 0.9), pct(fl, 0.99), fl.size());
+  std::fflush(stdout);
+  dds_delete(pp);
+  return 0;
+}
+
+int sender(size_t samples) {
+  Part part("bench_tx");
+  part.add_loop("tx", LoopConfig(std::chrono::milliseconds(1)));
+  Group& g = part.add_group("g", "tx");
+  g.add("src", std::make_unique<BenchSource>(), "BenchSource");
+  RemoteConfig& rc = part.remote_config();
+  rc.enabled = true;
+  rc.domain = kDomain;
+  RemotePublish p;
+  p.topic = "bench/edge";
+  p.from = "g.src.so";
+  rc.publish.push_back(p);
+  part.build();
+  part.use_sim_clock(true);  // the loop runs in this thread, one cycle per sample
+  DdsBridge bridge(part);
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_entity_t tp = dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/bench/floor", nullptr, nullptr);
+  dds_qos_t* q = ros_qos();
+  dds_entity_t w = dds_create_writer(pp, tp, q, nullptr);
+  dds_delete_qos(q);
+  part.start();
+  bridge.start();
+  // discovery (a benchmark may poll)
+  for (int i = 0; i < 1000; ++i) {
+    dds_publication_matched_status_t st;
+    dds_get_publication_matched_status(w, &st);
+    if (bridge.all_matched() && st.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::vector<double> d(kN, 0.0);
+  std::vector<std_msgs_msg_dds__MultiArrayDimension_> dim(1);
+  std::string label = "v0,v1,v2,v3,v4,v5,v6,v7";
+  dim[0].label = label.data();
+  dim[0].size = dim[0].stride = uint32_t(kN);
+  TimePoint next = monotonic_now();
+  for (size_t i = 0; i < 2 * samples; ++i) {
+    next += std::chrono::microseconds(1000);
+    timespec ts{time_t(next.count() / 1000000000LL), long(next.count() % 1000000000LL)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    if (i % 2 == 0) {
+      part.run_cycles(1);
+    } else {
+      std_msgs_msg_dds__Float64MultiArray_ m{};
+      m.layout.dim._length = m.layout.dim._maximum = 1;
+      m.layout.dim._buffer = dim.data();
+      d[1] = double(i);
+      d[0] = double(monotonic_now().count());
+      m.data._length = m.data._maximum = uint32_t(kN);
+      m.data._buffer = d.data();
+      dds_write(w, &m);
+    }
+  }
+  bridge.stop();
+  part.stop();
+  dds_delete(pp);
+  return 0;
+}
+
+}  // namespace
+
+MCA_REGISTER_MODULE(BenchSource, "bench.Source", "8 values, value 0 the monotonic time of sense()")
+
+int main(int argc, char** argv) {
+  size_t samples = 3000;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], "--samples") == 0) samples = size_t(std::atol(argv[i + 1]));
+  if (!std::getenv("CYCLONEDDS_URI")) {
+    std::string uri = "file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
+    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  }
+  int ready[2];
+  if (pipe(ready) != 0) return 1;
+  int out[2];
+  if (pipe(out) != 0) return 1;
+  pid_t child = fork();
+  if (child == 0) {
+    close(ready[0]);
+    dup2(out[1], 1);
+    close(out[0]);
+    _exit(receiver(samples, ready[1]));
+  }
+  close(ready[1]);
+  close(out[1]);
+  char c;
+  if (read(ready[0], &c, 1) != 1) return 1;
+  sender(samples);
+  std::string text;
+  char buf[512];
+  ssize_t n;
+  while ((n = read(out[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
+  int st = 0;
+  waitpid(child, &st, 0);
+  double s50 = 0, s90 = 0, s99 = 0, f50 = 0, f90 = 0, f99 = 0;
+  size_t sn = 0, fn = 0;
+  if (std::sscanf(text.c_str(), "subject %lf %lf %lf %zu\nfloor %lf %lf %lf %zu", &s50, &s90, &s99, &sn, &f50, &f90, &f99, &fn) != 8) {
+    std::fprintf(stderr, "bench_dds: the receiver said: %s\n", text.c_str());
+    return 1;
+  }
+  std::printf("one-way latency, 8 doubles, two processes, loopback (us)   p50      p90      p99   samples\n");
+  std::printf("  remote edge (tap -> publishing thread -> DDS -> mailbox)  %7.2f  %7.2f  %7.2f  %zu\n", s50, s90, s99, sn);
+  std::printf("  floor: bare Cyclone writer -> reader (same type, QoS)     %7.2f  %7.2f  %7.2f  %zu\n", f50, f90, f99, fn);
+  std::printf("  p50 difference %.2f us (target <= 5 us): %s\n", s50 - f50, s50 - f50 <= 5.0 ? "met" : "NOT met");
+  return 0;
+}
