@@ -1,8 +1,9 @@
 # The vision part of the distributed grasp system (issue #14): the vision loop of
 # config/grasp_part.yaml (synthetic stereo head -> features -> planning -> stereo matching ->
 # plan record), publishing the plan record on the ROS 2 topic /grasp/plan (DDS rt/grasp/plan,
-# std_msgs/msg/Float64MultiArray, vision.PlanOut's layout) and the matcher's outputs on
-# /vision/matcher. Its partner is config/hand_part.yaml; tools/run-distributed.sh starts both.
+# std_msgs/msg/Float64MultiArray, vision.PlanOut's layout), the matcher's outputs on
+# /vision/matcher and the left image on /camera/left (sensor_msgs/msg/Image, 10 Hz).
+# Its partner is config/hand_part.yaml; tools/run-distributed.sh starts both.
 # Network: CYCLONEDDS_URI (tools/run-distributed.sh uses config/dds/loopback.xml).
 part: vision
 include: stereo_grasp.yaml
@@ -22,3 +23,4 @@ remote:
   publish:
     - {topic: grasp/plan, from: link.plan_out.so, qos: {deadline: 200ms}}
     - {topic: vision/matcher, from: vision.matcher.so}
+    - {topic: camera/left, from_blackboard: left_image, type: sensor_msgs/msg/Image, rate: 10Hz}

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "mca/channels.h"
 #include "mca/part.h"
 #include "part_internal.h"
 
@@ -143,6 +144,32 @@ void RemoteOutlet::capture(const CycleContext& ctx) {
   if (wake_) futex_wake(wake_);
 }
 
+// ---- RemoteBoardOutlet ------------------------------------------------------------------
+
+RemoteBoardOutlet::RemoteBoardOutlet(const BlackboardBase* board, std::shared_ptr<const BoardCodec> codec, uint64_t every_n,
+                                     std::atomic<int>* wake)
+    : board_(board), codec_(std::move(codec)), capacity_(codec_->snapshot_size(*board)), every_n_(every_n ? every_n : 1),
+      wake_(wake), mailbox_((capacity_ + 7) / 8 + 2) {}
+
+void RemoteBoardOutlet::capture(const CycleContext& ctx) {
+  if (count_++ % every_n_ != 0) return;
+  double* out = mailbox_.write_buffer();
+  const size_t n = codec_->snapshot(*board_, reinterpret_cast<unsigned char*>(out + 2), capacity_);
+  if (n == 0) return;  // nothing published yet
+  out[0] = double(n);
+  out[1] = double((ctx.simulated ? ctx.now : monotonic_now()).count());
+  mailbox_.publish();
+  if (wake_) futex_wake(wake_);
+}
+
+const unsigned char* RemoteBoardOutlet::take(size_t& n, int64_t& stamp_ns) {
+  const double* in = mailbox_.take();
+  if (!in) return nullptr;
+  n = size_t(in[0]);
+  stamp_ns = int64_t(in[1]);
+  return reinterpret_cast<const unsigned char*>(in + 2);
+}
+
 // ---- checks -----------------------------------------------------------------------------
 
 static std::string number_text(double v) {
@@ -169,6 +196,22 @@ RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p) {
   s.loop = l->name();
   s.loop_period = l->config().period;
   return s;
+}
+
+RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p) {
+  const SourceLocation w = p.where_of.count("from_blackboard") ? p.where_of.at("from_blackboard") : p.where;
+  for (const Channel& c : part_channels(part)) {
+    if (c.kind != ChannelKind::kBlackboard || !c.board || c.board->name() != p.from_blackboard) continue;
+    if (c.loop.empty())
+      throw ConfigError(w, "publication rt/" + p.topic + ": no module writes blackboard '" + p.from_blackboard + "'");
+    RemoteBoardSource s;
+    s.board = c.board;
+    s.codec = c.codec;
+    s.loop = c.loop;
+    s.loop_period = part.loop(c.loop)->config().period;
+    return s;
+  }
+  throw ConfigError(w, "publication rt/" + p.topic + ": blackboard '" + p.from_blackboard + "' has no raw form to publish");
 }
 
 void check_remote(const Part& part) {
@@ -208,8 +251,24 @@ void check_remote(const Part& part) {
       note(p.topic, p.type, s.indices.size(), p.where);
     } else {
       const SourceLocation w = p.where_of.count("from_blackboard") ? p.where_of.at("from_blackboard") : p.where;
-      throw ConfigError(w, "publication rt/" + p.topic + ": publishing blackboard '" + p.from_blackboard +
-                               "' is not supported by this build yet (vectors only)");
+      BlackboardBase* b = part.blackboard(p.from_blackboard);
+      if (!b) {
+        std::string names;
+        for (const auto& kv : part.blackboards()) names += (names.empty() ? "" : ", ") + kv.first;
+        throw ConfigError(w, unknown_message("blackboard", p.from_blackboard, " for the publication rt/" + p.topic, names));
+      }
+      if (p.type != RemoteType::kImage)
+        throw ConfigError(p.where_of.count("type") ? p.where_of.at("type") : p.where,
+                          "publication rt/" + p.topic + ": a blackboard is published as sensor_msgs/msg/Image; give 'type: sensor_msgs/msg/Image'");
+      if (b->type_name() != "image")
+        throw ConfigError(w, "publication rt/" + p.topic + ": blackboard '" + p.from_blackboard + "' is of type '" + b->type_name() +
+                                 "'; only image boards are published (as sensor_msgs/msg/Image)");
+      RemoteBoardSource s = resolve_remote_board(part, p);
+      if (p.rate_hz > 0 && p.rate_hz > 1.0 / to_seconds(s.loop_period) * 1.000001)
+        throw ConfigError(p.where_of.count("rate") ? p.where_of.at("rate") : p.where,
+                          "publication rt/" + p.topic + ": rate " + number_text(p.rate_hz) + " Hz is above the rate of loop '" +
+                              s.loop + "' that writes blackboard '" + p.from_blackboard + "' (" + format_duration(s.loop_period) + " period)");
+      note(p.topic, p.type, 0, p.where);
     }
   }
   for (const RemoteSubscribe& s : rc.subscribe) {

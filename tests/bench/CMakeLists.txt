@@ -19,6 +19,7 @@ if(TARGET mcakit::dds AND TARGET dds_test_ros_types)
   find_package(CycloneDDS REQUIRED)
   # One-way latency of an 8-double remote edge between two processes vs bare Cyclone DDS.
   add_executable(bench_dds bench_dds.cpp)
-  target_link_libraries(bench_dds PRIVATE mcakit::dds CycloneDDS::ddsc dds_test_ros_types)
+  target_link_libraries(bench_dds PRIVATE mcakit::dds CycloneDDS::ddsc dds_test_ros_types opencv_core)
+  mca_link_modules(bench_dds mcakit_vision)  # the image board type
   target_compile_definitions(bench_dds PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -5,13 +5,16 @@
 // vector to the publishing thread; the floor: right before dds_write); the receiver takes the
 // time in the listener as the sample arrives (the framework: the arrival stamp it writes into
 // the subscription's mailbox; the floor: its own listener). Same machine, one clock.
-//   build/tests/bench/bench_dds [--samples N]       (default 3000 of each)
+// Then the same for a 640x480 mono8 image board published as sensor_msgs/msg/Image (received by a
+// bare reader; the framework subscribes to vectors only) against a bare writer of the same Image.
+//   build/tests/bench/bench_dds [--samples N] [--images M]     (default 3000 and 300 of each)
 #include <dds/dds.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <map>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -20,7 +23,10 @@
 #include <thread>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "Float64MultiArray.h"
+#include "Image.h"
 #include "mca/dds_bridge.h"
 #include "mca/part.h"
 #include "mca/registry.h"
@@ -43,6 +49,19 @@ class BenchSource : public Module {
   void sense() override {
     so().set(0, double(monotonic_now().count()));
     so().set(1, double(cycle()));
+  }
+};
+
+// A 640x480 gray image per cycle, its first 8 bytes the monotonic time of sense().
+class BenchImage : public Module {
+ public:
+  BlackboardWriter<cv::Mat> image{this, "image", "the image"};
+  void sense() override {
+    cv::Mat& m = image.begin_write();
+    m.at<unsigned char>(100, 100) = static_cast<unsigned char>(cycle());
+    const int64_t t = monotonic_now().count();
+    std::memcpy(m.data, &t, sizeof t);
+    image.commit();
   }
 };
 
@@ -71,6 +90,23 @@ void on_floor(dds_entity_t r, void* arg) {
     if (!si[i].valid_data || m->data._length != kN) continue;
     size_t at = f.n.load();
     if (at < f.lat.size()) f.lat[at] = now - m->data._buffer[0], f.n.store(at + 1);
+  }
+  if (k > 0) dds_return_loan(r, s, k);
+}
+
+void on_image(dds_entity_t r, void* arg) {
+  auto& f = *static_cast<FloorReader*>(arg);
+  void* s[4] = {nullptr};
+  dds_sample_info_t si[4];
+  int k = dds_take(r, s, si, 4, 4);
+  const double now = double(monotonic_now().count());
+  for (int i = 0; i < k; ++i) {
+    auto* m = static_cast<sensor_msgs_msg_dds__Image_*>(s[i]);
+    if (!si[i].valid_data || m->data._length < 8) continue;
+    int64_t t;
+    std::memcpy(&t, m->data._buffer, sizeof t);
+    size_t at = f.n.load();
+    if (at < f.lat.size()) f.lat[at] = now - double(t), f.n.store(at + 1);
   }
   if (k > 0) dds_return_loan(r, s, k);
 }
@@ -201,49 +237,163 @@ int sender(size_t samples) {
   return 0;
 }
 
-}  // namespace
 
-MCA_REGISTER_MODULE(BenchSource, "bench.Source", "8 values, value 0 the monotonic time of sense()")
-
-int main(int argc, char** argv) {
-  size_t samples = 3000;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], "--samples") == 0) samples = size_t(std::atol(argv[i + 1]));
-  if (!std::getenv("CYCLONEDDS_URI")) {
-    std::string uri = "file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
-    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+// Images: the part's image board published by the framework (subject) and a bare writer of
+// the same 640x480 mono8 Image (floor), both received by bare readers of this process.
+int image_receiver(size_t samples, int ready_fd) {
+  FloorReader subject, floor;
+  subject.lat.resize(samples);
+  floor.lat.resize(samples);
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_qos_t* q = ros_qos();
+  for (auto [name, sink] : {std::pair{"rt/bench/image", &subject}, std::pair{"rt/bench/image_floor", &floor}}) {
+    dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, name, nullptr, nullptr);
+    dds_listener_t* l = dds_create_listener(sink);
+    dds_lset_data_available(l, on_image);
+    dds_create_reader(pp, tp, q, l);
+    dds_delete_listener(l);
   }
-  int ready[2];
-  if (pipe(ready) != 0) return 1;
-  int out[2];
-  if (pipe(out) != 0) return 1;
+  dds_delete_qos(q);
+  if (write(ready_fd, "r", 1) != 1) return 1;
+  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
+  TimePoint last = monotonic_now();
+  size_t had = 0;
+  while ((subject.n.load() < samples || floor.n.load() < samples) && monotonic_now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const size_t now_had = subject.n.load() + floor.n.load();
+    if (now_had != had) had = now_had, last = monotonic_now();
+    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
+  }
+  std::vector<double> a(subject.lat.begin(), subject.lat.begin() + long(subject.n.load()));
+  std::vector<double> b(floor.lat.begin(), floor.lat.begin() + long(floor.n.load()));
+  for (auto* v : {&a, &b})
+    for (double& x : *v) x /= 1000.0;
+  std::printf("subject %.2f %.2f %.2f %zu\n", pct(a, 0.5), pct(a, 0.9), pct(a, 0.99), a.size());
+  std::printf("floor %.2f %.2f %.2f %zu\n", pct(b, 0.5), pct(b, 0.9), pct(b, 0.99), b.size());
+  std::fflush(stdout);
+  dds_delete(pp);
+  return 0;
+}
+
+int image_sender(size_t samples) {
+  Part part("bench_image");
+  part.add_loop("tx", LoopConfig(std::chrono::milliseconds(10)));
+  const BlackboardType* bt = Registry::instance().find_blackboard("image");
+  if (!bt) return 1;
+  BlackboardOptions opt;
+  opt.values = {{"width", "640"}, {"height", "480"}, {"format", "gray8"}};
+  part.add_blackboard(bt->make("image", opt));
+  Group& g = part.add_group("g", "tx");
+  g.add("src", std::make_unique<BenchImage>(), "BenchImage");
+  RemoteConfig& rc = part.remote_config();
+  rc.enabled = true;
+  rc.domain = kDomain;
+  RemotePublish p;
+  p.topic = "bench/image";
+  p.type = RemoteType::kImage;
+  p.from_blackboard = "image";
+  rc.publish.push_back(p);
+  part.build();
+  part.use_sim_clock(true);
+  DdsBridge bridge(part);
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/bench/image_floor", nullptr, nullptr);
+  dds_qos_t* q = ros_qos();
+  dds_entity_t w = dds_create_writer(pp, tp, q, nullptr);
+  dds_delete_qos(q);
+  part.start();
+  bridge.start();
+  for (int i = 0; i < 1000; ++i) {
+    dds_publication_matched_status_t st;
+    dds_get_publication_matched_status(w, &st);
+    if (bridge.all_matched() && st.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::vector<unsigned char> pixels(640 * 480, 0);
+  TimePoint next = monotonic_now();
+  for (size_t i = 0; i < 2 * samples; ++i) {
+    next += std::chrono::microseconds(5000);
+    timespec ts{time_t(next.count() / 1000000000LL), long(next.count() % 1000000000LL)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    if (i % 2 == 0) {
+      part.run_cycles(1);
+    } else {
+      sensor_msgs_msg_dds__Image_ m{};
+      m.header.frame_id = const_cast<char*>("image");
+      m.height = 480, m.width = 640, m.step = 640;
+      m.encoding = const_cast<char*>("mono8");
+      const int64_t t = monotonic_now().count();
+      std::memcpy(pixels.data(), &t, sizeof t);
+      m.data._length = m.data._maximum = uint32_t(pixels.size());
+      m.data._buffer = pixels.data();
+      dds_write(w, &m);
+    }
+  }
+  bridge.stop();
+  part.stop();
+  dds_delete(pp);
+  return 0;
+}
+
+// Forks the receiver, runs the sender, returns what the receiver printed.
+std::string run_pair(int (*rx)(size_t, int), int (*tx)(size_t), size_t samples) {
+  int ready[2], out[2];
+  if (pipe(ready) != 0 || pipe(out) != 0) return "";
   pid_t child = fork();
   if (child == 0) {
     close(ready[0]);
     dup2(out[1], 1);
     close(out[0]);
-    _exit(receiver(samples, ready[1]));
+    _exit(rx(samples, ready[1]));
   }
   close(ready[1]);
   close(out[1]);
   char c;
-  if (read(ready[0], &c, 1) != 1) return 1;
-  sender(samples);
+  if (read(ready[0], &c, 1) != 1) return "";
+  tx(samples);
   std::string text;
   char buf[512];
   ssize_t n;
   while ((n = read(out[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
   int st = 0;
   waitpid(child, &st, 0);
+  close(ready[0]);
+  close(out[0]);
+  return text;
+}
+
+bool report(const char* what, const char* subject, const char* floor_name, const std::string& text, double target) {
   double s50 = 0, s90 = 0, s99 = 0, f50 = 0, f90 = 0, f99 = 0;
   size_t sn = 0, fn = 0;
   if (std::sscanf(text.c_str(), "subject %lf %lf %lf %zu\nfloor %lf %lf %lf %zu", &s50, &s90, &s99, &sn, &f50, &f90, &f99, &fn) != 8) {
     std::fprintf(stderr, "bench_dds: the receiver said: %s\n", text.c_str());
-    return 1;
+    return false;
   }
-  std::printf("one-way latency, 8 doubles, two processes, loopback (us)   p50      p90      p99   samples\n");
-  std::printf("  remote edge (tap -> publishing thread -> DDS -> mailbox)  %7.2f  %7.2f  %7.2f  %zu\n", s50, s90, s99, sn);
-  std::printf("  floor: bare Cyclone writer -> reader (same type, QoS)     %7.2f  %7.2f  %7.2f  %zu\n", f50, f90, f99, fn);
-  std::printf("  p50 difference %.2f us (target <= 5 us): %s\n", s50 - f50, s50 - f50 <= 5.0 ? "met" : "NOT met");
-  return 0;
+  std::printf("one-way latency, %s, two processes, loopback (us)      p50      p90      p99   samples\n", what);
+  std::printf("  %-58s %7.2f  %7.2f  %7.2f  %zu\n", subject, s50, s90, s99, sn);
+  std::printf("  %-58s %7.2f  %7.2f  %7.2f  %zu\n", floor_name, f50, f90, f99, fn);
+  if (target > 0) std::printf("  p50 difference %.2f us (target <= %.0f us): %s\n", s50 - f50, target, s50 - f50 <= target ? "met" : "NOT met");
+  else std::printf("  p50 difference %.2f us (%.2fx)\n", s50 - f50, f50 > 0 ? s50 / f50 : 0.0);
+  return true;
+}
+}  // namespace
+
+MCA_REGISTER_MODULE(BenchSource, "bench.Source", "8 values, value 0 the monotonic time of sense()")
+
+int main(int argc, char** argv) {
+  size_t samples = 3000, images = 300;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--samples") == 0) samples = size_t(std::atol(argv[i + 1]));
+    if (std::strcmp(argv[i], "--images") == 0) images = size_t(std::atol(argv[i + 1]));
+  }
+  if (!std::getenv("CYCLONEDDS_URI")) {
+    std::string uri = "file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
+    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  }
+  bool ok = report("8 doubles", "remote edge (tap -> publishing thread -> DDS -> mailbox)",
+                   "floor: bare Cyclone writer -> reader (same type, QoS)", run_pair(receiver, sender, samples), 5.0);
+  ok &= report("640x480 mono8", "image board (tap snapshot -> publishing thread -> DDS)",
+               "floor: bare Cyclone writer of the same Image", run_pair(image_receiver, image_sender, images), 0.0);
+  return ok ? 0 : 1;
 }

@@ -6,7 +6,8 @@ find_package(CycloneDDS REQUIRED)
 # The wire test's own std_msgs types, generated from its own IDL (one file per message, as in
 # a ROS 2 install): independent of framework/dds.
 idlc_generate(TARGET dds_test_ros_types
-  FILES idl/MultiArrayDimension.idl idl/MultiArrayLayout.idl idl/Float64MultiArray.idl idl/JointState.idl
+  FILES idl/MultiArrayDimension.idl idl/MultiArrayLayout.idl idl/Float64MultiArray.idl idl/Time.idl idl/Header.idl
+        idl/JointState.idl idl/Image.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl DEFAULT_EXTENSIBILITY final)
 add_executable(dds_wire_tests test_dds_wire.cpp)
 target_link_libraries(dds_wire_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "Float64MultiArray.h"
+#include "Image.h"
 #include "JointState.h"
 #include "dds/child.h"
 
@@ -301,6 +302,47 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
   EXPECT_NE(part.out().find("received 5, rejected 2 of a wrong size and 2 with NaN/inf, 1 publisher(s) of another type"),
             std::string::npos) << part.out();
   dds_delete(other);
+}
+
+// An image blackboard as sensor_msgs/msg/Image at the configured rate (10 Hz from a 30 Hz loop).
+TEST(DdsWire, ImageBoardIsASensorMsgsImage) {
+  Child part(mca_run("config/tests/dds_image.yaml"), {kUri});
+  ASSERT_TRUE(part.wait_for("mca: running", 30000ms)) << part.err();
+  Peer peer(66);
+  dds_entity_t r = peer.reader("rt/mcakit_test/left", &sensor_msgs_msg_dds__Image__desc);
+  ASSERT_TRUE(peer.wait_status(r, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  std::vector<std::chrono::steady_clock::time_point> arrivals;
+  for (int tries = 0; tries < 200 && arrivals.size() < 6; ++tries) {
+    if (!peer.wait_status(r, DDS_DATA_AVAILABLE_STATUS, DDS_MSECS(200))) continue;
+    void* s[4] = {nullptr};
+    dds_sample_info_t si[4];
+    int n = dds_take(r, s, si, 4, 4);
+    for (int i = 0; i < n; ++i) {
+      if (!si[i].valid_data) continue;
+      arrivals.push_back(std::chrono::steady_clock::now());
+      auto* m = static_cast<sensor_msgs_msg_dds__Image_*>(s[i]);
+      EXPECT_EQ(m->height, 480u);
+      EXPECT_EQ(m->width, 640u);
+      EXPECT_STREQ(m->encoding, "mono8");
+      EXPECT_EQ(m->step, 640u);
+      EXPECT_EQ(m->is_bigendian, 0);
+      EXPECT_STREQ(m->header.frame_id, "left_image");
+      EXPECT_GT(m->header.stamp.sec, 1600000000);  // the wall clock, as ROS stamps
+      ASSERT_EQ(m->data._length, 640u * 480u);
+      size_t bright = 0;
+      for (uint32_t k = 0; k < m->data._length; ++k) bright += m->data._buffer[k] > 128;
+      EXPECT_GT(bright, 1000u) << "the objects of the scene are not in the image";
+      EXPECT_LT(bright, 640u * 480u);
+    }
+    if (n > 0) dds_return_loan(r, s, n);
+  }
+  ASSERT_EQ(arrivals.size(), 6u) << part.err();
+  // 5 intervals at 10 Hz: 0.5 s (the loop's 30 Hz would be 0.17 s); a loaded machine only adds
+  EXPECT_GT(std::chrono::duration<double>(arrivals.back() - arrivals.front()).count(), 0.35);
+  part.kill_group(SIGINT);
+  EXPECT_EQ(part.wait(), 0) << part.err();
+  EXPECT_NE(part.out().find("publish   rt/mcakit_test/left (sensor_msgs/msg/Image, blackboard left_image)"), std::string::npos)
+      << part.out();
 }
 
 }  // namespace

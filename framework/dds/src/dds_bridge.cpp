@@ -72,7 +72,9 @@ struct DdsBridge::Impl {
   struct Pub {
     RemotePublish config;
     RemoteSource source;
-    RemoteOutlet* outlet = nullptr;  // owned by the part
+    RemoteOutlet* outlet = nullptr;  // owned by the part (vectors)
+    RemoteBoardOutlet* board_outlet = nullptr;  // (images)
+    std::string frame_id;            // images: the board's name
     dds_entity_t topic = 0, writer = 0;
     std::string label;                 // "a,b,c": the element names, the layout's dimension label
     std::vector<char*> names;          // JointState names
@@ -205,12 +207,54 @@ struct DdsBridge::Impl {
   }
 
   // ---- publications (the bridge's thread) ---------------------------------------------------
+  // An image board's raw snapshot (vision/image_board.cpp: int32 rows, cols, OpenCV type, RGB
+  // flag, then the rows) as sensor_msgs/msg/Image, the pixels not copied again.
+  void publish_image(Pub& p) {
+    size_t n = 0;
+    int64_t stamp = 0;
+    const unsigned char* raw = p.board_outlet->take(n, stamp);
+    if (!raw || n < 16) return;
+    int32_t hdr[4];
+    std::memcpy(hdr, raw, 16);
+    const int rows = hdr[0], cols = hdr[1], type = hdr[2];
+    const char* enc = nullptr;
+    int bytes = 0;
+    switch (type) {  // OpenCV type codes: CV_8UC1 0, CV_16UC1 2, CV_32FC1 5, CV_8UC3 16
+      case 0: enc = "mono8", bytes = 1; break;
+      case 2: enc = "mono16", bytes = 2; break;
+      case 5: enc = "32FC1", bytes = 4; break;
+      case 16: enc = hdr[3] ? "rgb8" : "bgr8", bytes = 3; break;
+      default: break;
+    }
+    if (!enc || rows <= 0 || cols <= 0 || size_t(rows) * size_t(cols) * size_t(bytes) + 16 != n) {
+      if (p.failed.fetch_add(1) == 0) say("rt/" + p.config.topic + ": an image of OpenCV type " + std::to_string(type) + " has no sensor_msgs encoding");
+      return;
+    }
+    sensor_msgs_msg_dds__Image_ m{};
+    stamp_now(m.header.stamp);
+    m.header.frame_id = const_cast<char*>(p.frame_id.c_str());
+    m.height = uint32_t(rows);
+    m.width = uint32_t(cols);
+    m.encoding = const_cast<char*>(enc);
+    m.is_bigendian = 0;
+    m.step = uint32_t(cols * bytes);
+    m.data._length = m.data._maximum = uint32_t(n - 16);
+    m.data._buffer = const_cast<unsigned char*>(raw + 16);
+    const dds_return_t rc = dds_write(p.writer, &m);
+    if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
+    else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
+  }
+
   void publish_loop() {
     std::vector<std_msgs_msg_dds__MultiArrayDimension_> dims(pubs.size());
     while (!stop.load()) {
       const int seen = wake.load(std::memory_order_acquire);
       for (size_t i = 0; i < pubs.size(); ++i) {
         Pub& p = *pubs[i];
+        if (p.board_outlet) {
+          publish_image(p);
+          continue;
+        }
         const double* v = p.outlet->take();
         if (!v) continue;
         const uint32_t n = uint32_t(p.outlet->size());
@@ -265,6 +309,25 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
     auto pub = std::make_unique<Impl::Pub>();
     pub->config = p;
     pub->impl = &b;
+    if (!p.from_blackboard.empty()) {
+      RemoteBoardSource src = resolve_remote_board(part, p);
+      pub->frame_id = p.from_blackboard;
+      pub->topic = topic(p.topic, p.type);
+      dds_qos_t* q = make_qos(p.qos);
+      dds_listener_t* l = dds_create_listener(pub.get());
+      dds_lset_publication_matched(l, Impl::on_pub_matched);
+      pub->writer = dds_create_writer(b.participant, pub->topic, q, l);
+      dds_delete_listener(l);
+      dds_delete_qos(q);
+      if (pub->writer < 0) throw std::runtime_error(dds_error(("remote: cannot create a writer for rt/" + p.topic).c_str(), pub->writer));
+      uint64_t every = 1;
+      if (p.rate_hz > 0) every = std::max<uint64_t>(1, uint64_t(std::llround(1.0 / (p.rate_hz * to_seconds(src.loop_period)))));
+      auto tap = std::make_unique<RemoteBoardOutlet>(src.board, src.codec, every, &b.wake);
+      pub->board_outlet = tap.get();
+      part.add_tap(src.loop, std::move(tap));
+      b.pubs.push_back(std::move(pub));
+      continue;
+    }
     pub->source = resolve_remote_source(part, p);
     // The layout's one dimension is labelled with the element names, "a,b,c"; a long vector
     // (a flat record) with its first and last, "p0..p1582", to keep every sample small.
@@ -339,10 +402,12 @@ bool DdsBridge::all_matched() const {
 void DdsBridge::print_summary(std::ostream& out) const {
   const Impl& b = *impl_;
   out << "remote (DDS domain " << b.part.remote_config().domain << "):\n";
-  for (const auto& p : b.pubs)
-    out << "  publish   rt/" << p->config.topic << " (" << ros_type_name(p->config.type) << ", " << p->outlet->size()
-        << " values from " << p->config.from << "): " << p->written.load() << " written, " << p->failed.load()
-        << " failed, " << p->matched.load() << " subscriber(s)\n";
+  for (const auto& p : b.pubs) {
+    out << "  publish   rt/" << p->config.topic << " (" << ros_type_name(p->config.type) << ", ";
+    if (p->board_outlet) out << "blackboard " << p->config.from_blackboard;
+    else out << p->outlet->size() << " values from " << p->config.from;
+    out << "): " << p->written.load() << " written, " << p->failed.load() << " failed, " << p->matched.load() << " subscriber(s)\n";
+  }
   for (const auto& s : b.subs) {
     const RemoteInput& in = *s->input;
     out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", " << in.size() << " values into "

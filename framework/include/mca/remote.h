@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "mca/blackboard.h"
 #include "mca/edge.h"
 #include "mca/error.h"
 #include "mca/module.h"
@@ -32,6 +33,7 @@
 namespace mca {
 
 class Part;
+struct BoardCodec;
 
 // The receiving end of a subscription (see above). The middleware side writes the mailbox
 // and the counters from its own thread; the loop reads them.
@@ -89,6 +91,30 @@ class RemoteOutlet : public Tap {
   Mailbox mailbox_;
 };
 
+// The sending end of a blackboard publication (images): a tap on the board writer's loop that,
+// every `every_n`-th cycle, copies the board's newest version with its codec's raw snapshot
+// (mca/channels.h BoardCodec::snapshot; the image codec's is a 16-byte header of rows, cols,
+// OpenCV type, RGB flag, then the pixels) into a latest-value buffer and wakes the publisher.
+class RemoteBoardOutlet : public Tap {
+ public:
+  RemoteBoardOutlet(const BlackboardBase* board, std::shared_ptr<const BoardCodec> codec, uint64_t every_n,
+                    std::atomic<int>* wake);
+  void capture(const CycleContext& ctx) override;  // real-time safe
+  // Publishing thread: the newest snapshot (bytes, their number in `n`, the capture time in
+  // `stamp_ns`), or nullptr when nothing new.
+  const unsigned char* take(size_t& n, int64_t& stamp_ns);
+  uint64_t captured() const { return mailbox_.published(); }
+
+ private:
+  const BlackboardBase* board_;
+  std::shared_ptr<const BoardCodec> codec_;
+  size_t capacity_;
+  uint64_t every_n_;
+  uint64_t count_ = 0;
+  std::atomic<int>* wake_;
+  Mailbox mailbox_;  // [0] bytes used, [1] capture time, then the bytes
+};
+
 // What a vector publication reads, resolved in a built part.
 struct RemoteSource {
   const Module* module = nullptr;
@@ -100,6 +126,15 @@ struct RemoteSource {
 };
 // Throws ConfigError at the entry's `from` location.
 RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p);
+
+// What a blackboard publication reads: the board, its codec, the loop of its writer.
+struct RemoteBoardSource {
+  const BlackboardBase* board = nullptr;
+  std::shared_ptr<const BoardCodec> codec;
+  std::string loop;
+  Duration loop_period{0};
+};
+RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p);
 
 // Checks a built part's `remote:` block: sources resolve, the type fits the source (vectors:
 // Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
