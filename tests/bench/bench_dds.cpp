@@ -340,6 +340,7 @@ int image_sender(size_t samples) {
 std::string run_pair(int (*rx)(size_t, int), int (*tx)(size_t), size_t samples) {
   int ready[2], out[2];
   if (pipe(ready) != 0 || pipe(out) != 0) return "";
+  std::fflush(stdout);  // else the child flushes our buffered lines into its pipe
   pid_t child = fork();
   if (child == 0) {
     close(ready[0]);
