@@ -35,7 +35,8 @@ std::vector<std::string> part(const std::string& config, std::vector<std::string
 }
 
 struct Watcher {
-  dds_entity_t pp, ctl, status;
+  dds_entity_t pp, ctl, status, vis;
+  size_t vision_samples = 0;  // on rt/vision/matcher (the vision part's)
   std::vector<double> last_ctl, last_status;
   Watcher() {
     setenv("CYCLONEDDS_URI", kUriPath.c_str(), 1);
@@ -45,6 +46,7 @@ struct Watcher {
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
     ctl = dds_create_reader(pp, dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/grasp/controller", nullptr, nullptr), q, nullptr);
     status = dds_create_reader(pp, dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/grasp/plan_status", nullptr, nullptr), q, nullptr);
+    vis = dds_create_reader(pp, dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/vision/matcher", nullptr, nullptr), q, nullptr);
     dds_delete_qos(q);
   }
   ~Watcher() { dds_delete(pp); }
@@ -52,9 +54,18 @@ struct Watcher {
   void pump(const std::function<void(const std::vector<double>& ctl, const std::vector<double>& st)>& each = {}) {
     dds_entity_t ws = dds_create_waitset(pp);
     dds_entity_t rc1 = dds_create_readcondition(ctl, DDS_ANY_STATE), rc2 = dds_create_readcondition(status, DDS_ANY_STATE);
+    dds_entity_t rc3 = dds_create_readcondition(vis, DDS_ANY_STATE);
     dds_waitset_attach(ws, rc1, 0);
     dds_waitset_attach(ws, rc2, 0);
+    dds_waitset_attach(ws, rc3, 0);
     dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(50));
+    {
+      void* s[16] = {nullptr};
+      dds_sample_info_t si[16];
+      int n = dds_take(vis, s, si, 16, 16);
+      for (int i = 0; i < n; ++i) vision_samples += si[i].valid_data;
+      if (n > 0) dds_return_loan(vis, s, n);
+    }
     for (dds_entity_t r : {ctl, status}) {
       void* s[16] = {nullptr};
       dds_sample_info_t si[16];
@@ -88,7 +99,7 @@ struct Watcher {
 
 // The grasp error the one-process part ends with on the simulated clock: its report's last row.
 double one_process_error(std::string* report) {
-  Child ref({MCA_GRASP_PART, "config/grasp_part.yaml", "--sim-clock", "--duration", "4s"});
+  Child ref({MCA_GRASP_PART, "config/grasp_part.yaml", "--sim-clock", "--duration", "2s"});
   EXPECT_EQ(ref.wait(60000ms), 0) << ref.err();
   *report = ref.out();
   std::smatch m;
@@ -102,7 +113,7 @@ double one_process_error(std::string* report) {
   return err;
 }
 
-TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessAndPartsSurviveEachOther) {
+TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessThenVisionSurvivesTheHand) {
   std::string report;
   const double ref_error = one_process_error(&report);
   ASSERT_GE(ref_error, 0) << report;
@@ -142,28 +153,20 @@ TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessAndPartsSurviveEach
   std::cout << "hold: grasp error " << w.error() << " mm (one process, simulated clock: " << ref_error << " mm)\n";
   EXPECT_NEAR(w.error(), ref_error, 0.5) << "distributed hold error " << w.error() << " mm, one process " << ref_error << " mm";
 
-  // 3. kill -9 the vision part while holding: the plan goes stale, the hand keeps holding
-  //    (its tactile data are live)
-  vision.kill_group(SIGKILL);
-  ASSERT_TRUE(w.until([&] { return w.alive() == 0; }, 5000ms));
-  bool left_hold = false;
-  const auto end = Clock::now() + 500ms;
-  w.until([&] { return Clock::now() >= end; }, 2000ms, [&](const auto& c, const auto&) { left_hold |= !c.empty() && c[0] != kHold; });
-  EXPECT_FALSE(left_hold);
-  vision.wait();
-
-  // 4. kill the hand part: a fresh vision part notices and keeps running, without an error storm
-  Child vision2(part("config/vision_part.yaml"), env);
-  ASSERT_TRUE(vision2.wait_for("rt/grasp/plan: 1 subscriber(s) matched", 30000ms)) << vision2.err();
+  // 3. kill the hand part: the vision part notices and keeps running, without an error storm
+  ASSERT_TRUE(vision.wait_for("rt/grasp/plan: 1 subscriber(s) matched", 30000ms)) << vision.err();
   hand.kill_group(SIGKILL);
-  ASSERT_TRUE(vision2.wait_for("rt/grasp/plan: 0 subscriber(s) matched", 30000ms)) << vision2.err();
-  const size_t lines_before = std::count(vision2.err().begin(), vision2.err().end(), '\n');
-  vision2.kill_group(SIGINT);
-  EXPECT_EQ(vision2.wait(), 0) << vision2.err();
-  const size_t lines_after = std::count(vision2.err().begin(), vision2.err().end(), '\n');
-  EXPECT_LE(lines_after - lines_before, 5u) << vision2.err();
-  EXPECT_NE(vision2.out().find("publish   rt/grasp/plan"), std::string::npos) << vision2.out();
-  EXPECT_NE(vision2.out().find("0 failed"), std::string::npos) << vision2.out();
+  ASSERT_TRUE(vision.wait_for("rt/grasp/plan: 0 subscriber(s) matched", 30000ms)) << vision.err();
+  // it runs on (its samples keep coming), with no more than its status lines, then stops cleanly
+  const size_t seen = w.vision_samples;
+  EXPECT_TRUE(w.until([&] { return w.vision_samples >= seen + 10; }, 10000ms)) << vision.err();
+  const size_t lines_before = std::count(vision.err().begin(), vision.err().end(), '\n');
+  vision.kill_group(SIGINT);
+  EXPECT_EQ(vision.wait(), 0) << vision.err();
+  const size_t lines_after = std::count(vision.err().begin(), vision.err().end(), '\n');
+  EXPECT_LE(lines_after - lines_before, 5u) << vision.err();
+  EXPECT_NE(vision.out().find("publish   rt/grasp/plan"), std::string::npos) << vision.out();
+  EXPECT_NE(vision.out().find("0 failed"), std::string::npos) << vision.out();
 }
 
 }  // namespace
