@@ -23,9 +23,18 @@ trap stop_both INT TERM
 hand=$!
 "$mca" run config/vision_part.yaml "$@" > >(sed -u 's/^/[vision] /') 2>&1 &
 vision=$!
-rc=0
-wait -n "$hand" "$vision" || rc=$?
+# The exit code of a child; a wait cut short by the trap is waited again.
+code_of() {
+  local pid=$1 code
+  while :; do
+    wait "$pid"
+    code=$?
+    kill -0 "$pid" 2>/dev/null || return "$code"
+  done
+}
+wait -n "$hand" "$vision" || true   # one ended (or a signal came)
 stop_both
-wait "$hand" 2>/dev/null || rc=$((rc ? rc : $?))
-wait "$vision" 2>/dev/null || rc=$((rc ? rc : $?))
+rc=0
+code_of "$hand" || rc=$?
+code_of "$vision" || { c=$?; [ "$rc" -ne 0 ] || rc=$c; }
 exit "$rc"

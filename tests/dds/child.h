@@ -83,10 +83,13 @@ class Child {
     return code_;
   }
   // Reads until a line of stderr (or stdout) contains `text`; false at the timeout or EOF.
-  bool wait_for(const std::string& text, std::chrono::milliseconds timeout, bool on_stdout = false) {
+  // Each wait looks after the previous match; `from_start`: anywhere (lines of two writers
+  // come in any order).
+  bool wait_for(const std::string& text, std::chrono::milliseconds timeout, bool on_stdout = false, bool from_start = false) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     const std::string& buf = on_stdout ? out_ : err_;
-    size_t& from = on_stdout ? out_seen_ : err_seen_;
+    size_t anywhere = 0;
+    size_t& from = from_start ? anywhere : on_stdout ? out_seen_ : err_seen_;
     for (;;) {
       size_t at = buf.find(text, from);
       if (at != std::string::npos) {

@@ -170,3 +170,21 @@ TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessThenVisionSurvivesT
 }
 
 }  // namespace
+
+namespace {
+
+// tools/run-distributed.sh: both parts, their lines prefixed; a SIGINT to the script alone
+// (as `kill -INT` sends it, not a terminal's Ctrl-C to the whole group) stops both, each with
+// its summary.
+TEST(GraspDistributed, RunDistributedScriptStartsBothAndForwardsSigint) {
+  Child script({"/bin/bash", "tools/run-distributed.sh", "--domain", "67", "--duration", "60s"},
+               {"SKIP_BUILD=1", "CYCLONEDDS_URI=" + kUriPath});
+  ASSERT_TRUE(script.wait_for("[hand] mca: remote: rt/grasp/plan: 1 publisher(s) matched", 60000ms, true)) << script.out();
+  ASSERT_TRUE(script.wait_for("[vision] mca: running", 60000ms, true, true)) << script.out();
+  ::kill(script.pid(), SIGINT);
+  EXPECT_EQ(script.wait(30000ms), 0) << script.out();
+  EXPECT_NE(script.out().find("[hand] === part 'hand' summary"), std::string::npos) << script.out();
+  EXPECT_NE(script.out().find("[vision] === part 'vision' summary"), std::string::npos) << script.out();
+}
+
+}  // namespace
