@@ -254,6 +254,32 @@ TEST(DdsWire, PartTopicsAreRos2Topics) {
   // the -0.0 went through bit for bit
   EXPECT_TRUE(std::signbit(got.data[4]));
 
+  // the same values as sensor_msgs/msg/JointState: element names as joint names
+  dds_entity_t jr = peer.reader("rt/mcakit_test/echo_joints", &sensor_msgs_msg_dds__JointState__desc);
+  ASSERT_TRUE(peer.wait_status(jr, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  bool joints = false;
+  for (int tries = 0; tries < 100 && !joints; ++tries) {
+    if (!peer.wait_status(jr, DDS_DATA_AVAILABLE_STATUS, DDS_MSECS(100))) continue;
+    void* s[8] = {nullptr};
+    dds_sample_info_t si[8];
+    int n = dds_take(jr, s, si, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      auto* m = static_cast<sensor_msgs_msg_dds__JointState_*>(s[i]);
+      if (!si[i].valid_data || m->position._length != 8) continue;
+      std::vector<double> pos(m->position._buffer, m->position._buffer + 8);
+      if (pos != sent) continue;
+      joints = true;
+      ASSERT_EQ(m->name._length, 8u);
+      std::string names;
+      for (uint32_t k = 0; k < 8; ++k) names += (k ? "," : "") + std::string(m->name._buffer[k]);
+      EXPECT_EQ(names, got.labels[0]);  // the same element names as the layout's label
+      EXPECT_EQ(m->velocity._length, 0u);
+      EXPECT_GT(m->header.stamp.sec, 1600000000);
+    }
+    if (n > 0) dds_return_loan(jr, s, n);
+  }
+  EXPECT_TRUE(joints) << "no JointState with the sent values";
+
   part.kill_group(SIGINT);
   EXPECT_EQ(part.wait(), 0) << part.err();
   EXPECT_NE(part.out().find("subscribe rt/mcakit_test/echo_in (std_msgs/msg/Float64MultiArray, 8 values into echo.features.si[0:8])"),
