@@ -198,6 +198,30 @@ TEST(RemoteInput, ValuesAgeAndAliveInTheCycleTheSampleIsTaken) {
   part->stop();
 }
 
+// Into a controller input: the PID's setpoint from a remote publisher, its output in the same cycle.
+TEST(RemoteInput, IntoAControllerInputSameCycle) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + R"(remote:
+  subscribe:
+    - {topic: setpoint, to: "hand.pid.ci[setpoint]"}
+)");
+  auto part = load_part(f);
+  part->use_sim_clock(true);
+  auto& in = dynamic_cast<RemoteInput&>(part->get("hand.setpoint"));
+  ASSERT_EQ(in.size(), 1u);
+  EXPECT_EQ(in.element_names()[0], "setpoint");
+  part->start();
+  part->run_cycles(1);
+  double* w = in.mailbox().write_buffer();
+  w[0] = 2.5, w[1] = 0;
+  in.mailbox().publish();
+  part->run_cycles(1);
+  EXPECT_EQ(part->get("hand.pid").ci()[0], 2.5);
+  EXPECT_EQ(*part->element("hand.pid.co.output"), 2.5);  // kp 1, measured 0: in the cycle it arrived
+  EXPECT_EQ(*part->element("hand.setpoint.so.setpoint_alive"), 1.0);  // no max_age: alive while the publisher lives
+  part->stop();
+}
+
 TEST(RemoteInput, WithoutTargetTheModuleHoldsTheValues) {
   TempDir t;
   std::string f = t.write("part.yaml", kHead + R"(remote:
