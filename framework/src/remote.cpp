@@ -51,6 +51,21 @@ void futex_wake(std::atomic<int>* word) {
   syscall(SYS_futex, reinterpret_cast<int*>(word), FUTEX_WAKE | FUTEX_PRIVATE_FLAG, 1, nullptr, nullptr, 0);
 }
 
+void WakeWord::wake() {
+  seq.fetch_add(1, std::memory_order_seq_cst);
+  if (sleeping.load(std::memory_order_seq_cst))
+    syscall(SYS_futex, reinterpret_cast<int*>(&seq), FUTEX_WAKE | FUTEX_PRIVATE_FLAG, 1, nullptr, nullptr, 0);
+}
+
+void WakeWord::wait(int seen, Duration timeout) {
+  sleeping.store(1, std::memory_order_seq_cst);
+  if (seq.load(std::memory_order_seq_cst) == seen) {  // a wake after this sees `sleeping`
+    timespec ts{time_t(timeout.count() / 1000000000LL), long(timeout.count() % 1000000000LL)};
+    syscall(SYS_futex, reinterpret_cast<int*>(&seq), FUTEX_WAIT | FUTEX_PRIVATE_FLAG, seen, &ts, nullptr, 0);
+  }
+  sleeping.store(0, std::memory_order_seq_cst);
+}
+
 void futex_wait(std::atomic<int>* word, int seen, Duration timeout) {
   if (word->load(std::memory_order_acquire) != seen) return;
   timespec ts{time_t(timeout.count() / 1000000000LL), long(timeout.count() % 1000000000LL)};
@@ -130,7 +145,7 @@ void RemoteInput::health(std::ostream& out) const {
 
 // ---- RemoteOutlet -----------------------------------------------------------------------
 
-RemoteOutlet::RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, std::atomic<int>* wake)
+RemoteOutlet::RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, WakeWord* wake)
     : src_(src), idx_(std::move(idx)), every_n_(every_n ? every_n : 1), wake_(wake), mailbox_(idx_.size() + 1) {}
 
 void RemoteOutlet::capture(const CycleContext& ctx) {
@@ -141,13 +156,13 @@ void RemoteOutlet::capture(const CycleContext& ctx) {
   for (size_t k = 0; k < n; ++k) out[k] = s[idx_[k]];
   out[n] = double((ctx.simulated ? ctx.now : monotonic_now()).count());
   mailbox_.publish();
-  if (wake_) futex_wake(wake_);
+  if (wake_) wake_->wake();
 }
 
 // ---- RemoteBoardOutlet ------------------------------------------------------------------
 
 RemoteBoardOutlet::RemoteBoardOutlet(const BlackboardBase* board, std::shared_ptr<const BoardCodec> codec, uint64_t every_n,
-                                     std::atomic<int>* wake)
+                                     WakeWord* wake)
     : board_(board), codec_(std::move(codec)), capacity_(codec_->snapshot_size(*board)), every_n_(every_n ? every_n : 1),
       wake_(wake), mailbox_((capacity_ + 7) / 8 + 2) {}
 
@@ -159,7 +174,7 @@ void RemoteBoardOutlet::capture(const CycleContext& ctx) {
   out[0] = double(n);
   out[1] = double((ctx.simulated ? ctx.now : monotonic_now()).count());
   mailbox_.publish();
-  if (wake_) futex_wake(wake_);
+  if (wake_) wake_->wake();
 }
 
 const unsigned char* RemoteBoardOutlet::take(size_t& n, int64_t& stamp_ns) {

@@ -336,6 +336,114 @@ int image_sender(size_t samples) {
   return 0;
 }
 
+
+// Throughput, 8 doubles: the sender writes as fast as it can for 1 s (the framework: one loop
+// cycle per sample under the simulated clock, the publishing thread takes the newest of the
+// latest-value mailbox; the floor: dds_write in a loop), the receiver counts what arrives.
+int tp_receiver(size_t, int ready_fd) {
+  Part part("bench_rx");
+  part.add_loop("rx", LoopConfig(std::chrono::milliseconds(1)));
+  Group& g = part.add_group("g", "rx");
+  auto in_owner = std::make_unique<RemoteInput>();
+  RemoteInput* in = in_owner.get();
+  in->fixed_size = kN;
+  in->topic = "bench/edge";
+  g.add("edge", std::move(in_owner), "remote.Subscription");
+  RemoteConfig& rc = part.remote_config();
+  rc.enabled = true;
+  rc.domain = kDomain;
+  RemoteSubscribe s;
+  s.topic = "bench/edge";
+  s.name = "edge";
+  s.group = "g";
+  rc.subscribe.push_back(s);
+  part.build();
+  DdsBridge bridge(part);
+  FloorReader floor;
+  floor.lat.resize(1);  // counts only
+  std::atomic<size_t> floor_count{0};
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_entity_t tpc = dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/bench/floor", nullptr, nullptr);
+  dds_listener_t* l = dds_create_listener(&floor_count);
+  dds_lset_data_available(l, [](dds_entity_t r, void* arg) {
+    void* s[16] = {nullptr};
+    dds_sample_info_t si[16];
+    int k;
+    while ((k = dds_take(r, s, si, 16, 16)) > 0) {
+      for (int i = 0; i < k; ++i) static_cast<std::atomic<size_t>*>(arg)->fetch_add(si[i].valid_data);
+      dds_return_loan(r, s, k);
+    }
+  });
+  dds_qos_t* q = ros_qos();
+  dds_create_reader(pp, tpc, q, l);
+  dds_delete_qos(q);
+  dds_delete_listener(l);
+  if (write(ready_fd, "r", 1) != 1) return 1;
+  // until 1 s without a sample once they began (or 60 s)
+  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
+  TimePoint last = monotonic_now();
+  size_t had = 0;
+  while (monotonic_now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const size_t now_had = size_t(in->received.load()) + floor_count.load();
+    if (now_had != had) had = now_had, last = monotonic_now();
+    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
+  }
+  std::printf("subject %zu\nfloor %zu\n", size_t(in->received.load()), floor_count.load());
+  std::fflush(stdout);
+  dds_delete(pp);
+  return 0;
+}
+
+int tp_sender(size_t) {
+  Part part("bench_tx");
+  part.add_loop("tx", LoopConfig(std::chrono::milliseconds(1)));
+  Group& g = part.add_group("g", "tx");
+  g.add("src", std::make_unique<BenchSource>(), "BenchSource");
+  RemoteConfig& rc = part.remote_config();
+  rc.enabled = true;
+  rc.domain = kDomain;
+  RemotePublish p;
+  p.topic = "bench/edge";
+  p.from = "g.src.so";
+  rc.publish.push_back(p);
+  part.build();
+  part.use_sim_clock(true);
+  DdsBridge bridge(part);
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_entity_t tpc = dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/bench/floor", nullptr, nullptr);
+  dds_qos_t* q = ros_qos();
+  dds_entity_t w = dds_create_writer(pp, tpc, q, nullptr);
+  dds_delete_qos(q);
+  part.start();
+  bridge.start();
+  for (int i = 0; i < 1000; ++i) {
+    dds_publication_matched_status_t st;
+    dds_get_publication_matched_status(w, &st);
+    if (bridge.all_matched() && st.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  uint64_t cycles = 0, writes = 0;
+  TimePoint stop = monotonic_now() + std::chrono::seconds(1);
+  while (monotonic_now() < stop) part.run_cycles(1), ++cycles;
+  const uint64_t written = bridge.written(0);
+  std::vector<double> d(kN, 0.0);
+  stop = monotonic_now() + std::chrono::seconds(1);
+  while (monotonic_now() < stop) {
+    std_msgs_msg_dds__Float64MultiArray_ m{};
+    d[1] = double(writes);
+    m.data._length = m.data._maximum = uint32_t(kN);
+    m.data._buffer = d.data();
+    writes += dds_write(w, &m) == DDS_RETCODE_OK;
+  }
+  std::fprintf(stderr, "throughput sender: %llu loop cycles, %llu of them written by the publishing thread; floor %llu writes (1 s each)\n",
+               (unsigned long long)cycles, (unsigned long long)written, (unsigned long long)writes);
+  bridge.stop();
+  part.stop();
+  dds_delete(pp);
+  return 0;
+}
+
 // Forks the receiver, runs the sender, returns what the receiver printed.
 std::string run_pair(int (*rx)(size_t, int), int (*tx)(size_t), size_t samples) {
   int ready[2], out[2];
@@ -396,5 +504,11 @@ int main(int argc, char** argv) {
                    "floor: bare Cyclone writer -> reader (same type, QoS)", run_pair(receiver, sender, samples), 5.0);
   ok &= report("640x480 mono8", "image board (tap snapshot -> publishing thread -> DDS)",
                "floor: bare Cyclone writer of the same Image", run_pair(image_receiver, image_sender, images), 0.0);
+  const std::string t = run_pair(tp_receiver, tp_sender, 0);
+  size_t sub = 0, flo = 0;
+  if (std::sscanf(t.c_str(), "subject %zu\nfloor %zu", &sub, &flo) == 2)
+    std::printf("throughput, 8 doubles, 1 s each: remote edge %zu samples/s received, floor %zu samples/s (%.2fx)\n", sub, flo,
+                flo ? double(sub) / double(flo) : 0.0);
+  else ok = false;
   return ok ? 0 : 1;
 }

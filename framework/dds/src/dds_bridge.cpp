@@ -96,7 +96,7 @@ struct DdsBridge::Impl {
   dds_entity_t builtin_pubs = 0;
   std::vector<std::unique_ptr<Pub>> pubs;
   std::vector<std::unique_ptr<Sub>> subs;
-  std::atomic<int> wake{0};
+  WakeWord wake;
   std::atomic<bool> stop{false};
   std::thread thread;
   std::mutex say_mutex;  // stderr lines of the listener threads
@@ -115,7 +115,7 @@ struct DdsBridge::Impl {
   void stop_thread() {
     if (!thread.joinable()) return;
     stop.store(true);
-    futex_wake(&wake);
+    wake.wake();
     thread.join();
   }
 
@@ -248,7 +248,7 @@ struct DdsBridge::Impl {
   void publish_loop() {
     std::vector<std_msgs_msg_dds__MultiArrayDimension_> dims(pubs.size());
     while (!stop.load()) {
-      const int seen = wake.load(std::memory_order_acquire);
+      const int seen = wake.snapshot();
       for (size_t i = 0; i < pubs.size(); ++i) {
         Pub& p = *pubs[i];
         if (p.board_outlet) {
@@ -283,7 +283,7 @@ struct DdsBridge::Impl {
         if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
         else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
       }
-      futex_wait(&wake, seen, std::chrono::milliseconds(200));
+      wake.wait(seen, std::chrono::milliseconds(200));
     }
   }
 };

@@ -71,10 +71,21 @@ class RemoteInput : public Module {
   uint64_t taken_ = 0;
 };
 
+// How a loop's taps wake the publishing thread: a sequence word (a futex) and a flag the
+// thread sets while it sleeps, so that a loop makes the wake-up system call only when the
+// thread sleeps (not once per cycle while it is busy writing).
+struct WakeWord {
+  std::atomic<int> seq{0};
+  std::atomic<int> sleeping{0};
+  void wake();                           // real-time safe: no lock, a syscall only when needed
+  int snapshot() const { return seq.load(std::memory_order_seq_cst); }
+  void wait(int seen, Duration timeout);  // the publishing thread: until seq != seen or timeout
+};
+
 // The sending end of a vector publication: a tap on the source's loop.
 class RemoteOutlet : public Tap {
  public:
-  RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, std::atomic<int>* wake);
+  RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, WakeWord* wake);
   void capture(const CycleContext& ctx) override;  // real-time safe
   // Publishing thread: the newest values (size() of them, then the capture time in ns on the
   // monotonic clock) if new since the last call, else nullptr.
@@ -87,7 +98,7 @@ class RemoteOutlet : public Tap {
   std::vector<uint32_t> idx_;
   uint64_t every_n_;
   uint64_t count_ = 0;
-  std::atomic<int>* wake_;
+  WakeWord* wake_;
   Mailbox mailbox_;
 };
 
@@ -98,7 +109,7 @@ class RemoteOutlet : public Tap {
 class RemoteBoardOutlet : public Tap {
  public:
   RemoteBoardOutlet(const BlackboardBase* board, std::shared_ptr<const BoardCodec> codec, uint64_t every_n,
-                    std::atomic<int>* wake);
+                    WakeWord* wake);
   void capture(const CycleContext& ctx) override;  // real-time safe
   // Publishing thread: the newest snapshot (bytes, their number in `n`, the capture time in
   // `stamp_ns`), or nullptr when nothing new.
@@ -111,7 +122,7 @@ class RemoteBoardOutlet : public Tap {
   size_t capacity_;
   uint64_t every_n_;
   uint64_t count_ = 0;
-  std::atomic<int>* wake_;
+  WakeWord* wake_;
   Mailbox mailbox_;  // [0] bytes used, [1] capture time, then the bytes
 };
 
