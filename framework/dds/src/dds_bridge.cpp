@@ -127,6 +127,7 @@ struct DdsBridge::Impl {
     void* samples[kMax] = {nullptr};
     dds_sample_info_t infos[kMax];
     for (;;) {
+      for (auto& p : samples) p = nullptr;  // loaned by Cyclone each time
       const int n = dds_take(reader, samples, infos, kMax, kMax);
       if (n <= 0) break;
       const std_msgs_msg_dds__Float64MultiArray_* newest = nullptr;
