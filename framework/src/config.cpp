@@ -17,6 +17,7 @@
 
 #include "mca/paths.h"
 #include "mca/registry.h"
+#include "mca/channels.h"
 #include "mca/remote.h"
 #include "part_internal.h"
 
@@ -672,12 +673,19 @@ struct Loader {
       check_keys(d.file, e, {"topic", "type", "from", "from_blackboard", "rate", "qos"}, what);
       p.where = at(d.file, e);
       for (auto it = e.begin(); it != e.end(); ++it) p.where_of[it->first.Scalar()] = at(d.file, it->second);
-      p.topic = topic_of(d.file, e, what);
-      p.type = type_of(d.file, e, what);
       if (bool(e["from"]) == bool(e["from_blackboard"]))
-        throw ConfigError(p.where, what + " rt/" + p.topic + " needs exactly one of 'from' (a vector, e.g. vision.matcher.so) and 'from_blackboard'");
+        throw ConfigError(p.where, what + " needs exactly one of 'from' (a vector, e.g. vision.matcher.so) and 'from_blackboard'");
       if (e["from"]) p.from = scalar(d.file, e["from"], what + ".from");
       if (e["from_blackboard"]) p.from_blackboard = scalar(d.file, e["from_blackboard"], what + ".from_blackboard");
+      if (e["topic"]) {
+        p.topic = topic_of(d.file, e, what);
+      } else if (!p.from.empty()) {  // the channel's topic (mca/channels.h): /vision/matcher/so -> vision/matcher/so
+        Endpoint ep = parse_endpoint(p.from, p.where_of["from"]);
+        p.topic = vector_topic(join(ep.path, "."), ep.kind).substr(1);
+      } else {
+        p.topic = "blackboards/" + p.from_blackboard;
+      }
+      p.type = type_of(d.file, e, what);
       if (YAML::Node v = e["rate"]) {
         std::string t = scalar(d.file, v, what + ".rate");
         std::string num = t;

@@ -70,6 +70,18 @@ TEST(RemoteConfig, AGoodBlockLoads) {
             "");
 }
 
+// Without a topic, a publication takes its channel's name (mca/channels.h, as in MCAP files).
+TEST(RemoteConfig, DefaultTopicIsTheChannelName) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + R"(remote:
+  publish:
+    - {from: "hand.features.so[force, contact]"}
+)");
+  auto part = load_part(f);
+  ASSERT_EQ(part->remote_config().publish.size(), 1u);
+  EXPECT_EQ(part->remote_config().publish[0].topic, "hand/features/so");
+}
+
 TEST(RemoteConfig, UnknownTypeNamesFileLineAndKnownTypes) {
   std::string e = load_error(R"(remote:
   publish:
