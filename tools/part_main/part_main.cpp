@@ -15,6 +15,9 @@
 #include <thread>
 
 #include "mca/config.h"
+#ifdef MCA_HAVE_DDS
+#include "mca/dds_bridge.h"
+#endif
 #include "mca/recorder.h"
 #include "mca/registry.h"
 
@@ -34,6 +37,7 @@ struct RunOptions {
   std::string record_file, record_compression;
   std::vector<std::string> record_select;
   bool sim = false, realtime = false, quiet = false;
+  int domain = -1;  // --domain: the DDS domain of the remote: block (-1: the config's)
 };
 
 // The probed elements of every cycle, written as CSV rows by drain().
@@ -84,6 +88,7 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     ("record", po::value(&o.record_file), "record every channel (or the --record-select ones) into this MCAP file (overrides the config's record.file)")
     ("record-select", po::value(&o.record_select)->composing(), "record only topics matching this glob, e.g. '/hand/*' (repeatable)")
     ("record-compression", po::value(&o.record_compression), "chunk compression of the recording: zstd (default), lz4 or none")
+    ("domain", po::value(&o.domain), "DDS domain id of the config's remote: block (overrides remote.domain; 0..232)")
     ("quiet,q", "no summary");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&o.config));
@@ -115,6 +120,7 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
   }
   if (o.config.empty()) o.config = default_config;
   if (o.config.empty()) throw UsageError{"no config file given"};
+  if (vm.count("domain") && (o.domain < 0 || o.domain > 232)) throw UsageError{"--domain " + std::to_string(o.domain) + " is out of range (0..232)"};
   if (vm.count("duration") && vm.count("cycles")) throw UsageError{"give --duration or --cycles, not both"};
   if (o.cycles < 0) throw UsageError{"--cycles must be positive"};
   if (!o.probes.empty() && o.trace_file.empty()) throw UsageError{"--probe needs --trace FILE"};
@@ -183,6 +189,29 @@ std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
   return std::make_unique<Recorder>(part, rc);
 }
 
+// Step 3b: the remote edges of the config's `remote:` block (mcakit::dds).
+#ifdef MCA_HAVE_DDS
+using RemoteBridge = DdsBridge;
+#else
+struct RemoteBridge {
+  void start() {}
+  void stop() {}
+  void print_summary(std::ostream&) const {}
+};
+#endif
+std::unique_ptr<RemoteBridge> attach_remote(Part& part, const RunOptions& o) {
+  if (!part.remote_config().enabled) {
+    if (o.domain >= 0) throw UsageError{"--domain needs a config with a remote: block"};
+    return nullptr;
+  }
+  if (o.domain >= 0) part.remote_config().domain = o.domain;
+#ifdef MCA_HAVE_DDS
+  return std::make_unique<DdsBridge>(part);
+#else
+  throw ConfigError(part.remote_config().where, "'remote' needs mcakit::dds, which this build leaves out (configure with -DMCAKIT_DDS=ON)");
+#endif
+}
+
 // Step 3: the CSV trace of the probed elements (all of one loop). Throws ConfigError/UsageError.
 void attach_trace(Part& part, const RunOptions& o, Trace& trace) {
   if (o.trace_file.empty()) return;
@@ -228,10 +257,11 @@ void say_stopping(const std::string& program, int sig) {
 }
 
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
-int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::string& program) {
+int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridge* remote, const std::string& program) {
   int rc = 0;
   part.start();
   if (recorder) recorder->start();
+  if (remote) remote->start();
   if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
   // Simulated clock: in chunks of about 100 ms of virtual time, so that the trace drains and a
   // Ctrl-C is seen between them. chunk_done(): false when a stop signal came.
@@ -280,6 +310,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
     drainer.join();
     if (!ok) rc = 3;
   }
+  if (remote) remote->stop();
   part.stop();
   trace.drain();
   if (recorder) recorder->stop();
@@ -287,10 +318,11 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
 }
 
 // Step 5: summary, module reports, trace drops.
-void report(const Part& part, const Trace& trace, const Recorder* recorder) {
+void report(const Part& part, const Trace& trace, const Recorder* recorder, const RemoteBridge* remote) {
   part.print_summary(std::cout);
   report_all(part.root(), std::cout);
   if (recorder) recorder->print_summary(std::cout);
+  if (remote) remote->print_summary(std::cout);
   if (trace.obs && trace.obs->dropped())
     std::cout << "trace: " << trace.obs->dropped() << " snapshots dropped (the writer fell behind)\n";
 }
@@ -319,6 +351,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   std::optional<RunOptions> o;
   std::unique_ptr<Part> part;
   std::unique_ptr<Recorder> recorder;  // destroyed before the part
+  std::unique_ptr<RemoteBridge> remote;  // likewise
   Trace trace;
   try {
     o = parse_options(argc, argv, program, default_config);
@@ -326,6 +359,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
     part = load(*o);
     attach_trace(*part, *o, trace);
     recorder = attach_recorder(*part, *o);
+    remote = attach_remote(*part, *o);
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;
@@ -342,12 +376,12 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   }
   int rc = 0;
   try {
-    rc = run(*part, *o, trace, recorder.get(), program);
+    rc = run(*part, *o, trace, recorder.get(), remote.get(), program);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return 1;
   }
-  if (!o->quiet) report(*part, trace, recorder.get());
+  if (!o->quiet) report(*part, trace, recorder.get(), remote.get());
   if (part->any_loop_faulted()) rc = 3;
   if (recorder && recorder->failed() && part->record_config().required) rc = 5;
   std::string which;

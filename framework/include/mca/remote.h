@@ -1,0 +1,161 @@
+// Remote edges: what a part publishes to and subscribes from other parts (`remote:` in a
+// config), and the real-time ends of those edges. The middleware itself (Cyclone DDS, topics
+// as ROS 2 sees them) is the mcakit::dds library (mca/dds_bridge.h); this core side has no
+// dependency, so that `mca check` validates a `remote:` block in any build.
+//
+//  - A subscription is a module (RemoteInput, named like the subscription, added to the group
+//    of its target) whose SO holds the newest accepted sample followed by status elements
+//    `<name>_age_s` (seconds since the sample arrived; -1 before the first), `<name>_alive`
+//    (1 while a sample younger than max_age is there and the publisher is alive) and
+//    `<name>_received`. An edge from its SO to the target (`to:`) is added when the part is
+//    built, so the sample reaches the target in the cycle it is taken, like a cross-loop edge:
+//    the middleware's thread writes into a lock-free latest-value mailbox, the module takes the
+//    newest sample at the start of its sense phase.
+//  - A publication is a tap (RemoteOutlet) on the source's loop: after the cycle it copies the
+//    selected values into a latest-value mailbox and wakes the publishing thread (a futex wake,
+//    no lock, no allocation); that thread writes the sample.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mca/blackboard.h"
+#include "mca/edge.h"
+#include "mca/error.h"
+#include "mca/module.h"
+#include "mca/observer.h"
+#include "mca/remote_config.h"
+#include "mca/time.h"
+
+namespace mca {
+
+class Part;
+struct BoardCodec;
+
+// The receiving end of a subscription (see above). The middleware side writes the mailbox
+// and the counters from its own thread; the loop reads them.
+class RemoteInput : public Module {
+ public:
+  // Set by the loader before build().
+  std::string target;   // endpoint relative to the parent group ("controller.si[a, b]"), or ""
+  size_t fixed_size = 0;  // without a target
+  Duration max_age{0};
+  std::string topic;
+  SourceLocation where;
+
+  void configure() override;
+  void start() override;
+  void sense() override;
+  void health(std::ostream& out) const override;
+
+  size_t size() const { return n_; }  // values per sample
+  const std::vector<std::string>& element_names() const { return names_; }
+  // Middleware thread: the newest accepted sample goes into mailbox().write_buffer()
+  // [0, size()), its arrival time (monotonic ns) into [size()], then mailbox().publish().
+  Mailbox& mailbox() { return *mailbox_; }
+  std::atomic<bool> writer_alive{true};  // false while the publisher is lost (liveliness, deadline)
+  std::atomic<uint64_t> received{0}, rejected_size{0}, rejected_nan{0}, deadline_missed{0}, foreign_type{0};
+  std::atomic<uint64_t> lost_writers{0};
+  // Optional (benchmarks, tools): a futex word the middleware wakes after each published sample.
+  std::atomic<int>* notify = nullptr;
+
+ private:
+  size_t n_ = 0;
+  std::vector<std::string> names_;
+  std::unique_ptr<Mailbox> mailbox_;
+  TimePoint arrival_{0};
+  bool have_ = false;
+  uint64_t taken_ = 0;
+};
+
+// How a loop's taps wake the publishing thread: a sequence word (a futex) and a flag the
+// thread sets while it sleeps, so that a loop makes the wake-up system call only when the
+// thread sleeps (not once per cycle while it is busy writing).
+struct WakeWord {
+  std::atomic<int> seq{0};
+  std::atomic<int> sleeping{0};
+  void wake();                           // real-time safe: no lock, a syscall only when needed
+  int snapshot() const { return seq.load(std::memory_order_seq_cst); }
+  void wait(int seen, Duration timeout);  // the publishing thread: until seq != seen or timeout
+};
+
+// The sending end of a vector publication: a tap on the source's loop.
+class RemoteOutlet : public Tap {
+ public:
+  RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, WakeWord* wake);
+  void capture(const CycleContext& ctx) override;  // real-time safe
+  // Publishing thread: the newest values (size() of them, then the capture time in ns on the
+  // monotonic clock) if new since the last call, else nullptr.
+  const double* take() { return mailbox_.take(); }
+  size_t size() const { return idx_.size(); }
+  uint64_t captured() const { return mailbox_.published(); }
+
+ private:
+  const DataVector* src_;
+  std::vector<uint32_t> idx_;
+  uint64_t every_n_;
+  uint64_t count_ = 0;
+  WakeWord* wake_;
+  Mailbox mailbox_;
+};
+
+// The sending end of a blackboard publication (images): a tap on the board writer's loop that,
+// every `every_n`-th cycle, copies the board's newest version with its codec's raw snapshot
+// (mca/channels.h BoardCodec::snapshot; the image codec's is a 16-byte header of rows, cols,
+// OpenCV type, RGB flag, then the pixels) into a latest-value buffer and wakes the publisher.
+class RemoteBoardOutlet : public Tap {
+ public:
+  RemoteBoardOutlet(const BlackboardBase* board, std::shared_ptr<const BoardCodec> codec, uint64_t every_n,
+                    WakeWord* wake);
+  void capture(const CycleContext& ctx) override;  // real-time safe
+  // Publishing thread: the newest snapshot (bytes, their number in `n`, the capture time in
+  // `stamp_ns`), or nullptr when nothing new.
+  const unsigned char* take(size_t& n, int64_t& stamp_ns);
+  uint64_t captured() const { return mailbox_.published(); }
+
+ private:
+  const BlackboardBase* board_;
+  std::shared_ptr<const BoardCodec> codec_;
+  size_t capacity_;
+  uint64_t every_n_;
+  uint64_t count_ = 0;
+  WakeWord* wake_;
+  Mailbox mailbox_;  // [0] bytes used, [1] capture time, then the bytes
+};
+
+// What a vector publication reads, resolved in a built part.
+struct RemoteSource {
+  const Module* module = nullptr;
+  VectorKind kind = VectorKind::kSO;
+  std::vector<uint32_t> indices;
+  std::vector<std::string> names;
+  std::string loop;
+  Duration loop_period{0};
+};
+// Throws ConfigError at the entry's `from` location.
+RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p);
+
+// What a blackboard publication reads: the board, its codec, the loop of its writer.
+struct RemoteBoardSource {
+  const BlackboardBase* board = nullptr;
+  std::shared_ptr<const BoardCodec> codec;
+  std::string loop;
+  Duration loop_period{0};
+};
+RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p);
+
+// Checks a built part's `remote:` block: sources resolve, the type fits the source (vectors:
+// Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
+// the source loop's rate, a topic published and subscribed in one part has one type and one
+// size. Throws ConfigError with the entry's file:line.
+void check_remote(const Part& part);
+
+// Wakes a thread waiting on `word` (futex); real-time safe (one system call, no lock).
+void futex_wake(std::atomic<int>* word);
+// Waits until `word` differs from `seen` or `timeout` passed.
+void futex_wait(std::atomic<int>* word, int seen, Duration timeout);
+
+}  // namespace mca
