@@ -48,3 +48,4 @@ install(TARGETS mcakit_framework EXPORT mcakitTargets
 install(DIRECTORY include/mca DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set_source_files_properties(src/config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")  # yaml-cpp 0.7 headers trip GCC 12
 add_subdirectory(record)
+add_subdirectory(live)

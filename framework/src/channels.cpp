@@ -358,6 +358,11 @@ ChannelTaps::ChannelTaps(Part& part, std::vector<Channel> channels, size_t budge
 ChannelTaps::~ChannelTaps() = default;
 
 size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std::string* error) {
+  return drain(fn, error, nullptr);
+}
+
+size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std::string* error,
+                          const std::function<bool(size_t, TimePoint)>& want) {
   size_t n = 0;
   for (LoopTap* t : loop_taps_) {
     for (;;) {
@@ -366,6 +371,10 @@ size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std:
       size_t slot = tail % t->capacity;
       const double* vals = t->values.data() + slot * t->stride;
       for (const auto& s : t->spans) {
+        if (want && !want(s.channel, t->times[slot])) {
+          ++sequence_[s.channel];
+          continue;
+        }
         scratch_.clear();
         append_vector_json(channels_[s.channel], vals + s.offset, scratch_);
         fn(TapMessage{s.channel, t->times[slot], sequence_[s.channel]++, &scratch_});
@@ -380,6 +389,11 @@ size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std:
       if (tail == t->head.load(std::memory_order_acquire)) break;
       size_t slot = tail % t->capacity;
       const Channel& c = channels_[t->channel];
+      if (want && !want(t->channel, t->times[slot])) {
+        ++sequence_[t->channel];
+        t->tail.store(tail + 1, std::memory_order_release);
+        continue;
+      }
       scratch_.clear();
       bool ok = true;
       try {

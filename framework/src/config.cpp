@@ -285,7 +285,7 @@ struct Loader {
     YAML::Node root = parse_config_text(file, text);
     if (root.IsNull()) throw ConfigError(SourceLocation{file, 1, 1}, "the file is empty; expected at least 'loops:' and 'groups:'");
     expect_map(file, root, "the top level of a part config");
-    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params", "record"},
+    check_keys(file, root, {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params", "record", "live"},
                "the part config");
     active.insert(canon);
     if (YAML::Node inc = root["include"]) {
@@ -572,6 +572,71 @@ struct Loader {
     }
   }
 
+  // `live: {port, bind, allow_writes, rate_hz, queue_mib, max_clients}` (or `live: PORT`,
+  // `live: true`); checked here, the part runner starts the server (mca/live_server.h).
+  static void live(Part& part, const Doc& d) {
+    YAML::Node r = d.root["live"];
+    if (!r) return;
+    LiveConfig& c = part.live_config();
+    if (c.where.known())
+      throw ConfigError(at(d.file, r), "'live' is given twice (first at " + c.where.str() + "); give it once");
+    c.where = at(d.file, r);
+    auto integer = [&](const YAML::Node& v, const char* key, int& out, long long lo, long long hi) {
+      ParamValue pv;
+      std::string err = parse_param_text(ParamKind::kInt, scalar(d.file, v, key), pv);
+      if (!err.empty()) throw ConfigError(at(d.file, v), std::string(key) + ": " + err);
+      if (pv.i < lo || pv.i > hi)
+        throw ConfigError(at(d.file, v), std::string(key) + " " + std::to_string(pv.i) + " is out of range (" +
+                                             std::to_string(lo) + ".." + std::to_string(hi) + ")");
+      out = int(pv.i);
+    };
+    if (r.IsScalar()) {
+      ParamValue pv;
+      if (parse_param_text(ParamKind::kBool, r.Scalar(), pv).empty()) {
+        c.enabled = pv.b;
+        return;
+      }
+      c.enabled = true;
+      integer(r, "live (a port)", c.port, 0, 65535);
+      return;
+    }
+    expect_map(d.file, r, "'live'");
+    check_keys(d.file, r, {"port", "bind", "allow_writes", "rate_hz", "queue_mib", "max_clients", "enabled"}, "'live'");
+    for (auto it = r.begin(); it != r.end(); ++it) c.where_of[it->first.Scalar()] = at(d.file, it->second);
+    c.enabled = true;
+    auto boolean = [&](const char* key, bool& out) {
+      if (YAML::Node v = r[key]) {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kBool, scalar(d.file, v, key), pv);
+        if (!err.empty()) throw ConfigError(at(d.file, v), std::string("live.") + key + ": " + err);
+        out = pv.b;
+      }
+    };
+    boolean("enabled", c.enabled);
+    boolean("allow_writes", c.allow_writes);
+    if (YAML::Node v = r["port"]) integer(v, "live.port", c.port, 0, 65535);
+    if (YAML::Node v = r["max_clients"]) integer(v, "live.max_clients", c.max_clients, 1, 16);
+    if (YAML::Node v = r["bind"]) {
+      c.bind = scalar(d.file, v, "live.bind");
+      if (c.bind.empty() || c.bind.find_first_not_of("0123456789abcdefABCDEF.:") != std::string::npos)
+        throw ConfigError(at(d.file, v), "live.bind '" + c.bind +
+                                             "' must be a numeric IPv4 or IPv6 address, like 127.0.0.1 or 0.0.0.0");
+    }
+    auto number = [&](const char* key, double& out, double lo, double hi) {
+      if (YAML::Node v = r[key]) {
+        ParamValue pv;
+        std::string err = parse_param_text(ParamKind::kDouble, scalar(d.file, v, key), pv);
+        if (!err.empty()) throw ConfigError(at(d.file, v), std::string("live.") + key + ": " + err);
+        if (!(pv.d >= lo && pv.d <= hi))
+          throw ConfigError(at(d.file, v), std::string("live.") + key + " " + format_param(pv.d) + " is out of range (" +
+                                               format_param(lo) + ".." + format_param(hi) + ")");
+        out = pv.d;
+      }
+    };
+    number("rate_hz", c.rate_hz, 0.1, 1000);
+    number("queue_mib", c.queue_mib, 0.0625, 1024);
+  }
+
   static void loops(Part& part, const Doc& d) {
     YAML::Node loops = d.root["loops"];
     if (!loops) return;
@@ -677,6 +742,7 @@ struct Loader {
     each([&](const Doc& d) { load_plugins(d); });
     each([&](const Doc& d) { realtime(*part, d); });
     each([&](const Doc& d) { record(*part, d); });
+    each([&](const Doc& d) { live(*part, d); });
     each([&](const Doc& d) { loops(*part, d); });
     each([&](const Doc& d) { blackboards(*part, d); });
     each([&](const Doc& d) { groups(*part, d); });

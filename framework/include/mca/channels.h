@@ -117,6 +117,10 @@ class ChannelTaps {
   // returns how many. An encoder error is counted as a drop of that channel, once said in
   // `error` (when given).
   size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error = nullptr);
+  // The same, but a message is encoded and handed over only when `want(channel, time)` says
+  // so (a live server: subscribed and due); the others are taken from the rings unencoded.
+  size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error,
+               const std::function<bool(size_t channel, TimePoint time)>& want);
   // Messages of channel i that the rings could not take, or that failed to encode (any thread).
   uint64_t dropped(size_t i) const;
   uint64_t total_dropped() const;

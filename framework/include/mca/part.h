@@ -29,6 +29,7 @@
 #include "mca/group.h"
 #include "mca/loop.h"
 #include "mca/observer.h"
+#include "mca/live_config.h"
 #include "mca/record_config.h"
 
 namespace mca {
@@ -60,6 +61,9 @@ class Part {
   // What the config's `record:` asks for (file "" = nothing); the part runner records it.
   RecordConfig& record_config() { return record_; }
   const RecordConfig& record_config() const { return record_; }
+  // What the config's `live:` asks for (enabled false = nothing); the part runner serves it.
+  LiveConfig& live_config() { return live_; }
+  const LiveConfig& live_config() const { return live_; }
   void use_sim_clock(bool on) { sim_clock_ = on; }
   bool sim_clock() const { return sim_clock_; }
 
@@ -162,6 +166,7 @@ class Part {
   bool running_ = false;
   std::string rt_warning_;
   RecordConfig record_;
+  LiveConfig live_;
   std::vector<Module*> modules_;   // every module but the root, for the fault reports (start())
   uint64_t fault_reports_seen_ = ~uint64_t(0);
   sigset_t saved_mask_;

@@ -1,0 +1,100 @@
+// LiveClient: a small client of the Foxglove WebSocket protocol, the one `mca live` and the
+// tests use. Blocking calls with timeouts, on the calling thread (no thread of its own).
+//
+//   mca::LiveClient c("ws://127.0.0.1:8765");          // connects, reads serverInfo + advertise
+//   uint32_t sub = c.subscribe(c.find("/hand/controller/so")->id);
+//   mca::LiveMessage m;
+//   while (c.next(m, std::chrono::seconds(1))) { mca::LiveData d; if (parse_data(m, d)) ... }
+//   std::string err = c.set_parameter("hand.gripper.error_u_mm", 4.0);  // "" or the server's reason
+#pragma once
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mca {
+
+// Connection failures, handshake refusals, a closed connection, timeouts of request/answer calls.
+class LiveError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LiveChannel {
+  uint32_t id = 0;
+  std::string topic, encoding, schema_name, schema, schema_encoding;
+};
+
+struct LiveMessage {
+  bool binary = false;
+  std::string data;
+};
+
+// A decoded binary messageData (0x01) frame; `payload` points into the message.
+struct LiveData {
+  uint32_t subscription = 0;
+  uint64_t timestamp_ns = 0;
+  std::string_view payload;
+};
+bool parse_data(const LiveMessage& m, LiveData& out);
+// A binary time (0x02) frame.
+bool parse_time(const LiveMessage& m, uint64_t& ns);
+
+// "ws://host:port/path" parts; false when it is not such a URL.
+bool parse_ws_url(const std::string& url, std::string& host, std::string& port, std::string& target);
+
+class LiveClient {
+ public:
+  using ms = std::chrono::milliseconds;
+  // Connects and waits for serverInfo and advertise (when `wait_for_advertise`); throws LiveError.
+  explicit LiveClient(const std::string& url, ms timeout = ms(5000),
+                      std::vector<std::string> subprotocols = {"foxglove.sdk.v1", "foxglove.websocket.v1"},
+                      bool wait_for_advertise = true);
+  ~LiveClient();
+  LiveClient(const LiveClient&) = delete;
+  LiveClient& operator=(const LiveClient&) = delete;
+
+  const std::string& subprotocol() const { return subprotocol_; }
+  const nlohmann::json& server_info() const { return server_info_; }
+  const std::vector<LiveChannel>& channels() const { return channels_; }
+  const LiveChannel* find(const std::string& topic) const;
+  bool open() const;
+
+  // Raw frames.
+  void send_text(const std::string& text);
+  void send_binary(const std::string& bytes);
+  // The next message from the server; false when none came within `timeout`. Throws LiveError
+  // once the connection is closed (and nothing is left to read).
+  bool next(LiveMessage& m, ms timeout);
+  // The next text message with this op (others kept for next()); nullopt on timeout.
+  std::optional<nlohmann::json> wait_op(const std::string& op, ms timeout);
+
+  // Protocol requests.
+  uint32_t subscribe(uint32_t channel_id);  // the subscription id
+  void unsubscribe(uint32_t subscription);
+  // parameterValues' "parameters" for these names (all when empty); throws LiveError on timeout.
+  nlohmann::json get_parameters(const std::vector<std::string>& names, ms timeout = ms(5000));
+  // Sets one parameter and waits for the answer: "" or the server's status message.
+  std::string set_parameter(const std::string& name, const nlohmann::json& value, ms timeout = ms(5000));
+  // Client publishing: advertises a channel for `topic` (json); returns its id.
+  uint32_t advertise(const std::string& topic);
+  void publish(uint32_t channel, const std::string& json_payload);
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  std::string subprotocol_;
+  nlohmann::json server_info_;
+  std::vector<LiveChannel> channels_;
+  std::deque<LiveMessage> kept_;
+  uint32_t next_sub_ = 1, next_request_ = 1, next_channel_ = 1;
+};
+
+}  // namespace mca
