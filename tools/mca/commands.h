@@ -24,5 +24,6 @@ int render_scene(int argc, char** argv);
 int stereo_match(int argc, char** argv);
 int calibrate(int argc, char** argv);
 int mcap_command(int argc, char** argv);  // mca mcap info|echo|recover
+int live_command(int argc, char** argv);  // mca live list|echo|get|set
 
 }  // namespace mca::tool

@@ -4,6 +4,7 @@
 //   mca graph CONFIG [-o FILE]   Graphviz DOT of groups, modules, edges, mailboxes
 //   mca modules [TYPE]           registered module types with vectors, parameters, blackboards
 //   mca mcap info|echo|recover   look into MCAP recordings
+//   mca live list|echo|get|set   watch and steer a part run with --live
 #include <boost/program_options.hpp>
 #include <fstream>
 #include <iostream>
@@ -28,6 +29,7 @@ static const char* kUsage =
     "                             match points along epipolar lines (eqs. 11-13)\n"
     "  calibrate (--list F | --left G --right G) --out F   stereo calibration from chessboards\n"
     "  mcap info|echo|recover ... look into MCAP recordings (mca mcap --help)\n"
+    "  live list|echo|get|set URL ...  watch and steer a part run with --live (mca live --help)\n"
     "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
 
 static int check_or_graph(int argc, char** argv, bool graph) {
@@ -128,6 +130,7 @@ int main(int argc, char** argv) {
   if (cmd == "stereo-match") return mca::tool::stereo_match(argc - 1, argv + 1);
   if (cmd == "calibrate") return mca::tool::calibrate(argc - 1, argv + 1);
   if (cmd == "mcap") return mca::tool::mcap_command(argc - 1, argv + 1);
+  if (cmd == "live") return mca::tool::live_command(argc - 1, argv + 1);
   if (cmd == "modules") {
     std::string only;
     bool markdown = false;

@@ -3,4 +3,4 @@
 add_library(mcakit_part_main STATIC part_main.cpp)
 add_library(mcakit::part_main ALIAS mcakit_part_main)
 target_include_directories(mcakit_part_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mcakit_part_main PUBLIC mcakit::framework PRIVATE mcakit::record Boost::program_options)
+target_link_libraries(mcakit_part_main PUBLIC mcakit::framework PRIVATE mcakit::record mcakit::live Boost::program_options)

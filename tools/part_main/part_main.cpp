@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "mca/config.h"
+#include "mca/live_server.h"
 #include "mca/recorder.h"
 #include "mca/registry.h"
 
@@ -34,6 +35,7 @@ struct RunOptions {
   std::string record_file, record_compression;
   std::vector<std::string> record_select;
   bool sim = false, realtime = false, quiet = false;
+  int live_port = -1;  // --live [PORT]; -1 = not given
 };
 
 // The probed elements of every cycle, written as CSV rows by drain().
@@ -84,6 +86,7 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     ("record", po::value(&o.record_file), "record every channel (or the --record-select ones) into this MCAP file (overrides the config's record.file)")
     ("record-select", po::value(&o.record_select)->composing(), "record only topics matching this glob, e.g. '/hand/*' (repeatable)")
     ("record-compression", po::value(&o.record_compression), "chunk compression of the recording: zstd (default), lz4 or none")
+    ("live", po::value<int>(&o.live_port)->implicit_value(-2), "serve the part live (Foxglove WebSocket) on this port (default: the config's live.port or 8765; 0 = any free port); says 'mca: live: ws://...' on stderr")
     ("quiet,q", "no summary");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&o.config));
@@ -93,7 +96,14 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
   all.add(opts).add(hidden);
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
+    // `--live 8765` (a separate port number) reads as `--live=8765`
+    std::vector<std::string> args(argv + 1, argv + argc);
+    for (size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i] == "--live" && !args[i + 1].empty() && args[i + 1].find_first_not_of("0123456789") == std::string::npos) {
+        args[i] += "=" + args[i + 1];
+        args.erase(args.begin() + long(i) + 1);
+      }
+    po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
     po::notify(vm);
   } catch (const po::error& e) {
     throw UsageError{e.what()};
@@ -108,6 +118,9 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
               << "\nOn the real clock it prints 'mca: running' on stderr once every loop runs.\n"
               << "Recording (--record or 'record:' in the config) writes an indexed MCAP file that Foxglove and the\n"
               << "MCAP tools open; Ctrl-C ends it complete. Inspect it with 'mca mcap info FILE'.\n"
+              << "Live view (--live or 'live:' in the config): connect Foxglove to the ws:// URL it prints, or use\n"
+              << "'mca live list|echo|get|set URL'. It binds 127.0.0.1; parameters and inputs are read-only unless\n"
+              << "live.allow_writes is true.\n"
               << "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted, 4 a module\n"
               << "faulted, 5 the recording failed and record.required is set, 130/143/129 interrupted by\n"
               << "SIGINT/SIGTERM/SIGHUP before starting.\n";
@@ -124,6 +137,8 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     if (s.empty() || s[0] != '/') throw UsageError{"--record-select '" + s + "' must start with '/', like '/hand/*'"};
   if (!o.record_compression.empty() && !mcap::parse_compression(o.record_compression))
     throw UsageError{"--record-compression '" + o.record_compression + "': known: none, zstd, lz4"};
+  if (vm.count("live") && (o.live_port < -2 || o.live_port == -1 || o.live_port > 65535))
+    throw UsageError{"--live " + std::to_string(o.live_port) + ": a port is 0 .. 65535"};
   if (!duration_text.empty()) {
     try {
       o.duration = parse_duration(duration_text);
@@ -183,6 +198,18 @@ std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
   return std::make_unique<Recorder>(part, rc);
 }
 
+// Step 3b: the live server asked for by the config or the command line (the port of the
+// command line wins).
+std::unique_ptr<LiveServer> attach_live(Part& part, const RunOptions& o) {
+  LiveConfig lc = part.live_config();
+  if (o.live_port != -1) {
+    lc.enabled = true;
+    if (o.live_port >= 0) lc.port = o.live_port;
+  }
+  if (!lc.enabled) return nullptr;
+  return std::make_unique<LiveServer>(part, lc);
+}
+
 // Step 3: the CSV trace of the probed elements (all of one loop). Throws ConfigError/UsageError.
 void attach_trace(Part& part, const RunOptions& o, Trace& trace) {
   if (o.trace_file.empty()) return;
@@ -228,10 +255,15 @@ void say_stopping(const std::string& program, int sig) {
 }
 
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
-int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::string& program) {
+int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, LiveServer* live, const std::string& program) {
   int rc = 0;
   part.start();
   if (recorder) recorder->start();
+  if (live) {
+    live->start();
+    // The readiness line of the live view: clients may connect from here on.
+    std::cerr << "mca: live: " << live->url() << std::endl;
+  }
   if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
   if (o.sim) {
     if (o.duration == Duration(0)) o.duration = std::chrono::seconds(10);
@@ -263,6 +295,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
     drainer.join();
     if (!ok) rc = 3;
   }
+  if (live) live->stop();
   part.stop();
   trace.drain();
   if (recorder) recorder->stop();
@@ -270,10 +303,11 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, const std::
 }
 
 // Step 5: summary, module reports, trace drops.
-void report(const Part& part, const Trace& trace, const Recorder* recorder) {
+void report(const Part& part, const Trace& trace, const Recorder* recorder, const LiveServer* live) {
   part.print_summary(std::cout);
   report_all(part.root(), std::cout);
   if (recorder) recorder->print_summary(std::cout);
+  if (live) live->print_summary(std::cout);
   if (trace.obs && trace.obs->dropped())
     std::cout << "trace: " << trace.obs->dropped() << " snapshots dropped (the writer fell behind)\n";
 }
@@ -302,6 +336,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   std::optional<RunOptions> o;
   std::unique_ptr<Part> part;
   std::unique_ptr<Recorder> recorder;  // destroyed before the part
+  std::unique_ptr<LiveServer> live;    // likewise
   Trace trace;
   try {
     o = parse_options(argc, argv, program, default_config);
@@ -309,6 +344,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
     part = load(*o);
     attach_trace(*part, *o, trace);
     recorder = attach_recorder(*part, *o);
+    live = attach_live(*part, *o);
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;
@@ -325,12 +361,12 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   }
   int rc = 0;
   try {
-    rc = run(*part, *o, trace, recorder.get(), program);
+    rc = run(*part, *o, trace, recorder.get(), live.get(), program);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return 1;
   }
-  if (!o->quiet) report(*part, trace, recorder.get());
+  if (!o->quiet) report(*part, trace, recorder.get(), live.get());
   if (part->any_loop_faulted()) rc = 3;
   if (recorder && recorder->failed() && part->record_config().required) rc = 5;
   std::string which;
