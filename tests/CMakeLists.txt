@@ -10,6 +10,7 @@ add_subdirectory(vision)
 add_subdirectory(tactile)
 add_subdirectory(grasp)
 add_subdirectory(record)
+add_subdirectory(live)
 if(NOT MCA_FUZZ)  # with MCA_FUZZ=ON the top level adds the fuzzers themselves
   add_subdirectory(fuzz)
 endif()

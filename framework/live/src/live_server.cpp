@@ -154,7 +154,7 @@ struct LiveServer::Impl {
   std::vector<ParamEntry> params;
   std::map<std::string, size_t> param_by_name;
   std::vector<std::shared_ptr<Session>> sessions;  // connected (after the handshake)
-  size_t handshakes = 0;                           // connections before their handshake
+  std::deque<std::weak_ptr<Session>> handshaking;  // connections before their handshake, oldest first
   std::string session_id;
   int64_t offset_ns = 0;
   int64_t latest_ns = 0;  // newest cycle time seen, on the part's clock
@@ -182,7 +182,7 @@ class Session : public std::enable_shared_from_this<Session> {
   Session(LiveServer::Impl& server, tcp::socket socket) : srv_(server), ws_(std::move(socket)) {}
 
   void run() {
-    ++srv_.handshakes;
+    in_handshake = true;
     beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(10));
     http::async_read(beast::get_lowest_layer(ws_), hbuf_, req_,
                      [self = shared_from_this()](beast::error_code ec, size_t) { self->on_request(ec); });
@@ -236,10 +236,11 @@ class Session : public std::enable_shared_from_this<Session> {
   bool all_param_subs = false;
   uint64_t dropped_ = 0, dropped_said_ = 0;
   bool accepted = false;
+  bool in_handshake = false;
 
  private:
   void on_request(beast::error_code ec) {
-    --srv_.handshakes;
+    in_handshake = false;
     if (ec) return;  // gone, timed out or not HTTP: nothing to answer
     if (!websocket::is_upgrade(req_)) return reject(http::status::bad_request, "this is a Foxglove WebSocket server (mcakit): connect with a WebSocket client\n");
     std::string chosen;
@@ -668,12 +669,22 @@ void LiveServer::Impl::do_accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
     if (!ec) {
-      if (handshakes >= 32) {  // connections that never finish their handshake: bounded
-        beast::error_code ignored;
-        socket.close(ignored);
-      } else {
-        std::make_shared<Session>(*this, std::move(socket))->run();
+      // Connections that say nothing are bounded: beyond 32 the oldest one goes, so that a
+      // flood of silent connections cannot lock real clients out.
+      size_t n = 0;
+      for (auto it = handshaking.begin(); it != handshaking.end();) {
+        auto p = it->lock();
+        if (!p || !p->in_handshake) it = handshaking.erase(it);
+        else ++n, ++it;
       }
+      if (n >= 32)
+        if (auto oldest = handshaking.front().lock()) {
+          handshaking.pop_front();
+          oldest->close("too many connections in their handshake");
+        }
+      auto session = std::make_shared<Session>(*this, std::move(socket));
+      handshaking.push_back(session);
+      session->run();
     }
     do_accept();
   });
