@@ -25,10 +25,17 @@ else
   $sudo apt-get update -q
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-# The Node packages of tests/node (versions pinned by its package-lock.json).
+# The Node packages of tests/node (versions pinned by its package-lock.json): installed when
+# node_modules is missing, and again whenever the lock file changed since the last install
+# (node_modules/.mcakit-lock-stamp holds a copy of the lock it was installed from).
 root="$(cd "$(dirname "$0")/.." && pwd)"
-if [ -f "$root/tests/node/package-lock.json" ] && [ ! -d "$root/tests/node/node_modules" ]; then
+node_dir="$root/tests/node"
+if [ -f "$node_dir/package-lock.json" ] &&
+   ! cmp -s "$node_dir/package-lock.json" "$node_dir/node_modules/.mcakit-lock-stamp"; then
   echo "setup: npm ci in tests/node"
-  (cd "$root/tests/node" && npm ci --no-audit --no-fund --loglevel=error) ||
-    echo "setup: warning: npm ci in tests/node failed (no network?); the Node reader tests fail until it works"
+  if (cd "$node_dir" && npm ci --no-audit --no-fund --loglevel=error); then
+    cp "$node_dir/package-lock.json" "$node_dir/node_modules/.mcakit-lock-stamp"
+  else
+    echo "setup: warning: npm ci in tests/node failed (no network?); the Node client tests fail until it works"
+  fi
 fi

@@ -4,3 +4,18 @@ add_executable(live_tests test_live.cpp test_live_hostile.cpp)
 target_link_libraries(live_tests PRIVATE mcakit::framework mcakit::live GTest::gtest_main opencv_core)
 mca_link_modules(live_tests mcakit_vision)
 gtest_discover_tests(live_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Its own binary: it replaces the global operator new to count allocations.
+add_executable(live_alloc_tests test_live_alloc.cpp)
+target_link_libraries(live_alloc_tests PRIVATE mcakit::framework mcakit::live GTest::gtest_main mca_alloc_counter opencv_core)
+mca_link_modules(live_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+gtest_discover_tests(live_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# From the command line: mca run --live, grasp_part --live, the live: block, mca live, and
+# Foxglove's own client library (tests/node, installed by tools/setup.sh) against the grasp part.
+add_executable(live_cli_tests test_live_cli.cpp)
+target_link_libraries(live_cli_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(live_cli_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_GRASP_PART="$<TARGET_FILE:grasp_part>"
+                                                MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(live_cli_tests mca grasp_part)
+gtest_discover_tests(live_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

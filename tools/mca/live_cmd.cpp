@@ -76,9 +76,13 @@ int list(const std::string& url) {
 
 const LiveChannel& channel_or_throw(const LiveClient& c, const std::string& topic) {
   if (const LiveChannel* ch = c.find(topic)) return *ch;
+  // the near ones: same first segment (the group) and the same last one (the vector), or the same module
+  auto first = [](const std::string& t) { return t.substr(0, t.find('/', 1)); };
+  auto last = [](const std::string& t) { return t.substr(t.rfind('/')); };
+  auto module = [](const std::string& t) { return t.substr(0, t.rfind('/')); };
   std::string near;
   for (const auto& ch : c.channels())
-    if (ch.topic.find(topic.substr(0, topic.rfind('/'))) == 0 || topic.find(ch.topic.substr(0, ch.topic.rfind('/'))) == 0)
+    if ((first(ch.topic) == first(topic) && last(ch.topic) == last(topic)) || module(ch.topic) == module(topic))
       near += (near.empty() ? "" : ", ") + ch.topic;
   throw std::runtime_error("no channel '" + topic + "' on " + c.server_info().value("name", "the server") +
                            (near.empty() ? "; 'mca live list URL' shows them" : "; near: " + near));

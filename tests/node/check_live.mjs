@@ -1,0 +1,146 @@
+// An independent client of mcakit's live server: Foxglove's own @foxglove/ws-protocol
+// FoxgloveClient over the `ws` package, against a running grasp part (live.allow_writes on).
+//   node check_live.mjs ws://127.0.0.1:PORT
+// Checks serverInfo, the advertised schemas, a vector, an image and the time messages
+// (increasing timestamps, sane values), reads every parameter, sets a runtime one and sees
+// the part's behaviour change, and sees a static one refused. Prints what it checked; exit 0
+// when everything holds, 1 otherwise; gives up after 60 s.
+import wsProtocol from "@foxglove/ws-protocol";
+import WebSocket from "ws";
+
+const { FoxgloveClient } = wsProtocol;
+
+const url = process.argv[2];
+if (!url) {
+  console.error("usage: node check_live.mjs ws://HOST:PORT");
+  process.exit(2);
+}
+const problems = [];
+const check = (ok, what) => { if (!ok) problems.push(what); };
+const giveUp = setTimeout(() => { console.error("node live client: timed out; so far: " + problems.join("; ")); process.exit(1); }, 60000);
+
+const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+const client = new FoxgloveClient({ ws });
+const decoder = new TextDecoder();
+
+// Events as promises: the next one that `pred` accepts.
+function next(event, pred = () => true, ms = 20000) {
+  return new Promise((resolve, reject) => {
+    const t = setTimeout(() => { client.off(event, on); reject(new Error("no " + event + " within " + ms + " ms")); }, ms);
+    const on = (e) => { if (pred(e)) { clearTimeout(t); client.off(event, on); resolve(e); } };
+    client.on(event, on);
+  });
+}
+const statuses = [];
+client.on("status", (s) => statuses.push(s));
+client.on("error", (e) => problems.push("client error: " + (e && e.message)));
+
+try {
+  const infoP = next("serverInfo");
+  const advP = next("advertise");
+  const info = await infoP;
+  check(ws.protocol === "foxglove.websocket.v1", "subprotocol echoed: " + ws.protocol);
+  check(info.name === "grasp", "serverInfo.name " + info.name);
+  for (const cap of ["parameters", "parametersSubscribe", "time", "clientPublish"])
+    check(info.capabilities.includes(cap), "capability " + cap + " in " + JSON.stringify(info.capabilities));
+  check(JSON.stringify(info.supportedEncodings) === '["json"]', "supportedEncodings " + JSON.stringify(info.supportedEncodings));
+  const channels = await advP;
+  const byTopic = new Map(channels.map((c) => [c.topic, c]));
+  const ctl = byTopic.get("/hand/controller/so");
+  const pad = byTopic.get("/hand/features0/so");
+  const img = byTopic.get("/blackboards/left_image");
+  check(ctl && ctl.encoding === "json" && ctl.schemaEncoding === "jsonschema", "vector channel /hand/controller/so");
+  if (ctl) {
+    const schema = JSON.parse(ctl.schema);
+    check(schema.type === "object" && schema.properties.grasp_error && schema.properties.grasp_error.type === "number",
+          "schema of /hand/controller/so has grasp_error");
+  }
+  check(img && img.schemaName === "foxglove.CompressedImage", "image channel foxglove.CompressedImage");
+  if (img) {
+    const schema = JSON.parse(img.schema);
+    for (const f of ["timestamp", "frame_id", "data", "format"]) check(schema.properties[f], "CompressedImage schema field " + f);
+  }
+  for (const c of channels) {
+    let ok = true;
+    try { JSON.parse(c.schema); } catch { ok = false; }
+    check(ok, "schema of " + c.topic + " is JSON");
+  }
+
+  // time messages: increasing
+  const times = [];
+  const timeOn = (t) => times.push(t.timestamp);
+  client.on("time", timeOn);
+
+  // a vector: increasing timestamps, sane values
+  const ctlSub = client.subscribe(ctl.id);
+  const padSub = client.subscribe(pad.id);
+  const ctlMsgs = [];
+  const padValues = [];
+  client.on("message", (m) => {
+    if (m.subscriptionId === ctlSub) ctlMsgs.push([m.timestamp, JSON.parse(decoder.decode(m.data))]);
+    if (m.subscriptionId === padSub) padValues.push(JSON.parse(decoder.decode(m.data)));
+  });
+  const imgSub = client.subscribe(img.id);
+  const image = await next("message", (m) => m.subscriptionId === imgSub);
+  const imgJson = JSON.parse(decoder.decode(image.data));
+  check(imgJson.format === "png" || imgJson.format === "jpeg", "image format " + imgJson.format);
+  const bytes = Buffer.from(imgJson.data, "base64");
+  check(bytes.length > 1000 && bytes.subarray(1, 4).toString() === "PNG", "image data is a PNG of " + bytes.length + " bytes");
+  check(Number.isInteger(imgJson.timestamp.sec) && Number.isInteger(imgJson.timestamp.nsec), "image timestamp {sec, nsec}");
+  client.unsubscribe(imgSub);
+
+  await new Promise((r) => setTimeout(r, 1000));
+  check(ctlMsgs.length >= 10 && ctlMsgs.length <= 40, "about 30 controller messages in a second: " + ctlMsgs.length);
+  for (let i = 1; i < ctlMsgs.length; ++i) check(ctlMsgs[i][0] > ctlMsgs[i - 1][0], "controller timestamps increase at " + i);
+  for (const [, v] of ctlMsgs)
+    check(typeof v.state === "number" && (v.grasp_error === null || Number.isFinite(v.grasp_error)), "controller values: " + JSON.stringify(v));
+  check(times.length >= 5, "time messages: " + times.length);
+  for (let i = 1; i < times.length; ++i) check(times[i] >= times[i - 1], "time advances at " + i);
+  const nowNs = BigInt(Date.now()) * 1000000n;
+  if (ctlMsgs.length) {
+    const dt = Number(nowNs - ctlMsgs[ctlMsgs.length - 1][0]) / 1e9;
+    check(Math.abs(dt) < 5, "message timestamps are wall-clock time (off by " + dt + " s)");
+  }
+
+  // every parameter
+  client.getParameters([], "all");
+  const all = await next("parameterValues", (p) => p.id === "all");
+  const params = new Map(all.parameters.map((p) => [p.name, p]));
+  check(params.size > 50, "parameters: " + params.size);
+  const thr = params.get("hand.features0.threshold_counts");
+  check(thr && thr.value === 50 && thr.type === "float64", "hand.features0.threshold_counts = 50 (float64): " + JSON.stringify(thr));
+  check(params.get("hand.gripper.object_present")?.value === true, "a boolean parameter");
+
+  // behaviour: once the finger touches, a contact threshold above any count ends the contact
+  await next("message", (m) => m.subscriptionId === padSub && JSON.parse(decoder.decode(m.data)).contact === 1, 30000);
+  client.subscribeParameterUpdates(["hand.features0.threshold_counts"]);
+  const updateP = next("parameterValues", (p) => p.id === undefined && p.parameters.some((x) => x.name === "hand.features0.threshold_counts"));
+  client.setParameters([{ name: "hand.features0.threshold_counts", value: 4095 }], "set1");
+  const answer = await next("parameterValues", (p) => p.id === "set1");
+  check(answer.parameters.length === 1 && answer.parameters[0].value === 4095, "setParameters answer: " + JSON.stringify(answer));
+  const update = await updateP;
+  check(update.parameters[0].value === 4095, "parameter update broadcast: " + JSON.stringify(update));
+  await next("message", (m) => m.subscriptionId === padSub && JSON.parse(decoder.decode(m.data)).contact === 0, 10000);
+  console.log("node live client: contact ended after threshold_counts = 4095");
+
+  // a static one: refused, unchanged
+  const before = statuses.length;
+  client.setParameters([{ name: "hand.gripper.max_opening_mm", value: 80 }], "set2");
+  await next("parameterValues", (p) => p.id === "set2");
+  const refusal = statuses.slice(before).find((s) => s.level === 2 && /static/.test(s.message));
+  check(refusal, "static parameter refused with a status error: " + JSON.stringify(statuses.slice(before)));
+  client.getParameters(["hand.gripper.max_opening_mm"], "get2");
+  const after = await next("parameterValues", (p) => p.id === "get2");
+  check(after.parameters[0].value === 110, "static parameter unchanged: " + JSON.stringify(after.parameters));
+  client.off("time", timeOn);
+} catch (e) {
+  problems.push(String(e && e.message ? e.message : e));
+}
+clearTimeout(giveUp);
+client.close();
+if (problems.length) {
+  console.error("node live client: FAILED:\n  " + problems.join("\n  "));
+  process.exit(1);
+}
+console.log("node live client: OK: serverInfo, advertise, vector, image, time, parameters (set, refused)");
+process.exit(0);
