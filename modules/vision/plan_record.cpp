@@ -104,4 +104,3 @@ class PlanRecordModule : public Module {
 
 MCA_REGISTER_MODULE(mca::vision::PlanRecordModule, "vision.PlanRecord",
                     "the plan record of a frame (pixel and 3-D grasp points, region contours V, flags) as one blackboard version")
-MCA_REGISTER_BLACKBOARD_TYPE(mca::vision::GraspPlan, "grasp_plan", "vision::GraspPlan: the plan record the hand uses, one frame as one unit")

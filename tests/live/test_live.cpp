@@ -12,6 +12,7 @@
 #include "mca/blackboard.h"
 #include "mca/channels.h"
 #include "mca/registry.h"
+#include "vision/grasp_plan.h"
 
 using namespace mca;
 using namespace mca::test;
@@ -97,7 +98,9 @@ TEST(Live, ServerInfoAndAdvertiseDescribeEveryChannel) {
   EXPECT_EQ(info["supportedEncodings"], json::array({"json"}));
   EXPECT_TRUE(info["sessionId"].is_string());
   auto all = part_channels(*r.part);
-  ASSERT_EQ(c.channels().size(), all.size());
+  ASSERT_EQ(c.channels().size(), all.size() + 1);  // and the statistics
+  EXPECT_EQ(c.channels().back().topic, "/mcakit/stats");
+  EXPECT_EQ(c.channels().back().schema_name, "mcakit.Stats");
   for (size_t i = 0; i < all.size(); ++i) {
     EXPECT_EQ(c.channels()[i].id, all[i].id);
     EXPECT_EQ(c.channels()[i].topic, all[i].topic);
@@ -315,4 +318,75 @@ TEST(Live, SlowClientLosesMessagesCountedNotTheLoop) {
   std::ostringstream out;
   r.server->print_summary(out);
   EXPECT_NE(out.str().find("dropped (send queues)"), std::string::npos);
+}
+
+TEST(Live, StatisticsChannelOnceASecond) {
+  Running r;
+  LiveClient c(r.url());
+  const LiveChannel* ch = c.find("/mcakit/stats");
+  ASSERT_NE(ch, nullptr);
+  json schema = json::parse(ch->schema);
+  EXPECT_TRUE(schema["properties"]["loops"]["properties"].contains("fast"));
+  EXPECT_TRUE(schema["properties"]["modules"]["properties"].contains("g.m"));
+  uint32_t sub = c.subscribe(ch->id);
+  auto got = collect(c, sub, milliseconds(2600));
+  ASSERT_GE(got.size(), 2u);
+  EXPECT_LE(got.size(), 3u);
+  const json& last = got.back().second;
+  EXPECT_GT(last["loops"]["fast"]["cycles"].get<double>(), 100);
+  EXPECT_GE(last["loops"]["fast"]["wake_p99_us"].get<double>(), last["loops"]["fast"]["wake_p50_us"].get<double>());
+  EXPECT_EQ(last["modules"]["g.m"]["faults"], 0);
+  EXPECT_EQ(last["live"]["clients"], 1);
+  EXPECT_GT(got.back().first, got.front().first);
+}
+
+TEST(Live, GraspPlanBoardIsImageAnnotationsOfTheLeftImage) {
+  const BlackboardType* t = Registry::instance().find_blackboard("grasp_plan");
+  ASSERT_NE(t, nullptr);
+  ASSERT_NE(t->codec, nullptr);
+  EXPECT_EQ(t->codec->schema_name, "foxglove.ImageAnnotations");
+  json schema = json::parse(t->codec->schema);
+  EXPECT_EQ(schema["required"], json::array({"circles", "points", "texts"}));
+  EXPECT_EQ(schema["properties"]["points"]["items"]["required"],
+            json::array({"timestamp", "type", "points", "outline_color", "outline_colors", "fill_color", "thickness", "metadata"}));
+  BlackboardOptions bo;
+  auto board = t->make("plan", bo);
+  board->allocate(1);
+  auto& b = static_cast<Blackboard<vision::GraspPlan>&>(*board);
+  vision::GraspPlan& p = b.begin_write();
+  p.frame = 7;
+  p.fingers = 2;
+  p.accepted = 1;
+  p.finger[0].accepted = true;
+  p.finger[0].left = {100.5, 200.25};
+  p.finger[0].normal = {1, 0};
+  p.finger[0].region_points = 3;
+  p.finger[0].region[0] = {100, 190};
+  p.finger[0].region[1] = {100, 200};
+  p.finger[0].region[2] = {100, 210};
+  p.finger[1].left = {300, 200};
+  p.finger[1].normal = {-1, 0};
+  b.commit(TimePoint(1500000000));
+  std::vector<unsigned char> raw(t->codec->snapshot_size(*board));
+  size_t n = t->codec->snapshot(*board, raw.data(), raw.size());
+  ASSERT_EQ(n, raw.size());
+  std::string out;
+  t->codec->encode(raw.data(), n, "plan", 2500000001ULL, out);
+  json a = json::parse(out);
+  ASSERT_EQ(a["circles"].size(), 2u);
+  EXPECT_EQ(a["circles"][0]["position"], json({{"x", 100.5}, {"y", 200.25}}));
+  EXPECT_EQ(a["circles"][0]["timestamp"], json({{"sec", 2}, {"nsec", 500000001}}));
+  EXPECT_GT(a["circles"][0]["outline_color"]["g"].get<double>(), 0.5);  // accepted: green
+  EXPECT_GT(a["circles"][1]["outline_color"]["r"].get<double>(), 0.5);  // not: red
+  // the region of finger 0 (line strip), the two normals (line lists), the grasp line
+  ASSERT_EQ(a["points"].size(), 4u);
+  EXPECT_EQ(a["points"][0]["type"], 3);
+  EXPECT_EQ(a["points"][0]["points"].size(), 3u);
+  EXPECT_EQ(a["points"][1]["type"], 4);
+  EXPECT_EQ(a["points"][1]["points"][1], json({{"x", 130.5}, {"y", 200.25}}));
+  EXPECT_EQ(a["points"][3]["points"].size(), 2u);
+  EXPECT_EQ(a["texts"][0]["text"], "frame 7: 1/2 grasp points matched");
+  for (const char* k : {"circles", "points", "texts"})
+    for (const auto& e : a[k])
+      for (const auto& req : schema["properties"][k]["items"]["required"]) EXPECT_TRUE(e.contains(req)) << k << " " << req;
 }

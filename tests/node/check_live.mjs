@@ -89,8 +89,32 @@ try {
   check(Number.isInteger(imgJson.timestamp.sec) && Number.isInteger(imgJson.timestamp.nsec), "image timestamp {sec, nsec}");
   client.unsubscribe(imgSub);
 
+  // the vision overlay on the left image, and the statistics
+  const plan = byTopic.get("/blackboards/plan");
+  const stats = byTopic.get("/mcakit/stats");
+  check(plan && plan.schemaName === "foxglove.ImageAnnotations", "plan channel foxglove.ImageAnnotations");
+  check(stats && stats.schemaName === "mcakit.Stats", "statistics channel /mcakit/stats");
+  if (plan && stats) {
+    const planSub = client.subscribe(plan.id);
+    const statsSub = client.subscribe(stats.id);
+    const ann = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === planSub)).data));
+    check(Array.isArray(ann.circles) && Array.isArray(ann.points) && Array.isArray(ann.texts), "annotations: circles, points, texts");
+    check(ann.circles.length === 2 && ann.circles.every((c) => c.position.x > 0 && c.position.y > 0), "two grasp points on the image: " + JSON.stringify(ann.circles.map((c) => c.position)));
+    check(ann.points.some((p) => p.type === 3 && p.points.length > 3), "a grasp region as a line strip");
+    const st = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === statsSub, 5000)).data));
+    check(st.loops.hand.cycles > 100 && st.loops.vision.cycles > 10, "statistics: cycles " + JSON.stringify(st.loops));
+    check(st.modules["hand.controller"] && st.modules["hand.controller"].faults === 0, "statistics: module hand.controller");
+    client.unsubscribe(planSub);
+    client.unsubscribe(statsSub);
+  }
+
   await new Promise((r) => setTimeout(r, 1000));
-  check(ctlMsgs.length >= 10 && ctlMsgs.length <= 40, "about 30 controller messages in a second: " + ctlMsgs.length);
+  check(ctlMsgs.length >= 10, "controller messages: " + ctlMsgs.length);
+  if (ctlMsgs.length >= 2) {  // at most rate_hz (30) per second, by their own timestamps
+    const span = Number(ctlMsgs[ctlMsgs.length - 1][0] - ctlMsgs[0][0]) / 1e9;
+    const rate = (ctlMsgs.length - 1) / span;
+    check(rate > 10 && rate <= 31, "controller messages per second: " + rate.toFixed(1));
+  }
   for (let i = 1; i < ctlMsgs.length; ++i) check(ctlMsgs[i][0] > ctlMsgs[i - 1][0], "controller timestamps increase at " + i);
   for (const [, v] of ctlMsgs)
     check(typeof v.state === "number" && (v.grasp_error === null || Number.isFinite(v.grasp_error)), "controller values: " + JSON.stringify(v));
@@ -142,5 +166,5 @@ if (problems.length) {
   console.error("node live client: FAILED:\n  " + problems.join("\n  "));
   process.exit(1);
 }
-console.log("node live client: OK: serverInfo, advertise, vector, image, time, parameters (set, refused)");
+console.log("node live client: OK: serverInfo, advertise, vector, image, annotations, statistics, time, parameters (set, refused)");
 process.exit(0);

@@ -18,6 +18,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <deque>
+#include <limits>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -125,6 +126,53 @@ json param_message(const ParamEntry& e) {
   return j;
 }
 
+// Once a second of its loop's time: the statistics of a loop and of its modules, copied on
+// the loop's thread (where they are written) into a small single-producer/single-consumer
+// ring. No allocation, lock or wait; a full ring skips that second.
+struct StatsTap : Tap {
+  static constexpr size_t kSlots = 4;
+  static constexpr size_t kLoopValues = 7, kModuleValues = 5;
+  const Loop* loop = nullptr;
+  std::vector<const Module*> modules;
+  size_t stride = 0;
+  std::vector<double> values;
+  TimePoint next{std::numeric_limits<int64_t>::min()};
+  alignas(64) std::atomic<size_t> head{0};
+  alignas(64) std::atomic<size_t> tail{0};
+
+  void capture(const CycleContext& ctx) override {
+    if (ctx.now < next) return;
+    next = ctx.now + std::chrono::seconds(1);
+    const size_t h = head.load(std::memory_order_relaxed);
+    if (h - tail.load(std::memory_order_acquire) >= kSlots) return;
+    double* o = values.data() + (h % kSlots) * stride;
+    const LoopStats& s = loop->stats();
+    o[0] = double(s.cycles);
+    o[1] = double(s.overruns);
+    o[2] = double(s.missed_periods);
+    o[3] = double(s.max_lateness_ns) * 1e-3;
+    o[4] = double(s.wakeup.quantile(0.5)) * 1e-3;
+    o[5] = double(s.wakeup.quantile(0.99)) * 1e-3;
+    o[6] = double(s.wakeup.max()) * 1e-3;
+    double* m = o + kLoopValues;
+    for (const Module* mod : modules) {
+      const ModuleStats& ms = mod->stats();
+      m[0] = ms.sense.timed ? double(ms.sense.total_ns) * 1e-3 / double(ms.sense.timed) : 0.0;
+      m[1] = double(ms.sense.max_ns) * 1e-3;
+      m[2] = ms.control.timed ? double(ms.control.total_ns) * 1e-3 / double(ms.control.timed) : 0.0;
+      m[3] = double(ms.control.max_ns) * 1e-3;
+      m[4] = double(ms.faults);
+      m += kModuleValues;
+    }
+    head.store(h + 1, std::memory_order_release);
+  }
+};
+
+const char* const kLoopFields[StatsTap::kLoopValues] = {"cycles", "overruns", "missed_periods", "max_lateness_us",
+                                                         "wake_p50_us", "wake_p99_us", "wake_max_us"};
+const char* const kModuleFields[StatsTap::kModuleValues] = {"sense_mean_us", "sense_max_us", "control_mean_us",
+                                                             "control_max_us", "faults"};
+
 }  // namespace
 
 // ---- sessions -----------------------------------------------------------------------------
@@ -166,6 +214,13 @@ struct LiveServer::Impl {
   std::atomic<size_t> n_clients{0};
   std::atomic<uint64_t> served{0}, sent{0}, dropped{0};
   std::string encode_error;
+  // The statistics channel (/mcakit/stats, the last of `channels`): one tap per loop.
+  std::vector<StatsTap*> stats_taps;  // owned by the part
+  std::vector<std::vector<double>> stats_latest;  // per tap, the newest snapshot
+  size_t stats_channel = 0;
+  std::chrono::steady_clock::time_point last_stats{};
+  void add_stats_channel();
+  void pump_stats(std::chrono::steady_clock::time_point now);
 
   Impl(Part& p, const LiveConfig& c) : part(p), config(c) {}
   void do_accept();
@@ -665,6 +720,106 @@ void LiveServer::Impl::remove(Session* s) {
   n_clients.store(sessions.size());
 }
 
+void LiveServer::Impl::add_stats_channel() {
+  std::string loops_schema, modules_schema;
+  for (const auto& l : part.loops()) {
+    auto tap = std::make_unique<StatsTap>();
+    tap->loop = l.get();
+    std::function<void(const Module&)> visit = [&](const Module& m) {
+      if (m.is_group()) {
+        for (const auto& c : static_cast<const Group&>(m).children()) visit(*c);
+      } else if (part.loop_of(m) == l.get()) {
+        tap->modules.push_back(&m);
+      }
+    };
+    visit(part.root());
+    tap->stride = StatsTap::kLoopValues + StatsTap::kModuleValues * tap->modules.size();
+    tap->values.assign(StatsTap::kSlots * tap->stride, 0.0);
+    std::string props;
+    for (const char* f : kLoopFields) props += std::string(props.empty() ? "" : ",") + "\"" + f + "\":{\"type\":\"number\"}";
+    if (!loops_schema.empty()) loops_schema += ',';
+    append_json_string(loops_schema, l->name());
+    loops_schema += ":{\"type\":\"object\",\"properties\":{" + props + "}}";
+    for (const Module* m : tap->modules) {
+      std::string mp;
+      for (const char* f : kModuleFields) mp += std::string(mp.empty() ? "" : ",") + "\"" + f + "\":{\"type\":\"number\"}";
+      if (!modules_schema.empty()) modules_schema += ',';
+      append_json_string(modules_schema, m->path());
+      modules_schema += ":{\"type\":\"object\",\"properties\":{" + mp + "}}";
+    }
+    stats_taps.push_back(tap.get());
+    stats_latest.emplace_back();
+    part.add_tap(l->name(), std::move(tap));
+  }
+  Channel c;
+  c.id = uint16_t(channels.size() + 1);
+  c.topic = "/mcakit/stats";
+  c.kind = ChannelKind::kBlackboard;  // not a vector: nobody publishes to it
+  c.message_encoding = "json";
+  c.schema_name = "mcakit.Stats";
+  c.schema_encoding = "jsonschema";
+  c.schema =
+      "{\"$schema\":\"http://json-schema.org/draft-07/schema#\",\"title\":\"mcakit.Stats\",\"description\":\"the part's "
+      "summary statistics, once a second: per loop cycles, overruns, wake-up latency (us); per module hook times (us) and "
+      "faults; the live server's clients and drops\",\"type\":\"object\",\"properties\":{\"loops\":{\"type\":\"object\","
+      "\"properties\":{" + loops_schema + "}},\"modules\":{\"type\":\"object\",\"properties\":{" + modules_schema +
+      "}},\"live\":{\"type\":\"object\",\"properties\":{\"clients\":{\"type\":\"number\"},\"messages_sent\":{\"type\":"
+      "\"number\"},\"dropped\":{\"type\":\"number\"},\"tap_dropped\":{\"type\":\"number\"}}}}}";
+  stats_channel = channels.size();
+  channels.push_back(std::move(c));
+}
+
+void LiveServer::Impl::pump_stats(std::chrono::steady_clock::time_point now) {
+  for (size_t i = 0; i < stats_taps.size(); ++i) {
+    StatsTap& t = *stats_taps[i];
+    for (;;) {
+      const size_t tail = t.tail.load(std::memory_order_relaxed);
+      if (tail == t.head.load(std::memory_order_acquire)) break;
+      const double* v = t.values.data() + (tail % StatsTap::kSlots) * t.stride;
+      stats_latest[i].assign(v, v + t.stride);
+      t.tail.store(tail + 1, std::memory_order_release);
+    }
+  }
+  if (subscribers[stats_channel] <= 0 || now - last_stats < std::chrono::seconds(1)) return;
+  last_stats = now;
+  std::string o = "{\"loops\":{";
+  std::string mods;
+  for (size_t i = 0; i < stats_taps.size(); ++i) {
+    const auto& v = stats_latest[i];
+    if (v.empty()) continue;
+    if (o.back() != '{') o += ',';
+    append_json_string(o, stats_taps[i]->loop->name());
+    o += ":{";
+    for (size_t k = 0; k < StatsTap::kLoopValues; ++k) {
+      if (k) o += ',';
+      o += std::string("\"") + kLoopFields[k] + "\":";
+      append_json_number(o, v[k]);
+    }
+    o += '}';
+    const double* m = v.data() + StatsTap::kLoopValues;
+    for (const Module* mod : stats_taps[i]->modules) {
+      if (!mods.empty()) mods += ',';
+      append_json_string(mods, mod->path());
+      mods += ":{";
+      for (size_t k = 0; k < StatsTap::kModuleValues; ++k) {
+        if (k) mods += ',';
+        mods += std::string("\"") + kModuleFields[k] + "\":";
+        append_json_number(mods, m[k]);
+      }
+      mods += '}';
+      m += StatsTap::kModuleValues;
+    }
+  }
+  o += "},\"modules\":{" + mods + "},\"live\":{\"clients\":" + std::to_string(sessions.size()) +
+       ",\"messages_sent\":" + std::to_string(sent.load()) + ",\"dropped\":" + std::to_string(dropped.load()) +
+       ",\"tap_dropped\":" + std::to_string(taps->total_dropped()) + "}}";
+  TapMessage m;
+  m.channel = stats_channel;
+  m.time = TimePoint(part.sim_clock() ? latest_ns : monotonic_now().count());
+  m.data = &o;
+  fan_out(m);
+}
+
 void LiveServer::Impl::do_accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
@@ -729,6 +884,7 @@ void LiveServer::Impl::pump() {
                 last_sent[ch] = now;
                 return true;
               });
+  pump_stats(now);
   if (!encode_error.empty() && encode_error != "-") {
     std::cerr << "mca: live: cannot encode " << encode_error << " (counted as dropped)\n";
     encode_error = "-";
@@ -774,6 +930,7 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   s.queue_limit = std::max<size_t>(size_t(64) << 10, size_t(config.queue_mib * 1048576.0));
   s.taps = std::make_unique<ChannelTaps>(part, part_channels(part), size_t(32) << 20);
   s.channels = s.taps->channels();
+  s.add_stats_channel();
   for (size_t i = 0; i < s.channels.size(); ++i) s.channel_by_id[s.channels[i].id] = i;
   s.last_sent.assign(s.channels.size(), std::chrono::steady_clock::time_point{});
   s.subscribers.assign(s.channels.size(), 0);
