@@ -1,10 +1,16 @@
 // The live server, in one run against floors measured in the same run:
 //  1. wake-up latency p99 and overruns of a 1 kHz loop (20 modules x 8 elements) with 4 live
-//     clients subscribed to every channel (rate_hz 1000: every cycle is due) vs no client,
-//     in alternating 1 s rounds;
+//     clients subscribed to every channel (at the default rate_hz 30, and at 1000: every cycle
+//     is sent) vs no client, in interleaved 1 s rounds. The clients read on threads of their
+//     own at nice 10, standing for viewers in other processes (below the loops, like the
+//     server's thread);
 //  2. cycle-to-client latency of a vector message on loopback (the loop writes the monotonic
 //     time into the vector; the client reads the message and the clock) against a bare Beast
 //     WebSocket server pushing a message of the same size stamped the same way.
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
@@ -68,6 +74,7 @@ struct Reader {
   Reader(const std::string& url, std::atomic<bool>& stop) : c(std::make_unique<LiveClient>(url)) {
     for (const auto& ch : c->channels()) c->subscribe(ch.id);
     t = std::thread([this, &stop] {
+      setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
       LiveMessage m;
       while (!stop.load())
         if (c->next(m, std::chrono::milliseconds(50))) messages.fetch_add(1, std::memory_order_relaxed);
@@ -178,13 +185,16 @@ int main(int argc, char** argv) {
     }
   }
   // 1. the loop with and without clients
-  std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with 4 live clients subscribed to every channel\n"
-              "(rate_hz 1000: every cycle is sent) and with none, alternating 1 s rounds\n", seconds);
-  LatencyHistogram off, on;
-  uint64_t off_over = 0, on_over = 0, received = 0, dropped = 0, sent = 0;
+  std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with no client, with 4 live clients subscribed to\n"
+              "every channel at the default rate (30/s per channel) and at 1000/s (every cycle sent); interleaved 1 s rounds\n",
+              seconds);
+  const char* names[3] = {"no client", "4 clients, 30/s per channel", "4 clients, every cycle"};
+  const double rates[3] = {0, 30, 1000};
+  LatencyHistogram h[3];
+  uint64_t over[3] = {0, 0, 0}, sent[3] = {0, 0, 0}, received[3] = {0, 0, 0}, dropped[3] = {0, 0, 0};
   const int rounds = std::max(1, int(seconds + 0.5));
   for (int r = 0; r < rounds; ++r) {
-    for (int clients = 0; clients < 2; ++clients) {
+    for (int k = 0; k < 3; ++k) {
       Part part("latency");
       part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
       Group& g = part.add_group("g", "l");
@@ -193,39 +203,41 @@ int main(int argc, char** argv) {
       std::unique_ptr<LiveServer> server;
       std::atomic<bool> stop{false};
       std::vector<std::unique_ptr<Reader>> readers;
-      if (clients) {
+      if (rates[k] > 0) {
         LiveConfig cfg;
         cfg.port = 0;
-        cfg.rate_hz = 1000;
+        cfg.rate_hz = rates[k];
         server = std::make_unique<LiveServer>(part, cfg);
       }
       part.start();
       if (server) {
         server->start();
-        for (int k = 0; k < 4; ++k) readers.push_back(std::make_unique<Reader>(server->url(), stop));
+        for (int c = 0; c < 4; ++c) readers.push_back(std::make_unique<Reader>(server->url(), stop));
       }
       part.run_for(std::chrono::seconds(1));
       part.stop();
       if (server) {
         stop.store(true);
-        for (auto& rd : readers) received += rd->messages.load();
+        for (auto& rd : readers) received[k] += rd->messages.load();
         readers.clear();
-        sent += server->messages_sent();
-        dropped += server->dropped() + server->tap_dropped();
+        sent[k] += server->messages_sent();
+        dropped[k] += server->dropped() + server->tap_dropped();
         server->stop();
       }
-      (clients ? on : off).merge(part.loop("l")->stats().wakeup);
-      (clients ? on_over : off_over) += part.loop("l")->stats().overruns;
+      h[k].merge(part.loop("l")->stats().wakeup);
+      over[k] += part.loop("l")->stats().overruns;
     }
   }
   std::printf("  %-28s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "max us", "overruns");
-  row("no client", off, off_over);
-  row("4 clients, every channel", on, on_over);
-  std::printf("  the server sent %llu messages (%llu received), %llu dropped\n", (unsigned long long)sent,
-              (unsigned long long)received, (unsigned long long)dropped);
-  const double ratio = double(on.quantile(0.99)) / double(std::max<int64_t>(1, off.quantile(0.99)));
-  std::printf("p99 ratio (4 clients / none): %.3fx (target <= 1.10x: %s); overruns %llu vs %llu\n", ratio,
-              ratio <= 1.1 ? "ok" : "MISSED", (unsigned long long)on_over, (unsigned long long)off_over);
+  for (int k = 0; k < 3; ++k) row(names[k], h[k], over[k]);
+  for (int k = 1; k < 3; ++k)
+    std::printf("  %s: the server sent %llu data messages (the clients read %llu frames, time messages included), %llu dropped\n", names[k], (unsigned long long)sent[k],
+                (unsigned long long)received[k], (unsigned long long)dropped[k]);
+  for (int k = 1; k < 3; ++k) {
+    const double ratio = double(h[k].quantile(0.99)) / double(std::max<int64_t>(1, h[0].quantile(0.99)));
+    std::printf("p99 ratio (%s / none): %.3fx (target <= 1.10x: %s); overruns %llu vs %llu\n", names[k], ratio,
+                ratio <= 1.1 ? "ok" : "MISSED", (unsigned long long)over[k], (unsigned long long)over[0]);
+  }
 
   // 2. cycle-to-client latency
   size_t payload = 0;

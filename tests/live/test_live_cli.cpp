@@ -162,6 +162,14 @@ TEST(LiveCli, ListEchoGetSetAgainstARunningGraspPart) {
   }
   EXPECT_EQ(lines, 3) << r.out;
 
+  if (access("/usr/bin/script", X_OK) == 0) {  // on a terminal: a table redrawn in place
+    r = run("script -qec '" + kMca + " live echo" + u + "/hand/controller/so --count 2' /dev/null");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(has(r.out, "\033[H\033[2J/hand/controller/so   t = ")) << r.out;
+    EXPECT_TRUE(std::regex_search(r.out, std::regex("\n  grasp_error +[-0-9.e]+\r?\n"))) << r.out;
+    EXPECT_FALSE(has(r.out, "{\"state\"")) << r.out;  // no JSON lines
+  }
+
   r = run(kMca + " live echo" + u + "/blackboards/left_image --count 1");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(has(r.out, "\"format\":\"png\"")) << r.out.substr(0, 400);
