@@ -52,6 +52,11 @@ std::vector<Case> cases() {
       {"unknown channel", false, R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":999999}]})", Expect::kStatus},
       {"duplicate subscription id", false,
        R"({"op":"subscribe","subscriptions":[{"id":5,"channelId":1},{"id":5,"channelId":2}]})", Expect::kStatus},
+      {"2000 subscriptions", false, [] {
+         std::string s = R"({"op":"subscribe","subscriptions":[)";
+         for (int i = 0; i < 2000; ++i) s += std::string(i ? "," : "") + "{\"id\":" + std::to_string(i) + ",\"channelId\":1}";
+         return s + "]}";
+       }(), Expect::kStatus},
       {"unsubscribe unknown", false, R"({"op":"unsubscribe","subscriptionIds":[42]})", Expect::kStatus},
       {"unsubscribe ids not numbers", false, R"({"op":"unsubscribe","subscriptionIds":["a",null,{}]})", Expect::kStatus},
       {"getParameters names not an array", false, R"({"op":"getParameters","parameterNames":"g.m.gain","id":"1"})", Expect::kStatus},

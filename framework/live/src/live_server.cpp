@@ -234,6 +234,7 @@ struct LiveServer::Impl {
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
+  static constexpr size_t kMaxSubscriptions = 1024;  // and as many client channels
   Session(LiveServer::Impl& server, tcp::socket socket) : srv_(server), ws_(std::move(socket)) {}
 
   void run() {
@@ -451,6 +452,10 @@ class Session : public std::enable_shared_from_this<Session> {
         status(2, "subscribe: subscription id " + std::to_string(id) + " is already in use");
         continue;
       }
+      if (channel_of_sub.size() >= kMaxSubscriptions) {
+        status(2, "subscribe: at most " + std::to_string(kMaxSubscriptions) + " subscriptions per client");
+        return;
+      }
       channel_of_sub[id] = c->second;
       subs_by_channel[c->second].push_back(id);
       ++srv_.subscribers[c->second];
@@ -618,6 +623,10 @@ class Session : public std::enable_shared_from_this<Session> {
         status(2, "advertise: clients may publish to the inputs of a module only (/<module path>/si or /ci), not '" +
                       topic.substr(0, 128) + "'");
         continue;
+      }
+      if (client_channels_.size() >= kMaxSubscriptions && !client_channels_.count(id)) {
+        status(2, "advertise: at most " + std::to_string(kMaxSubscriptions) + " client channels per client");
+        return;
       }
       client_channels_[id] = found;
     }
@@ -928,7 +937,9 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   Impl& s = *impl_;
   s.period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / config.rate_hz));
   s.queue_limit = std::max<size_t>(size_t(64) << 10, size_t(config.queue_mib * 1048576.0));
-  s.taps = std::make_unique<ChannelTaps>(part, part_channels(part), size_t(32) << 20);
+  // The rings only bridge the 2 ms between two drains (and a busy moment of the server's
+  // thread): 8 MiB for all of them (an image board gets at least 2 slots).
+  s.taps = std::make_unique<ChannelTaps>(part, part_channels(part), size_t(8) << 20);
   s.channels = s.taps->channels();
   s.add_stats_channel();
   for (size_t i = 0; i < s.channels.size(); ++i) s.channel_by_id[s.channels[i].id] = i;
