@@ -247,23 +247,25 @@ class Session : public std::enable_shared_from_this<Session> {
   // Queues a message; data messages (`droppable`) beyond the queue limit are dropped and
   // counted, anything else beyond twice the limit closes the connection (a client that asks
   // and never reads).
-  void send(Outgoing o, bool droppable) {
-    if (closed_) return;
+  // Returns whether it was queued.
+  bool send(Outgoing o, bool droppable) {
+    if (closed_) return false;
     const size_t n = o.bytes();
     if (queued_ + n > srv_.queue_limit && !queue_.empty()) {
       if (droppable) {
         ++dropped_;
         srv_.dropped.fetch_add(1, std::memory_order_relaxed);
-        return;
+        return false;
       }
       if (queued_ + n > 2 * srv_.queue_limit) {
         close("the client reads too slowly: its send queue is full");
-        return;
+        return false;
       }
     }
     queued_ += n;
     queue_.push_back(std::move(o));
     if (!writing_) write_next();
+    return true;
   }
   void send_text(const json& j, bool droppable = false) {
     Outgoing o;
@@ -869,8 +871,7 @@ void LiveServer::Impl::fan_out(const TapMessage& m) {
       live::put_u64(o.head.data() + 5, ts);
       o.head_len = 13;
       o.body = body;
-      s->send(std::move(o), true);
-      sent.fetch_add(1, std::memory_order_relaxed);
+      if (s->send(std::move(o), true)) sent.fetch_add(1, std::memory_order_relaxed);
     }
   }
 }

@@ -47,8 +47,8 @@ class LiveServer {
   std::string url() const;  // "ws://127.0.0.1:8765"
   size_t clients() const;   // connected now
   uint64_t clients_served() const;
-  uint64_t messages_sent() const;
-  uint64_t dropped() const;      // messages a client's full send queue could not take
+  uint64_t messages_sent() const;  // data messages queued to clients
+  uint64_t dropped() const;        // data messages a client's full send queue could not take
   uint64_t tap_dropped() const;  // values the taps' rings could not take
   // One line: "live: ws://...: N clients served, M messages sent, D dropped (send queues), T dropped (taps)".
   void print_summary(std::ostream& out) const;
