@@ -179,6 +179,7 @@ const char* const kModuleFields[StatsTap::kModuleValues] = {"sense_mean_us", "se
 
 struct Outgoing {
   bool binary = false;
+  bool control = false;  // an answer or status (never dropped), not data
   std::array<unsigned char, 16> head{};
   size_t head_len = 0;
   std::shared_ptr<const std::string> body;
@@ -247,22 +248,24 @@ class Session : public std::enable_shared_from_this<Session> {
   // Queues a message; data messages (`droppable`) beyond the queue limit are dropped and
   // counted, anything else beyond twice the limit closes the connection (a client that asks
   // and never reads).
-  // Returns whether it was queued.
+  // Returns whether it was queued. Data beyond the limit is dropped (one message always fits,
+  // however large); answers and statuses are never dropped, but when they alone fill the
+  // limit (a client that asks and never reads), the connection is closed.
   bool send(Outgoing o, bool droppable) {
     if (closed_) return false;
     const size_t n = o.bytes();
-    if (queued_ + n > srv_.queue_limit && !queue_.empty()) {
-      if (droppable) {
-        ++dropped_;
-        srv_.dropped.fetch_add(1, std::memory_order_relaxed);
-        return false;
-      }
-      if (queued_ + n > 2 * srv_.queue_limit) {
-        close("the client reads too slowly: its send queue is full");
-        return false;
-      }
+    if (droppable && queued_ + n > srv_.queue_limit && !queue_.empty()) {
+      ++dropped_;
+      srv_.dropped.fetch_add(1, std::memory_order_relaxed);
+      return false;
     }
+    if (!droppable && control_queued_ + n > srv_.queue_limit && control_queued_ > 0) {
+      close("the client reads too slowly: its answers fill the send queue");
+      return false;
+    }
+    o.control = !droppable;
     queued_ += n;
+    if (o.control) control_queued_ += n;
     queue_.push_back(std::move(o));
     if (!writing_) write_next();
     return true;
@@ -692,7 +695,9 @@ class Session : public std::enable_shared_from_this<Session> {
         self->close(ec.message());
         return;
       }
-      self->queued_ -= self->queue_.front().bytes();
+      const Outgoing& done = self->queue_.front();
+      self->queued_ -= done.bytes();
+      if (done.control) self->control_queued_ -= done.bytes();
       self->queue_.pop_front();
       self->write_next();
     });
@@ -703,7 +708,7 @@ class Session : public std::enable_shared_from_this<Session> {
   beast::flat_buffer hbuf_, rbuf_;
   http::request<http::string_body> req_;
   std::deque<Outgoing> queue_;
-  size_t queued_ = 0;
+  size_t queued_ = 0, control_queued_ = 0;  // bytes waiting; of them answers and statuses
   bool writing_ = false, closed_ = false;
   std::map<uint32_t, size_t> client_channels_;  // client channel id -> channel index (si/ci)
 };
