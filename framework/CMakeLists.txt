@@ -53,3 +53,4 @@ option(MCAKIT_DDS "Build mcakit::dds (remote edges over Cyclone DDS; Debian: cyc
 if(MCAKIT_DDS)
   add_subdirectory(dds)
 endif()
+add_subdirectory(live)

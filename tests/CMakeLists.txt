@@ -13,6 +13,7 @@ add_subdirectory(record)
 if(TARGET mcakit::dds)
   add_subdirectory(dds)
 endif()
+add_subdirectory(live)
 if(NOT MCA_FUZZ)  # with MCA_FUZZ=ON the top level adds the fuzzers themselves
   add_subdirectory(fuzz)
 endif()

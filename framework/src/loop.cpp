@@ -81,14 +81,17 @@ void Loop::unfold(Module* m, bool sense, std::vector<Step>& steps) {
   };
   Step st{m, uint32_t(copies_.size()), 0, 0, kHook};
   if (unfoldable(m, sense)) {
+    // A group without an interface in this phase (no vectors, no edges of its own) needs no
+    // entry or exit step: there is no flag to take or clear and nothing to copy.
+    const bool bare = m->vec(in).empty() && m->vec(out).empty();
     st.kind = kEnter;
     st.post = st.end = add_copies(in);
-    steps.push_back(st);
+    if (!bare || st.end != st.pre) steps.push_back(st);
     const Group* g = static_cast<const Group*>(m);
     for (Module* c : sense ? g->sense_run() : g->control_run()) unfold(c, sense, steps);
     Step ex{m, uint32_t(copies_.size()), uint32_t(copies_.size()), 0, kExit};
     ex.end = add_copies(out);
-    steps.push_back(ex);
+    if (!bare || ex.end != ex.post) steps.push_back(ex);
     return;
   }
   st.post = add_copies(in);

@@ -26,3 +26,5 @@ if(TARGET mcakit::dds AND TARGET dds_test_ros_types)
   mca_link_modules(bench_dds mcakit_vision)  # the image board type
   target_compile_definitions(bench_dds PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+add_executable(bench_live bench_live.cpp)
+target_link_libraries(bench_live PRIVATE mcakit::framework mcakit::live Boost::headers)

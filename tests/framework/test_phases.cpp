@@ -199,7 +199,7 @@ TEST(Schedule, ValuesOfALoopLiveInOneArenaInExecutionOrder) {
   part.use_sim_clock(true);
   part.build();
   const Loop::ScheduleInfo info = part.loop("l")->schedule_info();
-  EXPECT_EQ(info.sense_steps, 5u) << "g's entry, c, a, b, g's exit";
+  EXPECT_EQ(info.sense_steps, 3u) << "c, a, b (g has no interface: no entry or exit step)";
   EXPECT_EQ(info.control_steps, 0u) << "nobody has a control() or a control edge";
   EXPECT_EQ(info.copies, 2u);
   EXPECT_EQ(info.arena_doubles, 3u * 16u);
@@ -240,7 +240,7 @@ TEST(Schedule, AGroupWithAHookOfItsOwnStaysOneStepAndRunsItsChildren) {
   part.use_sim_clock(true);
   auto& obs = part.observe("l", {"g.sub.y.so.out"});
   part.build();
-  EXPECT_EQ(part.loop("l")->schedule_info().sense_steps, 3u) << "g's entry, sub (opaque), g's exit";
+  EXPECT_EQ(part.loop("l")->schedule_info().sense_steps, 1u) << "sub (opaque); g has no interface";
   part.run_cycles(4);
   EXPECT_EQ(sub.calls, 4);
   EXPECT_EQ(x.out(), 1.0);

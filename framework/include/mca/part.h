@@ -29,6 +29,7 @@
 #include "mca/group.h"
 #include "mca/loop.h"
 #include "mca/observer.h"
+#include "mca/live_config.h"
 #include "mca/record_config.h"
 #include "mca/remote_config.h"
 
@@ -64,6 +65,9 @@ class Part {
   // What the config's `remote:` asks for (mca/remote_config.h); mcakit::dds (mca/dds_bridge.h) runs it.
   RemoteConfig& remote_config() { return remote_; }
   const RemoteConfig& remote_config() const { return remote_; }
+  // What the config's `live:` asks for (enabled false = nothing); the part runner serves it.
+  LiveConfig& live_config() { return live_; }
+  const LiveConfig& live_config() const { return live_; }
   void use_sim_clock(bool on) { sim_clock_ = on; }
   bool sim_clock() const { return sim_clock_; }
 
@@ -168,6 +172,7 @@ class Part {
   std::string rt_warning_;
   RecordConfig record_;
   RemoteConfig remote_;
+  LiveConfig live_;
   std::vector<Module*> modules_;   // every module but the root, for the fault reports (start())
   uint64_t fault_reports_seen_ = ~uint64_t(0);
   sigset_t saved_mask_;
