@@ -11,65 +11,15 @@
 #include <vector>
 
 #include "mca/part.h"
+#include "chain_modules.h"
 #include "ratio_report.h"
 
 using namespace mca;
 
 namespace {
 
-constexpr size_t kWidth = 8;
-
-// The framework's pass-through module: SI -> SO in sense() with the bulk write (the way a
-// module that writes a whole vector writes it). Pass8Set does the same with 8 set() calls.
-class Pass8 : public Module {
- public:
-  Pass8() {
-    std::vector<ElementSpec> e;
-    for (size_t i = 0; i < kWidth; ++i) e.push_back({"x" + std::to_string(i), "", 0, ""});
-    declare(VectorKind::kSI, e);
-    declare(VectorKind::kSO, e);
-  }
-  void sense() override { so().write(si().data(), kWidth); }
-};
-class Pass8Set : public Pass8 {
- public:
-  void sense() override {
-    for (size_t i = 0; i < kWidth; ++i) so().set(i, si()[i]);
-  }
-};
-
-class Source8 : public Module {
- public:
-  Source8() {
-    std::vector<ElementSpec> e;
-    for (size_t i = 0; i < kWidth; ++i) e.push_back({"x" + std::to_string(i), "", 0, ""});
-    declare(VectorKind::kSO, e);
-  }
-  void sense() override {
-    double v[kWidth];
-    for (size_t i = 0; i < kWidth; ++i) v[i] = double(cycle() + i);
-    so().write(v, kWidth);
-  }
-};
-
-template <class P = Pass8>
-struct Chain {
-  Part part{"bench"};
-  Loop* loop;
-  explicit Chain(int n, HookTiming timing) {
-    LoopConfig c{std::chrono::milliseconds(1)};
-    c.timing = timing;
-    loop = &part.add_loop("l", c);
-    Group& g = part.add_group("g", "l");
-    g.add<Source8>("src");
-    for (int i = 0; i < n; ++i) {
-      g.add<P>("p" + std::to_string(i));
-      g.connect((i == 0 ? std::string("src") : "p" + std::to_string(i - 1)) + ".so", "p" + std::to_string(i) + ".si");
-    }
-    part.use_sim_clock(true);
-    part.start();
-  }
-};
+using chain::Chain;
+using chain::Pass8Set;
 
 void BM_ModuleChain(benchmark::State& state) {
   Chain<> chain(int(state.range(0)), HookTiming::kOff);
@@ -90,68 +40,18 @@ void BM_ModuleChainSetCalls(benchmark::State& state) {
   for (auto _ : state) chain.loop->run_cycle(TimePoint(t += 1000000));
 }
 
-// The floor: the same work written by hand, as well as we can. Objects with virtual
-// sense()/control(), each comparing and storing 8 values with a changed flag (in the same
-// branch-free form as DataVector::write), then copying 8 values to the next.
-// Instructions per module step, measured once with callgrind (tools/count-step-instructions.sh:
-// tests/bench/chain_driver.cpp, this file's modules and floor, runs 1000 and 3000 cycles of a
-// chain of N = 100; the difference of the totals over 2000 x 101 module steps), 2026-12-13:
-//   floor (this loop)                                        88
+// The floor (chain_modules.h). Instructions per module step, counted once with callgrind
+// (tools/count-step-instructions.sh: tests/bench/chain_driver.cpp runs 1000 and 3000 cycles of
+// a chain of N = 100; the difference of the totals over 2000 x 101 module steps), 2026-12-13:
+//   floor                                                    88
 //   mcakit before issue 11's schedule (ff48264), timing off  145, sampled 149 (write()); 139 / 143 (set())
-//   mcakit now, timing off                                   99, sampled 101 (write()); 128 / 130 (set())
+//   mcakit now, timing off                                   100, sampled 102 (write()); 130 (set(), sampled)
 // D1 cache lines missed per module step at N = 1000 (cachegrind, same driver): floor 2.63,
-// before 12.80, now 4.01. The floor's compare is plain C++ (the compiler unrolls it);
-// DataVector::write compares two values at a time with SSE2.
-struct HandBase {
-  virtual ~HandBase() = default;
-  virtual void sense() = 0;
-  virtual void control() = 0;
-  double in[kWidth] = {}, out[kWidth] = {};
-  bool in_changed = false, out_changed = false;
-  HandBase* next = nullptr;
-};
-struct HandPass : HandBase {
-  void sense() override {
-    bool diff = false;
-    for (size_t i = 0; i < kWidth; ++i) {
-      diff |= !(out[i] == in[i]);
-      out[i] = in[i];
-    }
-    out_changed = out_changed || diff;
-  }
-  void control() override {}
-};
-struct HandSource : HandBase {
-  uint64_t cycle = 0;
-  void sense() override {
-    bool diff = false;
-    for (size_t i = 0; i < kWidth; ++i) {
-      double v = double(cycle + i);
-      diff |= !(out[i] == v);
-      out[i] = v;
-    }
-    out_changed = out_changed || diff;
-    ++cycle;
-  }
-  void control() override {}
-};
-
+// before 12.80, now 4.02.
 void BM_HandWrittenChain(benchmark::State& state) {
-  const int n = int(state.range(0));
-  std::vector<std::unique_ptr<HandBase>> mods;
-  mods.push_back(std::make_unique<HandSource>());
-  for (int i = 0; i < n; ++i) mods.push_back(std::make_unique<HandPass>());
-  for (size_t i = 0; i + 1 < mods.size(); ++i) mods[i]->next = mods[i + 1].get();
+  chain::HandChain hand(int(state.range(0)));
   for (auto _ : state) {
-    for (auto& m : mods) {
-      m->sense();
-      m->in_changed = false;
-      if (m->out_changed && m->next) {
-        std::memcpy(m->next->in, m->out, sizeof m->out);
-        m->next->in_changed = true;
-      }
-      m->out_changed = false;
-    }
+    hand.cycle();
     benchmark::ClobberMemory();
   }
 }
