@@ -36,6 +36,23 @@ using namespace mca;
 
 namespace {
 
+// Discovery: until the bridge's endpoints and the bare writer `w` are matched (their DDS
+// statuses), at most 10 s; false (and a line on stderr) if they never are.
+bool wait_for_discovery(const DdsBridge& bridge, dds_entity_t w) {
+  const TimePoint end = monotonic_now() + std::chrono::seconds(10);
+  for (;;) {
+    dds_publication_matched_status_t st;
+    dds_get_publication_matched_status(w, &st);
+    if (bridge.all_matched() && st.current_count > 0) return true;
+    if (monotonic_now() > end) {
+      std::fprintf(stderr, "bench_dds: the endpoints did not match within 10 s (discovery on lo?)\n");
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling a status, not waiting a fixed time
+  }
+}
+
+
 constexpr int kDomain = 65;
 constexpr size_t kN = 8;
 
@@ -200,13 +217,7 @@ int sender(size_t samples) {
   dds_delete_qos(q);
   part.start();
   bridge.start();
-  // discovery (a benchmark may poll)
-  for (int i = 0; i < 1000; ++i) {
-    dds_publication_matched_status_t st;
-    dds_get_publication_matched_status(w, &st);
-    if (bridge.all_matched() && st.current_count > 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  if (!wait_for_discovery(bridge, w)) return 1;
   std::vector<double> d(kN, 0.0);
   std::vector<std_msgs_msg_dds__MultiArrayDimension_> dim(1);
   std::string label = "v0,v1,v2,v3,v4,v5,v6,v7";
@@ -303,12 +314,7 @@ int image_sender(size_t samples) {
   dds_delete_qos(q);
   part.start();
   bridge.start();
-  for (int i = 0; i < 1000; ++i) {
-    dds_publication_matched_status_t st;
-    dds_get_publication_matched_status(w, &st);
-    if (bridge.all_matched() && st.current_count > 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  if (!wait_for_discovery(bridge, w)) return 1;
   std::vector<unsigned char> pixels(640 * 480, 0);
   TimePoint next = monotonic_now();
   for (size_t i = 0; i < 2 * samples; ++i) {
@@ -417,12 +423,7 @@ int tp_sender(size_t) {
   dds_delete_qos(q);
   part.start();
   bridge.start();
-  for (int i = 0; i < 1000; ++i) {
-    dds_publication_matched_status_t st;
-    dds_get_publication_matched_status(w, &st);
-    if (bridge.all_matched() && st.current_count > 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  if (!wait_for_discovery(bridge, w)) return 1;
   uint64_t cycles = 0, writes = 0;
   TimePoint stop = monotonic_now() + std::chrono::seconds(1);
   while (monotonic_now() < stop) part.run_cycles(1), ++cycles;
