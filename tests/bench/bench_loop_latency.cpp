@@ -1,5 +1,7 @@
 // Wake-up latency of a 1 kHz framework loop against a bare clock_nanosleep loop, 10 s each
-// in alternating 1 s rounds of the same run (--seconds N to change the length).
+// in 1 s rounds of the same run (--seconds N to change the length), the order of the two
+// alternating from round to round. The p99 ratio is the median of the per-round ratios
+// (paired_ratio.h), with the totals over all rounds beside it.
 #include <sys/prctl.h>
 #include <time.h>
 
@@ -11,6 +13,7 @@
 
 #include "mca/part.h"
 #include "mca/stats.h"
+#include "paired_ratio.h"
 
 using namespace mca;
 
@@ -59,23 +62,38 @@ int main(int argc, char** argv) {
   LatencyHistogram bare, framework;
   uint64_t overruns = 0;
   const int rounds = std::max(1, int(seconds + 0.5));
+  bench::PairedLine p50("wake-up p50, mcakit Loop / bare", "us", std::nullopt);
+  bench::PairedLine p99("wake-up p99, mcakit Loop / bare", "us", 1.20);
   for (int r = 0; r < rounds; ++r) {
     std::fprintf(stderr, "round %d/%d\n", r + 1, rounds);
-    bare_loop(period, std::chrono::seconds(1), bare);
-    Part part("latency");
-    part.add_loop("l", LoopConfig{period});
-    part.add_group("g", "l").add<Tick>("tick");
-    part.start();
-    part.run_for(std::chrono::seconds(1));
-    part.stop();
-    framework.merge(part.loop("l")->stats().wakeup);
-    overruns += part.loop("l")->stats().overruns;
+    LatencyHistogram bare_round;
+    LatencyHistogram framework_round;
+    auto run_framework = [&] {
+      Part part("latency");
+      part.add_loop("l", LoopConfig{period});
+      part.add_group("g", "l").add<Tick>("tick");
+      part.start();
+      part.run_for(std::chrono::seconds(1));
+      part.stop();
+      framework_round.merge(part.loop("l")->stats().wakeup);
+      overruns += part.loop("l")->stats().overruns;
+    };
+    if (r % 2 == 0) {
+      bare_loop(period, std::chrono::seconds(1), bare_round);
+      run_framework();
+    } else {
+      run_framework();
+      bare_loop(period, std::chrono::seconds(1), bare_round);
+    }
+    bare.merge(bare_round);
+    framework.merge(framework_round);
+    p50.add(framework_round.quantile(0.5) / 1e3, bare_round.quantile(0.5) / 1e3);
+    p99.add(framework_round.quantile(0.99) / 1e3, bare_round.quantile(0.99) / 1e3);
   }
   std::printf("%-26s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "p99.9 us", "max us");
   row("bare clock_nanosleep", bare);
   row("mcakit Loop", framework);
-  double ratio = double(framework.quantile(0.99)) / double(bare.quantile(0.99));
-  std::printf("p99 ratio (mcakit / bare): %.3fx (target <= 1.20x: %s); overruns %llu\n", ratio,
-              ratio <= 1.2 ? "ok" : "MISSED", (unsigned long long)overruns);
+  std::printf("overruns of the mcakit loop: %llu\n", (unsigned long long)overruns);
+  bench::print_paired({p50, p99});
   return 0;
 }

@@ -1,7 +1,8 @@
 // Recording, in one run against floors measured in the same run:
 //  1. throughput: the messages of every channel of the grasp part (images included) written
 //     by the MCAP writer (none, zstd, lz4) against a plain write(2) of the same bytes;
-//  2. wake-up latency p99 of a 1 kHz loop with recording on vs off (alternating 1 s rounds).
+//  2. wake-up latency p99 of a 1 kHz loop with recording on vs off (1 s rounds, the order
+//     alternating). Each ratio line is the median of its per-round ratios (paired_ratio.h).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include "mca/mcap.h"
 #include "mca/recorder.h"
 #include "mca/stats.h"
+#include "paired_ratio.h"
 
 using namespace mca;
 using Clock = std::chrono::steady_clock;
@@ -115,15 +117,18 @@ void row(const char* name, const LatencyHistogram& h, uint64_t overruns) {
 
 int main(int argc, char** argv) {
   double sim_seconds = 3, latency_seconds = 10;
+  int write_rounds = int(bench::kMinRounds);
   std::string dir = "/tmp";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--sim-seconds") == 0 && i + 1 < argc) sim_seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) latency_seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc) dir = argv[++i];
+    else if (std::strcmp(argv[i], "--write-rounds") == 0 && i + 1 < argc) write_rounds = std::atoi(argv[++i]);
     else {
-      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--dir DIR]\n"
+      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--write-rounds N] [--dir DIR]\n"
                   "Recording throughput (grasp part, every channel and image, N s of simulated time) vs plain\n"
-                  "write(2) of the same bytes into DIR; 1 kHz loop wake-up p99 with recording on vs off.\n");
+                  "write(2) of the same bytes into DIR (N rounds, default 7); 1 kHz loop wake-up p99 with\n"
+                  "recording on vs off in 1 s rounds (--seconds N rounds, default 10).\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
@@ -134,30 +139,45 @@ int main(int argc, char** argv) {
               c.data.size(), channels.size(), double(c.bytes) / 1e6);
   std::printf("  encoding (JSON, PNG + base64) on the recorder's thread: %.1f MB/s\n", double(c.bytes) / 1e6 / encode_s);
   const std::string plain = dir + "/bench_record_plain.bin", file = dir + "/bench_record.mcap";
-  double plain_s = 0;
-  for (int k = 0; k < 3; ++k) plain_s += write_plain(c, plain);  // median-free: mean of 3
-  plain_s /= 3;
-  std::printf("  %-28s %8.1f MB/s\n", "write(2) of the same bytes", double(c.bytes) / 1e6 / plain_s);
-  for (auto comp : {mcap::Compression::kNone, mcap::Compression::kLz4, mcap::Compression::kZstd}) {
-    double s = 0;
-    uint64_t bytes = 0;
-    for (int k = 0; k < 3; ++k) s += write_mcap(c, channels, comp, file, bytes);
-    s /= 3;
-    std::printf("  MCAP writer, %-16s %8.1f MB/s (file %.1f MB)  ratio to write(2): %.2fx the time\n",
-                *mcap::to_string(comp) ? mcap::to_string(comp) : "uncompressed", double(c.bytes) / 1e6 / s,
-                double(bytes) / 1e6, s / plain_s);
+  // Rounds: the plain write and each writer back to back, so each ratio pairs figures of the
+  // same moment of the machine (page cache, disk).
+  const mcap::Compression comps[] = {mcap::Compression::kNone, mcap::Compression::kLz4, mcap::Compression::kZstd};
+  std::vector<bench::PairedLine> write_lines;
+  for (auto comp : comps)
+    write_lines.emplace_back(std::string("MCAP writer ") + (*mcap::to_string(comp) ? mcap::to_string(comp) : "uncompressed") +
+                                 ", time / write(2)",
+                             "s", std::nullopt);
+  uint64_t file_bytes[3] = {0, 0, 0};
+  double plain_total = 0, writer_total[3] = {0, 0, 0};
+  for (int r = 0; r < write_rounds; ++r) {
+    std::fprintf(stderr, "write round %d/%d\n", r + 1, write_rounds);
+    for (size_t k = 0; k < 3; ++k) {
+      const double plain_s = write_plain(c, plain);
+      const double writer_s = write_mcap(c, channels, comps[k], file, file_bytes[k]);
+      write_lines[k].add(writer_s, plain_s);
+      plain_total += plain_s;
+      writer_total[k] += writer_s;
+    }
   }
+  std::printf("  %-28s %8.1f MB/s\n", "write(2) of the same bytes", double(c.bytes) / 1e6 * 3 * write_rounds / plain_total);
+  for (size_t k = 0; k < 3; ++k)
+    std::printf("  MCAP writer, %-16s %8.1f MB/s (file %.1f MB)\n", *mcap::to_string(comps[k]) ? mcap::to_string(comps[k]) : "uncompressed",
+                double(c.bytes) / 1e6 * write_rounds / writer_total[k], double(file_bytes[k]) / 1e6);
   std::remove(plain.c_str());
   std::remove(file.c_str());
 
   // 2. wake-up latency with recording on vs off
   std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with and without recording (zstd, every\n"
-              "channel), alternating 1 s rounds; latency = wake-up time - scheduled time\n", latency_seconds);
+              "channel), in 1 s rounds whose order alternates; latency = wake-up time - scheduled time\n", latency_seconds);
   LatencyHistogram off, on;
+  bench::PairedLine p99("wake-up p99, recording on / off", "us", 1.10);
   uint64_t off_over = 0, on_over = 0, messages = 0, dropped = 0;
   const int rounds = std::max(1, int(latency_seconds + 0.5));
   for (int r = 0; r < rounds; ++r) {
-    for (int recording = 0; recording < 2; ++recording) {
+    std::fprintf(stderr, "latency round %d/%d\n", r + 1, rounds);
+    LatencyHistogram round[2];
+    for (int k = 0; k < 2; ++k) {
+      const int recording = (r + k) % 2;
       Part part("latency");
       part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
       Group& g = part.add_group("g", "l");
@@ -178,16 +198,20 @@ int main(int argc, char** argv) {
         messages += rec->messages();
         dropped += rec->dropped();
       }
-      (recording ? on : off).merge(part.loop("l")->stats().wakeup);
+      round[recording].merge(part.loop("l")->stats().wakeup);
       (recording ? on_over : off_over) += part.loop("l")->stats().overruns;
     }
+    off.merge(round[0]);
+    on.merge(round[1]);
+    p99.add(round[1].quantile(0.99) / 1e3, round[0].quantile(0.99) / 1e3);
   }
   std::remove(file.c_str());
   std::printf("  %-22s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "max us", "overruns");
   row("recording off", off, off_over);
   row("recording on", on, on_over);
-  const double ratio = double(on.quantile(0.99)) / double(off.quantile(0.99));
   std::printf("  recorded %llu messages, %llu dropped\n", (unsigned long long)messages, (unsigned long long)dropped);
-  std::printf("p99 ratio (recording on / off): %.3fx (target <= 1.10x: %s)\n", ratio, ratio <= 1.1 ? "ok" : "MISSED");
+  std::vector<bench::PairedLine> lines = write_lines;
+  lines.push_back(p99);
+  bench::print_paired(lines);
   return 0;
 }
