@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   for (auto comp : comps)
     write_lines.emplace_back(std::string("MCAP writer ") + (*mcap::to_string(comp) ? mcap::to_string(comp) : "uncompressed") +
                                  ", time / write(2)",
-                             "s", std::nullopt);
+                             "ms", std::nullopt);
   uint64_t file_bytes[3] = {0, 0, 0};
   double plain_total = 0, writer_total[3] = {0, 0, 0};
   for (int r = 0; r < write_rounds; ++r) {
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < 3; ++k) {
       const double plain_s = write_plain(c, plain);
       const double writer_s = write_mcap(c, channels, comps[k], file, file_bytes[k]);
-      write_lines[k].add(writer_s, plain_s);
+      write_lines[k].add(writer_s * 1e3, plain_s * 1e3);
       plain_total += plain_s;
       writer_total[k] += writer_s;
     }
