@@ -66,6 +66,23 @@ void WakeWord::wait(int seen, Duration timeout) {
   sleeping.store(0, std::memory_order_seq_cst);
 }
 
+bool WakeWord::wait_spinning(int seen, TimePoint spin_from, Duration spin_for, Duration timeout) {
+  const TimePoint now = monotonic_now();
+  if (spin_from > now) {
+    wait(seen, spin_from - now);
+    if (seq.load(std::memory_order_seq_cst) != seen) return false;  // woken before the window
+  }
+  const TimePoint end = spin_from + spin_for;
+  while (monotonic_now() < end) {
+    if (seq.load(std::memory_order_acquire) != seen) return true;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+  wait(seen, timeout);
+  return false;
+}
+
 void futex_wait(std::atomic<int>* word, int seen, Duration timeout) {
   if (word->load(std::memory_order_acquire) != seen) return;
   timespec ts{time_t(timeout.count() / 1000000000LL), long(timeout.count() % 1000000000LL)};
@@ -93,11 +110,14 @@ void RemoteInput::configure() {
   std::vector<ElementSpec> spec;
   for (const auto& e : names_) spec.push_back(ElementSpec{e, "", 0.0, "received on rt/" + topic});
   for (const auto& e : spec)
-    if (e.name == name() + "_age_s" || e.name == name() + "_alive" || e.name == name() + "_received")
+    if (e.name == name() + "_age_s" || e.name == name() + "_alive" || e.name == name() + "_received" ||
+        e.name == name() + "_rejected" || e.name == name() + "_foreign")
       throw ConfigError(where, "subscription '" + name() + "': target element '" + e.name + "' clashes with a status element");
   spec.push_back(ElementSpec{name() + "_age_s", "s", -1.0, "age of the newest sample (-1: none yet)"});
   spec.push_back(ElementSpec{name() + "_alive", "", 0.0, "1 while a sample younger than max_age is there and its publisher lives"});
   spec.push_back(ElementSpec{name() + "_received", "", 0.0, "samples taken"});
+  spec.push_back(ElementSpec{name() + "_rejected", "", 0.0, "samples rejected: a wrong size, NaN or infinity"});
+  spec.push_back(ElementSpec{name() + "_foreign", "", 0.0, "publishers of the topic name with another type (they cannot match)"});
   declare(VectorKind::kSO, std::move(spec));
   mailbox_ = std::make_unique<Mailbox>(n_ + 1);
   if (!target.empty()) {
@@ -135,6 +155,8 @@ void RemoteInput::sense() {
   }
   so().set(n_, age);
   so().set(n_ + 1, alive ? 1.0 : 0.0);
+  so().set(n_ + 3, double(rejected_size.load(std::memory_order_relaxed) + rejected_nan.load(std::memory_order_relaxed)));
+  so().set(n_ + 4, double(foreign_type.load(std::memory_order_relaxed)));
 }
 
 void RemoteInput::health(std::ostream& out) const {
@@ -154,7 +176,9 @@ void RemoteOutlet::capture(const CycleContext& ctx) {
   const double* s = src_->data();
   const size_t n = idx_.size();
   for (size_t k = 0; k < n; ++k) out[k] = s[idx_[k]];
-  out[n] = double((ctx.simulated ? ctx.now : monotonic_now()).count());
+  const TimePoint real = monotonic_now();
+  out[n] = double((ctx.simulated ? ctx.now : real).count());
+  captured_at_.store(real.count(), std::memory_order_release);
   mailbox_.publish();
   if (wake_) wake_->wake();
 }
@@ -172,7 +196,9 @@ void RemoteBoardOutlet::capture(const CycleContext& ctx) {
   const size_t n = codec_->snapshot(*board_, reinterpret_cast<unsigned char*>(out + 2), capacity_);
   if (n == 0) return;  // nothing published yet
   out[0] = double(n);
-  out[1] = double((ctx.simulated ? ctx.now : monotonic_now()).count());
+  const TimePoint real = monotonic_now();
+  out[1] = double((ctx.simulated ? ctx.now : real).count());
+  captured_at_.store(real.count(), std::memory_order_release);
   mailbox_.publish();
   if (wake_) wake_->wake();
 }
@@ -287,10 +313,10 @@ void check_remote(const Part& part) {
     }
   }
   for (const RemoteSubscribe& s : rc.subscribe) {
-    if (s.type != RemoteType::kFloat64MultiArray)
+    if (s.type == RemoteType::kImage)
       throw ConfigError(s.where_of.count("type") ? s.where_of.at("type") : s.where,
-                        std::string("subscription rt/") + s.topic + ": only std_msgs/msg/Float64MultiArray can be received into a "
-                        "vector, not " + ros_type_name(s.type));
+                        std::string("subscription rt/") + s.topic + ": a vector receives std_msgs/msg/Float64MultiArray or "
+                        "sensor_msgs/msg/JointState (its positions), not " + ros_type_name(s.type));
     const RemoteInput* in = nullptr;
     if (Module* m = part.find(s.group + "." + s.name)) in = dynamic_cast<const RemoteInput*>(m);
     note(s.topic, s.type, in ? in->size() : 0, s.where);

@@ -6,9 +6,12 @@
 // time in the listener as the sample arrives (the framework: the arrival stamp it writes into
 // the subscription's mailbox; the floor: its own listener). Same machine, one clock.
 // Then the same for a 640x480 mono8 image board published as sensor_msgs/msg/Image (received by a
-// bare reader; the framework subscribes to vectors only) against a bare writer of the same Image.
-//   build/tests/bench/bench_dds [--samples N] [--images M]     (default 3000 and 300 of each)
+// bare reader) against a bare writer of the same Image, the throughput of both 8-double
+// writers, and the thread hand-over alone (futex wake-up against polling, one process).
+// All of it in rounds (paired_ratio.h): each round measures subject and floor together.
+//   build/tests/bench/bench_dds [--rounds R] [--samples N] [--images M]   (--help)
 #include <dds/dds.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -31,6 +34,7 @@
 #include "mca/part.h"
 #include "mca/registry.h"
 #include "mca/remote.h"
+#include "paired_ratio.h"
 
 using namespace mca;
 
@@ -54,6 +58,8 @@ bool wait_for_discovery(const DdsBridge& bridge, dds_entity_t w) {
 
 
 constexpr int kDomain = 65;
+DdsBridge::HandOver g_hand_over;  // the last 8-double sender's
+bool g_polling = true;            // the 8-double sender's bridge: polling hand-over or futex only
 constexpr size_t kN = 8;
 
 class BenchSource : public Module {
@@ -210,6 +216,7 @@ int sender(size_t samples) {
   part.build();
   part.use_sim_clock(true);  // the loop runs in this thread, one cycle per sample
   DdsBridge bridge(part);
+  bridge.set_polling(g_polling);
   dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
   dds_entity_t tp = dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/bench/floor", nullptr, nullptr);
   dds_qos_t* q = ros_qos();
@@ -242,6 +249,7 @@ int sender(size_t samples) {
       dds_write(w, &m);
     }
   }
+  g_hand_over = bridge.hand_over();
   bridge.stop();
   part.stop();
   dds_delete(pp);
@@ -343,7 +351,7 @@ int image_sender(size_t samples) {
 }
 
 
-// Throughput, 8 doubles: the sender writes as fast as it can for 1 s (the framework: one loop
+// Throughput, 8 doubles: the sender writes as fast as it can for 0.3 s (the framework: one loop
 // cycle per sample under the simulated clock, the publishing thread takes the newest of the
 // latest-value mailbox; the floor: dds_write in a loop), the receiver counts what arrives.
 int tp_receiver(size_t, int ready_fd) {
@@ -425,11 +433,11 @@ int tp_sender(size_t) {
   bridge.start();
   if (!wait_for_discovery(bridge, w)) return 1;
   uint64_t cycles = 0, writes = 0;
-  TimePoint stop = monotonic_now() + std::chrono::seconds(1);
+  TimePoint stop = monotonic_now() + std::chrono::milliseconds(300);
   while (monotonic_now() < stop) part.run_cycles(1), ++cycles;
   const uint64_t written = bridge.written(0);
   std::vector<double> d(kN, 0.0);
-  stop = monotonic_now() + std::chrono::seconds(1);
+  stop = monotonic_now() + std::chrono::milliseconds(300);
   while (monotonic_now() < stop) {
     std_msgs_msg_dds__Float64MultiArray_ m{};
     d[1] = double(writes);
@@ -437,7 +445,7 @@ int tp_sender(size_t) {
     m.data._buffer = d.data();
     writes += dds_write(w, &m) == DDS_RETCODE_OK;
   }
-  std::fprintf(stderr, "throughput sender: %llu loop cycles, %llu of them written by the publishing thread; floor %llu writes (1 s each)\n",
+  std::fprintf(stderr, "throughput sender: %llu loop cycles, %llu of them written by the publishing thread; floor %llu writes (0.3 s each)\n",
                (unsigned long long)cycles, (unsigned long long)written, (unsigned long long)writes);
   bridge.stop();
   part.stop();
@@ -473,43 +481,147 @@ std::string run_pair(int (*rx)(size_t, int), int (*tx)(size_t), size_t samples) 
   return text;
 }
 
-bool report(const char* what, const char* subject, const char* floor_name, const std::string& text, double target) {
+struct Percentiles {
   double s50 = 0, s90 = 0, s99 = 0, f50 = 0, f90 = 0, f99 = 0;
   size_t sn = 0, fn = 0;
-  if (std::sscanf(text.c_str(), "subject %lf %lf %lf %zu\nfloor %lf %lf %lf %zu", &s50, &s90, &s99, &sn, &f50, &f90, &f99, &fn) != 8) {
-    std::fprintf(stderr, "bench_dds: the receiver said: %s\n", text.c_str());
-    return false;
+};
+bool parse(const std::string& text, Percentiles& p) {
+  if (std::sscanf(text.c_str(), "subject %lf %lf %lf %zu\nfloor %lf %lf %lf %zu", &p.s50, &p.s90, &p.s99, &p.sn, &p.f50,
+                  &p.f90, &p.f99, &p.fn) == 8)
+    return true;
+  std::fprintf(stderr, "bench_dds: the receiver said: %s\n", text.c_str());
+  return false;
+}
+
+// The hand-over alone, in one process: a thread stamps the time and makes a value visible to a
+// second thread that either sleeps on a futex (woken by FUTEX_WAKE, as a publishing thread
+// without polling) or polls; the second takes the time when it sees the value. p50 in us of
+// `n` hand-overs, 1 ms apart.
+double handover_p50(size_t n, bool poll) {
+  std::atomic<int> word{0};
+  std::atomic<int64_t> sent{0};
+  std::atomic<bool> sleeping{false};
+  std::vector<double> lat;
+  lat.reserve(n);
+  std::thread rx([&] {
+    int seen = 0;
+    while (lat.size() < n) {
+      if (poll) {
+        const TimePoint end = monotonic_now() + std::chrono::milliseconds(200);
+        while (word.load(std::memory_order_acquire) == seen && monotonic_now() < end) {
+        }
+      } else {
+        sleeping.store(true);
+        futex_wait(&word, seen, std::chrono::milliseconds(200));
+        sleeping.store(false);
+      }
+      const int now_word = word.load(std::memory_order_acquire);
+      if (now_word == seen) break;  // the sender stopped
+      lat.push_back(double(monotonic_now().count() - sent.load()) / 1000.0);
+      seen = now_word;
+    }
+  });
+  TimePoint next = monotonic_now();
+  for (size_t i = 0; i < n; ++i) {
+    next += std::chrono::milliseconds(1);
+    timespec ts{time_t(next.count() / 1000000000LL), long(next.count() % 1000000000LL)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    sent.store(monotonic_now().count());
+    if (poll) word.fetch_add(1, std::memory_order_release);
+    else futex_wake(&word);
   }
-  std::printf("one-way latency, %s, two processes, loopback (us)      p50      p90      p99   samples\n", what);
-  std::printf("  %-58s %7.2f  %7.2f  %7.2f  %zu\n", subject, s50, s90, s99, sn);
-  std::printf("  %-58s %7.2f  %7.2f  %7.2f  %zu\n", floor_name, f50, f90, f99, fn);
-  if (target > 0) std::printf("  p50 difference %.2f us (target <= %.0f us): %s\n", s50 - f50, target, s50 - f50 <= target ? "met" : "NOT met");
-  else std::printf("  p50 difference %.2f us (%.2fx)\n", s50 - f50, f50 > 0 ? s50 / f50 : 0.0);
-  return true;
+  rx.join();
+  return pct(lat, 0.5);
+}
+
+void usage() {
+  std::printf(
+      "bench_dds [--rounds R] [--samples N] [--images M]\n"
+      "  R rounds (default 7; fewer than 7 make every targeted line MISSED), each with, close together:\n"
+      "  - one-way latency of an 8-double remote edge between two processes against a bare Cyclone\n"
+      "    writer and reader of the same type and QoS, sample by sample interleaved (N of each, default 500);\n"
+      "    then the same with the publishing thread's polling off (futex wake-up only);\n"
+      "  - the same for a 640x480 mono8 image board as sensor_msgs/msg/Image (M of each, default 50);\n"
+      "  - throughput of the 8-double edge and of the bare writer, 0.3 s each;\n"
+      "  - the thread hand-over alone in one process: futex wake-up of a sleeping thread, and polling.\n"
+      "  Lines: the median of the per-round pairs (paired_ratio.h); target: 8-double p50 <= floor + 5 us.\n"
+      "  Loopback only (config/dds/loopback.xml unless CYCLONEDDS_URI is set), DDS domain %d. Exit 1 when\n"
+      "  a targeted line is missed or a round failed.\n",
+      kDomain);
 }
 }  // namespace
 
 MCA_REGISTER_MODULE(BenchSource, "bench.Source", "8 values, value 0 the monotonic time of sense()")
 
 int main(int argc, char** argv) {
-  size_t samples = 3000, images = 300;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--samples") == 0) samples = size_t(std::atol(argv[i + 1]));
-    if (std::strcmp(argv[i], "--images") == 0) images = size_t(std::atol(argv[i + 1]));
+  size_t samples = 500, images = 50, rounds = 7;
+  for (int i = 1; i < argc; ++i) {
+    const bool more = i + 1 < argc;
+    if (std::strcmp(argv[i], "--samples") == 0 && more) samples = size_t(std::atol(argv[++i]));
+    else if (std::strcmp(argv[i], "--images") == 0 && more) images = size_t(std::atol(argv[++i]));
+    else if (std::strcmp(argv[i], "--rounds") == 0 && more) rounds = size_t(std::atol(argv[++i]));
+    else {
+      usage();
+      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
+    }
   }
+  if (samples == 0 || images == 0 || rounds == 0 || rounds > 100) {
+    usage();
+    return 2;
+  }
+  // This thread runs the sender's loop cycles (simulated clock) and the bare writer: its sleeps
+  // get the 1 ns timer slack that a real loop thread sets (framework/src/loop.cpp).
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   if (!std::getenv("CYCLONEDDS_URI")) {
     std::string uri = "file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
     setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   }
-  bool ok = report("8 doubles", "remote edge (tap -> publishing thread -> DDS -> mailbox)",
-                   "floor: bare Cyclone writer -> reader (same type, QoS)", run_pair(receiver, sender, samples), 5.0);
-  ok &= report("640x480 mono8", "image board (tap snapshot -> publishing thread -> DDS)",
-               "floor: bare Cyclone writer of the same Image", run_pair(image_receiver, image_sender, images), 0.0);
-  const std::string t = run_pair(tp_receiver, tp_sender, 0);
-  size_t sub = 0, flo = 0;
-  if (std::sscanf(t.c_str(), "subject %zu\nfloor %zu", &sub, &flo) == 2)
-    std::printf("throughput, 8 doubles, 1 s each: remote edge %zu samples/s received, floor %zu samples/s (%.2fx)\n", sub, flo,
-                flo ? double(sub) / double(flo) : 0.0);
-  else ok = false;
-  return ok ? 0 : 1;
+  using bench::PairedLine;
+  PairedLine p50("8 doubles one-way p50 (us) vs bare Cyclone", "us", 5.0, PairedLine::Compare::kDifference);
+  PairedLine p99("8 doubles one-way p99 (us) vs bare Cyclone", "us", std::nullopt, PairedLine::Compare::kDifference);
+  PairedLine p50_futex("  the same p50, futex hand-over only (no poll)", "us", std::nullopt, PairedLine::Compare::kDifference);
+  PairedLine img("640x480 mono8 Image one-way p50 vs bare", "us", std::nullopt);
+  PairedLine thr("8 doubles throughput (samples/s) vs bare", "1/s", std::nullopt);
+  PairedLine hand("hand-over in one process p50: futex vs polling", "us", std::nullopt, PairedLine::Compare::kDifference);
+  bool failed = false;
+  uint64_t polled = 0, woken = 0;
+  for (size_t r = 0; r < rounds; ++r) {
+    std::fprintf(stderr, "round %zu/%zu\n", r + 1, rounds);
+    Percentiles e, im, ef;
+    g_polling = true;
+    if (parse(run_pair(receiver, sender, samples), e)) {
+      p50.add(e.s50, e.f50);
+      p99.add(e.s99, e.f99);
+      std::fprintf(stderr, "  8 doubles: p50 %.2f / %.2f us, p90 %.2f / %.2f, p99 %.2f / %.2f, samples %zu / %zu\n", e.s50,
+                   e.f50, e.s90, e.f90, e.s99, e.f99, e.sn, e.fn);
+      polled += g_hand_over.polled, woken += g_hand_over.woken;
+    } else {
+      failed = true;
+    }
+    g_polling = false;  // the same, the publishing thread woken by the futex only
+    if (parse(run_pair(receiver, sender, samples), ef)) {
+      p50_futex.add(ef.s50, ef.f50);
+      std::fprintf(stderr, "  8 doubles, futex hand-over only: p50 %.2f / %.2f us, p99 %.2f / %.2f\n", ef.s50, ef.f50, ef.s99, ef.f99);
+    } else {
+      failed = true;
+    }
+    if (parse(run_pair(image_receiver, image_sender, images), im)) {
+      img.add(im.s50, im.f50);
+      std::fprintf(stderr, "  image: p50 %.2f / %.2f us, p99 %.2f / %.2f, samples %zu / %zu\n", im.s50, im.f50, im.s99, im.f99,
+                   im.sn, im.fn);
+    } else {
+      failed = true;
+    }
+    const std::string t = run_pair(tp_receiver, tp_sender, 0);
+    size_t sub = 0, flo = 0;
+    if (std::sscanf(t.c_str(), "subject %zu\nfloor %zu", &sub, &flo) == 2) thr.add(double(sub) / 0.3, double(flo) / 0.3);
+    else failed = true;
+    hand.add(handover_p50(300, false), handover_p50(300, true));
+  }
+  std::printf("bench_dds: %zu rounds; the publishing thread met %llu samples while polling and %llu after a sleep\n", rounds,
+              (unsigned long long)polled, (unsigned long long)woken);
+  const int missed = bench::print_paired({p50, p50_futex, p99, img, thr, hand}, "diff|ratio");
+  if (failed) std::printf("a round failed (see stderr)\n");
+  return missed == 0 && !failed ? 0 : 1;
 }

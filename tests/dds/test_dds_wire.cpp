@@ -8,8 +8,10 @@
 #include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -23,6 +25,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using mca::test::Child;
+using Clock = std::chrono::steady_clock;
 
 const std::string kUri = "CYCLONEDDS_URI=file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
 
@@ -114,10 +117,10 @@ class Peer {
     dds_delete_qos(q);
     return w;
   }
-  dds_entity_t reader(const std::string& topic, const dds_topic_descriptor_t* desc) {
-    dds_entity_t t = dds_create_topic(pp, desc, topic.c_str(), nullptr, nullptr);
+  dds_entity_t reader(const std::string& topic, const dds_topic_descriptor_t* desc, dds_entity_t part = 0) {
+    dds_entity_t t = dds_create_topic(part ? part : pp, desc, topic.c_str(), nullptr, nullptr);
     dds_qos_t* q = ros_default();
-    dds_entity_t r = dds_create_reader(pp, t, q, nullptr);
+    dds_entity_t r = dds_create_reader(part ? part : pp, t, q, nullptr);
     dds_delete_qos(q);
     return r;
   }
@@ -302,6 +305,11 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
   dds_entity_t jw = peer.writer("rt/mcakit_test/bad_in", &sensor_msgs_msg_dds__JointState__desc, other);
   ASSERT_GT(jw, 0);
   ASSERT_TRUE(part.wait_for("a publisher of type sensor_msgs::msg::dds_::JointState_", 20000ms)) << part.err();
+  // and a reader of the published topic name with another type
+  dds_entity_t jr = peer.reader("rt/mcakit_test/bad_out", &sensor_msgs_msg_dds__JointState__desc, other);
+  ASSERT_GT(jr, 0);
+  ASSERT_TRUE(part.wait_for("rt/mcakit_test/bad_out: a subscriber of type sensor_msgs::msg::dds_::JointState_", 20000ms))
+      << part.err();
 
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   peer.write_values(w, {1, 2, 3, 4, 5});                  // 5 values into 8
@@ -323,11 +331,121 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
       for (double v : d.data) ASSERT_EQ(v, 0.0) << "a bad sample reached the module";
     }
   ASSERT_TRUE(seen_good) << part.err();
+  // the status elements bad_in_rejected, bad_in_foreign
+  dds_entity_t st = peer.reader("rt/mcakit_test/bad_status", &std_msgs_msg_dds__Float64MultiArray__desc);
+  std::vector<double> status;
+  for (int tries = 0; tries < 200 && status != std::vector<double>{4, 1}; ++tries)
+    for (auto& b : peer.take_cdr(st, DDS_MSECS(100))) {
+      Decoded d;
+      ASSERT_TRUE(decode(b, d));
+      status = d.data;
+    }
+  EXPECT_EQ(status, (std::vector<double>{4, 1})) << part.err();
   part.kill_group(SIGINT);
   EXPECT_EQ(part.wait(), 0) << part.err();
   EXPECT_NE(part.out().find("received 5, rejected 2 of a wrong size and 2 with NaN/inf, 1 publisher(s) of another type"),
             std::string::npos) << part.out();
+  EXPECT_NE(part.out().find("1 subscriber(s), 1 subscriber(s) of another type"), std::string::npos) << part.out();
   dds_delete(other);
+}
+
+// sensor_msgs/msg/JointState into a vector: the positions; a sample with another number of
+// positions, with names that do not match the positions, or with NaN: counted, not delivered.
+TEST(DdsWire, JointStatePositionsIntoAVector) {
+  Child part(mca_run("config/tests/dds_joints.yaml"), {kUri});
+  ASSERT_TRUE(part.wait_for("mca: running", 20000ms)) << part.err();
+  Peer peer(69);
+  dds_entity_t w = peer.writer("rt/mcakit_test/joints_in", &sensor_msgs_msg_dds__JointState__desc);
+  dds_entity_t r = peer.reader("rt/mcakit_test/joints_out", &std_msgs_msg_dds__Float64MultiArray__desc);
+  ASSERT_TRUE(peer.wait_status(r, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  ASSERT_TRUE(peer.wait_status(w, DDS_PUBLICATION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  auto send = [&](std::vector<double> pos, std::vector<std::string> names) {
+    sensor_msgs_msg_dds__JointState_ m{};
+    m.header.frame_id = const_cast<char*>("");
+    std::vector<char*> np;
+    for (auto& n : names) np.push_back(n.data());
+    m.name._length = m.name._maximum = uint32_t(np.size());
+    m.name._buffer = np.data();
+    m.position._length = m.position._maximum = uint32_t(pos.size());
+    m.position._buffer = pos.data();
+    ASSERT_EQ(dds_write(w, &m), DDS_RETCODE_OK);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  send({1, 2}, {"a", "b"});              // 2 positions into 3
+  send({1, 2, 3}, {"a", "b"});           // 2 names for 3 positions
+  send({1, nan, 3}, {"a", "b", "c"});    // NaN
+  const std::vector<double> good{0.5, -1.25, 3.0};
+  send(good, {"a", "b", "c"});
+  send({0.25, 0.5, 0.75}, {});  // no names: fine
+  bool seen_unnamed = false;
+  for (int tries = 0; tries < 200 && !seen_unnamed; ++tries)
+    for (auto& b : peer.take_cdr(r, DDS_MSECS(100))) {
+      Decoded d;
+      ASSERT_TRUE(decode(b, d));
+      ASSERT_EQ(d.data.size(), 3u);
+      if (d.data == good) continue;
+      if (d.data == std::vector<double>{0.25, 0.5, 0.75}) seen_unnamed = true;
+      else for (double v : d.data) ASSERT_EQ(v, 0.0) << "a bad sample reached the module";
+    }
+  EXPECT_TRUE(seen_unnamed) << part.err();  // (the good one before it may be overtaken in the latest-value mailbox)
+  part.kill_group(SIGINT);
+  EXPECT_EQ(part.wait(), 0) << part.err();
+  EXPECT_NE(part.out().find("subscribe rt/mcakit_test/joints_in (sensor_msgs/msg/JointState, 3 values into echo.features.si[0:3]): "
+                            "received 5, rejected 2 of a wrong size and 1 with NaN/inf"),
+            std::string::npos) << part.out();
+}
+
+// Liveliness: a publisher with a 500 ms lease (manual by topic: only its writes assert it) that
+// stops writing: `<name>_alive` drops within the lease (plus the status sample's way; the part
+// has no max_age), the loss is counted; writing again makes it alive again.
+TEST(DdsWire, APublisherThatStopsAssertingIsNotAliveWithinTheLease) {
+  Child part(mca_run("config/tests/dds_liveliness.yaml"), {kUri});
+  ASSERT_TRUE(part.wait_for("mca: running", 20000ms)) << part.err();
+  Peer peer(68);
+  dds_entity_t t = dds_create_topic(peer.pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/mcakit_test/live_in", nullptr, nullptr);
+  dds_qos_t* q = peer.ros_default();
+  dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, DDS_MSECS(500));
+  dds_entity_t w = dds_create_writer(peer.pp, t, q, nullptr);
+  dds_delete_qos(q);
+  dds_entity_t r = peer.reader("rt/mcakit_test/live_status", &std_msgs_msg_dds__Float64MultiArray__desc);
+  ASSERT_GT(w, 0);
+  ASSERT_TRUE(peer.wait_status(r, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  ASSERT_TRUE(peer.wait_status(w, DDS_PUBLICATION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  double alive = -1;
+  auto status = [&](dds_duration_t wait) {
+    for (auto& b : peer.take_cdr(r, wait)) {
+      Decoded d;
+      ASSERT_TRUE(decode(b, d));
+      ASSERT_EQ(d.data.size(), 3u);
+      alive = d.data[1];
+    }
+  };
+  const std::vector<double> v{1, 2, 3, 4, 5, 6, 7, 8};
+  // writing every 50 ms: alive, and stays alive for a second (twice the lease)
+  for (int tries = 0; tries < 100 && alive != 1; ++tries) peer.write_values(w, v), status(DDS_MSECS(50));
+  ASSERT_EQ(alive, 1) << part.err();
+  bool dipped = false;
+  for (auto end = Clock::now() + 1000ms; Clock::now() < end;) {
+    peer.write_values(w, v);
+    status(DDS_MSECS(50));
+    dipped |= alive != 1;
+  }
+  EXPECT_FALSE(dipped) << "not alive while the publisher asserted its liveliness";
+  // silent: not alive within the lease
+  const auto stopped = Clock::now();
+  while (alive == 1 && Clock::now() < stopped + 3000ms) status(DDS_MSECS(50));
+  const double dropped_ms = std::chrono::duration<double, std::milli>(Clock::now() - stopped).count();
+  ASSERT_EQ(alive, 0) << part.err();
+  EXPECT_GT(dropped_ms, 300.0) << "alive fell before the lease could expire";
+  EXPECT_LT(dropped_ms, 800.0) << "live_in_alive fell " << dropped_ms << " ms after the last write (lease 500 ms)";
+  std::cout << "live_in_alive fell " << dropped_ms << " ms after the publisher's last write (lease 500 ms)\n";
+  ASSERT_TRUE(part.wait_for("rt/mcakit_test/live_in: publisher lost", 5000ms, false, true)) << part.err();
+  // writing again: alive again
+  for (int tries = 0; tries < 100 && alive != 1; ++tries) peer.write_values(w, v), status(DDS_MSECS(50));
+  EXPECT_EQ(alive, 1) << part.err();
+  part.kill_group(SIGINT);
+  EXPECT_EQ(part.wait(), 0) << part.err();
+  EXPECT_NE(part.out().find("1 publisher(s) lost"), std::string::npos) << part.out();
 }
 
 // An image blackboard as sensor_msgs/msg/Image at the configured rate (10 Hz from a 30 Hz loop).

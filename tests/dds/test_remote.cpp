@@ -114,6 +114,19 @@ TEST(RemoteConfig, OneTopicOneType) {
   EXPECT_NE(e.find("one topic has one type"), std::string::npos) << e;
 }
 
+// A vector receives Float64MultiArray or JointState (its positions); an Image is refused at its type.
+TEST(RemoteConfig, AnImageIsNotReceivedIntoAVector) {
+  std::string e = load_error(R"(remote:
+  subscribe:
+    - {topic: js, to: "hand.features.si[0:2]", type: sensor_msgs/msg/JointState}
+    - {topic: img, to: "hand.features.si[2:4]",
+       type: sensor_msgs/msg/Image}
+)");
+  EXPECT_NE(e.find("part.yaml:14:"), std::string::npos) << e;  // at its type
+  EXPECT_NE(e.find("subscription rt/img: a vector receives std_msgs/msg/Float64MultiArray or sensor_msgs/msg/JointState"),
+            std::string::npos) << e;
+}
+
 TEST(RemoteConfig, BadQosValues) {
   std::string e = load_error(R"(remote:
   subscribe:
@@ -173,7 +186,7 @@ TEST(RemoteInput, ValuesAgeAndAliveInTheCycleTheSampleIsTaken) {
   part->use_sim_clock(true);
   auto& in = dynamic_cast<RemoteInput&>(part->get("hand.plan"));
   ASSERT_EQ(in.size(), 3u);
-  EXPECT_EQ(in.so().size(), 6u);  // 3 values, plan_age_s, plan_alive, plan_received
+  EXPECT_EQ(in.so().size(), 8u);  // 3 values, plan_age_s, plan_alive, plan_received, plan_rejected, plan_foreign
   const double* age = part->element("hand.plan.so.plan_age_s");
   const double* alive = part->element("hand.plan.so.plan_alive");
   const DataVector& target = part->get("hand.features").si();

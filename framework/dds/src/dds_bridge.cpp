@@ -6,8 +6,11 @@
 #include "mca/dds_bridge.h"
 
 #include <dds/dds.h>
+#include <sys/prctl.h>
 #include <time.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -81,7 +84,15 @@ struct DdsBridge::Impl {
     std::atomic<uint64_t> written{0};
     std::atomic<uint64_t> failed{0};
     std::atomic<int> matched{0};
+    std::atomic<uint64_t> foreign_type{0};  // readers of the topic name with another type
     Impl* impl = nullptr;
+    // publishing thread: the recent capture times (ns), their number, the cadence (the median
+    // distance of consecutive ones) and the phase (the median of them carried forward by
+    // whole cadences to the newest: a loop's cycles start on a grid, one late wake-up does not
+    // shift the prediction)
+    std::array<int64_t, 8> captures{};
+    size_t captures_seen = 0;
+    int64_t last_at = 0, interval = 0, phase = 0;
   };
   struct Sub {
     RemoteSubscribe config;
@@ -93,10 +104,12 @@ struct DdsBridge::Impl {
 
   Part& part;
   dds_entity_t participant = 0;
-  dds_entity_t builtin_pubs = 0;
+  dds_entity_t builtin_pubs = 0, builtin_subs = 0;
   std::vector<std::unique_ptr<Pub>> pubs;
   std::vector<std::unique_ptr<Sub>> subs;
   WakeWord wake;
+  std::atomic<uint64_t> caught{0}, woken{0};  // samples found while polling / after a sleep
+  bool poll = true;                            // the cycle-synchronous hand-over (else futex only)
   std::atomic<bool> stop{false};
   std::thread thread;
   std::mutex say_mutex;  // stderr lines of the listener threads
@@ -130,29 +143,42 @@ struct DdsBridge::Impl {
       for (auto& p : samples) p = nullptr;  // loaned by Cyclone each time
       const int n = dds_take(reader, samples, infos, kMax, kMax);
       if (n <= 0) break;
-      const std_msgs_msg_dds__Float64MultiArray_* newest = nullptr;
+      const double* newest = nullptr;
       for (int i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;
-        const auto* m = static_cast<const std_msgs_msg_dds__Float64MultiArray_*>(samples[i]);
+        // the values: a Float64MultiArray's data, a JointState's positions (its names, when
+        // there are any, one per position)
+        const double* values = nullptr;
+        uint32_t length = 0;
+        bool named = true;
+        if (s.config.type == RemoteType::kJointState) {
+          const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[i]);
+          values = m->position._buffer, length = m->position._length;
+          named = m->name._length == 0 || m->name._length == length;
+        } else {
+          const auto* m = static_cast<const std_msgs_msg_dds__Float64MultiArray_*>(samples[i]);
+          values = m->data._buffer, length = m->data._length;
+        }
         in.received.fetch_add(1, std::memory_order_relaxed);
-        if (m->data._length != in.size()) {
+        if (length != in.size() || !named) {
           if (in.rejected_size.fetch_add(1) == 0)
-            s.impl->say("rt/" + s.config.topic + ": a sample of " + std::to_string(m->data._length) + " values, expected " +
-                        std::to_string(in.size()) + " (" + s.input->path() + "): rejected (counted in the summary)");
+            s.impl->say("rt/" + s.config.topic + ": a sample of " + std::to_string(length) + " values" +
+                        (named ? "" : " and another number of names") + ", expected " + std::to_string(in.size()) + " (" +
+                        s.input->path() + "): rejected (counted in the summary)");
           continue;
         }
         bool finite = true;
-        for (uint32_t k = 0; k < m->data._length; ++k) finite &= std::isfinite(m->data._buffer[k]);
+        for (uint32_t k = 0; k < length; ++k) finite &= std::isfinite(values[k]);
         if (!finite) {
           if (in.rejected_nan.fetch_add(1) == 0)
             s.impl->say("rt/" + s.config.topic + ": a sample with NaN or infinity: rejected (counted in the summary)");
           continue;
         }
-        newest = m;
+        newest = values;
       }
       if (newest) {
         double* out = in.mailbox().write_buffer();
-        std::memcpy(out, newest->data._buffer, in.size() * sizeof(double));
+        std::memcpy(out, newest, in.size() * sizeof(double));
         out[in.size()] = double(monotonic_now().count());
         in.mailbox().publish();
         in.writer_alive.store(true, std::memory_order_relaxed);
@@ -206,15 +232,36 @@ struct DdsBridge::Impl {
     }
     if (n > 0) dds_return_loan(reader, samples, n);
   }
+  // Built-in DCPSSubscription: a reader of a published topic name with another type.
+  static void on_builtin_sub(dds_entity_t reader, void* arg) {
+    Impl& b = *static_cast<Impl*>(arg);
+    constexpr int kMax = 16;
+    void* samples[kMax] = {nullptr};
+    dds_sample_info_t infos[kMax];
+    const int n = dds_take(reader, samples, infos, kMax, kMax);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || infos[i].view_state != DDS_VST_NEW) continue;
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      if (!e->topic_name || !e->type_name) continue;
+      for (auto& p : b.pubs) {
+        if (("rt/" + p->config.topic) != e->topic_name) continue;
+        if (std::strcmp(e->type_name, dds_type_name(p->config.type)) == 0) continue;
+        if (p->foreign_type.fetch_add(1) == 0)
+          b.say(std::string("rt/") + p->config.topic + ": a subscriber of type " + e->type_name + ", not " +
+                dds_type_name(p->config.type) + ": it cannot match (counted in the summary)");
+      }
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+  }
 
   // ---- publications (the bridge's thread) ---------------------------------------------------
   // An image board's raw snapshot (vision/image_board.cpp: int32 rows, cols, OpenCV type, RGB
   // flag, then the rows) as sensor_msgs/msg/Image, the pixels not copied again.
-  void publish_image(Pub& p) {
+  bool publish_image(Pub& p) {  // true when there was a new snapshot
     size_t n = 0;
     int64_t stamp = 0;
     const unsigned char* raw = p.board_outlet->take(n, stamp);
-    if (!raw || n < 16) return;
+    if (!raw || n < 16) return false;
     int32_t hdr[4];
     std::memcpy(hdr, raw, 16);
     const int rows = hdr[0], cols = hdr[1], type = hdr[2];
@@ -229,7 +276,7 @@ struct DdsBridge::Impl {
     }
     if (!enc || rows <= 0 || cols <= 0 || size_t(rows) * size_t(cols) * size_t(bytes) + 16 != n) {
       if (p.failed.fetch_add(1) == 0) say("rt/" + p.config.topic + ": an image of OpenCV type " + std::to_string(type) + " has no sensor_msgs encoding");
-      return;
+      return true;
     }
     sensor_msgs_msg_dds__Image_ m{};
     stamp_now(m.header.stamp);
@@ -244,20 +291,69 @@ struct DdsBridge::Impl {
     const dds_return_t rc = dds_write(p.writer, &m);
     if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
     else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
+    return true;
+  }
+
+  // ---- the hand-over -------------------------------------------------------------------------
+  // The hand-over is cycle-synchronous: a publication's next sample is due one cadence (the
+  // median distance of its recent captures) after its phase (note_capture); the thread sleeps
+  // until kSpinLead before that (a timed sleep ends some 45 us late on the 2-vCPU VM it was
+  // measured on) and then polls for at most kSpinFor, so that it is running when the sample
+  // comes instead of being woken by the futex. A sample outside the window wakes it with the
+  // futex as before. Only cadences of kMinCadence or more are polled for: polling takes at
+  // most 15 % of a core (150 us of 1 ms), usually a third of that. bench_dds measures it
+  // against the futex hand-over alone in the same run (DdsBridge::set_polling).
+  static constexpr Duration kSpinLead = std::chrono::microseconds(100);
+  static constexpr Duration kSpinFor = std::chrono::microseconds(150);
+  static constexpr Duration kMinCadence = std::chrono::milliseconds(1);
+
+  void note_capture(Pub& p, int64_t at) {
+    if (at <= p.last_at) return;
+    p.captures[p.captures_seen++ % p.captures.size()] = at;
+    p.last_at = at;
+    const size_t n = std::min(p.captures_seen, p.captures.size());
+    if (n < 3) return;
+    std::array<int64_t, 8> t{};
+    for (size_t i = 0; i < n; ++i) t[i] = p.captures[(p.captures_seen - n + i) % p.captures.size()];  // oldest first
+    std::array<int64_t, 8> d{};
+    for (size_t i = 1; i < n; ++i) d[i - 1] = t[i] - t[i - 1];
+    std::nth_element(d.begin(), d.begin() + long((n - 1) / 2), d.begin() + long(n - 1));
+    p.interval = d[(n - 1) / 2];
+    if (p.interval <= 0) return;
+    std::array<int64_t, 8> ph{};
+    for (size_t i = 0; i < n; ++i) {
+      const int64_t k = (at - t[i] + p.interval / 2) / p.interval;  // whole cadences from t[i] to the newest
+      ph[i] = t[i] + k * p.interval;
+    }
+    std::nth_element(ph.begin(), ph.begin() + long(n / 2), ph.begin() + long(n));
+    p.phase = ph[n / 2];
+  }
+  // The earliest moment a sample is due, or 0 for none (no cadence known, or a silent source).
+  int64_t next_due(int64_t now) const {
+    int64_t due = 0;
+    for (const auto& p : pubs) {
+      if (p->interval < kMinCadence.count() || p->phase <= 0 || now - p->last_at > 10 * p->interval) continue;
+      int64_t d = p->phase + p->interval;
+      if (d + kSpinFor.count() - kSpinLead.count() < now) d += ((now - d) / p->interval + 1) * p->interval;
+      if (due == 0 || d < due) due = d;
+    }
+    return due;
   }
 
   void publish_loop() {
+    prctl(PR_SET_TIMERSLACK, 1000UL);  // 1 us: a sleep until just before a due sample ends on time
     std::vector<std_msgs_msg_dds__MultiArrayDimension_> dims(pubs.size());
     while (!stop.load()) {
       const int seen = wake.snapshot();
       for (size_t i = 0; i < pubs.size(); ++i) {
         Pub& p = *pubs[i];
         if (p.board_outlet) {
-          publish_image(p);
+          if (publish_image(p)) note_capture(p, p.board_outlet->captured_at());
           continue;
         }
         const double* v = p.outlet->take();
         if (!v) continue;
+        note_capture(p, p.outlet->captured_at());
         const uint32_t n = uint32_t(p.outlet->size());
         dds_return_t rc;
         if (p.config.type == RemoteType::kJointState) {
@@ -284,7 +380,15 @@ struct DdsBridge::Impl {
         if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
         else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
       }
-      wake.wait(seen, std::chrono::milliseconds(200));
+      const int64_t due = poll ? next_due(monotonic_now().count()) : 0;
+      if (due == 0) {
+        wake.wait(seen, std::chrono::milliseconds(200));
+        woken.fetch_add(1, std::memory_order_relaxed);
+      } else if (wake.wait_spinning(seen, TimePoint(due) - kSpinLead, kSpinFor, std::chrono::milliseconds(200))) {
+        caught.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        woken.fetch_add(1, std::memory_order_relaxed);
+      }
     }
   }
 };
@@ -376,6 +480,12 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
     b.builtin_pubs = dds_create_reader(b.participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, l);
     dds_delete_listener(l);
   }
+  if (!b.pubs.empty()) {
+    dds_listener_t* l = dds_create_listener(&b);
+    dds_lset_data_available(l, Impl::on_builtin_sub);
+    b.builtin_subs = dds_create_reader(b.participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, l);
+    dds_delete_listener(l);
+  }
 }
 
 DdsBridge::~DdsBridge() = default;
@@ -387,6 +497,12 @@ void DdsBridge::start() {
 }
 
 void DdsBridge::stop() { impl_->stop_thread(); }
+
+void DdsBridge::set_polling(bool on) {
+  if (!impl_->thread.joinable()) impl_->poll = on;
+}
+
+DdsBridge::HandOver DdsBridge::hand_over() const { return {impl_->caught.load(), impl_->woken.load()}; }
 
 uint64_t DdsBridge::written(size_t i) const { return impl_->pubs.at(i)->written.load(); }
 
@@ -407,8 +523,12 @@ void DdsBridge::print_summary(std::ostream& out) const {
     out << "  publish   rt/" << p->config.topic << " (" << ros_type_name(p->config.type) << ", ";
     if (p->board_outlet) out << "blackboard " << p->config.from_blackboard;
     else out << p->outlet->size() << " values from " << p->config.from;
-    out << "): " << p->written.load() << " written, " << p->failed.load() << " failed, " << p->matched.load() << " subscriber(s)\n";
+    out << "): " << p->written.load() << " written, " << p->failed.load() << " failed, " << p->matched.load() << " subscriber(s), "
+        << p->foreign_type.load() << " subscriber(s) of another type\n";
   }
+  if (!b.pubs.empty())
+    out << "  publishing thread: " << b.caught.load() << " hand-over(s) found while polling, " << b.woken.load()
+        << " after a sleep\n";
   for (const auto& s : b.subs) {
     const RemoteInput& in = *s->input;
     out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", " << in.size() << " values into "

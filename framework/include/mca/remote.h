@@ -6,14 +6,18 @@
 //  - A subscription is a module (RemoteInput, named like the subscription, added to the group
 //    of its target) whose SO holds the newest accepted sample followed by status elements
 //    `<name>_age_s` (seconds since the sample arrived; -1 before the first), `<name>_alive`
-//    (1 while a sample younger than max_age is there and the publisher is alive) and
-//    `<name>_received`. An edge from its SO to the target (`to:`) is added when the part is
+//    (1 while a sample younger than max_age is there and the publisher is alive),
+//    `<name>_received`, `<name>_rejected` (wrong size, NaN/inf) and `<name>_foreign`
+//    (publishers of the topic name with another type). An edge from its SO to the target (`to:`) is added when the part is
 //    built, so the sample reaches the target in the cycle it is taken, like a cross-loop edge:
 //    the middleware's thread writes into a lock-free latest-value mailbox, the module takes the
 //    newest sample at the start of its sense phase.
 //  - A publication is a tap (RemoteOutlet) on the source's loop: after the cycle it copies the
 //    selected values into a latest-value mailbox and wakes the publishing thread (a futex wake,
-//    no lock, no allocation); that thread writes the sample.
+//    no lock, no allocation; no system call at all while that thread polls); that thread
+//    writes the sample. It learns each publication's cadence and polls briefly around the
+//    moment the next sample is due (WakeWord::wait_spinning), so that the hand-over does not
+//    cost a thread wake-up.
 #pragma once
 #include <atomic>
 #include <cstdint>
@@ -80,6 +84,11 @@ struct WakeWord {
   void wake();                           // real-time safe: no lock, a syscall only when needed
   int snapshot() const { return seq.load(std::memory_order_seq_cst); }
   void wait(int seen, Duration timeout);  // the publishing thread: until seq != seen or timeout
+  // The publishing thread, cycle-synchronous: sleeps (as wait()) until `spin_from` or a wake,
+  // then polls `seq` without sleeping until `spin_from + spin_for`, so that it is already
+  // running when a sample expected in that window arrives (and the loop makes no system call);
+  // nothing came: waits as wait() does. Returns true when the sample came while it polled.
+  bool wait_spinning(int seen, TimePoint spin_from, Duration spin_for, Duration timeout);
 };
 
 // The sending end of a vector publication: a tap on the source's loop.
@@ -92,8 +101,11 @@ class RemoteOutlet : public Tap {
   const double* take() { return mailbox_.take(); }
   size_t size() const { return idx_.size(); }
   uint64_t captured() const { return mailbox_.published(); }
+  // The monotonic time (ns, the real clock also under the simulated one) of the newest capture.
+  int64_t captured_at() const { return captured_at_.load(std::memory_order_acquire); }
 
  private:
+  std::atomic<int64_t> captured_at_{0};
   const DataVector* src_;
   std::vector<uint32_t> idx_;
   uint64_t every_n_;
@@ -115,8 +127,10 @@ class RemoteBoardOutlet : public Tap {
   // `stamp_ns`), or nullptr when nothing new.
   const unsigned char* take(size_t& n, int64_t& stamp_ns);
   uint64_t captured() const { return mailbox_.published(); }
+  int64_t captured_at() const { return captured_at_.load(std::memory_order_acquire); }
 
  private:
+  std::atomic<int64_t> captured_at_{0};
   const BlackboardBase* board_;
   std::shared_ptr<const BoardCodec> codec_;
   size_t capacity_;

@@ -31,9 +31,17 @@ class DdsBridge {
 
   void start();  // the publishing thread; after Part::start()
   void stop();   // before Part::stop() returns the modules to rest (idempotent)
+  // Before start(): whether the publishing thread polls around the moment a sample is due
+  // (default) or only sleeps until the loop's futex wake (for comparisons).
+  void set_polling(bool on);
   void print_summary(std::ostream& out) const;
   // Samples written per publication index, for tests.
   uint64_t written(size_t publication) const;
+  // How the publishing thread met its samples: polling around the due moment, or after a sleep.
+  struct HandOver {
+    uint64_t polled = 0, woken = 0;
+  };
+  HandOver hand_over() const;
   // True once every publication has a matched reader and every subscription a matched writer.
   bool all_matched() const;
   // Matched publishers of subscription i (any thread).
