@@ -251,6 +251,7 @@ class Controller : public Module {
   SoElement state_time{this, "state_time", "s", 0, "time in the current state"};
   SoElement sensor_losses{this, "sensor_losses", "", 0, "times the tactile data became invalid"};
   SoElement grasp_frame{this, "grasp_frame", "", 0, "vision frame of the plan the grasp runs on"};
+  SoElement plan_good_s{this, "plan_good_s", "s", 0, "while waiting: how long the plan has been good (accepted, alive); 0: no good plan"};
 
   Parameter<double> target_force{this, "target_force", 3.0, ParamInfo().min(0).unit("N").describe("grip force to hold").runtime()};
   Parameter<double> contact_force{this, "contact_force", 0.3, ParamInfo().min(0).unit("N").describe("force that counts as contact").runtime()};
@@ -265,6 +266,8 @@ class Controller : public Module {
   Parameter<double> max_overtravel_mm{this, "max_overtravel_mm", 8.0, ParamInfo().min(0).unit("mm").describe("closing this far past the object without contact fails").runtime()};
   Parameter<int> max_remeasures{this, "max_remeasures", 5, ParamInfo().min(0).describe("failed measurements before 'fail'").runtime()};
   Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
+  Parameter<double> plan_settle_s{this, "plan_settle_s", 0.0,
+                                  ParamInfo().min(0).unit("s").describe("a plan must stay good (accepted, alive) this long before a grasp starts").runtime()};
 
   void configure() override { trace_.reserve(kTraceMax); }
   void start() override {
@@ -279,6 +282,7 @@ class Controller : public Module {
     started_ = false;
     sensor_losses_ = 0;
     resume_ = State::kWaitPlan;
+    plan_good_ = false;
   }
   void sense() override {
     state_out.set(double(int(state_)));
@@ -307,8 +311,14 @@ class Controller : public Module {
       case State::kWaitPlan:
         opening_ = max_opening_mm();
         if (plan_ok() >= 2 && width_mm > 1 && plan_alive() >= 1) {  // a stale plan is no plan
-          opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
-          go(State::kApproach);
+          if (!plan_good_) plan_good_ = true, good_since_ = now();
+          if (to_seconds(now() - good_since_) >= plan_settle_s()) {
+            opening_ = std::min(max_opening_mm(), width_mm + clearance_mm());
+            plan_good_ = false;
+            go(State::kApproach);
+          }
+        } else {
+          plan_good_ = false;
         }
         break;
       case State::kApproach:
@@ -382,6 +392,7 @@ class Controller : public Module {
       target_cmd[f].Z.set(waiting ? 0.0 : plan_points[f].Z());
     }
     grasp_frame.set(waiting ? 0.0 : plan_frame());
+    plan_good_s.set(waiting && plan_good_ ? std::max(1e-9, to_seconds(now() - good_since_)) : 0.0);
     grasp_error.set(error_);
     corrections.set(corrections_);
     remeasures.set(remeasures_);
@@ -414,8 +425,8 @@ class Controller : public Module {
   double opening_ = 0, pos_u_ = 0, pos_v_ = 0, target_u_ = 0, target_v_ = 0, measure_ = 0, error_ = -1;
   int corrections_ = 0, remeasures_ = 0, sensor_losses_ = 0;
   State resume_ = State::kWaitPlan;  // where sensor_lost goes back to
-  TimePoint since_{0}, t0_{0};
-  bool started_ = false;
+  TimePoint since_{0}, t0_{0}, good_since_{0};
+  bool started_ = false, plan_good_ = false;
   std::vector<TracePoint> trace_;
 };
 

@@ -25,7 +25,8 @@ using Clock = std::chrono::steady_clock;
 
 const std::string kUriPath = "file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
 constexpr int kDomain = 64;
-// grasp.Controller SO: state, grasp_error, corrections, remeasures, state_time, sensor_losses, grasp_frame
+// grasp.Controller SO: state, grasp_error, corrections, remeasures, state_time, sensor_losses, grasp_frame,
+// plan_good_s
 constexpr int kHold = 5, kWaitPlan = 0;
 
 std::vector<std::string> part(const std::string& config, std::vector<std::string> extra = {}) {
@@ -95,6 +96,7 @@ struct Watcher {
   double error() const { return last_ctl.size() > 1 ? last_ctl[1] : -1; }
   double alive() const { return last_status.size() > 1 ? last_status[1] : -1; }
   double received() const { return last_status.size() > 2 ? last_status[2] : -1; }
+  double good_s() const { return last_ctl.size() > 7 ? last_ctl[7] : -1; }
 };
 
 // The grasp error the one-process part ends with on the simulated clock: its report's last row.
@@ -120,33 +122,39 @@ TEST(GraspDistributed, StalePlanNoGraspThenHoldLikeOneProcessThenVisionSurvivesT
 
   const std::vector<std::string> env{"CYCLONEDDS_URI=" + kUriPath};
   Watcher w;
-  Child hand(part("config/hand_part.yaml"), env);
+  // The hand starts a grasp only on a plan that stayed good (accepted, alive) for 2 s
+  // (controller plan_settle_s), so that the vision part can be killed while the hand holds a
+  // good plan and waits.
+  Child hand(part("config/hand_part.yaml", {"--set", "hand.controller.plan_settle_s=2"}), env);
   ASSERT_TRUE(hand.wait_for("mca: running", 30000ms)) << hand.err();
   ASSERT_TRUE(w.until([&] { return w.state() == kWaitPlan; }, 20000ms)) << hand.err();
 
-  // 1. a vision part that finds no object (its smallest object is larger than the image):
-  //    live plan records without a grasp, the hand waits
+  // 1. kill -9 the vision part as soon as the hand has a good plan (plan_good_s > 0): plan_alive
+  //    drops within max_age (200 ms), plus a cycle and the status sample's way, and no grasp
+  //    starts on the stale plan, also after the settle time has passed
   {
-    Child vision(part("config/vision_part.yaml", {"--set", "vision.left_features.min_area_px=1e9"}), env);
-    ASSERT_TRUE(w.until([&] { return w.alive() == 1 && w.received() >= 10; }, 30000ms)) << vision.err() << hand.err();
-    EXPECT_EQ(w.state(), kWaitPlan);
-    // kill -9 while the hand waits: plan_alive drops within max_age (200 ms), plus a cycle and
-    // the status sample's way
+    Child vision(part("config/vision_part.yaml"), env);
+    ASSERT_TRUE(w.until([&] { return w.alive() == 1 && w.good_s() > 0; }, 60000ms)) << vision.err() << hand.err();
     vision.kill_group(SIGKILL);
     const auto killed = Clock::now();
+    EXPECT_EQ(w.state(), kWaitPlan) << "the grasp started before the kill";
+    EXPECT_LT(w.good_s(), 1.5);
     bool started = false;
-    ASSERT_TRUE(w.until([&] { return w.alive() == 0; }, 5000ms, [&](const auto& c, const auto&) { started |= !c.empty() && c[0] != kWaitPlan; }));
+    auto watch = [&](const auto& c, const auto&) { started |= !c.empty() && c[0] != kWaitPlan; };
+    ASSERT_TRUE(w.until([&] { return w.alive() == 0; }, 5000ms, watch));
     const double dropped_ms = std::chrono::duration<double, std::milli>(Clock::now() - killed).count();
     EXPECT_LT(dropped_ms, 450.0) << "plan_alive fell " << dropped_ms << " ms after the kill";
-    std::cout << "plan_alive fell " << dropped_ms << " ms after kill -9 of the vision part (max_age 200 ms)\n";
-    // and stays so: no grasp on the stale plan (the next half second of controller samples)
-    const auto end = Clock::now() + 500ms;
-    w.until([&] { return Clock::now() >= end; }, 2000ms, [&](const auto& c, const auto&) { started |= !c.empty() && c[0] != kWaitPlan; });
+    std::cout << "plan_alive fell " << dropped_ms << " ms after kill -9 of the vision part with a good plan (max_age 200 ms)\n";
+    // and stays so: no grasp on the stale plan for the next 3 s (beyond the 2 s settle time)
+    const auto end = Clock::now() + 3000ms;
+    w.until([&] { return Clock::now() >= end; }, 5000ms, watch);
     EXPECT_FALSE(started) << "the controller left wait-plan on a stale plan";
     EXPECT_EQ(w.alive(), 0);
+    EXPECT_EQ(w.good_s(), 0) << "a stale plan counted as good";
   }
 
-  // 2. the vision part as configured: the grasp runs and holds, with the one-process result
+  // 2. restarted, the vision part's plan is good again: the grasp resumes, runs and holds,
+  //    with the one-process result
   Child vision(part("config/vision_part.yaml"), env);
   ASSERT_TRUE(w.until([&] { return w.state() == kHold; }, 60000ms)) << vision.err() << hand.err();
   w.until([&] { return w.error() >= 0; }, 2000ms);
