@@ -211,9 +211,12 @@ struct DdsBridge::Impl {
     p.matched.store(int(status.current_count));
     p.impl->say("rt/" + p.config.topic + ": " + std::to_string(status.current_count) + " subscriber(s) matched");
   }
-  // Built-in DCPSPublication: a writer of a subscribed topic name with another type.
-  static void on_builtin_pub(dds_entity_t reader, void* arg) {
-    Impl& b = *static_cast<Impl*>(arg);
+  // Built-in DCPSPublication / DCPSSubscription: a writer of a subscribed topic name, or a
+  // reader of a published one, with another type. `ends` are the subs or the pubs; `counter`
+  // gives an end's count of such endpoints.
+  template <class End, class Counter>
+  static void foreign_endpoints(Impl& b, dds_entity_t reader, const std::vector<std::unique_ptr<End>>& ends, Counter counter,
+                                const char* who) {
     constexpr int kMax = 16;
     void* samples[kMax] = {nullptr};
     dds_sample_info_t infos[kMax];
@@ -222,36 +225,23 @@ struct DdsBridge::Impl {
       if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || infos[i].view_state != DDS_VST_NEW) continue;
       const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
       if (!e->topic_name || !e->type_name) continue;
-      for (auto& s : b.subs) {
-        if (("rt/" + s->config.topic) != e->topic_name) continue;
-        if (std::strcmp(e->type_name, dds_type_name(s->config.type)) == 0) continue;
-        if (s->input->foreign_type.fetch_add(1) == 0)
-          b.say(std::string("rt/") + s->config.topic + ": a publisher of type " + e->type_name + ", not " +
-                dds_type_name(s->config.type) + ": it cannot match (counted in the summary)");
+      for (auto& end : ends) {
+        if (("rt/" + end->config.topic) != e->topic_name) continue;
+        if (std::strcmp(e->type_name, dds_type_name(end->config.type)) == 0) continue;
+        if (counter(*end).fetch_add(1) == 0)
+          b.say(std::string("rt/") + end->config.topic + ": a " + who + " of type " + e->type_name + ", not " +
+                dds_type_name(end->config.type) + ": it cannot match (counted in the summary)");
       }
     }
     if (n > 0) dds_return_loan(reader, samples, n);
   }
-  // Built-in DCPSSubscription: a reader of a published topic name with another type.
+  static void on_builtin_pub(dds_entity_t reader, void* arg) {
+    Impl& b = *static_cast<Impl*>(arg);
+    foreign_endpoints(b, reader, b.subs, [](Sub& s) -> std::atomic<uint64_t>& { return s.input->foreign_type; }, "publisher");
+  }
   static void on_builtin_sub(dds_entity_t reader, void* arg) {
     Impl& b = *static_cast<Impl*>(arg);
-    constexpr int kMax = 16;
-    void* samples[kMax] = {nullptr};
-    dds_sample_info_t infos[kMax];
-    const int n = dds_take(reader, samples, infos, kMax, kMax);
-    for (int i = 0; i < n; ++i) {
-      if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || infos[i].view_state != DDS_VST_NEW) continue;
-      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
-      if (!e->topic_name || !e->type_name) continue;
-      for (auto& p : b.pubs) {
-        if (("rt/" + p->config.topic) != e->topic_name) continue;
-        if (std::strcmp(e->type_name, dds_type_name(p->config.type)) == 0) continue;
-        if (p->foreign_type.fetch_add(1) == 0)
-          b.say(std::string("rt/") + p->config.topic + ": a subscriber of type " + e->type_name + ", not " +
-                dds_type_name(p->config.type) + ": it cannot match (counted in the summary)");
-      }
-    }
-    if (n > 0) dds_return_loan(reader, samples, n);
+    foreign_endpoints(b, reader, b.pubs, [](Pub& p) -> std::atomic<uint64_t>& { return p.foreign_type; }, "subscriber");
   }
 
   // ---- publications (the bridge's thread) ---------------------------------------------------
