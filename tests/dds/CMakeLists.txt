@@ -34,3 +34,11 @@ target_link_libraries(grasp_distributed_tests PRIVATE GTest::gtest_main CycloneD
 target_compile_definitions(grasp_distributed_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_GRASP_PART="$<TARGET_FILE:grasp_part>")
 add_dependencies(grasp_distributed_tests mca grasp_part)
 gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
+# mca launch: launch-file diagnostics, the supervisor with small parts and shell commands, and
+# config/grasp_distributed.yaml for real on DDS domain 71 (about a minute: the vision part's start).
+add_executable(launch_tests test_launch.cpp)
+target_link_libraries(launch_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+target_compile_definitions(launch_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
+add_dependencies(launch_tests mca)
+gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)

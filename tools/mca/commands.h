@@ -25,5 +25,6 @@ int stereo_match(int argc, char** argv);
 int calibrate(int argc, char** argv);
 int mcap_command(int argc, char** argv);  // mca mcap info|echo|recover
 int live_command(int argc, char** argv);  // mca live list|echo|get|set
+int launch_command(int argc, char** argv);  // mca launch FILE [-- ARGS]: several parts, supervised
 
 }  // namespace mca::tool

@@ -30,6 +30,7 @@ static const char* kUsage =
     "  calibrate (--list F | --left G --right G) --out F   stereo calibration from chessboards\n"
     "  mcap info|echo|recover ... look into MCAP recordings (mca mcap --help)\n"
     "  live list|echo|get|set URL ...  watch and steer a part run with --live (mca live --help)\n"
+    "  launch FILE [-- ARGS]      start, watch and stop several parts together (mca launch --help)\n"
     "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted.\n";
 
 static int check_or_graph(int argc, char** argv, bool graph) {
@@ -131,6 +132,7 @@ int main(int argc, char** argv) {
   if (cmd == "calibrate") return mca::tool::calibrate(argc - 1, argv + 1);
   if (cmd == "mcap") return mca::tool::mcap_command(argc - 1, argv + 1);
   if (cmd == "live") return mca::tool::live_command(argc - 1, argv + 1);
+  if (cmd == "launch") return mca::tool::launch_command(argc - 1, argv + 1);
   if (cmd == "modules") {
     std::string only;
     bool markdown = false;
