@@ -84,13 +84,13 @@ TEST(Launch, FileErrorsNameFileLineAndColumn) {
       {"launch:\n  parts:\n    - {name: a}\n",
        "3:7: part 'a' needs 'config' (a part config, run as `mca run CONFIG`) or 'exec' ([program, args...])"},
       {"launch:\n  env: {X: \"${home}/x\"}\n  parts:\n    - {name: a, config: p.yaml}\n",
-       "2:13: unknown variable '${home}' in the value of X; known: ${dir} (the launch file's folder)"},
+       "2:12: unknown variable '${home}' in the value of X; known: ${dir} (the launch file's folder)"},
       {"launch:\n  parts:\n    - {name: a, config: p.yaml, respawn: true, respawn_limit: -1}\n",
-       "3:58: 'respawn_limit' of part 'a' must be a whole number from 0 to 1000, got '-1'"},
+       "3:63: 'respawn_limit' of part 'a' must be a whole number from 0 to 1000, got '-1'"},
       {"launch:\n  parts:\n    - {name: a, config: p.yaml, required: yes please}\n",
        "3:43: 'required' of part 'a' must be true or false, got 'yes please'"},
       {"launch:\n  parts: {name: a}\n", "2:10: 'parts' must be a list of {name, config | exec, ...}, got a mapping"},
-      {"launch:\n  parts:\n    - {name: a, config: p.yaml\n", "3:"},  // a YAML syntax error, where yaml-cpp sees it
+      {"launch:\n  parts:\n    - {name: a, config: p.yaml\n", "4:1: YAML syntax error: end of map flow not found"},
   };
   int i = 0;
   for (const auto& c : cases) {

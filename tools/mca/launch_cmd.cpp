@@ -248,12 +248,8 @@ class LaunchLoader {
                         ctx + ": 'respawn_limit' and 'respawn_delay' need 'respawn: true'");
     if (YAML::Node n = p["ready"]) lp.ready = scalar(n, "'ready' of " + ctx);
     if (YAML::Node a = p["after"]) {
-      std::vector<YAML::Node> items;
-      if (a.IsSequence())
-        for (const auto& i : a) items.push_back(i);
-      else
-        items.push_back(a);
-      for (const auto& i : items) {
+      if (!a.IsSequence()) throw ConfigError(at(a), "'after' of " + ctx + " must be a list of part names, e.g. [hand], got " + kind(a));
+      for (const auto& i : a) {
         const std::string dep = scalar(i, "an item of 'after' of " + ctx);
         auto d = names.find(dep);
         if (d == names.end()) {
