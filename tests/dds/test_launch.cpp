@@ -142,18 +142,19 @@ TEST(Launch, DryRunPrintsEnvironmentAndCommands) {
 // Two parts that end on their own (not required: each may end without stopping the other).
 TEST(Launch, TwoPartsEndOnTheirOwnWithPrefixedLinesAndExitCode0) {
   Scratch s;
-  const std::string f = s.write("l.yaml", "launch:\n  parts:\n    - {name: a, config: " + kTwoLoops + ", required: false}\n"
-                                          "    - {name: b, config: " + kTwoLoops + ", required: false, args: [--cycles, '500']}\n");
-  Child l(launch(f, {"--", "--sim-clock", "--duration", "1s"}));
+  // two two_loops parts, a and `second`, neither required; `more`: keys of the second
+  auto two = [&](const std::string& file, const std::string& second, const std::string& more) {
+    return s.write(file, "launch:\n  parts:\n    - {name: a, config: " + kTwoLoops + ", required: false}\n    - {name: " + second +
+                             ", config: " + kTwoLoops + ", required: false" + more + "}\n");
+  };
+  Child l(launch(two("l.yaml", "b", ", args: [--cycles, '500']"), {"--", "--sim-clock", "--duration", "1s"}));
   // b has --cycles and --duration: its own usage error (exit 2), which stops nobody
   ASSERT_EQ(l.wait(60000ms), 2) << l.err();
   EXPECT_NE(l.err().find("[b] mca run: give --duration or --cycles, not both"), std::string::npos) << l.err();
   EXPECT_NE(l.out().find("[a] === part 'two_loops' summary (simulated clock) ==="), std::string::npos) << l.out();
   EXPECT_NE(l.err().find("mca launch: exit code 2, of the first part that failed: b (exit code 2)"), std::string::npos) << l.err();
 
-  const std::string g = s.write("g.yaml", "launch:\n  parts:\n    - {name: a, config: " + kTwoLoops + ", required: false}\n"
-                                          "    - {name: bee, config: " + kTwoLoops + ", required: false}\n");
-  Child ok(launch(g, {"--", "--sim-clock", "--duration", "1s"}));
+  Child ok(launch(two("g.yaml", "bee", ""), {"--", "--sim-clock", "--duration", "1s"}));
   ASSERT_EQ(ok.wait(60000ms), 0) << ok.err();
   EXPECT_NE(ok.out().find("[a] === part 'two_loops' summary (simulated clock) ==="), std::string::npos) << ok.out();
   EXPECT_NE(ok.out().find("[bee] === part 'two_loops' summary (simulated clock) ==="), std::string::npos) << ok.out();
