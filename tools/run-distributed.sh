@@ -3,7 +3,9 @@
 # config/vision_part.yaml, each its own `mca run`, their lines prefixed [hand] / [vision].
 # Watches both: when one ends (or Ctrl-C, SIGTERM), the other is stopped with SIGINT, so both
 # print their summaries. The network is CYCLONEDDS_URI (default: config/dds/loopback.xml, this
-# machine only). Arguments go to both parts (default --duration 6s), e.g.
+# machine only). `mca launch config/grasp_distributed.yaml` does the same as a supervisor with
+# a launch file (required parts, SIGTERM/SIGKILL escalation, respawn). Arguments go to both
+# parts (default --duration 6s), e.g.
 #   tools/run-distributed.sh --duration 10s
 #   SKIP_BUILD=1 tools/run-distributed.sh            (use build/ as it is)
 set -euo pipefail
