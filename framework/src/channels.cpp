@@ -2,9 +2,13 @@
 #include "mca/channels.h"
 
 #include <fnmatch.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -245,56 +249,108 @@ const std::string& compressed_image_schema() {
 
 // ---- taps ------------------------------------------------------------------------------
 
+// ---- wake-up ---------------------------------------------------------------------------
+
+TapWake::TapWake() : fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+  if (fd_ < 0) throw std::runtime_error(std::string("cannot make an eventfd for the taps' wake-up: ") + std::strerror(errno));
+}
+TapWake::~TapWake() { close(fd_); }
+
+void TapWake::sleep() noexcept {
+  sleeping_.store(true, std::memory_order_relaxed);
+  // pairs with the fence in notify(): either the consumer's look at the rings sees the
+  // push, or the producer sees the flag up
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+}
+
+void TapWake::consume() noexcept {
+  uint64_t v;
+  while (read(fd_, &v, sizeof v) < 0 && errno == EINTR) {
+  }
+}
+
+void TapWake::notify() noexcept {
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  if (!sleeping_.load(std::memory_order_relaxed) || !sleeping_.exchange(false, std::memory_order_acq_rel)) return;
+  const uint64_t one = 1;
+  ssize_t r;
+  do r = write(fd_, &one, sizeof one);  // EAGAIN: the counter is full, the consumer is awake anyway
+  while (r < 0 && errno == EINTR);
+  writes_.fetch_add(1, std::memory_order_relaxed);
+}
+
+// ---- taps ------------------------------------------------------------------------------
+
+// What both kinds of tap share: the ring's indices, the drop count and the consumer's
+// interest (the wake-up).
+struct ChannelTaps::RingTap : Tap {
+  size_t capacity = 0;
+  TapWake* wake = nullptr;
+  alignas(64) std::atomic<size_t> head{0};
+  alignas(64) std::atomic<size_t> tail{0};
+  std::atomic<uint64_t> dropped{0};
+  std::atomic<int64_t> from_ns{0};  // push only in cycles at or after (steady clock)
+
+  bool wanted() const {
+    const int64_t from = from_ns.load(std::memory_order_relaxed);
+    if (from == 0) return true;
+    if (from == kNever) return false;
+    return std::chrono::steady_clock::now().time_since_epoch().count() >= from;  // vDSO: no syscall
+  }
+  // The slot to fill, or nullptr (full: counted).
+  bool reserve(size_t& h) {
+    h = head.load(std::memory_order_relaxed);
+    if (h - tail.load(std::memory_order_acquire) >= capacity) {
+      dropped.fetch_add(1, std::memory_order_relaxed);
+      if (wake) wake->notify();
+      return false;
+    }
+    return true;
+  }
+  void publish(size_t h) {
+    head.store(h + 1, std::memory_order_release);
+    if (wake) wake->notify();
+  }
+};
+
 // One ring per loop: every cycle the values of all tapped vectors of that loop.
-struct ChannelTaps::LoopTap : Tap {
+struct ChannelTaps::LoopTap : RingTap {
   struct Span {
     const DataVector* src;  // its data() is read at capture time (values move into the arena at build)
     size_t n, offset, channel;
   };
   std::vector<Span> spans;
-  size_t stride = 0, capacity = 0;
+  size_t stride = 0;
   std::vector<double> values;
   std::vector<TimePoint> times;
-  alignas(64) std::atomic<size_t> head{0};
-  alignas(64) std::atomic<size_t> tail{0};
-  std::atomic<uint64_t> dropped{0};
 
   void capture(const CycleContext& ctx) override {
-    size_t h = head.load(std::memory_order_relaxed);
-    if (h - tail.load(std::memory_order_acquire) >= capacity) {
-      dropped.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
+    size_t h;
+    if (!wanted() || !reserve(h)) return;
     size_t slot = h % capacity;
     double* out = values.data() + slot * stride;
     for (const Span& s : spans) std::memcpy(out + s.offset, s.src->data(), s.n * sizeof(double));
     times[slot] = ctx.now;
-    head.store(h + 1, std::memory_order_release);
+    publish(h);
   }
 };
 
 // One ring per blackboard, filled by its writer's loop after a cycle that published a version.
-struct ChannelTaps::BoardTap : Tap {
+struct ChannelTaps::BoardTap : RingTap {
   const BlackboardBase* board = nullptr;
   const BoardCodec* codec = nullptr;
-  size_t channel = 0, slot_bytes = 0, capacity = 0;
+  size_t channel = 0, slot_bytes = 0;
   std::vector<unsigned char> bytes;
   std::vector<size_t> sizes;
   std::vector<TimePoint> times;
   uint64_t last_seq = 0;  // loop thread only
-  alignas(64) std::atomic<size_t> head{0};
-  alignas(64) std::atomic<size_t> tail{0};
-  std::atomic<uint64_t> dropped{0};
 
   void capture(const CycleContext& ctx) override {
     uint64_t seq = board->sequence();
-    if (seq == last_seq) return;
+    if (seq == last_seq || !wanted()) return;  // not wanted yet: the newest version goes when it is
     last_seq = seq;
-    size_t h = head.load(std::memory_order_relaxed);
-    if (h - tail.load(std::memory_order_acquire) >= capacity) {
-      dropped.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
+    size_t h;
+    if (!reserve(h)) return;
     size_t slot = h % capacity;
     size_t n = codec->snapshot(*board, bytes.data() + slot * slot_bytes, slot_bytes);
     if (n == 0) {
@@ -303,9 +359,25 @@ struct ChannelTaps::BoardTap : Tap {
     }
     sizes[slot] = n;
     times[slot] = ctx.now;
-    head.store(h + 1, std::memory_order_release);
+    publish(h);
   }
 };
+
+ChannelTaps::RingTap* ChannelTaps::tap(size_t i) const {
+  if (i < loop_taps_.size()) return loop_taps_[i];
+  return board_taps_.at(i - loop_taps_.size());
+}
+
+void ChannelTaps::set_wake(TapWake* wake) {
+  for (size_t i = 0; i < tap_count(); ++i) tap(i)->wake = wake;
+}
+
+void ChannelTaps::set_interest(size_t i, int64_t from_ns) { tap(i)->from_ns.store(from_ns, std::memory_order_relaxed); }
+
+bool ChannelTaps::pending(size_t i) const {
+  const RingTap* t = tap(i);
+  return t->tail.load(std::memory_order_relaxed) != t->head.load(std::memory_order_acquire);
+}
 
 ChannelTaps::ChannelTaps(Part& part, std::vector<Channel> channels, size_t budget)
     : channels_(std::move(channels)), sequence_(channels_.size(), 0), encode_failures_(channels_.size()) {
@@ -335,6 +407,7 @@ ChannelTaps::ChannelTaps(Part& part, std::vector<Channel> channels, size_t budge
     tap->values.assign(tap->capacity * tap->stride, 0.0);
     tap->times.assign(tap->capacity, TimePoint(0));
     ring_bytes_ += tap->values.size() * sizeof(double) + tap->times.size() * sizeof(TimePoint);
+    tap_channels_.push_back(kv.second);
     loop_taps_.push_back(tap.get());
     part.add_tap(kv.first, std::move(tap));
   }
@@ -350,6 +423,7 @@ ChannelTaps::ChannelTaps(Part& part, std::vector<Channel> channels, size_t budge
     tap->sizes.assign(tap->capacity, 0);
     tap->times.assign(tap->capacity, TimePoint(0));
     ring_bytes_ += tap->bytes.size();
+    tap_channels_.push_back({i});
     board_taps_.push_back(tap.get());
     part.add_tap(c.loop, std::move(tap));
   }

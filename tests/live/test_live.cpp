@@ -144,6 +144,51 @@ TEST(Live, SubscribedVectorArrivesRateLimitedWithIncreasingTimestamps) {
   EXPECT_GT(r.server->messages_sent(), 0u);
 }
 
+// The wake-up (mca/channels.h TapWake): a loop nobody watches neither copies nor wakes the
+// server; a subscribed channel wakes it about once per due message, not once per cycle.
+TEST(LiveWake, ALoopNobodyWatchesNeverWakesTheServer) {
+  Running r;
+  LiveClient c(r.url());  // connected, subscribed to nothing
+  Loop& fast = *r.part->loop("fast");
+  const auto end = Clock::now() + milliseconds(5000);
+  while (fast.stats().cycles < 150 && Clock::now() < end) read_until(c, milliseconds(20), [](const LiveMessage&) { return false; });
+  ASSERT_GE(fast.stats().cycles, 150u) << "the 2 ms loop did not run";
+  EXPECT_EQ(r.server->wakeups(), 0u);
+  EXPECT_EQ(r.server->tap_dropped(), 0u);
+}
+
+TEST(LiveWake, ASubscribedVectorWakesTheServerPerMessageNotPerCycle) {
+  LiveConfig cfg = loopback();
+  cfg.rate_hz = 20;
+  Running r(cfg);
+  LiveClient c(r.url());
+  const uint64_t cycles0 = r.part->loop("fast")->stats().cycles;
+  uint32_t sub = c.subscribe(c.find("/g/m/so")->id);
+  auto got = collect(c, sub, milliseconds(1000));
+  const uint64_t cycles = r.part->loop("fast")->stats().cycles - cycles0;
+  ASSERT_GE(got.size(), 8u);
+  EXPECT_GE(r.server->wakeups(), 1u);
+  // ~20 due messages in ~500 cycles; a few extra wake-ups when a push races the server's sleep
+  EXPECT_LE(r.server->wakeups(), 2 * got.size() + 10) << cycles << " cycles";
+  EXPECT_GT(cycles, 5 * r.server->wakeups());
+  EXPECT_EQ(r.server->tap_dropped(), 0u);
+}
+
+TEST(LiveWake, EveryCycleRateDeliversEveryCycle) {
+  LiveConfig cfg = loopback();
+  cfg.rate_hz = 1000;  // above the 500 Hz loop: every cycle is due
+  Running r(cfg);
+  LiveClient c(r.url());
+  uint32_t sub = c.subscribe(c.find("/g/m/so")->id);
+  auto got = collect(c, sub, milliseconds(600));
+  ASSERT_GE(got.size(), 20u);
+  // mostly consecutive cycles: one is skipped only when the server was late and two waited
+  // in one drain (the rate limit counts from the drain, 1 ms)
+  size_t gaps = 0;
+  for (size_t i = 1; i < got.size(); ++i) gaps += got[i].second["cycle"].get<double>() != got[i - 1].second["cycle"].get<double>() + 1;
+  EXPECT_LE(gaps, got.size() / 10) << got.size() << " messages";
+}
+
 TEST(Live, TimeMessagesAdvance) {
   Running r;
   LiveClient c(r.url());

@@ -11,6 +11,12 @@
 // vectors, a ring of raw snapshots per blackboard, filled by the writer's loop). A loop never
 // waits, locks or allocates for the consumer: what the rings cannot take is dropped and
 // counted per channel. Encoding (JSON, PNG) happens on the consumer's thread.
+//
+// Wake-up: a consumer that would rather sleep than poll (the live server) attaches a TapWake
+// and tells each tap from when on its pushes are wanted (set_interest): a tap pushes only in
+// cycles at or after that time (never, when nobody wants its channels) and then wakes the
+// consumer if it sleeps: an atomic flag and at most one eventfd write per sleep, no
+// allocation, lock or wait. Without a TapWake (the recorder) every cycle is pushed.
 #pragma once
 #include <atomic>
 #include <cstdint>
@@ -93,6 +99,31 @@ bool base64_decode(std::string_view text, std::string& out);
 // The foxglove.CompressedImage JSON schema (fields as Foxglove publishes them).
 const std::string& compressed_image_schema();
 
+// The wake-up of one consumer thread by the taps of every loop (Linux eventfd).
+class TapWake {
+ public:
+  TapWake();  // throws std::runtime_error when no eventfd can be made
+  ~TapWake();
+  TapWake(const TapWake&) = delete;
+  TapWake& operator=(const TapWake&) = delete;
+  int fd() const { return fd_; }  // readable after a notify(); wait on it with poll/epoll/asio
+  // Consumer: about to wait. Call sleep(), then look at the rings (ChannelTaps::pending) and
+  // wait on fd() only when nothing is due there: a push that raced with the look has then
+  // seen the flag and written the eventfd.
+  void sleep() noexcept;
+  void awake() noexcept { sleeping_.store(false, std::memory_order_relaxed); }
+  void consume() noexcept;  // reads (clears) the eventfd counter; never blocks
+  // Producer (a loop, real time): wakes the consumer if it sleeps; the first push after a
+  // sleep() writes the eventfd, the others find the flag down. No allocation, lock or wait.
+  void notify() noexcept;
+  uint64_t notifications() const { return writes_.load(std::memory_order_relaxed); }  // eventfd writes
+
+ private:
+  int fd_ = -1;
+  alignas(64) std::atomic<bool> sleeping_{false};
+  std::atomic<uint64_t> writes_{0};
+};
+
 // A message a tap delivers: its channel (index into ChannelTaps::channels()), the cycle time
 // that produced it (ns on the part's clock) and its encoded bytes.
 struct TapMessage {
@@ -121,17 +152,32 @@ class ChannelTaps {
   // so (a live server: subscribed and due); the others are taken from the rings unencoded.
   size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error,
                const std::function<bool(size_t channel, TimePoint time)>& want);
+  // The wake-up (before part.start(); nullptr detaches): see TapWake.
+  void set_wake(TapWake* wake);
+  // The taps (one per loop with vector channels, one per blackboard channel) and the
+  // channels (indices into channels()) each one carries.
+  size_t tap_count() const { return tap_channels_.size(); }
+  const std::vector<size_t>& tap_channels(size_t tap) const { return tap_channels_[tap]; }
+  // Consumer: tap `tap` pushes only in cycles from `from_ns` on (steady_clock ns since its
+  // epoch; 0, the default, every cycle; kNever: not at all, and no drop is counted).
+  static constexpr int64_t kNever = INT64_MAX;
+  void set_interest(size_t tap, int64_t from_ns);
+  // Consumer: whether a message waits in tap `tap`'s ring.
+  bool pending(size_t tap) const;
   // Messages of channel i that the rings could not take, or that failed to encode (any thread).
   uint64_t dropped(size_t i) const;
   uint64_t total_dropped() const;
   size_t ring_bytes() const { return ring_bytes_; }  // memory the rings hold
 
  private:
+  struct RingTap;
   struct LoopTap;
   struct BoardTap;
+  RingTap* tap(size_t i) const;
   std::vector<Channel> channels_;
   std::vector<LoopTap*> loop_taps_;    // owned by the part
   std::vector<BoardTap*> board_taps_;  // owned by the part
+  std::vector<std::vector<size_t>> tap_channels_;  // loop taps first, then board taps
   std::vector<uint64_t> sequence_;
   std::vector<std::atomic<uint64_t>> encode_failures_;
   std::string scratch_;

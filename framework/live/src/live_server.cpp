@@ -1,6 +1,10 @@
 // The Foxglove WebSocket server of a part (mca/live_server.h). Everything runs on one thread:
-// the io_context's, which accepts, reads and writes every client and, every few
-// milliseconds, drains the channel taps and fans the due messages out to the subscribers.
+// the io_context's, which accepts, reads and writes every client and, when a loop's tap
+// pushed a message that some client wants (the taps' TapWake, an eventfd), drains the
+// channel taps and fans the due messages out to the subscribers. It tells every tap from
+// when on it wants pushes (the next due time of its subscribed channels; never when nobody
+// subscribed), so a loop nobody watches costs neither copies nor wake-ups. A 50 ms timer
+// sends the time and the statistics and is the safety net of the wake-up.
 // No state is shared with the loops but the taps' lock-free rings and the parameter command
 // queue (Part::set_parameter / set_value).
 #include "mca/live_server.h"
@@ -137,10 +141,12 @@ struct StatsTap : Tap {
   size_t stride = 0;
   std::vector<double> values;
   TimePoint next{std::numeric_limits<int64_t>::min()};
+  std::atomic<int64_t> now_ns{std::numeric_limits<int64_t>::min()};  // the newest cycle's time
   alignas(64) std::atomic<size_t> head{0};
   alignas(64) std::atomic<size_t> tail{0};
 
   void capture(const CycleContext& ctx) override {
+    now_ns.store(ctx.now.count(), std::memory_order_relaxed);
     if (ctx.now < next) return;
     next = ctx.now + std::chrono::seconds(1);
     const size_t h = head.load(std::memory_order_relaxed);
@@ -196,6 +202,9 @@ struct LiveServer::Impl {
   net::io_context ioc{1};
   tcp::acceptor acceptor{ioc};
   net::steady_timer pump_timer{ioc};
+  TapWake wake;
+  net::posix::stream_descriptor wake_sd{ioc};
+  bool pump_posted = false;
   std::thread thread;
   std::unique_ptr<ChannelTaps> taps;
   std::vector<Channel> channels;  // == taps->channels(), by index
@@ -229,6 +238,9 @@ struct LiveServer::Impl {
   void do_accept();
   void pump();
   void schedule_pump();
+  void arm_wake();
+  void update_interest();
+  void sleep_or_pump();
   void fan_out(const TapMessage& m);
   void broadcast_parameters(const std::vector<size_t>& which);
   void remove(Session* s);
@@ -467,6 +479,7 @@ class Session : public std::enable_shared_from_this<Session> {
       subs_by_channel[c->second].push_back(id);
       ++srv_.subscribers[c->second];
     }
+    srv_.update_interest();
   }
 
   void on_unsubscribe(const json& j) {
@@ -490,6 +503,7 @@ class Session : public std::enable_shared_from_this<Session> {
     v.erase(std::remove(v.begin(), v.end(), id), v.end());
     if (v.empty()) subs_by_channel.erase(ch);
     --srv_.subscribers[ch];
+    srv_.update_interest();
   }
 
  private:
@@ -894,7 +908,9 @@ void LiveServer::Impl::broadcast_parameters(const std::vector<size_t>& which) {
 }
 
 void LiveServer::Impl::pump() {
+  wake.awake();  // pushes from now on find the flag down: no eventfd writes while awake
   const auto now = std::chrono::steady_clock::now();
+  for (const StatsTap* t : stats_taps) latest_ns = std::max(latest_ns, t->now_ns.load(std::memory_order_relaxed));
   taps->drain([this](const TapMessage& m) { fan_out(m); }, &encode_error,
               [this, now](size_t ch, TimePoint t) {
                 latest_ns = std::max<int64_t>(latest_ns, t.count());
@@ -907,6 +923,7 @@ void LiveServer::Impl::pump() {
     std::cerr << "mca: live: cannot encode " << encode_error << " (counted as dropped)\n";
     encode_error = "-";
   }
+  sleep_or_pump();
   if (sessions.empty()) return;
   if (now - last_time_sent >= std::chrono::milliseconds(50)) {
     last_time_sent = now;
@@ -932,8 +949,51 @@ void LiveServer::Impl::pump() {
   }
 }
 
+// From when on each tap's pushes are wanted: the earliest due time of its subscribed
+// channels (steady clock); never, when nobody subscribed to any of them.
+void LiveServer::Impl::update_interest() {
+  for (size_t t = 0; t < taps->tap_count(); ++t) {
+    int64_t from = ChannelTaps::kNever;
+    for (size_t ch : taps->tap_channels(t))
+      if (subscribers[ch] > 0) from = std::min<int64_t>(from, (last_sent[ch] + period).time_since_epoch().count());
+    taps->set_interest(t, std::max<int64_t>(from, 1));  // 1, not 0 (0 = every cycle, regardless)
+  }
+}
+
+// Lowers the wake-up flag, then looks at the rings once more: a push that came between the
+// drain and the flag did not write the eventfd, so it is pumped now.
+void LiveServer::Impl::sleep_or_pump() {
+  update_interest();
+  wake.sleep();
+  const int64_t t = std::chrono::steady_clock::now().time_since_epoch().count();
+  for (size_t i = 0; i < taps->tap_count(); ++i) {
+    if (!taps->pending(i)) continue;
+    bool due = false;
+    for (size_t ch : taps->tap_channels(i))
+      due = due || (subscribers[ch] > 0 && (last_sent[ch] + period).time_since_epoch().count() <= t);
+    if (due && !pump_posted) {
+      wake.awake();
+      pump_posted = true;
+      net::post(ioc, [this] {
+        pump_posted = false;
+        if (!stopped.load()) pump();
+      });
+      return;
+    }
+  }
+}
+
+void LiveServer::Impl::arm_wake() {
+  wake_sd.async_wait(net::posix::stream_descriptor::wait_read, [this](beast::error_code ec) {
+    if (ec || stopped.load()) return;
+    wake.consume();
+    pump();
+    arm_wake();
+  });
+}
+
 void LiveServer::Impl::schedule_pump() {
-  pump_timer.expires_after(std::chrono::milliseconds(2));
+  pump_timer.expires_after(std::chrono::milliseconds(50));
   pump_timer.async_wait([this](beast::error_code ec) {
     if (ec || stopped.load()) return;
     pump();
@@ -949,6 +1009,9 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   // The rings only bridge the 2 ms between two drains (and a busy moment of the server's
   // thread): 8 MiB for all of them (an image board gets at least 2 slots).
   s.taps = std::make_unique<ChannelTaps>(part, part_channels(part), size_t(8) << 20);
+  s.taps->set_wake(&s.wake);
+  for (size_t t = 0; t < s.taps->tap_count(); ++t) s.taps->set_interest(t, ChannelTaps::kNever);  // nobody subscribed yet
+  s.wake_sd.assign(::dup(s.wake.fd()));
   s.channels = s.taps->channels();
   s.add_stats_channel();
   for (size_t i = 0; i < s.channels.size(); ++i) s.channel_by_id[s.channels[i].id] = i;
@@ -991,6 +1054,7 @@ void LiveServer::start() {
   if (s.started.exchange(true)) return;
   s.do_accept();
   s.schedule_pump();
+  s.arm_wake();
   s.thread = std::thread([&s] {
     // Below the loops (Linux: nice is per thread): with every CPU busy, a loop wins.
     setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
@@ -1012,6 +1076,7 @@ void LiveServer::stop() {
     beast::error_code ec;
     s.acceptor.close(ec);
     s.pump_timer.cancel();
+    s.wake_sd.close(ec);
     auto all = s.sessions;
     for (const auto& x : all) x->close("server stopping");
     s.ioc.stop();
@@ -1031,6 +1096,7 @@ uint64_t LiveServer::clients_served() const { return impl_->served.load(); }
 uint64_t LiveServer::messages_sent() const { return impl_->sent.load(); }
 uint64_t LiveServer::dropped() const { return impl_->dropped.load(); }
 uint64_t LiveServer::tap_dropped() const { return impl_->taps->total_dropped(); }
+uint64_t LiveServer::wakeups() const { return impl_->wake.notifications(); }
 
 void LiveServer::print_summary(std::ostream& out) const {
   out << "live: " << url() << ": " << clients_served() << " client" << (clients_served() == 1 ? "" : "s") << " served, "

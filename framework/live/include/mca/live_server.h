@@ -9,7 +9,9 @@
 //
 // Channels are those of mca/channels.h (the recorder's): vectors as JSON with a JSON schema,
 // images as foxglove.CompressedImage. The loops hand their values through the channel taps'
-// lock-free rings only; the server drains them on a thread of its own (nice 10), encodes only
+// lock-free rings only, and only in the cycles some client wants (subscribed and due under
+// the rate); such a push wakes the server (mca/channels.h TapWake: an eventfd write when the
+// server sleeps, nothing when it is awake). The server drains them on a thread of its own (nice 10), encodes only
 // what some client subscribed to and what is due under the per-channel rate (live.rate_hz),
 // and queues it per client up to live.queue_mib: a slow client loses messages (counted,
 // reported to it by a status message and in the summary), it never slows a loop.
@@ -50,6 +52,7 @@ class LiveServer {
   uint64_t messages_sent() const;  // data messages queued to clients
   uint64_t dropped() const;        // data messages a client's full send queue could not take
   uint64_t tap_dropped() const;  // values the taps' rings could not take
+  uint64_t wakeups() const;      // times a loop's tap woke the server (eventfd writes)
   // One line: "live: ws://...: N clients served, M messages sent, D dropped (send queues), T dropped (taps)".
   void print_summary(std::ostream& out) const;
 
