@@ -1,12 +1,14 @@
-// The live server, in one run against floors measured in the same run:
+// The live server against floors measured in the same rounds (paired_ratio.h: at least 7
+// rounds; a line is the median of the per-round ratios, with their min-max):
 //  1. wake-up latency p99 and overruns of a 1 kHz loop (20 modules x 8 elements) with 4 live
 //     clients subscribed to every channel (at the default rate_hz 30, and at 1000: every cycle
-//     is sent) vs no client, in interleaved 1 s rounds. The clients read on threads of their
-//     own at nice 10, standing for viewers in other processes (below the loops, like the
-//     server's thread);
+//     is sent) vs no client, 1 s each per round, the order rotating from round to round. The
+//     clients read on threads of their own at nice 10, standing for viewers in other
+//     processes (below the loops, like the server's thread);
 //  2. cycle-to-client latency of a vector message on loopback (the loop writes the monotonic
 //     time into the vector; the client reads the message and the clock) against a bare Beast
-//     WebSocket server pushing a message of the same size stamped the same way.
+//     WebSocket server pushing a message of the same size stamped the same way, both in
+//     every round.
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -26,6 +28,7 @@
 #include "mca/live_client.h"
 #include "mca/live_server.h"
 #include "mca/stats.h"
+#include "paired_ratio.h"
 
 using namespace mca;
 namespace beast = boost::beast;
@@ -169,88 +172,129 @@ LatencyHistogram beast_latency(int n, size_t payload) {
   return h;
 }
 
+struct LoopRun {
+  LatencyHistogram wakeup;
+  uint64_t overruns = 0, sent = 0, received = 0, dropped = 0, wakeups = 0;
+};
+
+// One second of the 1 kHz loop with 4 clients subscribed to everything at `rate` (0: no server).
+LoopRun loop_round(double rate) {
+  Part part("latency");
+  part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
+  Group& g = part.add_group("g", "l");
+  for (int i = 0; i < 20; ++i) g.add<Tick>("t" + std::to_string(i));
+  part.build();
+  std::unique_ptr<LiveServer> server;
+  std::atomic<bool> stop{false};
+  std::vector<std::unique_ptr<Reader>> readers;
+  if (rate > 0) {
+    LiveConfig cfg;
+    cfg.port = 0;
+    cfg.rate_hz = rate;
+    server = std::make_unique<LiveServer>(part, cfg);
+  }
+  part.start();
+  if (server) {
+    server->start();
+    for (int c = 0; c < 4; ++c) readers.push_back(std::make_unique<Reader>(server->url(), stop));
+  }
+  part.run_for(std::chrono::seconds(1));
+  part.stop();
+  LoopRun out;
+  if (server) {
+    stop.store(true);
+    for (auto& rd : readers) out.received += rd->messages.load();
+    readers.clear();
+    out.sent = server->messages_sent();
+    out.dropped = server->dropped() + server->tap_dropped();
+    out.wakeups = server->wakeups();
+    server->stop();
+  }
+  out.wakeup = part.loop("l")->stats().wakeup;
+  out.overruns = part.loop("l")->stats().overruns;
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  double seconds = 6;
-  int samples = 2000;
+  int rounds = 7;
+  int samples = 500;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) seconds = std::atof(argv[++i]);
+    if (std::strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) rounds = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) samples = std::atoi(argv[++i]);
     else {
-      std::printf("Usage: bench_live [--seconds N] [--samples N]\n"
-                  "1 kHz loop wake-up p99 and overruns with 4 live clients subscribed to everything vs none;\n"
-                  "cycle-to-client latency of a vector message vs a bare Beast push of the same size.\n");
+      std::printf("Usage: bench_live [--rounds N (7)] [--samples N per round (500)]\n"
+                  "In N rounds (fewer than 7 count as missed targets), each measuring subject and floor together:\n"
+                  "1 kHz loop wake-up p99 and overruns with 4 live clients subscribed to everything (30/s per channel,\n"
+                  "and every cycle) vs no client, 1 s each; cycle-to-client latency of a vector message vs a bare\n"
+                  "Beast push of the same size. Lines: the median of the per-round ratios, with their min-max.\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
-  // 1. the loop with and without clients
-  std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with no client, with 4 live clients subscribed to\n"
-              "every channel at the default rate (30/s per channel) and at 1000/s (every cycle sent); interleaved 1 s rounds\n",
-              seconds);
   const char* names[3] = {"no client", "4 clients, 30/s per channel", "4 clients, every cycle"};
   const double rates[3] = {0, 30, 1000};
-  LatencyHistogram h[3];
-  uint64_t over[3] = {0, 0, 0}, sent[3] = {0, 0, 0}, received[3] = {0, 0, 0}, dropped[3] = {0, 0, 0};
-  const int rounds = std::max(1, int(seconds + 0.5));
+  bench::PairedLine p99_30("wake-up p99, 4 clients 30/s per ch / none", "us", 1.10);
+  bench::PairedLine p99_all("wake-up p99, 4 clients every cycle / none", "us", 1.10);
+  bench::PairedLine over_30("overruns/s, 4 clients 30/s per ch - none", "", std::nullopt, bench::PairedLine::Compare::kDifference);
+  bench::PairedLine over_all("overruns/s, 4 clients every cycle - none", "", std::nullopt, bench::PairedLine::Compare::kDifference);
+  bench::PairedLine lat50("cycle-to-client p50, live / bare Beast", "us", std::nullopt);
+  bench::PairedLine lat99("cycle-to-client p99, live / bare Beast", "us", std::nullopt);
+  LatencyHistogram h[3], live_all, bare_all;
+  uint64_t over[3] = {0, 0, 0}, sent[3] = {0, 0, 0}, received[3] = {0, 0, 0}, dropped[3] = {0, 0, 0}, wakeups[3] = {0, 0, 0};
+  size_t payload = 0;
+  std::printf("%d rounds; per round: 1 s of a 1 kHz loop (20 modules x 8 elements) each with no client, with 4 live\n"
+              "clients subscribed to every channel at the default rate (30/s per channel) and at 1000/s (every cycle),\n"
+              "in an order that rotates from round to round; then %d cycle-to-client samples of the live server and\n"
+              "of a bare Beast push (the order alternating)\n",
+              rounds, samples);
   for (int r = 0; r < rounds; ++r) {
-    for (int k = 0; k < 3; ++k) {
-      Part part("latency");
-      part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
-      Group& g = part.add_group("g", "l");
-      for (int i = 0; i < 20; ++i) g.add<Tick>("t" + std::to_string(i));
-      part.build();
-      std::unique_ptr<LiveServer> server;
-      std::atomic<bool> stop{false};
-      std::vector<std::unique_ptr<Reader>> readers;
-      if (rates[k] > 0) {
-        LiveConfig cfg;
-        cfg.port = 0;
-        cfg.rate_hz = rates[k];
-        server = std::make_unique<LiveServer>(part, cfg);
-      }
-      part.start();
-      if (server) {
-        server->start();
-        for (int c = 0; c < 4; ++c) readers.push_back(std::make_unique<Reader>(server->url(), stop));
-      }
-      part.run_for(std::chrono::seconds(1));
-      part.stop();
-      if (server) {
-        stop.store(true);
-        for (auto& rd : readers) received[k] += rd->messages.load();
-        readers.clear();
-        sent[k] += server->messages_sent();
-        dropped[k] += server->dropped() + server->tap_dropped();
-        server->stop();
-      }
-      h[k].merge(part.loop("l")->stats().wakeup);
-      over[k] += part.loop("l")->stats().overruns;
+    std::fprintf(stderr, "round %d/%d\n", r + 1, rounds);
+    LoopRun run[3];
+    for (int j = 0; j < 3; ++j) {
+      const int k = (j + r) % 3;
+      run[k] = loop_round(rates[k]);
     }
+    for (int k = 0; k < 3; ++k) {
+      h[k].merge(run[k].wakeup);
+      over[k] += run[k].overruns;
+      sent[k] += run[k].sent;
+      received[k] += run[k].received;
+      dropped[k] += run[k].dropped;
+      wakeups[k] += run[k].wakeups;
+    }
+    const double floor99 = double(run[0].wakeup.quantile(0.99)) / 1e3;
+    p99_30.add(double(run[1].wakeup.quantile(0.99)) / 1e3, floor99);
+    p99_all.add(double(run[2].wakeup.quantile(0.99)) / 1e3, floor99);
+    over_30.add(double(run[1].overruns), double(run[0].overruns));
+    over_all.add(double(run[2].overruns), double(run[0].overruns));
+    LatencyHistogram live, bare;
+    if (r % 2 == 0) {  // round 0: live first, which learns the message's size
+      live = live_latency(samples, payload);
+      bare = beast_latency(samples, payload);
+    } else {
+      bare = beast_latency(samples, payload);
+      live = live_latency(samples, payload);
+    }
+    live_all.merge(live);
+    bare_all.merge(bare);
+    lat50.add(double(live.quantile(0.5)) / 1e3, double(bare.quantile(0.5)) / 1e3);
+    lat99.add(double(live.quantile(0.99)) / 1e3, double(bare.quantile(0.99)) / 1e3);
   }
-  std::printf("  %-28s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "max us", "overruns");
+  std::printf("\ntotals over all rounds\n  %-28s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "max us",
+              "overruns");
   for (int k = 0; k < 3; ++k) row(names[k], h[k], over[k]);
   for (int k = 1; k < 3; ++k)
-    std::printf("  %s: the server sent %llu data messages (the clients read %llu frames, time messages included), %llu dropped\n", names[k], (unsigned long long)sent[k],
-                (unsigned long long)received[k], (unsigned long long)dropped[k]);
-  for (int k = 1; k < 3; ++k) {
-    const double ratio = double(h[k].quantile(0.99)) / double(std::max<int64_t>(1, h[0].quantile(0.99)));
-    std::printf("p99 ratio (%s / none): %.3fx (target <= 1.10x: %s); overruns %llu vs %llu\n", names[k], ratio,
-                ratio <= 1.1 ? "ok" : "MISSED", (unsigned long long)over[k], (unsigned long long)over[0]);
-  }
-
-  // 2. cycle-to-client latency
-  size_t payload = 0;
-  LatencyHistogram live = live_latency(samples, payload);
-  LatencyHistogram bare = beast_latency(samples, payload);
-  std::printf("cycle-to-client latency of a %zu-byte vector message on loopback, %d samples each\n", payload, samples);
+    std::printf("  %s: the server sent %llu data messages (the clients read %llu frames, time messages included), "
+                "%llu dropped, woken %llu times by the loop\n",
+                names[k], (unsigned long long)sent[k], (unsigned long long)received[k], (unsigned long long)dropped[k],
+                (unsigned long long)wakeups[k]);
+  std::printf("cycle-to-client latency of a %zu-byte vector message on loopback\n", payload);
   std::printf("  %-28s %10s %10s %10s %10s\n", "", "samples", "p50 us", "p99 us", "max us");
-  std::printf("  %-28s %10llu %10.1f %10.1f %10.1f\n", "live server (2 ms pump)", (unsigned long long)live.count(),
-              live.quantile(0.5) / 1e3, live.quantile(0.99) / 1e3, double(live.max()) / 1e3);
-  std::printf("  %-28s %10llu %10.1f %10.1f %10.1f\n", "bare Beast push (floor)", (unsigned long long)bare.count(),
-              bare.quantile(0.5) / 1e3, bare.quantile(0.99) / 1e3, double(bare.max()) / 1e3);
-  std::printf("ratios to the floor: p50 %.2fx, p99 %.2fx (report only: the server polls the taps every 2 ms)\n",
-              double(live.quantile(0.5)) / double(std::max<int64_t>(1, bare.quantile(0.5))),
-              double(live.quantile(0.99)) / double(std::max<int64_t>(1, bare.quantile(0.99))));
+  std::printf("  %-28s %10llu %10.1f %10.1f %10.1f\n", "live server (wake-up)", (unsigned long long)live_all.count(),
+              live_all.quantile(0.5) / 1e3, live_all.quantile(0.99) / 1e3, double(live_all.max()) / 1e3);
+  std::printf("  %-28s %10llu %10.1f %10.1f %10.1f\n", "bare Beast push (floor)", (unsigned long long)bare_all.count(),
+              bare_all.quantile(0.5) / 1e3, bare_all.quantile(0.99) / 1e3, double(bare_all.max()) / 1e3);
+  bench::print_paired({p99_30, p99_all, over_30, over_all, lat50, lat99});
   return 0;
 }
