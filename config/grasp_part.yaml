@@ -16,6 +16,8 @@ loops:
 
 blackboards:
   world: {type: sim_world}   # written by vision.head, read by hand.gripper and hand.matcher
+  frames: {type: grasp_frames}   # hand.matcher: WCS->HCS->GCS->TCS (live view, recordings)
+  pads: {type: tactile_pads}     # hand.heatmap: the pads as an image (live view, recordings)
 
 params:
   vision.overlay.output_dir: out/grasp_part
@@ -28,9 +30,9 @@ groups:
       gripper:   {type: sim.Gripper, params: {error_u_mm: 6.0}}
       features0: {type: tactile.Features}
       features1: {type: tactile.Features}
-      matcher:   {type: grasp.TactileVisualMatcher, params: {window: 7, frames: frames/grasp_frames.yaml}}
+      matcher:   {type: grasp.TactileVisualMatcher, params: {window: 7, frames: frames/grasp_frames.yaml}, blackboards: {frame_set: frames}}
       controller: {type: grasp.Controller, params: {target_force: 3.0, tolerance_mm: 1.0}}
-      heatmap:   {type: tactile.HeatMap, params: {output_dir: out/grasp_part, every_n: 40}}
+      heatmap:   {type: tactile.HeatMap, params: {output_dir: out/grasp_part, every_n: 40}, blackboards: {image: pads}}
     edges:
       - "gripper.so[0:56] -> features0.si"
       - "gripper.so[56:112] -> features1.si"

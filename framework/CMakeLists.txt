@@ -4,6 +4,7 @@ add_library(mcakit_framework SHARED
   src/blackboard.cpp
   src/builtin_boards.cpp
   src/channels.cpp
+  src/foxglove_schemas.cpp
   src/command_queue.cpp
   src/config.cpp
   src/data_vector.cpp

@@ -87,19 +87,25 @@ std::vector<Channel> part_channels(const Part& part) {
   for (const auto& kv : part.blackboards()) {
     const BlackboardType* t = Registry::instance().find_blackboard(kv.second->type());
     if (!t || !t->codec) continue;
-    Channel c;
-    c.topic = "/blackboards/" + kv.first;
-    c.kind = ChannelKind::kBlackboard;
-    c.message_encoding = "json";
-    c.schema_name = t->codec->schema_name;
-    c.schema_encoding = t->codec->schema_encoding;
-    c.schema = t->codec->schema;
-    c.board = kv.second.get();
-    c.codec = t->codec;
+    std::string loop;
     if (!kv.second->writer.empty())
       if (Module* w = part.find(kv.second->writer))
-        if (Loop* l = part.loop_of(*w)) c.loop = l->name();
-    out.push_back(std::move(c));
+        if (Loop* l = part.loop_of(*w)) loop = l->name();
+    auto add = [&](const std::shared_ptr<const BoardCodec>& codec, const std::string& topic) {
+      Channel c;
+      c.topic = topic;
+      c.kind = ChannelKind::kBlackboard;
+      c.message_encoding = "json";
+      c.schema_name = codec->schema_name;
+      c.schema_encoding = codec->schema_encoding;
+      c.schema = codec->schema;
+      c.board = kv.second.get();
+      c.codec = codec;
+      c.loop = loop;
+      out.push_back(std::move(c));
+    };
+    add(t->codec, "/blackboards/" + kv.first);
+    for (const auto& v : t->views) add(v, "/blackboards/" + kv.first + "/" + v->topic_suffix);
   }
   for (size_t i = 0; i < out.size(); ++i) out[i].id = uint16_t(i + 1);
   return out;

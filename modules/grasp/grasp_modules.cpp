@@ -13,6 +13,7 @@
 #include <iomanip>
 #include <ostream>
 
+#include "grasp/frame_board.h"
 #include "grasp/frames.h"
 #include "grasp/hausdorff.h"
 #include "grasp/similarity.h"
@@ -38,6 +39,7 @@ class TactileVisualMatcher : public Module {
   // The plan from the vision loop: one plan record (vision.PlanRecord), read whole.
   BlackboardReader<vision::GraspPlan> plan{this, "plan", "the plan record of the vision loop (grasp points, region contours V)"};
   BlackboardReader<sim::World> world{this, "world", "simulation: the head pose over the table (else the frames file's wcs_hcs)", false};
+  BlackboardWriter<FrameSet> frame_set{this, "frame_set", "optional: the frames WCS->HCS->GCS->TCS every cycle (type grasp_frames, for live views and recordings)", false};
 
   struct PlanOut {  // the latched plan's grasp point of finger f, head frame
     PlanOut(Module* m, size_t f)
@@ -82,6 +84,7 @@ class TactileVisualMatcher : public Module {
     latched_ = vision::GraspPlan{};
     last_request_ = 0;
     head_known_ = frames_.has_head;
+    frames_frame_ = ~uint64_t(0);
   }
   void sense() override {
     if (!head_known_) {  // the world's head pose, once it is published
@@ -102,27 +105,17 @@ class TactileVisualMatcher : public Module {
       if (auto p = plan.read(); p && p->frame != latched_.frame) latched_ = *p;
     }
     publish_plan();
+    publish_frames();
     const double request = measure();
     if (request == last_request_) return;
     last_request_ = request;
     bool ok = latched_.ok() && head_known_;
     double su = 0, sv = 0;
-    Eigen::Vector3d P[2];
-    for (size_t f = 0; f < 2; ++f) P[f] = Eigen::Vector3d(latched_.finger[f].X.x, latched_.finger[f].X.y, latched_.finger[f].X.z);
-    // the gripper frame from the plan: x closing line (horizontal), z the table normal
-    const Eigen::Vector3d z = frames_.table_normal_in_head();
-    Eigen::Vector3d x = P[1] - P[0];
-    x -= x.dot(z) * z;
-    if (x.norm() < 1e-6) ok = false;
-    x.normalize();
-    const Eigen::Vector3d y = z.cross(x);
+    Eigen::Isometry3d gcs[2];
+    if (!gripper_frames(gcs)) ok = false;
     for (int f = 0; f < 2 && ok; ++f) {
       const vision::GraspPlan::Finger& pf = latched_.finger[f];
-      Eigen::Isometry3d hcs_gcs = Eigen::Isometry3d::Identity();
-      hcs_gcs.linear().col(0) = x;
-      hcs_gcs.linear().col(1) = y;
-      hcs_gcs.linear().col(2) = z;
-      hcs_gcs.translation() = P[f];
+      const Eigen::Isometry3d& hcs_gcs = gcs[f];
       // TtoH, eq. 10, with the left camera matrix the plan's 3-D points were computed with
       const Similarity2 tth = tactile_to_image(frames_.hcs_tcs(hcs_gcs, f), latched_.K);
       // S: the contact cells back-projected into the left image
@@ -182,6 +175,50 @@ class TactileVisualMatcher : public Module {
   }
 
  private:
+  // The gripper frame of each finger from the latched plan: x the closing line (horizontal),
+  // z the table normal, the origin at the finger's planned contact. False when the plan's
+  // points do not give a closing line.
+  bool gripper_frames(Eigen::Isometry3d (&gcs)[2]) const {
+    Eigen::Vector3d P[2];
+    for (size_t f = 0; f < 2; ++f) P[f] = Eigen::Vector3d(latched_.finger[f].X.x, latched_.finger[f].X.y, latched_.finger[f].X.z);
+    const Eigen::Vector3d z = frames_.table_normal_in_head();
+    Eigen::Vector3d x = P[1] - P[0];
+    x -= x.dot(z) * z;
+    if (x.norm() < 1e-6) return false;
+    x.normalize();
+    const Eigen::Vector3d y = z.cross(x);
+    for (int f = 0; f < 2; ++f) {
+      gcs[f] = Eigen::Isometry3d::Identity();
+      gcs[f].linear().col(0) = x;
+      gcs[f].linear().col(1) = y;
+      gcs[f].linear().col(2) = z;
+      gcs[f].translation() = P[f];
+    }
+    return true;
+  }
+  static void to_pose(const Eigen::Isometry3d& T, FramePose& out) {
+    const Eigen::Quaterniond q(T.linear());
+    for (int i = 0; i < 3; ++i) out.t[i] = T.translation()[i];
+    out.q[0] = q.x(), out.q[1] = q.y(), out.q[2] = q.z(), out.q[3] = q.w();
+  }
+  // Every 10th cycle (the frames hardly move), and when the head or the latched plan changed.
+  void publish_frames() {
+    if (!frame_set.connected()) return;
+    const bool changed = latched_.frame != frames_frame_ || head_known_ != frames_head_;
+    if (!changed && cycle() % 10 != 0) return;
+    frames_frame_ = latched_.frame;
+    frames_head_ = head_known_;
+    FrameSet& s = frame_set.begin_write();
+    s.head_known = head_known_;
+    to_pose(frames_.wcs_hcs, s.wcs_hcs);
+    Eigen::Isometry3d gcs[2] = {Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
+    s.gripper_known = latched_.frame != 0 && head_known_ && gripper_frames(gcs);
+    for (int f = 0; f < 2; ++f) {
+      to_pose(s.gripper_known ? gcs[f] : Eigen::Isometry3d::Identity(), s.hcs_gcs[f]);
+      to_pose(frames_.gcs_tcs[f], s.gcs_tcs[f]);
+    }
+    frame_set.commit();
+  }
   void publish_plan() {
     plan_ok.set(latched_.frame && head_known_ ? double(latched_.accepted) : 0.0);
     plan_frame.set(double(latched_.frame));
@@ -195,6 +232,8 @@ class TactileVisualMatcher : public Module {
   static constexpr size_t kMaxV = vision::GraspPlan::kMaxRegionPoints;
   Frames frames_;
   bool head_known_ = false;
+  uint64_t frames_frame_ = ~uint64_t(0);  // the plan and head state the frame set was last written with
+  bool frames_head_ = false;
   vision::GraspPlan latched_;
   cv::Point2d S_[kPadCells];
   cv::Point2d V_[kMaxV];

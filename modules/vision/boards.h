@@ -22,6 +22,7 @@ struct StereoMatches {
   std::vector<PointMatch> points;  // per finger
   double max_deviation_px = 0;     // t the points were accepted with (MatchParams)
   cv::Matx33d K = cv::Matx33d::eye();  // the left camera matrix of the calibration used
+  cv::Matx33d F = cv::Matx33d::zeros();  // its fundamental matrix, x_r^T F x_l = 0 (undistorted px)
 };
 
 }  // namespace mca::vision

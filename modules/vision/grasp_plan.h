@@ -28,6 +28,9 @@ struct GraspPlan {
   int accepted = 0;               // fingers accepted
   double width = 0;               // |X_0 - X_1| (m)
   cv::Matx33d K = cv::Matx33d::eye();  // left camera matrix the 3-D points were computed with
+  // Fundamental matrix of that calibration, x_r^T F x_l = 0 in undistorted pixels (eq. 6):
+  // L_r = F G_l is a left point's epipolar line in the right image (eq. 11). 0: unknown.
+  cv::Matx33d F = cv::Matx33d::zeros();
   Finger finger[kMaxFingers];
   bool ok() const { return fingers >= 2 && accepted == fingers; }
 };

@@ -69,6 +69,7 @@ class PlanRecordModule : public Module {
     p.frame = m->frame;
     p.time = m.timestamp();
     p.K = m->K;
+    p.F = m->F;
     p.fingers = 0;
     p.accepted = 0;
     p.width = 0;

@@ -228,6 +228,7 @@ class StereoMatcherModule : public Module {
     out.frame = g->frame;
     out.max_deviation_px = p.max_deviation_px;
     out.K = matcher_.rig().M1;
+    out.F = matcher_.rig().F;
     out.grasp_index = g->grasps.empty() ? -1 : 0;
     if (!g->grasps.empty()) {
       const GraspCandidate& best = g->grasps.front();

@@ -40,6 +40,8 @@ class Module;
 // How a blackboard type becomes messages (registered with its BlackboardType, e.g. the
 // vision library's `image`). Every function but snapshot() runs off the loop.
 struct BoardCodec {
+  // A view (BlackboardType::views): its channel's topic is /blackboards/<board>/<suffix>.
+  std::string topic_suffix;
   std::string schema_name;      // "foxglove.CompressedImage"
   std::string schema_encoding;  // "jsonschema"
   std::string schema;           // the schema text
@@ -75,7 +77,8 @@ struct Channel {
 };
 
 // Every channel of a built part: vectors of every module and group below the root, depth
-// first in declaration order, SI SO CI CO; then blackboards with a codec, by name.
+// first in declaration order, SI SO CI CO; then blackboards with a codec, by name, each
+// followed by its type's views (/blackboards/<board>/<suffix>).
 std::vector<Channel> part_channels(const Part& part);
 // "/g/m/so" for module path "g.m" and kind so.
 std::string vector_topic(const std::string& module_path, VectorKind kind);
@@ -98,6 +101,9 @@ std::string base64_encode(const unsigned char* data, size_t n);
 bool base64_decode(std::string_view text, std::string& out);
 // The foxglove.CompressedImage JSON schema (fields as Foxglove publishes them).
 const std::string& compressed_image_schema();
+// Foxglove's published JSON schema of "foxglove.RawImage", "foxglove.SceneUpdate" or
+// "foxglove.FrameTransform" (std::invalid_argument for another name).
+const std::string& foxglove_schema(const std::string& name);
 
 // The wake-up of one consumer thread by the taps of every loop (Linux eventfd).
 class TapWake {

@@ -30,6 +30,9 @@ struct BlackboardType {
   std::function<std::unique_ptr<BlackboardBase>(const std::string& board, BlackboardOptions&)> make;
   // How its boards become channels of recorders and live views (mca/channels.h); none: not exposed.
   std::shared_ptr<const BoardCodec> codec = nullptr;
+  // More channels of the same boards (another message of the same snapshot, e.g. the plan's
+  // 3-D scene beside its image annotations): topic /blackboards/<board>/<view's topic_suffix>.
+  std::vector<std::shared_ptr<const BoardCodec>> views = {};
 };
 
 class Registry {
