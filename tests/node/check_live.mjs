@@ -108,6 +108,25 @@ try {
     client.unsubscribe(statsSub);
   }
 
+  // the 3-D grasp points and the head's frame
+  const scene = byTopic.get("/blackboards/plan/scene");
+  const head = byTopic.get("/blackboards/frames");
+  check(scene && scene.schemaName === "foxglove.SceneUpdate" && JSON.parse(scene.schema).title === "foxglove.SceneUpdate", "scene channel foxglove.SceneUpdate with its schema");
+  check(head && head.schemaName === "foxglove.FrameTransform" && JSON.parse(head.schema).required.includes("child_frame_id"), "frame channel foxglove.FrameTransform with its schema");
+  if (scene && head) {
+    const sceneSub = client.subscribe(scene.id);
+    const headSub = client.subscribe(head.id);
+    const su = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === sceneSub)).data));
+    check(Array.isArray(su.deletions) && su.entities.length === 1 && su.entities[0].frame_id === "HCS", "scene: one entity in HCS");
+    check(su.entities[0].spheres.length === 2 && su.entities[0].spheres.every((s) => s.pose.position.z > 0.1), "scene: two grasp points in front of the head: " + JSON.stringify(su.entities[0].spheres.map((s) => s.pose.position)));
+    const tf = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === headSub)).data));
+    const q = tf.rotation;
+    check(tf.parent_frame_id === "WCS" && tf.child_frame_id === "HCS", "frame transform WCS -> HCS: " + tf.parent_frame_id + " -> " + tf.child_frame_id);
+    check(Math.abs(Math.hypot(q.x, q.y, q.z, q.w) - 1) < 1e-9 && tf.translation.z > 0.1, "frame transform: unit rotation, head above the table: " + JSON.stringify(tf));
+    client.unsubscribe(sceneSub);
+    client.unsubscribe(headSub);
+  }
+
   await new Promise((r) => setTimeout(r, 1000));
   check(ctlMsgs.length >= 10, "controller messages: " + ctlMsgs.length);
   if (ctlMsgs.length >= 2) {  // at most rate_hz (30) per second, by their own timestamps
@@ -166,5 +185,5 @@ if (problems.length) {
   console.error("node live client: FAILED:\n  " + problems.join("\n  "));
   process.exit(1);
 }
-console.log("node live client: OK: serverInfo, advertise, vector, image, annotations, statistics, time, parameters (set, refused)");
+console.log("node live client: OK: serverInfo, advertise, vector, image, annotations, scene, frame transform, statistics, time, parameters (set, refused)");
 process.exit(0);
