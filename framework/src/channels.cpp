@@ -175,6 +175,18 @@ void append_json_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+void append_json_numbers(std::string& out, std::initializer_list<std::pair<const char*, double>> fields) {
+  out += '{';
+  for (const auto& [k, v] : fields) {
+    if (out.back() != '{') out += ',';
+    out += '"';
+    out += k;
+    out += "\":";
+    append_json_number(out, v);
+  }
+  out += '}';
+}
+
 void append_vector_json(const Channel& c, const double* values, std::string& out) {
   out += '{';
   for (size_t i = 0; i < c.elements.size(); ++i) {

@@ -12,31 +12,13 @@ namespace mca::grasp {
 
 namespace {
 
-static_assert(std::is_trivially_copyable_v<FrameSet>, "a raw snapshot is a memcpy");
-
-size_t frames_snapshot(const BlackboardBase& b, unsigned char* out, size_t cap) {
-  if (cap < sizeof(FrameSet)) return 0;
-  auto r = static_cast<const Blackboard<FrameSet>&>(b).read();
-  if (!r) return 0;
-  std::memcpy(out, static_cast<const void*>(&*r), sizeof(FrameSet));
-  return sizeof(FrameSet);
-}
-
 void transform_json(std::string& o, uint64_t stamp, const char* parent, const char* child, const FramePose& p) {
   o += "{\"timestamp\":{\"sec\":" + std::to_string(stamp / 1000000000ULL) + ",\"nsec\":" + std::to_string(stamp % 1000000000ULL) +
-       "},\"parent_frame_id\":\"" + parent + "\",\"child_frame_id\":\"" + child + "\",\"translation\":{";
-  const char* xyz[3] = {"\"x\":", ",\"y\":", ",\"z\":"};
-  for (int i = 0; i < 3; ++i) {
-    o += xyz[i];
-    append_json_number(o, p.t[i]);
-  }
-  o += "},\"rotation\":{";
-  const char* xyzw[4] = {"\"x\":", ",\"y\":", ",\"z\":", ",\"w\":"};
-  for (int i = 0; i < 4; ++i) {
-    o += xyzw[i];
-    append_json_number(o, p.q[i]);
-  }
-  o += "}}";
+       "},\"parent_frame_id\":\"" + parent + "\",\"child_frame_id\":\"" + child + "\",\"translation\":";
+  append_json_numbers(o, {{"x", p.t[0]}, {"y", p.t[1]}, {"z", p.t[2]}});
+  o += ",\"rotation\":";
+  append_json_numbers(o, {{"x", p.q[0]}, {"y", p.q[1]}, {"z", p.q[2]}, {"w", p.q[3]}});
+  o += '}';
 }
 
 // Which transform of the set a channel carries.
@@ -64,7 +46,7 @@ std::shared_ptr<const BoardCodec> codec(const char* suffix) {
   c->schema_encoding = "jsonschema";
   c->schema = foxglove_schema("foxglove.FrameTransform");
   c->snapshot_size = [](const BlackboardBase&) { return sizeof(FrameSet); };
-  c->snapshot = &frames_snapshot;
+  c->snapshot = &plain_board_snapshot<FrameSet>;
   c->encode = &encode<W>;
   return c;
 }

@@ -63,13 +63,7 @@ std::shared_ptr<const BoardCodec> pads_codec() {
   c->schema_encoding = "jsonschema";
   c->schema = foxglove_schema("foxglove.RawImage");
   c->snapshot_size = [](const BlackboardBase&) { return sizeof(TactilePads); };
-  c->snapshot = [](const BlackboardBase& b, unsigned char* out, size_t cap) -> size_t {
-    if (cap < sizeof(TactilePads)) return 0;
-    auto r = static_cast<const Blackboard<TactilePads>&>(b).read();
-    if (!r) return 0;
-    std::memcpy(out, static_cast<const void*>(&*r), sizeof(TactilePads));
-    return sizeof(TactilePads);
-  };
+  c->snapshot = &plain_board_snapshot<TactilePads>;
   c->encode = &pads_encode;
   return c;
 }

@@ -74,23 +74,18 @@ struct Rgba {
 const Rgba kGreen{0.1, 0.9, 0.2, 1}, kRed{0.95, 0.15, 0.1, 1}, kYellow{1, 0.85, 0.1, 1}, kCyan{0.1, 0.8, 1, 1},
     kBlue{0.25, 0.45, 1, 1}, kNone{0, 0, 0, 0}, kShade{0, 0, 0, 0.6}, kWhite{1, 1, 1, 1};
 
-void color(std::string& o, const Rgba& c) {
-  o += "{\"r\":";
-  append_json_number(o, c.r);
-  o += ",\"g\":";
-  append_json_number(o, c.g);
-  o += ",\"b\":";
-  append_json_number(o, c.b);
-  o += ",\"a\":";
-  append_json_number(o, c.a);
-  o += '}';
-}
-void point(std::string& o, const cv::Point2d& p) {
-  o += "{\"x\":";
-  append_json_number(o, p.x);
-  o += ",\"y\":";
-  append_json_number(o, p.y);
-  o += '}';
+void color(std::string& o, const Rgba& c) { append_json_numbers(o, {{"r", c.r}, {"g", c.g}, {"b", c.b}, {"a", c.a}}); }
+void point(std::string& o, const cv::Point2d& p) { append_json_numbers(o, {{"x", p.x}, {"y", p.y}}); }
+
+// The caption (`texts`, one entry) in the top left corner, and the end of the message.
+void caption_and_end(std::string& o, const std::string& ts, const std::string& text) {
+  o += "],\"texts\":[{\"timestamp\":" + ts + ",\"position\":{\"x\":8,\"y\":20},\"text\":";
+  append_json_string(o, text);
+  o += ",\"font_size\":14,\"text_color\":";
+  color(o, kWhite);
+  o += ",\"background_color\":";
+  color(o, kShade);
+  o += ",\"metadata\":[]}]}";
 }
 
 // `points` entry: type 1 POINTS, 2 LINE_LOOP, 3 LINE_STRIP, 4 LINE_LIST.
@@ -160,17 +155,10 @@ void plan_encode(const unsigned char* raw, size_t n, const std::string&, uint64_
     sep();
     points_annotation(o, ts, fingers == 2 ? 3 : 2, line, fingers, kBlue, 1);
   }
-  o += "],\"texts\":[{\"timestamp\":" + ts + ",\"position\":{\"x\":8,\"y\":20},\"text\":";
-  std::string caption = p.frame == 0 ? std::string("no plan yet")
+  caption_and_end(o, ts, p.frame == 0 ? std::string("no plan yet")
                                      : "frame " + std::to_string(p.frame) + ": " + std::to_string(p.accepted) + "/" +
                                            std::to_string(fingers) + " grasp points matched" +
-                                           (p.ok() ? ", width " + format_param(std::round(p.width * 10000) / 10) + " mm" : "");
-  append_json_string(o, caption);
-  o += ",\"font_size\":14,\"text_color\":";
-  color(o, kWhite);
-  o += ",\"background_color\":";
-  color(o, kShade);
-  o += ",\"metadata\":[]}]}";
+                                           (p.ok() ? ", width " + format_param(std::round(p.width * 10000) / 10) + " mm" : ""));
 }
 
 // The part of the line a x + b y + c = 0 inside [0, w] x [0, h]; false when it misses.
@@ -228,38 +216,18 @@ void right_encode(const unsigned char* raw, size_t n, const std::string&, uint64
     first = false;
     points_annotation(o, ts, 4, e, 2, p.finger[i].accepted ? kCyan : kRed, 1);
   }
-  o += "],\"texts\":[{\"timestamp\":" + ts + ",\"position\":{\"x\":8,\"y\":20},\"text\":";
-  append_json_string(o, p.frame == 0 ? std::string("no plan yet")
+  caption_and_end(o, ts, p.frame == 0 ? std::string("no plan yet")
                                      : has_f ? "frame " + std::to_string(p.frame) + ": epipolar lines of the left grasp points (eq. 11)"
                                              : "frame " + std::to_string(p.frame) + ": no fundamental matrix in the plan");
-  o += ",\"font_size\":14,\"text_color\":";
-  color(o, kWhite);
-  o += ",\"background_color\":";
-  color(o, kShade);
-  o += ",\"metadata\":[]}]}";
 }
 
-void vec3(std::string& o, const cv::Point3d& v) {
-  o += "{\"x\":";
-  append_json_number(o, v.x);
-  o += ",\"y\":";
-  append_json_number(o, v.y);
-  o += ",\"z\":";
-  append_json_number(o, v.z);
-  o += '}';
-}
+void vec3(std::string& o, const cv::Point3d& v) { append_json_numbers(o, {{"x", v.x}, {"y", v.y}, {"z", v.z}}); }
 void pose(std::string& o, const cv::Point3d& at, const cv::Vec4d& q) {
   o += "{\"position\":";
   vec3(o, at);
-  o += ",\"orientation\":{\"x\":";
-  append_json_number(o, q[0]);
-  o += ",\"y\":";
-  append_json_number(o, q[1]);
-  o += ",\"z\":";
-  append_json_number(o, q[2]);
-  o += ",\"w\":";
-  append_json_number(o, q[3]);
-  o += "}}";
+  o += ",\"orientation\":";
+  append_json_numbers(o, {{"x", q[0]}, {"y", q[1]}, {"z", q[2]}, {"w", q[3]}});
+  o += '}';
 }
 // The rotation (x, y, z, w) that turns +x onto the unit vector d.
 cv::Vec4d x_to(const cv::Point3d& d) {
@@ -316,14 +284,6 @@ void scene_encode(const unsigned char* raw, size_t n, const std::string&, uint64
   o += "],\"triangles\":[],\"texts\":[],\"models\":[]}]}";
 }
 
-size_t plan_snapshot(const BlackboardBase& b, unsigned char* out, size_t cap) {
-  if (cap < sizeof(GraspPlan)) return 0;
-  auto r = static_cast<const Blackboard<GraspPlan>&>(b).read();
-  if (!r) return 0;
-  std::memcpy(out, static_cast<const void*>(&*r), sizeof(GraspPlan));
-  return sizeof(GraspPlan);
-}
-
 std::shared_ptr<const BoardCodec> plan_codec(const char* suffix, const char* schema_name, std::string schema,
                                              void (*encode)(const unsigned char*, size_t, const std::string&, uint64_t,
                                                             std::string&)) {
@@ -333,7 +293,7 @@ std::shared_ptr<const BoardCodec> plan_codec(const char* suffix, const char* sch
   c->schema_encoding = "jsonschema";
   c->schema = std::move(schema);
   c->snapshot_size = [](const BlackboardBase&) { return sizeof(GraspPlan); };
-  c->snapshot = &plan_snapshot;
+  c->snapshot = &plain_board_snapshot<GraspPlan>;
   c->encode = encode;
   return c;
 }

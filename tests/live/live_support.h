@@ -11,6 +11,7 @@
 #include "mca/live_client.h"
 #include "mca/live_server.h"
 #include "mca/part.h"
+#include "mca/registry.h"
 
 namespace mca::test {
 
@@ -44,6 +45,18 @@ inline std::unique_ptr<Part> probe_part(const std::string& name = "probe") {
   p->add_group("g", "fast").add<LiveProbe>("m");
   p->build();
   return p;
+}
+
+// A board of the registered type `type`, allocated for one writer (codec tests).
+inline std::unique_ptr<BlackboardBase> make_board(const std::string& type, const std::string& name) {
+  BlackboardOptions bo;
+  auto board = Registry::instance().find_blackboard(type)->make(name, bo);
+  board->allocate(1);
+  return board;
+}
+template <class T>
+Blackboard<T>& typed_board(std::unique_ptr<BlackboardBase>& b) {
+  return static_cast<Blackboard<T>&>(*b);
 }
 
 inline LiveConfig loopback(bool writes = false) {

@@ -394,10 +394,8 @@ TEST(Live, GraspPlanBoardIsImageAnnotationsOfTheLeftImage) {
   EXPECT_EQ(schema["required"], json::array({"circles", "points", "texts"}));
   EXPECT_EQ(schema["properties"]["points"]["items"]["required"],
             json::array({"timestamp", "type", "points", "outline_color", "outline_colors", "fill_color", "thickness", "metadata"}));
-  BlackboardOptions bo;
-  auto board = t->make("plan", bo);
-  board->allocate(1);
-  auto& b = static_cast<Blackboard<vision::GraspPlan>&>(*board);
+  auto board = make_board("grasp_plan", "plan");
+  auto& b = typed_board<vision::GraspPlan>(board);
   vision::GraspPlan& p = b.begin_write();
   p.frame = 7;
   p.fingers = 2;

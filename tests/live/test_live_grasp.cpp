@@ -238,10 +238,8 @@ TEST(LiveGrasp, RightViewDrawsFTimesTheLeftPointClippedToTheImage) {
   ASSERT_EQ(t->views.size(), 2u);
   const BoardCodec& right = *t->views[0];
   EXPECT_EQ(right.topic_suffix, "right");
-  BlackboardOptions bo;
-  auto board = t->make("plan", bo);
-  board->allocate(1);
-  auto& b = static_cast<Blackboard<vision::GraspPlan>&>(*board);
+  auto board = make_board("grasp_plan", "plan");
+  auto& b = typed_board<vision::GraspPlan>(board);
   vision::GraspPlan& p = b.begin_write();
   p.frame = 3;
   p.fingers = 1;

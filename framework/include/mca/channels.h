@@ -20,10 +20,14 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "mca/blackboard.h"
@@ -94,6 +98,8 @@ void check_record_select(const std::vector<Channel>& all, const RecordConfig& co
 void append_json_string(std::string& out, std::string_view s);
 // Shortest text that reads back as the same double; NaN and infinities become null.
 void append_json_number(std::string& out, double v);
+// {"k1":v1,"k2":v2,...} of numbers (a Foxglove Vector3, Quaternion, Color, Point2).
+void append_json_numbers(std::string& out, std::initializer_list<std::pair<const char*, double>> fields);
 // {"elem": value, ...} of a vector channel.
 void append_vector_json(const Channel& c, const double* values, std::string& out);
 std::string base64_encode(const unsigned char* data, size_t n);
@@ -129,6 +135,18 @@ class TapWake {
   alignas(64) std::atomic<bool> sleeping_{false};
   std::atomic<uint64_t> writes_{0};
 };
+
+// BoardCodec::snapshot of a board of a trivially copyable type T: a memcpy of the newest
+// version (0 when none is published or it does not fit). Real-time safe.
+template <class T>
+size_t plain_board_snapshot(const BlackboardBase& b, unsigned char* out, size_t capacity) {
+  static_assert(std::is_trivially_copyable_v<T>, "a raw snapshot is a memcpy");
+  if (capacity < sizeof(T)) return 0;
+  auto r = static_cast<const Blackboard<T>&>(b).read();
+  if (!r) return 0;
+  std::memcpy(out, static_cast<const void*>(&*r), sizeof(T));
+  return sizeof(T);
+}
 
 // A message a tap delivers: its channel (index into ChannelTaps::channels()), the cycle time
 // that produced it (ns on the part's clock) and its encoded bytes.
