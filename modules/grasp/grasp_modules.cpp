@@ -39,7 +39,7 @@ class TactileVisualMatcher : public Module {
   // The plan from the vision loop: one plan record (vision.PlanRecord), read whole.
   BlackboardReader<vision::GraspPlan> plan{this, "plan", "the plan record of the vision loop (grasp points, region contours V)"};
   BlackboardReader<sim::World> world{this, "world", "simulation: the head pose over the table (else the frames file's wcs_hcs)", false};
-  BlackboardWriter<FrameSet> frame_set{this, "frame_set", "optional: the frames WCS->HCS->GCS->TCS every cycle (type grasp_frames, for live views and recordings)", false};
+  BlackboardWriter<FrameSet> frame_set{this, "frame_set", "the frames WCS->HCS->GCS->TCS, every 10th cycle and on a change (for live views and recordings)", false};
 
   struct PlanOut {  // the latched plan's grasp point of finger f, head frame
     PlanOut(Module* m, size_t f)

@@ -77,7 +77,7 @@ const detail::BlackboardRegistrar pads_reg(BlackboardType{
 class HeatMap : public Module {
  public:
   SiBlock cells{this};  // pads x rows x cols cells f<pad>_<row>_<col>, declared in configure()
-  BlackboardWriter<TactilePads> image{this, "image", "optional: the pads every cycle (type tactile_pads: a RawImage channel)", false};
+  BlackboardWriter<TactilePads> image{this, "image", "the pads every image_every_n-th cycle (a RawImage channel of live views and recordings)", false};
 
   Parameter<std::string> output_dir{this, "output_dir", "out/tactile", ParamInfo().describe("folder for the PNGs (created)")};
   Parameter<int> every_n{this, "every_n", 0, ParamInfo().min(0).describe("simulated clock: every n-th cycle; 0 = the last only").runtime()};
