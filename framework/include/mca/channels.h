@@ -11,13 +11,23 @@
 // vectors, a ring of raw snapshots per blackboard, filled by the writer's loop). A loop never
 // waits, locks or allocates for the consumer: what the rings cannot take is dropped and
 // counted per channel. Encoding (JSON, PNG) happens on the consumer's thread.
+//
+// Wake-up: a consumer that would rather sleep than poll (the live server) attaches a TapWake
+// and tells each tap from when on its pushes are wanted (set_interest): a tap pushes only in
+// cycles at or after that time (never, when nobody wants its channels) and then wakes the
+// consumer if it sleeps: an atomic flag and at most one eventfd write per sleep, no
+// allocation, lock or wait. Without a TapWake (the recorder) every cycle is pushed.
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "mca/blackboard.h"
@@ -34,6 +44,8 @@ class Module;
 // How a blackboard type becomes messages (registered with its BlackboardType, e.g. the
 // vision library's `image`). Every function but snapshot() runs off the loop.
 struct BoardCodec {
+  // A view (BlackboardType::views): its channel's topic is /blackboards/<board>/<suffix>.
+  std::string topic_suffix;
   std::string schema_name;      // "foxglove.CompressedImage"
   std::string schema_encoding;  // "jsonschema"
   std::string schema;           // the schema text
@@ -69,7 +81,8 @@ struct Channel {
 };
 
 // Every channel of a built part: vectors of every module and group below the root, depth
-// first in declaration order, SI SO CI CO; then blackboards with a codec, by name.
+// first in declaration order, SI SO CI CO; then blackboards with a codec, by name, each
+// followed by its type's views (/blackboards/<board>/<suffix>).
 std::vector<Channel> part_channels(const Part& part);
 // "/g/m/so" for module path "g.m" and kind so.
 std::string vector_topic(const std::string& module_path, VectorKind kind);
@@ -85,6 +98,8 @@ void check_record_select(const std::vector<Channel>& all, const RecordConfig& co
 void append_json_string(std::string& out, std::string_view s);
 // Shortest text that reads back as the same double; NaN and infinities become null.
 void append_json_number(std::string& out, double v);
+// {"k1":v1,"k2":v2,...} of numbers (a Foxglove Vector3, Quaternion, Color, Point2).
+void append_json_numbers(std::string& out, std::initializer_list<std::pair<const char*, double>> fields);
 // {"elem": value, ...} of a vector channel.
 void append_vector_json(const Channel& c, const double* values, std::string& out);
 std::string base64_encode(const unsigned char* data, size_t n);
@@ -92,6 +107,46 @@ std::string base64_encode(const unsigned char* data, size_t n);
 bool base64_decode(std::string_view text, std::string& out);
 // The foxglove.CompressedImage JSON schema (fields as Foxglove publishes them).
 const std::string& compressed_image_schema();
+// Foxglove's published JSON schema of "foxglove.RawImage", "foxglove.SceneUpdate" or
+// "foxglove.FrameTransform" (std::invalid_argument for another name).
+const std::string& foxglove_schema(const std::string& name);
+
+// The wake-up of one consumer thread by the taps of every loop (Linux eventfd).
+class TapWake {
+ public:
+  TapWake();  // throws std::runtime_error when no eventfd can be made
+  ~TapWake();
+  TapWake(const TapWake&) = delete;
+  TapWake& operator=(const TapWake&) = delete;
+  int fd() const { return fd_; }  // readable after a notify(); wait on it with poll/epoll/asio
+  // Consumer: about to wait. Call sleep(), then look at the rings (ChannelTaps::pending) and
+  // wait on fd() only when nothing is due there: a push that raced with the look has then
+  // seen the flag and written the eventfd.
+  void sleep() noexcept;
+  void awake() noexcept { sleeping_.store(false, std::memory_order_relaxed); }
+  void consume() noexcept;  // reads (clears) the eventfd counter; never blocks
+  // Producer (a loop, real time): wakes the consumer if it sleeps; the first push after a
+  // sleep() writes the eventfd, the others find the flag down. No allocation, lock or wait.
+  void notify() noexcept;
+  uint64_t notifications() const { return writes_.load(std::memory_order_relaxed); }  // eventfd writes
+
+ private:
+  int fd_ = -1;
+  alignas(64) std::atomic<bool> sleeping_{false};
+  std::atomic<uint64_t> writes_{0};
+};
+
+// BoardCodec::snapshot of a board of a trivially copyable type T: a memcpy of the newest
+// version (0 when none is published or it does not fit). Real-time safe.
+template <class T>
+size_t plain_board_snapshot(const BlackboardBase& b, unsigned char* out, size_t capacity) {
+  static_assert(std::is_trivially_copyable_v<T>, "a raw snapshot is a memcpy");
+  if (capacity < sizeof(T)) return 0;
+  auto r = static_cast<const Blackboard<T>&>(b).read();
+  if (!r) return 0;
+  std::memcpy(out, static_cast<const void*>(&*r), sizeof(T));
+  return sizeof(T);
+}
 
 // A message a tap delivers: its channel (index into ChannelTaps::channels()), the cycle time
 // that produced it (ns on the part's clock) and its encoded bytes.
@@ -121,17 +176,32 @@ class ChannelTaps {
   // so (a live server: subscribed and due); the others are taken from the rings unencoded.
   size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error,
                const std::function<bool(size_t channel, TimePoint time)>& want);
+  // The wake-up (before part.start(); nullptr detaches): see TapWake.
+  void set_wake(TapWake* wake);
+  // The taps (one per loop with vector channels, one per blackboard channel) and the
+  // channels (indices into channels()) each one carries.
+  size_t tap_count() const { return tap_channels_.size(); }
+  const std::vector<size_t>& tap_channels(size_t tap) const { return tap_channels_[tap]; }
+  // Consumer: tap `tap` pushes only in cycles from `from_ns` on (steady_clock ns since its
+  // epoch; 0, the default, every cycle; kNever: not at all, and no drop is counted).
+  static constexpr int64_t kNever = INT64_MAX;
+  void set_interest(size_t tap, int64_t from_ns);
+  // Consumer: whether a message waits in tap `tap`'s ring.
+  bool pending(size_t tap) const;
   // Messages of channel i that the rings could not take, or that failed to encode (any thread).
   uint64_t dropped(size_t i) const;
   uint64_t total_dropped() const;
   size_t ring_bytes() const { return ring_bytes_; }  // memory the rings hold
 
  private:
+  struct RingTap;
   struct LoopTap;
   struct BoardTap;
+  RingTap* tap(size_t i) const;
   std::vector<Channel> channels_;
   std::vector<LoopTap*> loop_taps_;    // owned by the part
   std::vector<BoardTap*> board_taps_;  // owned by the part
+  std::vector<std::vector<size_t>> tap_channels_;  // loop taps first, then board taps
   std::vector<uint64_t> sequence_;
   std::vector<std::atomic<uint64_t>> encode_failures_;
   std::string scratch_;
