@@ -178,9 +178,12 @@ struct LoopRun {
 };
 
 // One second of the 1 kHz loop with 4 clients subscribed to everything at `rate` (0: no server).
+int g_priority = 0;  // --realtime: the loop on SCHED_FIFO, as a deployed part runs (mca run --realtime)
+
 LoopRun loop_round(double rate) {
   Part part("latency");
-  part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
+  part.add_loop("l", LoopConfig{std::chrono::milliseconds(1), g_priority});
+  part.request_realtime(g_priority > 0);
   Group& g = part.add_group("g", "l");
   for (int i = 0; i < 20; ++i) g.add<Tick>("t" + std::to_string(i));
   part.build();
@@ -223,12 +226,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) rounds = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) samples = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--realtime") == 0) g_priority = 80;
     else {
-      std::printf("Usage: bench_live [--rounds N (7)] [--samples N per round (500)]\n"
+      std::printf("Usage: bench_live [--rounds N (7)] [--samples N per round (500)] [--realtime]\n"
                   "In N rounds (fewer than 7 count as missed targets), each measuring subject and floor together:\n"
                   "1 kHz loop wake-up p99 and overruns with 4 live clients subscribed to everything (30/s per channel,\n"
                   "and every cycle) vs no client, 1 s each; cycle-to-client latency of a vector message vs a bare\n"
-                  "Beast push of the same size. Lines: the median of the per-round ratios, with their min-max.\n");
+                  "Beast push of the same size. Lines: the median of the per-round ratios, with their min-max.\n"
+                  "--realtime: the measured loop on SCHED_FIFO priority 80 (root or CAP_SYS_NICE), as mca run --realtime.\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
