@@ -490,7 +490,7 @@ size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std:
       bool ok = true;
       try {
         c.codec->encode(t->bytes.data() + slot * t->slot_bytes, t->sizes[slot], c.board->name(),
-                        uint64_t(t->times[slot].count()), scratch_);
+                        uint64_t(t->times[slot].count() + stamp_offset_ns_), scratch_);
       } catch (const std::exception& e) {
         ok = false;
         if (error && error->empty()) *error = c.topic + ": " + e.what();

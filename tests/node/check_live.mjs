@@ -87,6 +87,12 @@ try {
   const bytes = Buffer.from(imgJson.data, "base64");
   check(bytes.length > 1000 && bytes.subarray(1, 4).toString() === "PNG", "image data is a PNG of " + bytes.length + " bytes");
   check(Number.isInteger(imgJson.timestamp.sec) && Number.isInteger(imgJson.timestamp.nsec), "image timestamp {sec, nsec}");
+  // the image's own stamp is the instant of its log time, on the same (wall) clock, as
+  // Foxglove's panels and ROS header stamps expect (the offset between the clocks is read once
+  // per server, so allow a microsecond of rounding)
+  const inner = BigInt(imgJson.timestamp.sec) * 1000000000n + BigInt(imgJson.timestamp.nsec);
+  const skew = Number(inner - BigInt(image.timestamp));
+  check(Math.abs(skew) <= 1000, "image timestamp equals its log time (off by " + skew + " ns)");
   client.unsubscribe(imgSub);
 
   // the vision overlay on the left image, and the statistics

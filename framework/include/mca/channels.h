@@ -178,6 +178,11 @@ class ChannelTaps {
                const std::function<bool(size_t channel, TimePoint time)>& want);
   // The wake-up (before part.start(); nullptr detaches): see TapWake.
   void set_wake(TapWake* wake);
+  // Consumer (before the first drain): added to the stamp a board message carries inside
+  // (its codec's `timestamp`), so that it is on the consumer's log time line: the wall clock
+  // on the real clock (as Foxglove and ROS expect header stamps), the virtual time under the
+  // simulated one (offset 0). The TapMessage's own time stays the cycle's monotonic time.
+  void set_stamp_offset(int64_t ns) { stamp_offset_ns_ = ns; }
   // The taps (one per loop with vector channels, one per blackboard channel) and the
   // channels (indices into channels()) each one carries.
   size_t tap_count() const { return tap_channels_.size(); }
@@ -205,6 +210,7 @@ class ChannelTaps {
   std::vector<uint64_t> sequence_;
   std::vector<std::atomic<uint64_t>> encode_failures_;
   std::string scratch_;
+  int64_t stamp_offset_ns_ = 0;
   size_t ring_bytes_ = 0;
 };
 

@@ -56,6 +56,7 @@ Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config
     throw std::runtime_error(std::string("recording: ") + e.what());
   }
   offset_ns_ = part.sim_clock() ? 0 : realtime_minus_monotonic();
+  taps_->set_stamp_offset(offset_ns_);  // boards' inner timestamps on the log time line
   if (part.sim_clock()) part.add_sim_consumer([this] {
       if (started_.load() && !stopped_.load()) pump();
     });
