@@ -182,11 +182,12 @@ TEST(LiveWake, EveryCycleRateDeliversEveryCycle) {
   uint32_t sub = c.subscribe(c.find("/g/m/so")->id);
   auto got = collect(c, sub, milliseconds(600));
   ASSERT_GE(got.size(), 20u);
-  // mostly consecutive cycles: one is skipped only when the server was late and two waited
-  // in one drain (the rate limit counts from the drain, 1 ms)
+  // consecutive cycles: also when the server was late and several cycles waited in one drain
+  // (they lie a period apart in cycle time); a cycle is missing only where a ring or a send
+  // queue was full, which is counted
   size_t gaps = 0;
   for (size_t i = 1; i < got.size(); ++i) gaps += got[i].second["cycle"].get<double>() != got[i - 1].second["cycle"].get<double>() + 1;
-  EXPECT_LE(gaps, got.size() / 10) << got.size() << " messages";
+  EXPECT_LE(gaps, r.server->tap_dropped() + r.server->dropped()) << got.size() << " messages";
 }
 
 TEST(Live, TimeMessagesAdvance) {

@@ -209,7 +209,16 @@ struct LiveServer::Impl {
   std::unique_ptr<ChannelTaps> taps;
   std::vector<Channel> channels;  // == taps->channels(), by index
   std::map<uint32_t, size_t> channel_by_id;
+  // The per-channel rate limit: when the last message of a channel was sent (the server's
+  // clock) and the cycle time it carried (the part's clock).
   std::vector<std::chrono::steady_clock::time_point> last_sent;
+  std::vector<int64_t> last_sent_cycle_ns;
+  // When channel ch's next message is due, in steady-clock ns (the taps' interest): a period
+  // after the last one's cycle on the real clock (the part's monotonic clock is the steady
+  // clock), a period after its send under the simulated one.
+  int64_t due_from(size_t ch) const {
+    return part.sim_clock() ? (last_sent[ch] + period).time_since_epoch().count() : last_sent_cycle_ns[ch] + period_ns;
+  }
   std::vector<int> subscribers;  // per channel, over every session
   std::vector<ParamEntry> params;
   std::map<std::string, size_t> param_by_name;
@@ -220,6 +229,7 @@ struct LiveServer::Impl {
   int64_t latest_ns = 0;  // newest cycle time seen, on the part's clock
   std::chrono::steady_clock::time_point last_time_sent{}, last_drop_report{};
   std::chrono::steady_clock::duration period;
+  int64_t period_ns = 0;
   size_t queue_limit = 0;
   int bound_port = 0;
   std::atomic<bool> started{false}, stopped{false};
@@ -914,8 +924,19 @@ void LiveServer::Impl::pump() {
   taps->drain([this](const TapMessage& m) { fan_out(m); }, &encode_error,
               [this, now](size_t ch, TimePoint t) {
                 latest_ns = std::max<int64_t>(latest_ns, t.count());
-                if (subscribers[ch] <= 0 || now - last_sent[ch] < period) return false;
+                if (subscribers[ch] <= 0) return false;
+                if (!part.sim_clock()) {
+                  // the real clock: a period apart in cycle time, however late the server drains
+                  if (t.count() - last_sent_cycle_ns[ch] < period_ns) return false;
+                } else if (now - last_sent[ch] < period &&
+                           (last_sent[ch] != now || t.count() - last_sent_cycle_ns[ch] < period_ns)) {
+                  // the simulated clock: a period apart on the server's clock (a simulation may
+                  // run faster than real time), and in the drain that sent one, the cycles that
+                  // waited with it as far as they lie a period apart in cycle time
+                  return false;
+                }
                 last_sent[ch] = now;
+                last_sent_cycle_ns[ch] = t.count();
                 return true;
               });
   pump_stats(now);
@@ -955,7 +976,7 @@ void LiveServer::Impl::update_interest() {
   for (size_t t = 0; t < taps->tap_count(); ++t) {
     int64_t from = ChannelTaps::kNever;
     for (size_t ch : taps->tap_channels(t))
-      if (subscribers[ch] > 0) from = std::min<int64_t>(from, (last_sent[ch] + period).time_since_epoch().count());
+      if (subscribers[ch] > 0) from = std::min<int64_t>(from, due_from(ch));
     taps->set_interest(t, std::max<int64_t>(from, 1));  // 1, not 0 (0 = every cycle, regardless)
   }
 }
@@ -970,7 +991,7 @@ void LiveServer::Impl::sleep_or_pump() {
     if (!taps->pending(i)) continue;
     bool due = false;
     for (size_t ch : taps->tap_channels(i))
-      due = due || (subscribers[ch] > 0 && (last_sent[ch] + period).time_since_epoch().count() <= t);
+      due = due || (subscribers[ch] > 0 && due_from(ch) <= t);
     if (due && !pump_posted) {
       wake.awake();
       pump_posted = true;
@@ -1005,6 +1026,7 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   if (!part.built()) throw std::logic_error("LiveServer: build the part first");
   Impl& s = *impl_;
   s.period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / config.rate_hz));
+  s.period_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(s.period).count();
   s.queue_limit = std::max<size_t>(size_t(64) << 10, size_t(config.queue_mib * 1048576.0));
   // The rings only bridge the 2 ms between two drains (and a busy moment of the server's
   // thread): 8 MiB for all of them (an image board gets at least 2 slots).
@@ -1016,6 +1038,7 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   s.add_stats_channel();
   for (size_t i = 0; i < s.channels.size(); ++i) s.channel_by_id[s.channels[i].id] = i;
   s.last_sent.assign(s.channels.size(), std::chrono::steady_clock::time_point{});
+  s.last_sent_cycle_ns.assign(s.channels.size(), 0);
   s.subscribers.assign(s.channels.size(), 0);
   std::function<void(const Module&)> visit = [&](const Module& m) {
     if (&m != &part.root())
@@ -1032,6 +1055,7 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   };
   visit(part.root());
   s.offset_ns = part.sim_clock() ? 0 : realtime_minus_monotonic();
+  s.taps->set_stamp_offset(s.offset_ns);  // boards' inner timestamps on the log time line
   s.session_id = std::to_string(getpid()) + "-" + std::to_string(monotonic_now().count());
   beast::error_code ec;
   auto addr = net::ip::make_address(config.bind, ec);
