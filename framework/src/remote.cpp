@@ -3,6 +3,7 @@
 #include "mca/remote.h"
 
 #include <linux/futex.h>
+#include <sched.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -66,18 +67,22 @@ void WakeWord::wait(int seen, Duration timeout) {
   sleeping.store(0, std::memory_order_seq_cst);
 }
 
-bool WakeWord::wait_spinning(int seen, TimePoint spin_from, Duration spin_for, Duration timeout) {
-  const TimePoint now = monotonic_now();
+bool WakeWord::wait_spinning(int seen, TimePoint spin_from, Duration spin_for, Duration timeout, int64_t* late_ns) {
+  TimePoint now = monotonic_now();
   if (spin_from > now) {
     wait(seen, spin_from - now);
     if (seq.load(std::memory_order_seq_cst) != seen) return false;  // woken before the window
+    now = monotonic_now();
+    if (late_ns) *late_ns = (now - spin_from).count();
   }
   const TimePoint end = spin_from + spin_for;
-  while (monotonic_now() < end) {
+  while (now < end) {
     if (seq.load(std::memory_order_acquire) != seen) return true;
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
+    // Not a busy pause: on a CPU shared with the loop's thread that held the loop back until
+    // the window closed (bench_dds saw a third of the samples wait up to 50 us for it). A
+    // yield costs about 2 us on the 2-vCPU VM, so the sample is seen within that.
+    sched_yield();
+    now = monotonic_now();
   }
   wait(seen, timeout);
   return false;

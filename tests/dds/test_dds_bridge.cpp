@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sched.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "mca/config.h"
@@ -78,6 +81,64 @@ remote:
   bridge.print_summary(s);
   EXPECT_NE(s.str().find("publish   rt/mcakit_test/loopback (std_msgs/msg/Float64MultiArray, 8 values"), std::string::npos) << s.str();
   EXPECT_NE(s.str().find("rejected 0 of a wrong size and 0 with NaN/inf"), std::string::npos) << s.str();
+}
+
+// The publishing thread polls around the moment a sample is due (DdsBridge's cycle-synchronous
+// hand-over). Polling must give the CPU away: when the loop's thread wakes on the CPU where the
+// publisher polls, the loop runs at once and its sample is met while polling. A poll that kept
+// the CPU would hold the loop's cycle back until the polling window ended, and then it met no
+// sample at all (seen in bench_dds: a third of the cycles waited up to 50 us for it).
+// Everything here runs on one CPU, so the loop and the publisher always share it.
+TEST(DdsBridge, PollingGivesTheCpuToTheLoopSharingIt) {
+  setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
+  cpu_set_t all, one;
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  CPU_ZERO(&one);
+  CPU_SET(sched_getcpu(), &one);
+  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);  // the threads made from here on inherit it
+  auto part = load_text(R"(part: one_cpu
+loops:
+  fast: {period: 1ms}
+groups:
+  hand:
+    loop: fast
+    modules:
+      features: {type: tactile.Features}
+remote:
+  domain: 62
+  publish:
+    - {topic: mcakit_test/one_cpu, from: "hand.features.si[0:8]"}
+  subscribe:
+    - {topic: mcakit_test/one_cpu, to: "hand.features.si[8:16]", name: back, max_age: 1s}
+)");
+  part->use_sim_clock(true);  // the loop's cycles run on this thread, one per real millisecond below
+  DdsBridge bridge(*part);
+  part->start();
+  bridge.start();
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (!bridge.all_matched() && std::chrono::steady_clock::now() < end) part->run_cycles(1);
+  ASSERT_TRUE(bridge.all_matched()) << "the loopback endpoints did not match";
+  const DdsBridge::HandOver before = bridge.hand_over();
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  for (int k = 0; k < 400; ++k) {  // a 1 kHz loop on the real clock, as a deployed part's
+    next.tv_nsec += 1000000;
+    if (next.tv_nsec >= 1000000000) next.tv_nsec -= 1000000000, ++next.tv_sec;
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
+    }
+    part->run_cycles(1);
+  }
+  const DdsBridge::HandOver after = bridge.hand_over();
+  bridge.stop();
+  part->stop();
+  sched_setaffinity(0, sizeof all, &all);
+  const uint64_t polled = after.polled - before.polled, woken = after.woken - before.woken;
+  std::printf("of 400 samples the publishing thread met %llu while polling, %llu after a sleep\n", (unsigned long long)polled,
+              (unsigned long long)woken);
+  // A poll that keeps the CPU meets next to none here (0 and 3 of 400 when measured); one
+  // that yields meets about half (190, 274 and 281 of 400 in 3 runs on an idle 2-vCPU machine).
+  EXPECT_GE(polled, 40u) << "of 400 samples the publishing thread met " << polled << " while polling and " << woken
+                         << " after a sleep";
 }
 
 }  // namespace

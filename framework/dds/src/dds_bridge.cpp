@@ -287,15 +287,20 @@ struct DdsBridge::Impl {
   // ---- the hand-over -------------------------------------------------------------------------
   // The hand-over is cycle-synchronous: a publication's next sample is due one cadence (the
   // median distance of its recent captures) after its phase (note_capture); the thread sleeps
-  // until kSpinLead before that (a timed sleep ends some 45 us late on the 2-vCPU VM it was
-  // measured on) and then polls for at most kSpinFor, so that it is running when the sample
-  // comes instead of being woken by the futex. A sample outside the window wakes it with the
-  // futex as before. Only cadences of kMinCadence or more are polled for: polling takes at
-  // most 15 % of a core (150 us of 1 ms), usually a third of that. bench_dds measures it
-  // against the futex hand-over alone in the same run (DdsBridge::set_polling).
-  static constexpr Duration kSpinLead = std::chrono::microseconds(100);
-  static constexpr Duration kSpinFor = std::chrono::microseconds(150);
-  static constexpr Duration kMinCadence = std::chrono::milliseconds(1);
+  // until kSpinLead plus its own measured timer lateness before that (a timed sleep ends some
+  // 45 us late on the 2-vCPU VM it was measured on; timer_late_ns follows it) and then polls,
+  // yielding the CPU between looks, until kSpinAfter past the due moment, so that it is running
+  // when the sample comes instead of being woken by the futex. A sample outside the window
+  // wakes it with the futex as before. Only cadences of kMinCadence or more are polled for (a
+  // 1 kHz loop's measured cadence is 1 ms give or take microseconds): the window takes at most
+  // a quarter of a 1 ms cadence, usually a third of that, and the CPU is given away at every
+  // look. bench_dds measures it against the futex hand-over alone in the same run
+  // (DdsBridge::set_polling).
+  static constexpr Duration kSpinLead = std::chrono::microseconds(60);
+  static constexpr Duration kSpinAfter = std::chrono::microseconds(60);
+  static constexpr Duration kMinCadence = std::chrono::microseconds(900);
+  static constexpr int64_t kMaxTimerLate = 150000;  // ns: a later sleep is not the usual lateness
+  int64_t timer_late_ns = 45000;                    // the running estimate (1/8 of each new one)
 
   void note_capture(Pub& p, int64_t at) {
     if (at <= p.last_at) return;
@@ -324,7 +329,7 @@ struct DdsBridge::Impl {
     for (const auto& p : pubs) {
       if (p->interval < kMinCadence.count() || p->phase <= 0 || now - p->last_at > 10 * p->interval) continue;
       int64_t d = p->phase + p->interval;
-      if (d + kSpinFor.count() - kSpinLead.count() < now) d += ((now - d) / p->interval + 1) * p->interval;
+      if (d + kSpinAfter.count() < now) d += ((now - d) / p->interval + 1) * p->interval;
       if (due == 0 || d < due) due = d;
     }
     return due;
@@ -374,10 +379,12 @@ struct DdsBridge::Impl {
       if (due == 0) {
         wake.wait(seen, std::chrono::milliseconds(200));
         woken.fetch_add(1, std::memory_order_relaxed);
-      } else if (wake.wait_spinning(seen, TimePoint(due) - kSpinLead, kSpinFor, std::chrono::milliseconds(200))) {
-        caught.fetch_add(1, std::memory_order_relaxed);
       } else {
-        woken.fetch_add(1, std::memory_order_relaxed);
+        const Duration lead = kSpinLead + Duration(timer_late_ns);
+        int64_t late = -1;
+        const bool met = wake.wait_spinning(seen, TimePoint(due) - lead, lead + kSpinAfter, std::chrono::milliseconds(200), &late);
+        if (late >= 0 && late < kMaxTimerLate) timer_late_ns += (late - timer_late_ns) / 8;
+        (met ? caught : woken).fetch_add(1, std::memory_order_relaxed);
       }
     }
   }

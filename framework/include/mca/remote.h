@@ -88,7 +88,10 @@ struct WakeWord {
   // then polls `seq` without sleeping until `spin_from + spin_for`, so that it is already
   // running when a sample expected in that window arrives (and the loop makes no system call);
   // nothing came: waits as wait() does. Returns true when the sample came while it polled.
-  bool wait_spinning(int seen, TimePoint spin_from, Duration spin_for, Duration timeout);
+  // Polling yields the CPU between looks (sched_yield), so a loop thread that wakes on the
+  // same CPU runs at once instead of after the window. When the sleep before the window ended
+  // by its timeout, `*late_ns` (if given) gets how long after `spin_from` it ended.
+  bool wait_spinning(int seen, TimePoint spin_from, Duration spin_for, Duration timeout, int64_t* late_ns = nullptr);
 };
 
 // The sending end of a vector publication: a tap on the source's loop.
