@@ -84,6 +84,23 @@ void Part::start() {
   }
 }
 
+std::string Part::keep_thread_off_loop_cpus() const {
+  cpu_set_t allowed;
+  if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return "";
+  cpu_set_t left = allowed;
+  bool any = false;
+  for (const auto& l : loops_) {
+    const int cpu = l->config().cpu;
+    if (cpu >= 0 && cpu < CPU_SETSIZE && CPU_ISSET(cpu, &left)) CPU_CLR(cpu, &left), any = true;
+  }
+  if (!any || CPU_COUNT(&left) == 0) return "";
+  if (pthread_setaffinity_np(pthread_self(), sizeof left, &left) != 0) return "";
+  std::string cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &left)) cpus += (cpus.empty() ? "" : ",") + std::to_string(c);
+  return cpus;
+}
+
 void Part::stop() {
   if (!running_) return;
   for (auto& l : loops_) l->request_stop();

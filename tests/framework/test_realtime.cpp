@@ -17,6 +17,7 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "mca/part.h"
@@ -131,6 +132,54 @@ TEST(RealClock, LoopIsPinnedToItsCpu) {
   part.stop();
   EXPECT_EQ(w.cpu.load(), last);
   EXPECT_TRUE(part.rt_warning().empty()) << part.rt_warning();
+}
+
+// A part's helper threads (live server, recorder, DDS publishing) leave a pinned loop its CPU.
+TEST(RealClock, HelperThreadsKeepOffThePinnedLoopsCpu) {
+  cpu_set_t mine;
+  ASSERT_EQ(sched_getaffinity(0, sizeof mine, &mine), 0);
+  int last = -1;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &mine)) last = c;
+  Part part("t");
+  LoopConfig c{milliseconds(2)};
+  c.cpu = last;
+  part.add_loop("l", c);
+  part.add_group("g", "l").add<WhereAmI>("w");
+  part.build();
+  std::string left;
+  cpu_set_t after;
+  std::thread([&] {
+    left = part.keep_thread_off_loop_cpus();
+    sched_getaffinity(0, sizeof after, &after);
+  }).join();
+  if (CPU_COUNT(&mine) > 1) {
+    EXPECT_FALSE(CPU_ISSET(last, &after)) << "the helper thread may still run on the loop's CPU " << last;
+    EXPECT_EQ(CPU_COUNT(&after), CPU_COUNT(&mine) - 1);
+    EXPECT_FALSE(left.empty());
+    std::stringstream list(left);  // "0,1,..." the CPUs it kept
+    int kept = 0;
+    for (std::string cpu; std::getline(list, cpu, ',');) {
+      EXPECT_NE(std::stoi(cpu), last) << left;
+      EXPECT_TRUE(CPU_ISSET(std::stoi(cpu), &after)) << left;
+      ++kept;
+    }
+    EXPECT_EQ(kept, CPU_COUNT(&after)) << left;
+  } else {  // one CPU: nowhere else to go, the thread keeps it
+    EXPECT_TRUE(CPU_ISSET(last, &after));
+    EXPECT_EQ(left, "");
+  }
+  // no loop pinned: nothing changes
+  Part free_part("u");
+  free_part.add_loop("l", LoopConfig{milliseconds(2)});
+  free_part.add_group("g", "l").add<WhereAmI>("w");
+  free_part.build();
+  std::thread([&] {
+    left = free_part.keep_thread_off_loop_cpus();
+    sched_getaffinity(0, sizeof after, &after);
+  }).join();
+  EXPECT_EQ(left, "");
+  EXPECT_TRUE(CPU_EQUAL(&after, &mine));
 }
 
 TEST(RealClock, ThreadsExchangeThroughMailboxesAndBlackboards) {

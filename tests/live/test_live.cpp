@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
+#include <sched.h>
 #include <opencv2/core.hpp>
 #include <sstream>
 #include <thread>
@@ -155,6 +157,42 @@ TEST(LiveWake, ALoopNobodyWatchesNeverWakesTheServer) {
   ASSERT_GE(fast.stats().cycles, 150u) << "the 2 ms loop did not run";
   EXPECT_EQ(r.server->wakeups(), 0u);
   EXPECT_EQ(r.server->tap_dropped(), 0u);
+}
+
+// The server's thread keeps off the CPU of a pinned loop (Part::keep_thread_off_loop_cpus):
+// some thread of this process, started by the server, is no longer allowed on it.
+TEST(LiveWake, TheServerKeepsOffAPinnedLoopsCpu) {
+  cpu_set_t mine;
+  ASSERT_EQ(sched_getaffinity(0, sizeof mine, &mine), 0);
+  const int expected = CPU_COUNT(&mine) > 1 ? 1 : 0;  // with one CPU there is nowhere else to go
+  int last = -1;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &mine)) last = c;
+  auto part = std::make_unique<Part>("pinned");
+  LoopConfig lc{milliseconds(2)};
+  lc.cpu = last;
+  part->add_loop("fast", lc);
+  part->add_group("g", "fast").add<LiveProbe>("m");
+  part->build();
+  auto off_last = [&] {  // threads of this process not allowed on `last`
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/task")) {
+      cpu_set_t s;
+      if (sched_getaffinity(pid_t(std::stoi(e.path().filename().string())), sizeof s, &s) == 0 && !CPU_ISSET(last, &s)) ++n;
+    }
+    return n;
+  };
+  ASSERT_EQ(off_last(), 0);
+  LiveServer server(*part, loopback());
+  part->start();
+  server.start();
+  const auto end = Clock::now() + milliseconds(5000);
+  while (expected > 0 && off_last() == 0 && Clock::now() < end) std::this_thread::yield();
+  EXPECT_EQ(off_last(), expected) << "the server's thread (only it) should have left CPU " << last;
+  LiveClient c(server.url());  // and it serves
+  EXPECT_FALSE(c.channels().empty());
+  server.stop();
+  part->stop();
 }
 
 TEST(LiveWake, ASubscribedVectorWakesTheServerPerMessageNotPerCycle) {

@@ -337,6 +337,7 @@ struct DdsBridge::Impl {
 
   void publish_loop() {
     prctl(PR_SET_TIMERSLACK, 1000UL);  // 1 us: a sleep until just before a due sample ends on time
+    part.keep_thread_off_loop_cpus();  // a pinned loop keeps its CPU to itself
     std::vector<std_msgs_msg_dds__MultiArrayDimension_> dims(pubs.size());
     while (!stop.load()) {
       const int seen = wake.snapshot();

@@ -130,6 +130,11 @@ class Part {
   // the simulated clock.
   std::string rt_warning() const { return rt_warning_; }
   bool any_loop_faulted() const;
+  // For the part's helper threads (live server, recorder, DDS publishing thread), called on
+  // the thread itself: keeps it off the CPUs that loops are pinned to (a loop's `cpu:`), so
+  // that a pinned loop has its CPU to itself. Does nothing when no loop is pinned or when the
+  // loops' CPUs are all the thread may use. Returns the CPUs it left, e.g. "0" ("" if none).
+  std::string keep_thread_off_loop_cpus() const;
 
   // Cycles, overruns, wake-up latency p50/p99/max per loop; time and faults per module.
   void print_summary(std::ostream& out) const;

@@ -1082,6 +1082,7 @@ void LiveServer::start() {
   s.thread = std::thread([&s] {
     // Below the loops (Linux: nice is per thread): with every CPU busy, a loop wins.
     setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
+    s.part.keep_thread_off_loop_cpus();  // and off the CPUs of pinned loops
     for (;;) {
       try {
         s.ioc.run();

@@ -113,6 +113,7 @@ void Recorder::thread_main() {
   // Below the loops: with every CPU busy, a loop thread wins over the recorder (whose lag is
   // absorbed by the rings, and at worst counted as drops). Linux: nice is per thread.
   setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
+  part_.keep_thread_off_loop_cpus();  // and off the CPUs of pinned loops
   const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(config_.chunk_interval);
   bool was_open = false;
   while (!stop_.load()) {
