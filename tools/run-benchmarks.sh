@@ -1,11 +1,22 @@
 #!/usr/bin/env bash
 # Builds and runs every benchmark in tests/bench; each prints ratios against a floor
-# measured in the same run. Takes about a minute (the loop latency part 20 s).
+# measured in the same run and exits 1 when one of its targets is missed. bench_live runs
+# twice: as is, and placed as a deployed real-time part runs (--realtime --isolate --busy).
+# Takes about ten minutes. Exits 1 when any benchmark missed a target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 tools/build.sh > build.log 2>&1 || { tail -50 build.log; exit 1; }
+missed=""
+run() {
+  echo "=== $* ==="
+  "$@" || missed="$missed $(basename "$1")"
+}
 for b in build/tests/bench/bench_*; do
-  echo "=== $(basename "$b") ==="
-  "$b" "$@"
+  run "$b" "$@"
+  if [ "$(basename "$b")" = bench_live ]; then run "$b" --realtime --isolate --busy "$@"; fi
 done
+if [ -n "$missed" ]; then
+  echo "targets missed (or a run failed) in:$missed"
+  exit 1
+fi

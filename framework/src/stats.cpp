@@ -18,4 +18,15 @@ int64_t LatencyHistogram::quantile(double q) const {
   return max_;
 }
 
+LatencyHistogram LatencyHistogram::since(const LatencyHistogram& earlier) const {
+  LatencyHistogram d;
+  for (int i = 0; i < kSub * kOctaves; ++i) {
+    d.counts_[i] = counts_[i] >= earlier.counts_[i] ? counts_[i] - earlier.counts_[i] : 0;
+    d.count_ += d.counts_[i];
+    if (d.counts_[i]) d.max_ = std::min<int64_t>(int64_t(upper(i)), max_);
+  }
+  d.sum_ = sum_ >= earlier.sum_ ? sum_ - earlier.sum_ : 0.0;
+  return d;
+}
+
 }  // namespace mca

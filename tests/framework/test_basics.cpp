@@ -111,6 +111,27 @@ TEST(LatencyHistogram, QuantilesWithinBucketResolution) {
   EXPECT_EQ(h.quantile(1.0), v.back());
 }
 
+TEST(LatencyHistogram, SinceIsTheWindowAfterACopy) {
+  LatencyHistogram h;
+  for (int i = 0; i < 100; ++i) h.record(5000000);  // a slow start-up: 5 ms each
+  const LatencyHistogram before = h;
+  std::vector<int64_t> v;
+  for (int i = 1; i <= 1000; ++i) {
+    v.push_back(1000 * i);  // 1 us .. 1 ms
+    h.record(v.back());
+  }
+  const LatencyHistogram w = h.since(before);
+  EXPECT_EQ(w.count(), 1000u);
+  for (double q : {0.5, 0.99}) {
+    const double exact = double(v[size_t(q * 1000) - 1]);
+    EXPECT_NEAR(double(w.quantile(q)), exact, exact * 0.035) << "q=" << q;
+  }
+  EXPECT_GE(w.max(), 1000000);  // the bucket of 1 ms, not the 5 ms of the start-up
+  EXPECT_LT(w.max(), 1040000);
+  EXPECT_NEAR(w.mean(), 500500.0, 1.0);
+  EXPECT_EQ(h.since(h).count(), 0u);
+}
+
 TEST(Endpoint, ParsesAllForms) {
   Endpoint a = parse_endpoint("g.m.so", {});
   EXPECT_EQ(a.path, (std::vector<std::string>{"g", "m"}));

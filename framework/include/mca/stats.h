@@ -24,6 +24,10 @@ class LatencyHistogram {
   // Value at quantile q in [0, 1] (upper edge of the bucket, clamped to max).
   int64_t quantile(double q) const;
   void reset() { *this = LatencyHistogram(); }
+  // The samples recorded after `earlier`, a copy of this histogram taken before (a window of
+  // a running loop's statistics, e.g. without its start-up). The window's max is not kept
+  // sample by sample: it is the upper edge of its highest non-empty bucket, clamped to max().
+  LatencyHistogram since(const LatencyHistogram& earlier) const;
   // Adds another histogram's samples (e.g. several runs into one summary).
   void merge(const LatencyHistogram& o) {
     for (int i = 0; i < kSub * kOctaves; ++i) counts_[i] += o.counts_[i];
