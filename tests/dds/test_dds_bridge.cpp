@@ -5,8 +5,10 @@
 // runs the loop on this one), and never calls DDS.
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -88,14 +90,11 @@ remote:
 // publisher polls, the loop runs at once and its sample is met while polling. A poll that kept
 // the CPU would hold the loop's cycle back until the polling window ended, and then it met no
 // sample at all (seen in bench_dds: a third of the cycles waited up to 50 us for it).
-// Everything here runs on one CPU, so the loop and the publisher always share it.
+// Here the loop's thread (this one) and the publishing thread share one CPU at the same
+// SCHED_FIFO priority, so that other work on the machine cannot come between them and neither
+// preempts the other: the loop runs while the publisher polls only if the poll yields.
 TEST(DdsBridge, PollingGivesTheCpuToTheLoopSharingIt) {
   setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
-  cpu_set_t all, one;
-  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
-  CPU_ZERO(&one);
-  CPU_SET(sched_getcpu(), &one);
-  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);  // the threads made from here on inherit it
   auto part = load_text(R"(part: one_cpu
 loops:
   fast: {period: 1ms}
@@ -112,33 +111,44 @@ remote:
     - {topic: mcakit_test/one_cpu, to: "hand.features.si[8:16]", name: back, max_age: 1s}
 )");
   part->use_sim_clock(true);  // the loop's cycles run on this thread, one per real millisecond below
-  DdsBridge bridge(*part);
+  DdsBridge bridge(*part);    // Cyclone's threads: normal scheduling, any CPU
+  cpu_set_t all, one;
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  CPU_ZERO(&one);
+  CPU_SET(sched_getcpu(), &one);
+  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+  sched_param normal{}, fifo{};
+  fifo.sched_priority = 10;
+  ASSERT_EQ(sched_setscheduler(0, SCHED_FIFO, &fifo), 0)
+      << "this test needs SCHED_FIFO (root or CAP_SYS_NICE): " << std::strerror(errno);
   part->start();
-  bridge.start();
+  bridge.start();  // the publishing thread inherits the CPU and the priority
   const auto end = std::chrono::steady_clock::now() + 20s;
-  while (!bridge.all_matched() && std::chrono::steady_clock::now() < end) part->run_cycles(1);
-  ASSERT_TRUE(bridge.all_matched()) << "the loopback endpoints did not match";
-  const DdsBridge::HandOver before = bridge.hand_over();
   timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  for (int k = 0; k < 400; ++k) {  // a 1 kHz loop on the real clock, as a deployed part's
+  auto one_cycle = [&] {  // a 1 kHz loop on the real clock, as a deployed part's
     next.tv_nsec += 1000000;
     if (next.tv_nsec >= 1000000000) next.tv_nsec -= 1000000000, ++next.tv_sec;
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
     }
     part->run_cycles(1);
-  }
+  };
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  while (!bridge.all_matched() && std::chrono::steady_clock::now() < end) one_cycle();
+  const bool matched = bridge.all_matched();
+  const DdsBridge::HandOver before = bridge.hand_over();
+  for (int k = 0; matched && k < 400; ++k) one_cycle();
   const DdsBridge::HandOver after = bridge.hand_over();
+  sched_setscheduler(0, SCHED_OTHER, &normal);
+  sched_setaffinity(0, sizeof all, &all);
   bridge.stop();
   part->stop();
-  sched_setaffinity(0, sizeof all, &all);
+  ASSERT_TRUE(matched) << "the loopback endpoints did not match";
   const uint64_t polled = after.polled - before.polled, woken = after.woken - before.woken;
   std::printf("of 400 samples the publishing thread met %llu while polling, %llu after a sleep\n", (unsigned long long)polled,
               (unsigned long long)woken);
-  // A poll that keeps the CPU meets next to none here (0 and 3 of 400 when measured); one
-  // that yields meets about half (190, 274 and 281 of 400 in 3 runs on an idle 2-vCPU machine).
-  EXPECT_GE(polled, 40u) << "of 400 samples the publishing thread met " << polled << " while polling and " << woken
-                         << " after a sleep";
+  // A poll that keeps the CPU meets none here; one that yields meets most.
+  EXPECT_GE(polled, 200u) << "of 400 samples the publishing thread met " << polled << " while polling and " << woken
+                          << " after a sleep";
 }
 
 }  // namespace

@@ -349,7 +349,7 @@ struct DdsBridge::Impl {
         }
         const double* v = p.outlet->take();
         if (!v) continue;
-        note_capture(p, p.outlet->captured_at());
+        const int64_t captured_at = p.outlet->captured_at();  // noted after the write, off the latency
         const uint32_t n = uint32_t(p.outlet->size());
         dds_return_t rc;
         if (p.config.type == RemoteType::kJointState) {
@@ -375,6 +375,7 @@ struct DdsBridge::Impl {
         }
         if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
         else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
+        note_capture(p, captured_at);
       }
       const int64_t due = poll ? next_due(monotonic_now().count()) : 0;
       if (due == 0) {
