@@ -328,7 +328,7 @@ LoopRun loop_round(double rate, uint64_t bare_per_s = 0, size_t bare_size = 0) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int rounds = 7;
+  int rounds = 11;  // a p99 ratio of 3 s windows scatters +-10 % from round to round on the 2-vCPU VM
   int samples = 500;
   bool isolate = false, busy = false;
   for (int i = 1; i < argc; ++i) {
@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--busy") == 0) busy = true;
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc && std::atoi(argv[i + 1]) > 0) g_seconds = std::atoi(argv[++i]);
     else {
-      std::printf("Usage: bench_live [--rounds N (7)] [--samples N per round (500)] [--seconds S (3)] [--realtime] [--isolate] [--busy]\n"
+      std::printf("Usage: bench_live [--rounds N (11)] [--samples N per round (500)] [--seconds S (3)] [--realtime] [--isolate] [--busy]\n"
                   "In N rounds (fewer than 7 count as missed targets), each measuring subject and floor together:\n"
                   "1 kHz loop wake-up p99 and overruns with 4 live clients subscribed to everything (30/s per channel,\n"
                   "and every cycle) vs no client, S s each after the clients connected; cycle-to-client latency of a vector message vs a bare\n"
