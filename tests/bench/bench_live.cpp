@@ -328,7 +328,7 @@ LoopRun loop_round(double rate, uint64_t bare_per_s = 0, size_t bare_size = 0) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int rounds = 11;  // a p99 ratio of 3 s windows scatters +-10 % from round to round on the 2-vCPU VM
+  int rounds = 11;  // on the 2-vCPU VM the median of 7 rounds' p99 ratios moved by +-10 % between runs
   int samples = 500;
   bool isolate = false, busy = false;
   for (int i = 1; i < argc; ++i) {
