@@ -705,7 +705,7 @@ struct Loader {
       RemoteSubscribe s;
       const std::string what = "remote.subscribe entry";
       expect_map(d.file, e, what);
-      check_keys(d.file, e, {"topic", "type", "to", "name", "group", "size", "max_age", "qos"}, what);
+      check_keys(d.file, e, {"topic", "type", "to", "to_blackboard", "name", "group", "size", "max_age", "qos"}, what);
       s.where = at(d.file, e);
       for (auto it = e.begin(); it != e.end(); ++it) s.where_of[it->first.Scalar()] = at(d.file, it->second);
       s.topic = topic_of(d.file, e, what);
@@ -713,6 +713,11 @@ struct Loader {
       if (YAML::Node v = e["qos"]) s.qos = qos_of(d.file, v, what + " qos");
       s.max_age = s.qos.deadline;
       if (YAML::Node v = e["max_age"]) s.max_age = duration_of(d.file, v, what + ".max_age");
+      if (e["to_blackboard"]) {
+        remote_image(part, d, e, s);
+        c.subscribe.push_back(std::move(s));
+        continue;
+      }
       if (YAML::Node v = e["to"]) s.to = scalar(d.file, v, what + ".to");
       if (YAML::Node v = e["size"]) {
         ParamValue pv;
@@ -753,6 +758,68 @@ struct Loader {
       g.add(s.name, std::move(in), "remote.Subscription", s.where);
       c.subscribe.push_back(std::move(s));
     }
+  }
+
+  // A subscription of images into a blackboard (`to_blackboard: BOARD`, type
+  // sensor_msgs/msg/Image): a remote.ImageSubscription module, the board's one writer, in the
+  // entry's `group` (default: the part's only top-level group). Its loop takes the images into
+  // the board: usually the group that reads them.
+  static void remote_image(Part& part, const Doc& d, const YAML::Node& e, RemoteSubscribe& s) {
+    const std::string what = "remote.subscribe entry";
+    const std::string sub = "subscription rt/" + s.topic;
+    if (e["to"])
+      throw ConfigError(s.where, what + " rt/" + s.topic + " has both 'to' (a vector input) and 'to_blackboard' (an image "
+                                 "board); give one of them");
+    if (e["size"])
+      throw ConfigError(s.where_of["size"], sub + ": 'size' is for a subscription without a target; an image's size is its "
+                                            "blackboard's (width, height, format)");
+    s.to_blackboard = scalar(d.file, e["to_blackboard"], what + ".to_blackboard");
+    const SourceLocation bw = s.where_of["to_blackboard"];
+    if (s.type != RemoteType::kImage)
+      throw ConfigError(s.where_of.count("type") ? s.where_of["type"] : s.where,
+                        sub + ": a blackboard receives sensor_msgs/msg/Image, not " + ros_type_name(s.type) +
+                            (e["type"] ? "" : " (the default)") + "; give 'type: sensor_msgs/msg/Image'");
+    BlackboardBase* b = part.blackboard(s.to_blackboard);
+    if (!b) {
+      std::string names;
+      for (const auto& kv : part.blackboards()) names += (names.empty() ? "" : ", ") + kv.first;
+      throw ConfigError(bw, unknown_message("blackboard", s.to_blackboard, " for the " + sub, names,
+                                            "(none: declare it under 'blackboards:')"));
+    }
+    if (b->type_name() != "image")
+      throw ConfigError(bw, sub + ": blackboard '" + s.to_blackboard + "' is of type '" + b->type_name() +
+                                "'; images are received into image boards only");
+    s.name = s.topic.substr(s.topic.rfind('/') + 1);
+    if (YAML::Node v = e["name"]) s.name = scalar(d.file, v, what + ".name");
+    check_name(s.name, "subscription", s.where_of.count("name") ? s.where_of["name"] : s.where);
+    if (YAML::Node v = e["group"]) {
+      s.group = scalar(d.file, v, what + ".group");
+    } else {
+      std::vector<std::string> groups;
+      for (const auto& m : part.root().children())
+        if (m->is_group()) groups.push_back(m->name());
+      if (groups.size() != 1)
+        throw ConfigError(s.where, sub + " needs a 'group' to join: the group whose loop takes the images into blackboard '" +
+                                       s.to_blackboard + "' (usually the one that reads them); groups: " +
+                                       (groups.empty() ? std::string("(none)") : join(groups)));
+      s.group = groups[0];
+    }
+    Module* gm = part.root().child(s.group);
+    if (!gm || !gm->is_group())
+      throw ConfigError(s.where_of.count("group") ? s.where_of["group"] : s.where,
+                        unknown_message("group", s.group, " for the " + sub, part.root().child_names()));
+    Group& g = static_cast<Group&>(*gm);
+    if (g.child(s.name))
+      throw ConfigError(s.where, sub + ": group '" + s.group + "' already has a child '" + s.name +
+                                     "'; give the subscription another 'name'");
+    auto in = std::make_unique<RemoteBoardInput>(b->type());
+    in->board = s.to_blackboard;
+    in->max_age = s.max_age;
+    in->topic = s.topic;
+    in->where = s.where;
+    in->board_where = bw;
+    g.add(s.name, std::move(in), "remote.ImageSubscription", s.where);
+    part.bind_blackboard(s.group + "." + s.name, "image", s.to_blackboard, bw);
   }
 
   // `live: {port, bind, allow_writes, rate_hz, queue_mib, max_clients}` (or `live: PORT`,

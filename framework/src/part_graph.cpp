@@ -5,6 +5,7 @@
 
 #include "mca/part.h"
 #include "mca/registry.h"
+#include "mca/remote.h"
 #include "part_internal.h"
 
 namespace mca {
@@ -58,11 +59,26 @@ void Part::bind_all() {
                               "' of " + describe(m) + " expects '" + Registry::instance().type_label(p->type()) + "'");
       if (p->is_writer()) {
         auto wit = writers.find(board);
-        if (wit != writers.end())
+        if (wit != writers.end()) {
+          // An image subscription is told at its entry, whichever of the two came first.
+          auto* sub = dynamic_cast<RemoteBoardInput*>(&m);
+          Module* other = wit->second.first;
+          BlackboardPortBase* other_port = wit->second.second;
+          if (!sub) {
+            sub = dynamic_cast<RemoteBoardInput*>(other);
+            other = &m;
+            other_port = p;
+          }
+          if (sub)
+            throw ConfigError(sub->board_where.known() ? sub->board_where : sub->where,
+                              "subscription rt/" + sub->topic + ": blackboard '" + board->name() + "' already has a writer, " +
+                                  describe(*other) + " (port '" + other_port->name() +
+                                  "'); a blackboard has one writer: receive the images into a board of their own");
           throw ConfigError(w.known() ? w : board->where,
                             "blackboard '" + board->name() + "' has two writers: " + describe(*wit->second.first) +
                                 " (port '" + wit->second.second->name() + "') and " + describe(m) + " (port '" +
                                 p->name() + "'); a blackboard has one writer");
+        }
         writers[board] = {&m, p};
         board->writer = m.path();
       } else {

@@ -14,6 +14,7 @@
 
 #include "mca/channels.h"
 #include "mca/part.h"
+#include "mca/registry.h"
 #include "part_internal.h"
 
 namespace mca {
@@ -170,6 +171,76 @@ void RemoteInput::health(std::ostream& out) const {
       << ", publishers lost " << lost_writers.load() << ", publishers of another type " << foreign_type.load();
 }
 
+// ---- RemoteBoardInput -------------------------------------------------------------------
+
+RemoteBoardInput::RemoteBoardInput(std::type_index board_type)
+    : port_(this, "image", board_type, "the image board the subscription writes (its one writer)") {}
+
+void RemoteBoardInput::configure() {
+  BlackboardBase* b = port_.board();
+  if (!b) throw ConfigError(board_where, "subscription '" + name() + "': blackboard '" + board + "' is not bound");
+  const BlackboardType* t = Registry::instance().find_blackboard(b->type_name());
+  codec_ = t && t->codec && t->codec->layout && t->codec->restore ? t->codec.get() : nullptr;
+  if (!codec_)
+    throw ConfigError(board_where, "subscription rt/" + topic + ": blackboard '" + board + "' of type '" + b->type_name() +
+                                       "' cannot be written from received messages (only image boards can)");
+  unsigned char hdr[kHeader];
+  const size_t total = codec_->snapshot_size(*b);
+  if (codec_->layout(*b, hdr, kHeader) != kHeader || total < kHeader)
+    throw ConfigError(board_where, "subscription rt/" + topic + ": blackboard '" + board + "' has no raw image layout");
+  std::memcpy(layout_, hdr, kHeader);
+  pixel_bytes_ = total - kHeader;
+  std::vector<ElementSpec> spec;
+  spec.push_back(ElementSpec{name() + "_age_s", "s", -1.0, "age of the newest image (-1: none yet)"});
+  spec.push_back(ElementSpec{name() + "_alive", "", 0.0, "1 while an image younger than max_age is there and its publisher lives"});
+  spec.push_back(ElementSpec{name() + "_received", "", 0.0, "images taken into blackboard " + board});
+  spec.push_back(ElementSpec{name() + "_rejected", "", 0.0,
+                             "images rejected: width, height, encoding, step or data length not those of the board"});
+  spec.push_back(ElementSpec{name() + "_foreign", "", 0.0, "publishers of the topic name with another type (they cannot match)"});
+  declare(VectorKind::kSO, std::move(spec));
+  mailbox_ = std::make_unique<Mailbox>(1 + (kHeader + pixel_bytes_ + 7) / 8);
+}
+
+void RemoteBoardInput::start() {
+  have_ = false;
+  taken_ = 0;
+  while (mailbox_->take()) {
+  }
+}
+
+void RemoteBoardInput::sense() {
+  if (const double* in = mailbox_->take()) {
+    // As RemoteInput: the arrival, or under the simulated clock the cycle that takes it.
+    const TimePoint arrival = simulated_clock() ? now() : TimePoint(int64_t(in[0]));
+    if (codec_->restore(*port_.board(), reinterpret_cast<const unsigned char*>(in + 1), kHeader + pixel_bytes_, arrival)) {
+      arrival_ = arrival;
+      have_ = true;
+      ++taken_;
+      so().set(2, double(taken_));
+    } else {
+      restore_failed.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  double age = -1;
+  bool alive = false;
+  if (have_) {
+    age = std::max(0.0, to_seconds(now() - arrival_));
+    alive = (max_age.count() == 0 || age <= to_seconds(max_age)) && writer_alive.load(std::memory_order_relaxed);
+  }
+  so().set(0, age);
+  so().set(1, alive ? 1.0 : 0.0);
+  so().set(3, double(rejected.load(std::memory_order_relaxed) + restore_failed.load(std::memory_order_relaxed)));
+  so().set(4, double(foreign_type.load(std::memory_order_relaxed)));
+}
+
+void RemoteBoardInput::health(std::ostream& out) const {
+  out << "rt/" << topic << " into blackboard " << board << ": received " << received.load() << ", rejected "
+      << rejected.load() << " not fitting the board (" << cols() << "x" << rows() << "); deadline missed "
+      << deadline_missed.load() << ", publishers lost " << lost_writers.load() << ", publishers of another type "
+      << foreign_type.load();
+  if (restore_failed.load()) out << ", " << restore_failed.load() << " the board refused";
+}
+
 // ---- RemoteOutlet -----------------------------------------------------------------------
 
 RemoteOutlet::RemoteOutlet(const DataVector* src, std::vector<uint32_t> idx, uint64_t every_n, WakeWord* wake)
@@ -318,10 +389,18 @@ void check_remote(const Part& part) {
     }
   }
   for (const RemoteSubscribe& s : rc.subscribe) {
+    const SourceLocation tw = s.where_of.count("type") ? s.where_of.at("type") : s.where;
+    if (!s.to_blackboard.empty()) {  // the board and its writer were checked at load (config.cpp, bind)
+      if (s.type != RemoteType::kImage)
+        throw ConfigError(tw, "subscription rt/" + s.topic + ": a blackboard receives sensor_msgs/msg/Image, not " +
+                                  ros_type_name(s.type) + "; give 'type: sensor_msgs/msg/Image'");
+      note(s.topic, s.type, 0, s.where);
+      continue;
+    }
     if (s.type == RemoteType::kImage)
-      throw ConfigError(s.where_of.count("type") ? s.where_of.at("type") : s.where,
-                        std::string("subscription rt/") + s.topic + ": a vector receives std_msgs/msg/Float64MultiArray or "
-                        "sensor_msgs/msg/JointState (its positions), not " + ros_type_name(s.type));
+      throw ConfigError(tw, std::string("subscription rt/") + s.topic + ": a vector receives std_msgs/msg/Float64MultiArray or "
+                        "sensor_msgs/msg/JointState (its positions), not " + ros_type_name(s.type) +
+                        "; an image goes into an image blackboard ('to_blackboard: BOARD' instead of 'to')");
     const RemoteInput* in = nullptr;
     if (Module* m = part.find(s.group + "." + s.name)) in = dynamic_cast<const RemoteInput*>(m);
     note(s.topic, s.type, in ? in->size() : 0, s.where);

@@ -17,12 +17,16 @@ namespace {
 // An image board that knows whether its 3 channels are RGB (format rgb8) or BGR.
 class ImageBoard : public Blackboard<cv::Mat> {
  public:
-  ImageBoard(std::string name, std::function<void(cv::Mat&)> prototype, bool rgb)
-      : Blackboard<cv::Mat>(std::move(name), std::move(prototype)), rgb_(rgb) {}
+  ImageBoard(std::string name, std::function<void(cv::Mat&)> prototype, bool rgb, int rows, int cols, int type)
+      : Blackboard<cv::Mat>(std::move(name), std::move(prototype)), rgb_(rgb), rows_(rows), cols_(cols), type_(type) {}
   bool rgb() const { return rgb_; }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  int cv_type() const { return type_; }  // OpenCV type of the configured format
 
  private:
   bool rgb_;
+  int rows_, cols_, type_;
 };
 
 constexpr size_t kMaxImageBytes = size_t(64) << 20;  // one image (each slot holds one)
@@ -50,7 +54,8 @@ std::unique_ptr<BlackboardBase> make_image(const std::string& name, BlackboardOp
                                          std::to_string(int(h)) + " " + f + " needs " +
                                          std::to_string((long long)(bytes) >> 20) + " MiB a slot; at most " +
                                          std::to_string(kMaxImageBytes >> 20) + " MiB");
-  return std::make_unique<ImageBoard>(name, [=](cv::Mat& m) { m.create(int(h), int(w), type); m = 0; }, f == "rgb8");
+  return std::make_unique<ImageBoard>(name, [=](cv::Mat& m) { m.create(int(h), int(w), type); m = 0; }, f == "rgb8", int(h),
+                                      int(w), type);
 }
 
 // As a channel: foxglove.CompressedImage with a PNG (lossless, so that a replayed image is the
@@ -75,6 +80,32 @@ size_t image_snapshot(const BlackboardBase& b, unsigned char* out, size_t cap) {
   std::memcpy(out, hdr, kRawHeader);
   for (int y = 0; y < m.rows; ++y) std::memcpy(out + kRawHeader + row * size_t(y), m.ptr(y), row);
   return n;
+}
+
+// The header of the board's snapshots, from its configuration: what a subscription accepts.
+size_t image_layout(const BlackboardBase& b, unsigned char* out, size_t cap) {
+  const auto* board = dynamic_cast<const ImageBoard*>(&b);
+  if (!board || cap < kRawHeader) return 0;
+  const int32_t hdr[4] = {board->rows(), board->cols(), board->cv_type(), board->rgb() ? 1 : 0};
+  std::memcpy(out, hdr, kRawHeader);
+  return kRawHeader;
+}
+
+// The inverse of image_snapshot, into the writer's preallocated buffer (same size and type: a
+// copy of the rows, no allocation).
+bool image_restore(BlackboardBase& b, const unsigned char* raw, size_t n, TimePoint stamp) {
+  if (n < kRawHeader) return false;
+  int32_t hdr[4];
+  std::memcpy(hdr, raw, kRawHeader);
+  auto& board = static_cast<Blackboard<cv::Mat>&>(b);
+  cv::Mat& m = board.begin_write();
+  const size_t row = size_t(m.cols) * m.elemSize();
+  if (m.dims != 2 || hdr[0] != m.rows || hdr[1] != m.cols || hdr[2] != m.type() ||
+      (hdr[3] == 1) != vision::image_board_is_rgb(b) || n != kRawHeader + row * size_t(m.rows))
+    return false;
+  for (int y = 0; y < m.rows; ++y) std::memcpy(m.ptr(y), raw + kRawHeader + row * size_t(y), row);
+  board.commit(stamp);
+  return true;
 }
 
 void image_encode(const unsigned char* raw, size_t n, const std::string& frame_id, uint64_t stamp, std::string& out) {
@@ -107,6 +138,8 @@ std::shared_ptr<const BoardCodec> image_codec() {
   c->snapshot_size = &image_snapshot_size;
   c->snapshot = &image_snapshot;
   c->encode = &image_encode;
+  c->layout = &image_layout;
+  c->restore = &image_restore;
   return c;
 }
 

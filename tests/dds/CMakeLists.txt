@@ -23,7 +23,8 @@ gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # mcakit::dds in one process, with the allocation counter (its own binary: it replaces operator new).
 add_executable(dds_bridge_tests test_dds_bridge.cpp)
-target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter)
+# Its bare Cyclone writer uses the wire tests' own types (the same ROS 2 messages as the bridge's).
+target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

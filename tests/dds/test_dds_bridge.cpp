@@ -3,7 +3,9 @@
 // tap, publishing thread, DDS, listener, mailbox, subscription module, edge into the target.
 // The loop allocates nothing while it does (counted on the loop's thread: the simulated clock
 // runs the loop on this one), and never calls DDS.
+#include <dds/dds.h>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include "mca/part.h"
 #include "mca/remote.h"
 #include "support/alloc_counter.h"
+#include "Image.h"  // the wire tests' own idlc types (tests/dds/idl), for a bare Cyclone writer
 
 namespace fs = std::filesystem;
 using namespace mca;
@@ -81,6 +84,182 @@ remote:
   bridge.print_summary(s);
   EXPECT_NE(s.str().find("publish   rt/mcakit_test/loopback (std_msgs/msg/Float64MultiArray, 8 values"), std::string::npos) << s.str();
   EXPECT_NE(s.str().find("rejected 0 of a wrong size and 0 with NaN/inf"), std::string::npos) << s.str();
+}
+
+// An image board published and subscribed again into a second board of the same part: the
+// pixels come back unchanged through tap, publishing thread, DDS, listener, mailbox and the
+// image subscription module, and the loop allocates nothing while images flow.
+TEST(DdsBridge, LoopbackImageIntoABlackboardWithoutHeapAllocation) {
+  setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
+  const std::string src = MCA_SOURCE_DIR;
+  auto part = load_text(R"(part: image_loop
+loops:
+  vision: {period: 33ms}
+blackboards:
+  left_image:  {type: image, width: 640, height: 480, format: gray8}
+  right_image: {type: image, width: 640, height: 480, format: gray8}
+  back_image:  {type: image, width: 640, height: 480, format: gray8}
+groups:
+  vision:
+    loop: vision
+    modules:
+      head:
+        type: sim.StereoScene
+        params: {scene: )" + src + R"(/config/scenes/two_objects.yaml, rig: )" + src + R"(/config/calib/sim_rig.yaml, noise_sigma: 0}
+        blackboards: {left: left_image, right: right_image}
+remote:
+  domain: 72
+  publish:
+    - {topic: mcakit_test/image_loop, from_blackboard: left_image, type: sensor_msgs/msg/Image}
+  subscribe:
+    - {topic: mcakit_test/image_loop, to_blackboard: back_image, type: sensor_msgs/msg/Image, name: back, max_age: 1s}
+)");
+  part->use_sim_clock(true);
+  DdsBridge bridge(*part);
+  const auto* left = static_cast<const Blackboard<cv::Mat>*>(part->blackboard("left_image"));
+  const auto* back = static_cast<const Blackboard<cv::Mat>*>(part->blackboard("back_image"));
+  EXPECT_EQ(back->writer, "vision.back");
+  const double* alive = part->element("vision.back.so.back_alive");
+  const double* rejected = part->element("vision.back.so.back_rejected");
+  part->start();
+  bridge.start();
+  // warm-up: until an image came back through DDS (a signal, bounded in wall time)
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (back->sequence() == 0 && std::chrono::steady_clock::now() < end) part->run_cycles(1);
+  ASSERT_GT(back->sequence(), 0u) << "no image came back through DDS";
+  EXPECT_EQ(*alive, 1.0);
+  EXPECT_EQ(*rejected, 0.0);
+  {
+    auto a = left->read(), b = back->read();
+    ASSERT_TRUE(a && b);
+    ASSERT_EQ(b->size(), a->size());
+    ASSERT_EQ(b->type(), CV_8UC1);
+    EXPECT_EQ(cv::norm(*a, *b, cv::NORM_INF), 0.0) << "the image came back changed";
+    EXPECT_GT(cv::countNonZero(*b > 128), 1000) << "the objects of the scene are not in the image that came back";
+  }
+  const auto& in = dynamic_cast<const RemoteBoardInput&>(part->get("vision.back"));
+  const uint64_t before = back->sequence();
+  test::start_counting_allocations();
+  for (int k = 0; k < 1000; ++k) part->run_cycles(1);
+  const uint64_t during = test::stop_counting_allocations();
+  EXPECT_EQ(during, 0u) << "heap allocations on the loop's thread during 1000 cycles with an image subscription";
+  while (back->sequence() == before && std::chrono::steady_clock::now() < end) part->run_cycles(1);
+  EXPECT_GT(back->sequence(), before) << "images stopped coming back";
+  EXPECT_EQ(in.rejected.load(), 0u);
+  bridge.stop();
+  part->stop();
+  std::ostringstream s;
+  bridge.print_summary(s);
+  EXPECT_NE(s.str().find("subscribe rt/mcakit_test/image_loop (sensor_msgs/msg/Image, into blackboard back_image, 640x480 mono8): received"),
+            std::string::npos) << s.str();
+  EXPECT_NE(s.str().find("rejected 0 not fitting the board"), std::string::npos) << s.str();
+}
+
+// A bare Cyclone writer (no mcakit) sends images to a part's image subscription: one that fits
+// the board lands in it; a wrong width, a wrong encoding and short data are counted in
+// _rejected and never copied; a good one after them lands again.
+TEST(DdsBridge, ImagesThatDoNotFitTheBoardAreRejected) {
+  setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
+  auto part = load_text(R"(part: image_in
+loops:
+  cam: {period: 10ms}
+blackboards:
+  cam_image: {type: image, width: 8, height: 4, format: rgb8}
+groups:
+  cam:
+    loop: cam
+    modules:
+      pid: {type: control.Pid}
+remote:
+  domain: 73
+  subscribe:
+    - {topic: mcakit_test/image_in, to_blackboard: cam_image, type: sensor_msgs/msg/Image, name: cam}
+)");
+  part->use_sim_clock(true);
+  DdsBridge bridge(*part);
+  const auto* board = static_cast<const Blackboard<cv::Mat>*>(part->blackboard("cam_image"));
+  const auto& in = dynamic_cast<const RemoteBoardInput&>(part->get("cam.cam"));
+  const double* received = part->element("cam.cam.so.cam_received");
+  const double* rejected = part->element("cam.cam.so.cam_rejected");
+  part->start();
+  bridge.start();
+
+  const dds_entity_t pp = dds_create_participant(73, nullptr, nullptr);
+  ASSERT_GT(pp, 0);
+  const dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/mcakit_test/image_in", nullptr, nullptr);
+  dds_qos_t* q = dds_create_qos();  // ROS 2's default QoS: reliable, volatile, keep last 10
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+  const dds_entity_t w = dds_create_writer(pp, tp, q, nullptr);
+  dds_delete_qos(q);
+  ASSERT_GT(w, 0);
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (!bridge.all_matched() && std::chrono::steady_clock::now() < end) part->run_cycles(1);
+  ASSERT_TRUE(bridge.all_matched()) << "the part's reader did not match the bare writer";
+  for (;;) {  // and the writer sees the reader (so that nothing written is lost)
+    dds_publication_matched_status_t st;
+    ASSERT_EQ(dds_get_publication_matched_status(w, &st), DDS_RETCODE_OK);
+    if (st.current_count > 0) break;
+    ASSERT_LT(std::chrono::steady_clock::now(), end) << "the bare writer did not match the part's reader";
+    part->run_cycles(1);
+  }
+
+  auto send = [&](uint32_t width, uint32_t height, const char* encoding, uint32_t step, std::vector<uint8_t> data) {
+    sensor_msgs_msg_dds__Image_ m{};
+    m.header.frame_id = const_cast<char*>("cam");
+    m.width = width;
+    m.height = height;
+    m.encoding = const_cast<char*>(encoding);
+    m.step = step;
+    m.data._length = m.data._maximum = uint32_t(data.size());
+    m.data._buffer = data.data();
+    ASSERT_EQ(dds_write(w, &m), DDS_RETCODE_OK);
+  };
+  auto pattern = [](uint8_t seed, size_t n) {
+    std::vector<uint8_t> v(n);
+    for (size_t k = 0; k < n; ++k) v[k] = uint8_t(seed + k);
+    return v;
+  };
+  auto wait_sequence = [&](uint64_t seq) {
+    while (board->sequence() < seq && std::chrono::steady_clock::now() < end) part->run_cycles(1);
+    return board->sequence() == seq;
+  };
+  const size_t n = 8 * 4 * 3;
+  send(8, 4, "rgb8", 24, pattern(1, n));
+  ASSERT_TRUE(wait_sequence(1)) << "the good image did not land in the board";
+  {
+    auto r = board->read();
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->at<cv::Vec3b>(0, 0), cv::Vec3b(1, 2, 3));
+    EXPECT_EQ(r->at<cv::Vec3b>(3, 7), cv::Vec3b(94, 95, 96));
+  }
+  EXPECT_EQ(*received, 1.0);
+  EXPECT_EQ(*rejected, 0.0);
+  send(7, 4, "rgb8", 21, pattern(50, 7 * 4 * 3));   // a wrong width
+  send(8, 4, "bgr8", 24, pattern(60, n));           // a wrong encoding (the board is rgb8)
+  send(8, 4, "rgb8", 24, pattern(70, n - 1));       // short data
+  send(8, 4, "rgb8", 24, pattern(9, n));            // good again
+  ASSERT_TRUE(wait_sequence(2)) << "the good image after the bad ones did not land (sequence " << board->sequence() << ")";
+  part->run_cycles(1);
+  EXPECT_EQ(in.received.load(), 5u);
+  EXPECT_EQ(in.rejected.load(), 3u);
+  EXPECT_EQ(*rejected, 3.0);
+  EXPECT_EQ(*received, 2.0);
+  EXPECT_EQ(board->sequence(), 2u) << "a rejected image was copied into the board";
+  {
+    auto r = board->read();
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->at<cv::Vec3b>(0, 0), cv::Vec3b(9, 10, 11));
+    EXPECT_EQ(r->at<cv::Vec3b>(3, 7), cv::Vec3b(102, 103, 104));
+  }
+  dds_delete(pp);
+  bridge.stop();
+  part->stop();
+  std::ostringstream s;
+  bridge.print_summary(s);
+  EXPECT_NE(s.str().find("subscribe rt/mcakit_test/image_in (sensor_msgs/msg/Image, into blackboard cam_image, 8x4 rgb8): "
+                         "received 5, rejected 3 not fitting the board"),
+            std::string::npos) << s.str();
 }
 
 // The publishing thread polls around the moment a sample is due (DdsBridge's cycle-synchronous

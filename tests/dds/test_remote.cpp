@@ -8,6 +8,8 @@
 #include <fstream>
 #include <unistd.h>
 
+#include <opencv2/core.hpp>
+
 #include "mca/config.h"
 #include "mca/part.h"
 #include "mca/remote.h"
@@ -125,6 +127,180 @@ TEST(RemoteConfig, AnImageIsNotReceivedIntoAVector) {
   EXPECT_NE(e.find("part.yaml:14:"), std::string::npos) << e;  // at its type
   EXPECT_NE(e.find("subscription rt/img: a vector receives std_msgs/msg/Float64MultiArray or sensor_msgs/msg/JointState"),
             std::string::npos) << e;
+  EXPECT_NE(e.find("'to_blackboard: BOARD' instead of 'to'"), std::string::npos) << e;
+}
+
+// ---- images into a blackboard (to_blackboard) -----------------------------------------------
+
+// kHead's lines 1-9, then these boards on 10-12; a remote block after them starts on line 13,
+// its first entry on line 15.
+const std::string kBoards = R"(blackboards:
+  cam: {type: image, width: 8, height: 4, format: rgb8}
+  nums: {type: doubles, size: 3}
+)";
+
+TEST(RemoteConfig, AnImageSubscriptionWritesItsBoard) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + kBoards + R"(remote:
+  subscribe:
+    - {topic: camera/left, to_blackboard: cam, type: sensor_msgs/msg/Image, max_age: 200ms}
+)");
+  auto part = load_part(f);
+  auto& in = dynamic_cast<RemoteBoardInput&>(part->get("hand.left"));  // the only group; named like the topic's last word
+  EXPECT_EQ(in.board, "cam");
+  EXPECT_EQ(in.max_age, 200ms);
+  EXPECT_EQ(part->blackboard("cam")->writer, "hand.left");
+  EXPECT_EQ(in.rows(), 4);
+  EXPECT_EQ(in.cols(), 8);
+  EXPECT_TRUE(in.rgb());
+  EXPECT_EQ(in.pixel_bytes(), 8u * 4u * 3u);
+  ASSERT_EQ(in.so().size(), 5u);
+  EXPECT_EQ(in.so().element(0).name, "left_age_s");
+  EXPECT_EQ(in.so().element(0).unit, "s");
+  EXPECT_EQ(in.so().element(1).name, "left_alive");
+  EXPECT_EQ(in.so().element(2).name, "left_received");
+  EXPECT_EQ(in.so().element(3).name, "left_rejected");
+  EXPECT_EQ(in.so().element(4).name, "left_foreign");
+}
+
+TEST(RemoteConfig, ImageSubscriptionErrors) {
+  auto err = [](const std::string& entry) { return load_error(kBoards + "remote:\n  subscribe:\n" + entry); };
+  // an unknown board: at to_blackboard, with the known ones
+  std::string e = err("    - {topic: a, to_blackboard: nope, type: sensor_msgs/msg/Image}\n");
+  EXPECT_NE(e.find("part.yaml:15:33:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown blackboard 'nope' for the subscription rt/a; known: cam, nums"), std::string::npos) << e;
+  // a board of another type
+  e = err("    - {topic: a, to_blackboard: nums, type: sensor_msgs/msg/Image}\n");
+  EXPECT_NE(e.find("part.yaml:15:33:"), std::string::npos) << e;
+  EXPECT_NE(e.find("subscription rt/a: blackboard 'nums' is of type 'doubles'; images are received into image boards only"),
+            std::string::npos) << e;
+  // another type than Image into a board: at the type, or at the entry for the default
+  e = err("    - {topic: a, to_blackboard: cam,\n       type: sensor_msgs/msg/JointState}\n");
+  EXPECT_NE(e.find("part.yaml:16:"), std::string::npos) << e;
+  EXPECT_NE(e.find("subscription rt/a: a blackboard receives sensor_msgs/msg/Image, not sensor_msgs/msg/JointState"),
+            std::string::npos) << e;
+  e = err("    - {topic: a, to_blackboard: cam}\n");
+  EXPECT_NE(e.find("part.yaml:15:"), std::string::npos) << e;
+  EXPECT_NE(e.find("not std_msgs/msg/Float64MultiArray (the default); give 'type: sensor_msgs/msg/Image'"), std::string::npos) << e;
+  // an Image without to_blackboard: at the type
+  e = err("    - {topic: a, group: hand, size: 3,\n       type: sensor_msgs/msg/Image}\n");
+  EXPECT_NE(e.find("part.yaml:16:"), std::string::npos) << e;
+  EXPECT_NE(e.find("an image goes into an image blackboard ('to_blackboard: BOARD' instead of 'to')"), std::string::npos) << e;
+  // both to and to_blackboard
+  e = err("    - {topic: a, to: hand.pid.si, to_blackboard: cam, type: sensor_msgs/msg/Image}\n");
+  EXPECT_NE(e.find("part.yaml:15:"), std::string::npos) << e;
+  EXPECT_NE(e.find("rt/a has both 'to' (a vector input) and 'to_blackboard' (an image board); give one of them"),
+            std::string::npos) << e;
+  // a size with a board
+  e = err("    - {topic: a, to_blackboard: cam, type: sensor_msgs/msg/Image, size: 3}\n");
+  EXPECT_NE(e.find("part.yaml:15:"), std::string::npos) << e;
+  EXPECT_NE(e.find("'size' is for a subscription without a target"), std::string::npos) << e;
+  // a second writer of the board: another subscription, told at its to_blackboard
+  e = err("    - {topic: a, to_blackboard: cam, type: sensor_msgs/msg/Image}\n"
+          "    - {topic: b, to_blackboard: cam, type: sensor_msgs/msg/Image}\n");
+  EXPECT_NE(e.find("part.yaml:16:33:"), std::string::npos) << e;
+  EXPECT_NE(e.find("subscription rt/b: blackboard 'cam' already has a writer, module 'hand.a' (remote.ImageSubscription)"),
+            std::string::npos) << e;
+  EXPECT_NE(e.find("a blackboard has one writer"), std::string::npos) << e;
+  // one topic, two types: a vector published, an image subscribed
+  e = err("    - {topic: a, to_blackboard: cam, type: sensor_msgs/msg/Image}\n"
+          "  publish:\n    - {topic: a, from: hand.features.so}\n");
+  EXPECT_NE(e.find("part.yaml:15:"), std::string::npos) << e;
+  EXPECT_NE(e.find("topic rt/a is sensor_msgs/msg/Image here but std_msgs/msg/Float64MultiArray at"), std::string::npos) << e;
+  EXPECT_NE(e.find("one topic has one type"), std::string::npos) << e;
+  // a group that does not exist
+  e = err("    - {topic: a, to_blackboard: cam, type: sensor_msgs/msg/Image, group: arm}\n");
+  EXPECT_NE(e.find("part.yaml:15:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown group 'arm' for the subscription rt/a; known: hand"), std::string::npos) << e;
+}
+
+// The board's other writer is a module: the subscription is told, at its to_blackboard,
+// whichever of the two the part binds first; with two groups the entry names its group.
+TEST(RemoteConfig, ImageSubscriptionIntoABoardAModuleWritesAndItsGroup) {
+  TempDir t;
+  auto error = [&](const std::string& text) {
+    std::string f = t.write("part.yaml", text);
+    try {
+      load_part(f);
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  const std::string head = R"(part: r
+loops:
+  fast: {period: 5ms}
+blackboards:
+  cam: {type: image, width: 8, height: 4, format: gray8}
+groups:
+  eye:
+    loop: fast
+    modules:
+      src: {type: vision.ImageSource, blackboards: {image: cam}}
+  hand:
+    loop: fast
+    modules:
+      pid: {type: control.Pid}
+remote:
+  subscribe:
+)";
+  std::string e = error(head + "    - {topic: cam, to_blackboard: cam, type: sensor_msgs/msg/Image, group: hand}\n");
+  EXPECT_NE(e.find("part.yaml:17:35:"), std::string::npos) << e;
+  EXPECT_NE(e.find("subscription rt/cam: blackboard 'cam' already has a writer, module 'eye.src' (vision.ImageSource) (port 'image')"),
+            std::string::npos) << e;
+  e = error(head + "    - {topic: cam, to_blackboard: cam, type: sensor_msgs/msg/Image}\n");
+  EXPECT_NE(e.find("part.yaml:17:"), std::string::npos) << e;
+  EXPECT_NE(e.find("subscription rt/cam needs a 'group' to join: the group whose loop takes the images into blackboard 'cam'"),
+            std::string::npos) << e;
+  EXPECT_NE(e.find("groups: eye, hand"), std::string::npos) << e;
+}
+
+// The image subscription module under the simulated clock, its mailbox written as the
+// middleware would: the image is in the board in the cycle it is taken, stamped with that
+// cycle, with age and alive as a vector subscription's.
+TEST(RemoteBoardInput, TheImageIsInTheBoardInTheCycleItIsTaken) {
+  TempDir t;
+  std::string f = t.write("part.yaml", kHead + kBoards + R"(remote:
+  subscribe:
+    - {topic: camera/left, to_blackboard: cam, type: sensor_msgs/msg/Image, max_age: 50ms}
+)");
+  auto part = load_part(f);
+  part->use_sim_clock(true);
+  auto& in = dynamic_cast<RemoteBoardInput&>(part->get("hand.left"));
+  const BlackboardBase* board = part->blackboard("cam");
+  const double* age = part->element("hand.left.so.left_age_s");
+  const double* alive = part->element("hand.left.so.left_alive");
+  const double* received = part->element("hand.left.so.left_received");
+  const double* rejected = part->element("hand.left.so.left_rejected");
+  part->start();
+  part->run_cycles(2);
+  EXPECT_EQ(*age, -1.0);
+  EXPECT_EQ(*alive, 0.0);
+  EXPECT_EQ(board->sequence(), 0u);
+  for (size_t k = 0; k < in.pixel_bytes(); ++k) in.pixels()[k] = static_cast<unsigned char>(k);
+  in.set_arrival(0);
+  in.publish();
+  in.rejected.store(2);  // as the middleware counts them
+  part->run_cycles(1);
+  EXPECT_EQ(board->sequence(), 1u);
+  EXPECT_EQ(*age, 0.0);
+  EXPECT_EQ(*alive, 1.0);
+  EXPECT_EQ(*received, 1.0);
+  EXPECT_EQ(*rejected, 2.0);
+  {
+    auto r = static_cast<const Blackboard<cv::Mat>*>(board)->read();
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->rows, 4);
+    ASSERT_EQ(r->cols, 8);
+    ASSERT_EQ(r->type(), CV_8UC3);
+    EXPECT_EQ(r->at<cv::Vec3b>(0, 0), cv::Vec3b(0, 1, 2));
+    EXPECT_EQ(r->at<cv::Vec3b>(3, 7), cv::Vec3b(93, 94, 95));  // the last pixel: bytes 93..95
+  }
+  part->run_cycles(11);  // 55 ms later: stale
+  EXPECT_NEAR(*age, 0.055, 1e-9);
+  EXPECT_EQ(*alive, 0.0);
+  EXPECT_EQ(board->sequence(), 1u);  // nothing new: no new version
+  part->stop();
 }
 
 TEST(RemoteConfig, BadQosValues) {

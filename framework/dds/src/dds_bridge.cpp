@@ -62,6 +62,20 @@ const dds_topic_descriptor_t* descriptor(RemoteType t) {
   return nullptr;
 }
 
+// sensor_msgs/msg/Image encodings of an image board's raw snapshot (OpenCV type codes:
+// CV_8UC1 0, CV_16UC1 2, CV_32FC1 5, CV_8UC3 16; RGB or BGR order for 3 channels), and the
+// bytes of one pixel. One table both ways: publishing names the encoding, a subscription
+// accepts exactly the encoding its board would be published with. nullptr: none.
+const char* image_encoding(int cv_type, bool rgb, int& bytes) {
+  switch (cv_type) {
+    case 0: return bytes = 1, "mono8";
+    case 2: return bytes = 2, "mono16";
+    case 5: return bytes = 4, "32FC1";
+    case 16: return bytes = 3, rgb ? "rgb8" : "bgr8";
+    default: return bytes = 0, nullptr;
+  }
+}
+
 void stamp_now(builtin_interfaces_msg_dds__Time_& t) {
   timespec ts;
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -96,10 +110,20 @@ struct DdsBridge::Impl {
   };
   struct Sub {
     RemoteSubscribe config;
-    RemoteInput* input = nullptr;
+    RemoteInput* input = nullptr;            // a vector subscription, or
+    RemoteBoardInput* board_input = nullptr;  // one into an image board
+    RemoteInputStatus* status = nullptr;     // the one of them
     dds_entity_t topic = 0, reader = 0;
     std::atomic<int> matched{0};
     Impl* impl = nullptr;
+    // Images: the sample Cyclone deserialises into, preallocated for the board (its pixel
+    // buffer reused for every image that fits), and the encoding the board accepts.
+    sensor_msgs_msg_dds__Image_* image = nullptr;
+    const char* encoding = nullptr;
+    uint32_t pixel_size = 0;  // bytes of one pixel
+    ~Sub() {
+      if (image) dds_sample_free(image, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_ALL);
+    }
   };
 
   Part& part;
@@ -188,22 +212,58 @@ struct DdsBridge::Impl {
       if (n < kMax) break;
     }
   }
+  // An image subscription: each image is deserialised into the preallocated sample (one at a
+  // time; Cyclone reuses its pixel buffer when the image fits, so a fitting image costs no
+  // allocation of the sample's), checked against the board and, when it fits, its pixels
+  // copied into the module's preallocated mailbox. A rejected one is counted, never copied.
+  static void on_image(dds_entity_t reader, void* arg) {
+    Sub& s = *static_cast<Sub*>(arg);
+    RemoteBoardInput& in = *s.board_input;
+    sensor_msgs_msg_dds__Image_& m = *s.image;
+    void* samples[1] = {&m};
+    dds_sample_info_t info;
+    while (dds_take(reader, samples, &info, 1, 1) == 1) {
+      if (!info.valid_data) continue;
+      in.received.fetch_add(1, std::memory_order_relaxed);
+      const uint32_t step = uint32_t(in.cols()) * s.pixel_size;
+      const char* why = nullptr;
+      if (m.width != uint32_t(in.cols()) || m.height != uint32_t(in.rows())) why = "its size is not the board's";
+      else if (!m.encoding || std::strcmp(m.encoding, s.encoding) != 0) why = "its encoding is not the board's";
+      else if (m.is_bigendian && (s.pixel_size == 2 || s.pixel_size == 4)) why = "it is big-endian";
+      else if (m.step != step) why = "its step is not the board's row length";
+      else if (size_t(m.data._length) != in.pixel_bytes() || size_t(step) * m.height != in.pixel_bytes()) why = "its data length is not step x height";
+      if (why) {
+        if (in.rejected.fetch_add(1) == 0)
+          s.impl->say("rt/" + s.config.topic + ": an image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " " +
+                      (m.encoding ? m.encoding : "(no encoding)") + ", step " + std::to_string(m.step) + ", " +
+                      std::to_string(m.data._length) + " bytes: " + why + " (" + std::to_string(in.cols()) + "x" +
+                      std::to_string(in.rows()) + " " + s.encoding + ", step " + std::to_string(step) + ", blackboard " +
+                      in.board + "): rejected (counted in the summary)");
+        continue;
+      }
+      std::memcpy(in.pixels(), m.data._buffer, in.pixel_bytes());
+      in.set_arrival(monotonic_now().count());
+      in.publish();
+      in.writer_alive.store(true, std::memory_order_relaxed);
+      if (in.notify) futex_wake(in.notify);
+    }
+  }
   static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
     Sub& s = *static_cast<Sub*>(arg);
-    s.input->writer_alive.store(status.alive_count > 0, std::memory_order_relaxed);
+    s.status->writer_alive.store(status.alive_count > 0, std::memory_order_relaxed);
     if (status.alive_count_change < 0) {
-      s.input->lost_writers.fetch_add(1);
+      s.status->lost_writers.fetch_add(1);
       s.impl->say("rt/" + s.config.topic + ": publisher lost (" + std::to_string(status.alive_count) + " alive)");
     }
   }
   static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status, void* arg) {
     Sub& s = *static_cast<Sub*>(arg);
-    s.input->deadline_missed.fetch_add(status.total_count_change);
+    s.status->deadline_missed.fetch_add(status.total_count_change);
   }
   static void on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
     Sub& s = *static_cast<Sub*>(arg);
     s.matched.store(int(status.current_count));
-    if (status.current_count == 0) s.input->writer_alive.store(false);
+    if (status.current_count == 0) s.status->writer_alive.store(false);
     s.impl->say("rt/" + s.config.topic + ": " + std::to_string(status.current_count) + " publisher(s) matched");
   }
   static void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
@@ -237,7 +297,7 @@ struct DdsBridge::Impl {
   }
   static void on_builtin_pub(dds_entity_t reader, void* arg) {
     Impl& b = *static_cast<Impl*>(arg);
-    foreign_endpoints(b, reader, b.subs, [](Sub& s) -> std::atomic<uint64_t>& { return s.input->foreign_type; }, "publisher");
+    foreign_endpoints(b, reader, b.subs, [](Sub& s) -> std::atomic<uint64_t>& { return s.status->foreign_type; }, "publisher");
   }
   static void on_builtin_sub(dds_entity_t reader, void* arg) {
     Impl& b = *static_cast<Impl*>(arg);
@@ -255,15 +315,8 @@ struct DdsBridge::Impl {
     int32_t hdr[4];
     std::memcpy(hdr, raw, 16);
     const int rows = hdr[0], cols = hdr[1], type = hdr[2];
-    const char* enc = nullptr;
     int bytes = 0;
-    switch (type) {  // OpenCV type codes: CV_8UC1 0, CV_16UC1 2, CV_32FC1 5, CV_8UC3 16
-      case 0: enc = "mono8", bytes = 1; break;
-      case 2: enc = "mono16", bytes = 2; break;
-      case 5: enc = "32FC1", bytes = 4; break;
-      case 16: enc = hdr[3] ? "rgb8" : "bgr8", bytes = 3; break;
-      default: break;
-    }
+    const char* enc = image_encoding(type, hdr[3] != 0, bytes);
     if (!enc || rows <= 0 || cols <= 0 || size_t(rows) * size_t(cols) * size_t(bytes) + 16 != n) {
       if (p.failed.fetch_add(1) == 0) say("rt/" + p.config.topic + ": an image of OpenCV type " + std::to_string(type) + " has no sensor_msgs encoding");
       return true;
@@ -455,13 +508,37 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
     auto sub = std::make_unique<Impl::Sub>();
     sub->config = s;
     sub->impl = &b;
-    sub->input = dynamic_cast<RemoteInput*>(part.find(s.group + "." + s.name));
-    if (!sub->input) throw std::logic_error("remote: subscription module " + s.group + "." + s.name + " is missing");
-    sub->input->writer_alive.store(false);
+    Module* m = part.find(s.group + "." + s.name);
+    if (s.to_blackboard.empty()) {
+      sub->input = dynamic_cast<RemoteInput*>(m);
+      sub->status = sub->input;
+    } else {
+      sub->board_input = dynamic_cast<RemoteBoardInput*>(m);
+      sub->status = sub->board_input;
+    }
+    if (!sub->status) throw std::logic_error("remote: subscription module " + s.group + "." + s.name + " is missing");
+    if (RemoteBoardInput* in = sub->board_input) {
+      int bytes = 0;
+      sub->encoding = image_encoding(in->cv_type(), in->rgb(), bytes);
+      if (!sub->encoding)
+        throw ConfigError(in->board_where, "subscription rt/" + s.topic + ": blackboard '" + in->board +
+                                               "' has a format with no sensor_msgs/msg/Image encoding");
+      sub->pixel_size = uint32_t(bytes);
+      auto* img = static_cast<sensor_msgs_msg_dds__Image_*>(dds_alloc(sizeof(sensor_msgs_msg_dds__Image_)));
+      std::memset(img, 0, sizeof *img);
+      img->header.frame_id = dds_string_dup("");
+      img->encoding = dds_string_dup("");
+      img->data._buffer = static_cast<uint8_t*>(dds_alloc(in->pixel_bytes()));
+      img->data._maximum = uint32_t(in->pixel_bytes());
+      img->data._length = 0;
+      img->data._release = true;
+      sub->image = img;
+    }
+    sub->status->writer_alive.store(false);
     sub->topic = topic(s.topic, s.type);
     dds_qos_t* q = make_qos(s.qos);
     dds_listener_t* l = dds_create_listener(sub.get());
-    dds_lset_data_available(l, Impl::on_data);
+    dds_lset_data_available(l, sub->board_input ? Impl::on_image : Impl::on_data);
     dds_lset_liveliness_changed(l, Impl::on_liveliness);
     dds_lset_requested_deadline_missed(l, Impl::on_deadline);
     dds_lset_subscription_matched(l, Impl::on_sub_matched);
@@ -527,6 +604,14 @@ void DdsBridge::print_summary(std::ostream& out) const {
     out << "  publishing thread: " << b.caught.load() << " hand-over(s) found while polling, " << b.woken.load()
         << " after a sleep\n";
   for (const auto& s : b.subs) {
+    if (const RemoteBoardInput* bi = s->board_input) {
+      out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", into blackboard "
+          << s->config.to_blackboard << ", " << bi->cols() << "x" << bi->rows() << " " << s->encoding << "): received "
+          << bi->received.load() << ", rejected " << bi->rejected.load() << " not fitting the board, " << bi->foreign_type.load()
+          << " publisher(s) of another type, " << bi->lost_writers.load() << " publisher(s) lost, " << bi->deadline_missed.load()
+          << " deadline(s) missed\n";
+      continue;
+    }
     const RemoteInput& in = *s->input;
     out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", " << in.size() << " values into "
         << (s->config.to.empty() ? in.path() : s->config.to) << "): received " << in.received.load() << ", rejected "

@@ -58,6 +58,16 @@ struct BoardCodec {
   // on the recording's time line). Throws std::runtime_error when it cannot encode.
   std::function<void(const unsigned char* raw, size_t n, const std::string& frame_id, uint64_t stamp_ns,
                      std::string& out)> encode;
+  // Optional, for boards a remote subscription writes (images): the header every raw snapshot
+  // of `board` has, from its configuration (nothing need be published), into out[0, capacity);
+  // returns its bytes (the pixels follow it, snapshot_size() - header bytes of them).
+  // Configuration time.
+  std::function<size_t(const BlackboardBase& board, unsigned char* out, size_t capacity)> layout;
+  // Optional, with `layout`: the inverse of snapshot(): writes a raw snapshot of n bytes into
+  // the board's writer buffer (begin_write) and commits it stamped `stamp`. Only the board's
+  // one writer calls it, on its loop: real-time safe, no allocation, lock or wait. False (and
+  // nothing committed) when the snapshot does not fit the board's buffers.
+  std::function<bool(BlackboardBase& board, const unsigned char* raw, size_t n, TimePoint stamp)> restore;
 };
 
 enum class ChannelKind { kVector, kBlackboard };

@@ -12,6 +12,15 @@
 //    built, so the sample reaches the target in the cycle it is taken, like a cross-loop edge:
 //    the middleware's thread writes into a lock-free latest-value mailbox, the module takes the
 //    newest sample at the start of its sense phase.
+//  - A subscription of images (`to_blackboard:`, sensor_msgs/msg/Image) is a module
+//    (RemoteBoardInput, type remote.ImageSubscription, in the subscription's `group`; with one
+//    top-level group, that one) that is the board's one writer. Its SO holds the same status
+//    elements. The middleware's thread checks each image against the board's configured size
+//    and format (width, height, encoding, step, data length; rejected ones are counted in
+//    `<name>_rejected` and never copied) and copies an accepted one's pixels into a latest-value
+//    mailbox preallocated for the board; at the start of its sense phase the module copies the
+//    newest into the board (begin_write, commit), stamped with its arrival time as the vector
+//    subscription's age is (under the simulated clock, the cycle that takes it).
 //  - A publication is a tap (RemoteOutlet) on the source's loop: after the cycle it copies the
 //    selected values into a latest-value mailbox and wakes the publishing thread (a futex wake,
 //    no lock, no allocation; no system call at all while that thread polls); that thread
@@ -21,9 +30,11 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <string>
+#include <typeindex>
 #include <vector>
 
 #include "mca/blackboard.h"
@@ -39,9 +50,19 @@ namespace mca {
 class Part;
 struct BoardCodec;
 
+// What the middleware's threads tell a subscription module besides its samples (counters of
+// received and refused samples, the publisher's liveliness); the loop reads them.
+struct RemoteInputStatus {
+  std::atomic<bool> writer_alive{true};  // false while the publisher is lost (liveliness, deadline)
+  std::atomic<uint64_t> received{0}, deadline_missed{0}, foreign_type{0};
+  std::atomic<uint64_t> lost_writers{0};
+  // Optional (benchmarks, tools): a futex word the middleware wakes after each published sample.
+  std::atomic<int>* notify = nullptr;
+};
+
 // The receiving end of a subscription (see above). The middleware side writes the mailbox
 // and the counters from its own thread; the loop reads them.
-class RemoteInput : public Module {
+class RemoteInput : public Module, public RemoteInputStatus {
  public:
   // Set by the loader before build().
   std::string target;   // endpoint relative to the parent group ("controller.si[a, b]"), or ""
@@ -60,16 +81,69 @@ class RemoteInput : public Module {
   // Middleware thread: the newest accepted sample goes into mailbox().write_buffer()
   // [0, size()), its arrival time (monotonic ns) into [size()], then mailbox().publish().
   Mailbox& mailbox() { return *mailbox_; }
-  std::atomic<bool> writer_alive{true};  // false while the publisher is lost (liveliness, deadline)
-  std::atomic<uint64_t> received{0}, rejected_size{0}, rejected_nan{0}, deadline_missed{0}, foreign_type{0};
-  std::atomic<uint64_t> lost_writers{0};
-  // Optional (benchmarks, tools): a futex word the middleware wakes after each published sample.
-  std::atomic<int>* notify = nullptr;
+  std::atomic<uint64_t> rejected_size{0}, rejected_nan{0};
 
  private:
   size_t n_ = 0;
   std::vector<std::string> names_;
   std::unique_ptr<Mailbox> mailbox_;
+  TimePoint arrival_{0};
+  bool have_ = false;
+  uint64_t taken_ = 0;
+};
+
+// A writer port of a board whose C++ type the core does not know (a cv::Mat image board):
+// bound and checked like a BlackboardWriter<T> (one writer per board), written through the
+// board type's codec (BoardCodec::restore).
+class BoardWriterPort : public BlackboardPortBase {
+ public:
+  BoardWriterPort(Module* owner, std::string port, std::type_index type, std::string description)
+      : BlackboardPortBase(owner, std::move(port), type, true, true, std::move(description)) {}
+};
+
+// The receiving end of an image subscription (see above): the writer of blackboard `board`.
+class RemoteBoardInput : public Module, public RemoteInputStatus {
+ public:
+  // `board_type`: the C++ type of the target board (its writer port's type).
+  explicit RemoteBoardInput(std::type_index board_type);
+  // Set by the loader before build().
+  std::string board;  // the target blackboard's name
+  Duration max_age{0};
+  std::string topic;
+  SourceLocation where;        // the subscription entry
+  SourceLocation board_where;  // its to_blackboard
+
+  void configure() override;
+  void start() override;
+  void sense() override;
+  void health(std::ostream& out) const override;
+
+  // Configured: the raw snapshot header of the board (mca/channels.h: int32 rows, cols, OpenCV
+  // type, 1 for RGB order else 0) that every accepted image matches, and its pixel bytes.
+  int rows() const { return layout_[0]; }
+  int cols() const { return layout_[1]; }
+  int cv_type() const { return layout_[2]; }
+  bool rgb() const { return layout_[3] == 1; }
+  size_t pixel_bytes() const { return pixel_bytes_; }
+  // Middleware thread: an accepted image's pixels (pixel_bytes() of them, row by row without
+  // padding) go to pixels(), its arrival time (monotonic ns) to set_arrival(), then publish().
+  // Real-time safe: no allocation, lock or wait.
+  unsigned char* pixels() { return reinterpret_cast<unsigned char*>(mailbox_->write_buffer() + 1) + kHeader; }
+  void set_arrival(int64_t ns) { mailbox_->write_buffer()[0] = double(ns); }
+  void publish() {
+    std::memcpy(reinterpret_cast<unsigned char*>(mailbox_->write_buffer() + 1), layout_, kHeader);
+    mailbox_->publish();
+  }
+  std::atomic<uint64_t> rejected{0};  // images that do not fit the board
+  std::atomic<uint64_t> restore_failed{0};  // accepted, but the board refused them (none expected)
+
+ private:
+  static constexpr size_t kHeader = 16;
+  BoardWriterPort port_;
+  const BoardCodec* codec_ = nullptr;
+  int32_t layout_[4] = {0, 0, 0, 0};
+  size_t pixel_bytes_ = 0;
+  std::unique_ptr<Mailbox> mailbox_;  // [0] arrival ns, then the raw snapshot (header, pixels)
   TimePoint arrival_{0};
   bool have_ = false;
   uint64_t taken_ = 0;
@@ -164,8 +238,8 @@ struct RemoteBoardSource {
 };
 RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p);
 
-// Checks a built part's `remote:` block: sources resolve, the type fits the source (vectors:
-// Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
+// Checks a built part's `remote:` block: sources resolve, the type fits the source and the
+// target (vectors: Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
 // the source loop's rate, a topic published and subscribed in one part has one type and one
 // size. Throws ConfigError with the entry's file:line.
 void check_remote(const Part& part);

@@ -43,8 +43,9 @@ struct RemoteSubscribe {
   std::string topic;
   RemoteType type = RemoteType::kFloat64MultiArray;
   std::string name;   // the subscription module's name (default: the topic's last word)
-  std::string group;  // the top-level group it joins (default: the target's)
+  std::string group;  // the top-level group it joins (default: the target's; to_blackboard: the only group)
   std::string to;     // "hand.controller.si[plan_ok, width]"; "" = only the module's SO
+  std::string to_blackboard;  // ... or an image blackboard it writes (type sensor_msgs/msg/Image)
   int size = 0;       // elements expected when there is no target (0 = from the target)
   Duration max_age{0};  // a sample older than this is stale (0 = never); default: the deadline
   RemoteQos qos;
