@@ -23,8 +23,11 @@ gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # mcakit::dds in one process, with the allocation counter (its own binary: it replaces operator new).
 add_executable(dds_bridge_tests test_dds_bridge.cpp)
-# Its bare Cyclone writer uses the wire tests' own types (the same ROS 2 messages as the bridge's).
-target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc dds_test_ros_types)
+# Its bare Cyclone writer uses the bridge's own generated types (libmcakit_dds exports them;
+# linking the wire tests' copies too would define every type descriptor twice in one process).
+target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc)
+target_include_directories(dds_bridge_tests PRIVATE ${CMAKE_BINARY_DIR}/framework/dds)
+add_dependencies(dds_bridge_tests mcakit_ros_types)
 mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
