@@ -9,6 +9,14 @@ idlc_generate(TARGET dds_test_ros_types
   FILES idl/MultiArrayDimension.idl idl/MultiArrayLayout.idl idl/Float64MultiArray.idl idl/Time.idl idl/Header.idl
         idl/JointState.idl idl/Image.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl DEFAULT_EXTENSIBILITY final)
+# Their type descriptors under names of their own: a test that links them beside mcakit::dds
+# (which exports descriptors of the same ROS 2 types) then has one definition of each symbol,
+# not two (an ODR violation to ASan). The DDS type names inside are unchanged.
+foreach(desc std_msgs_msg_dds__Float64MultiArray__desc std_msgs_msg_dds__Header__desc sensor_msgs_msg_dds__Image__desc
+             sensor_msgs_msg_dds__JointState__desc std_msgs_msg_dds__MultiArrayDimension__desc
+             std_msgs_msg_dds__MultiArrayLayout__desc builtin_interfaces_msg_dds__Time__desc)
+  target_compile_definitions(dds_test_ros_types INTERFACE ${desc}=wire_${desc})
+endforeach()
 add_executable(dds_wire_tests test_dds_wire.cpp)
 target_link_libraries(dds_wire_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(dds_wire_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
@@ -23,11 +31,8 @@ gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # mcakit::dds in one process, with the allocation counter (its own binary: it replaces operator new).
 add_executable(dds_bridge_tests test_dds_bridge.cpp)
-# Its bare Cyclone writer uses the bridge's own generated types (libmcakit_dds exports them;
-# linking the wire tests' copies too would define every type descriptor twice in one process).
-target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc)
-target_include_directories(dds_bridge_tests PRIVATE ${CMAKE_BINARY_DIR}/framework/dds)
-add_dependencies(dds_bridge_tests mcakit_ros_types)
+# Its bare Cyclone writer uses the wire tests' own types (the same ROS 2 messages as the bridge's).
+target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

@@ -23,7 +23,7 @@
 #include "mca/part.h"
 #include "mca/remote.h"
 #include "support/alloc_counter.h"
-#include "ros_types.h"  // the bridge's generated ROS 2 types (exported by mcakit::dds), for a bare Cyclone writer
+#include "Image.h"  // the wire tests' own idlc types (tests/dds/idl), for a bare Cyclone writer
 
 namespace fs = std::filesystem;
 using namespace mca;
