@@ -7,7 +7,8 @@
 // the subscription's mailbox; the floor: its own listener). Same machine, one clock.
 // Then the same for a 640x480 mono8 image board published as sensor_msgs/msg/Image (received by a
 // bare reader) against a bare writer of the same Image, the throughput of both 8-double
-// writers, and the thread hand-over alone (futex wake-up against polling, one process).
+// writers and of both image writers, and the thread hand-over alone (futex wake-up against
+// polling, one process).
 // All of it in rounds (paired_ratio.h): each round measures subject and floor together.
 //   build/tests/bench/bench_dds [--rounds R] [--samples N] [--images M]   (--help)
 #include <dds/dds.h>
@@ -453,6 +454,100 @@ int tp_sender(size_t) {
   return 0;
 }
 
+// Throughput, 640x480 mono8 images: as the 8-double one, the framework's image board (one
+// loop cycle per image under the simulated clock, the publishing thread sending the newest
+// snapshot) against a bare writer of the same Image in a loop, 0.3 s each; the receiver's bare
+// readers count what arrives.
+int img_tp_receiver(size_t, int ready_fd) {
+  std::atomic<size_t> counts[2] = {{0}, {0}};
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_qos_t* q = ros_qos();
+  const char* names[2] = {"rt/bench/image", "rt/bench/image_floor"};
+  for (int k = 0; k < 2; ++k) {
+    dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, names[k], nullptr, nullptr);
+    dds_listener_t* l = dds_create_listener(&counts[k]);
+    dds_lset_data_available(l, [](dds_entity_t r, void* arg) {
+      void* s[4] = {nullptr};
+      dds_sample_info_t si[4];
+      int n;
+      while ((n = dds_take(r, s, si, 4, 4)) > 0) {
+        for (int i = 0; i < n; ++i) static_cast<std::atomic<size_t>*>(arg)->fetch_add(si[i].valid_data);
+        dds_return_loan(r, s, n);
+      }
+    });
+    dds_create_reader(pp, tp, q, l);
+    dds_delete_listener(l);
+  }
+  dds_delete_qos(q);
+  if (write(ready_fd, "r", 1) != 1) return 1;
+  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
+  TimePoint last = monotonic_now();
+  size_t had = 0;
+  while (monotonic_now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const size_t now_had = counts[0].load() + counts[1].load();
+    if (now_had != had) had = now_had, last = monotonic_now();
+    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
+  }
+  std::printf("subject %zu\nfloor %zu\n", counts[0].load(), counts[1].load());
+  std::fflush(stdout);
+  dds_delete(pp);
+  return 0;
+}
+
+int img_tp_sender(size_t) {
+  Part part("bench_image");
+  part.add_loop("tx", LoopConfig(std::chrono::milliseconds(10)));
+  const BlackboardType* bt = Registry::instance().find_blackboard("image");
+  if (!bt) return 1;
+  BlackboardOptions opt;
+  opt.values = {{"width", "640"}, {"height", "480"}, {"format", "gray8"}};
+  part.add_blackboard(bt->make("image", opt));
+  Group& g = part.add_group("g", "tx");
+  g.add("src", std::make_unique<BenchImage>(), "BenchImage");
+  RemoteConfig& rc = part.remote_config();
+  rc.enabled = true;
+  rc.domain = kDomain;
+  RemotePublish p;
+  p.topic = "bench/image";
+  p.type = RemoteType::kImage;
+  p.from_blackboard = "image";
+  rc.publish.push_back(p);
+  part.build();
+  part.use_sim_clock(true);
+  DdsBridge bridge(part);
+  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/bench/image_floor", nullptr, nullptr);
+  dds_qos_t* q = ros_qos();
+  dds_entity_t w = dds_create_writer(pp, tp, q, nullptr);
+  dds_delete_qos(q);
+  part.start();
+  bridge.start();
+  if (!wait_for_discovery(bridge, w)) return 1;
+  uint64_t cycles = 0, writes = 0;
+  TimePoint stop = monotonic_now() + std::chrono::milliseconds(300);
+  while (monotonic_now() < stop) part.run_cycles(1), ++cycles;
+  const uint64_t written = bridge.written(0);
+  std::vector<unsigned char> pixels(640 * 480, 0);
+  stop = monotonic_now() + std::chrono::milliseconds(300);
+  while (monotonic_now() < stop) {
+    sensor_msgs_msg_dds__Image_ m{};
+    m.header.frame_id = const_cast<char*>("image");
+    m.height = 480, m.width = 640, m.step = 640;
+    m.encoding = const_cast<char*>("mono8");
+    pixels[0] = static_cast<unsigned char>(writes);
+    m.data._length = m.data._maximum = uint32_t(pixels.size());
+    m.data._buffer = pixels.data();
+    writes += dds_write(w, &m) == DDS_RETCODE_OK;
+  }
+  std::fprintf(stderr, "image throughput sender: %llu loop cycles, %llu images written by the publishing thread; floor %llu writes (0.3 s each)\n",
+               (unsigned long long)cycles, (unsigned long long)written, (unsigned long long)writes);
+  bridge.stop();
+  part.stop();
+  dds_delete(pp);
+  return 0;
+}
+
 // Forks the receiver, runs the sender, returns what the receiver printed.
 std::string run_pair(int (*rx)(size_t, int), int (*tx)(size_t), size_t samples) {
   int ready[2], out[2];
@@ -543,7 +638,8 @@ void usage() {
       "    writer and reader of the same type and QoS, sample by sample interleaved (N of each, default 500);\n"
       "    then the same with the publishing thread's polling off (futex wake-up only);\n"
       "  - the same for a 640x480 mono8 image board as sensor_msgs/msg/Image (M of each, default 50);\n"
-      "  - throughput of the 8-double edge and of the bare writer, 0.3 s each;\n"
+      "  - throughput of the 8-double edge and of the bare writer, and of the image board and a bare\n"
+      "    Image writer, 0.3 s each;\n"
       "  - the thread hand-over alone in one process: futex wake-up of a sleeping thread, and polling.\n"
       "  Lines: the median of the per-round pairs (paired_ratio.h); target: 8-double p50 <= floor + 5 us.\n"
       "  Loopback only (config/dds/loopback.xml unless CYCLONEDDS_URI is set), DDS domain %d. Exit 1 when\n"
@@ -583,6 +679,7 @@ int main(int argc, char** argv) {
   PairedLine p50_futex("  the same p50, futex hand-over only (no poll)", "us", std::nullopt, PairedLine::Compare::kDifference);
   PairedLine img("640x480 mono8 Image one-way p50 vs bare", "us", std::nullopt);
   PairedLine thr("8 doubles throughput (samples/s) vs bare", "1/s", std::nullopt);
+  PairedLine img_thr("640x480 mono8 Image throughput (1/s) vs bare", "1/s", std::nullopt);
   PairedLine hand("hand-over in one process p50: futex vs polling", "us", std::nullopt, PairedLine::Compare::kDifference);
   bool failed = false;
   uint64_t polled = 0, woken = 0;
@@ -617,11 +714,14 @@ int main(int argc, char** argv) {
     size_t sub = 0, flo = 0;
     if (std::sscanf(t.c_str(), "subject %zu\nfloor %zu", &sub, &flo) == 2) thr.add(double(sub) / 0.3, double(flo) / 0.3);
     else failed = true;
+    const std::string ti = run_pair(img_tp_receiver, img_tp_sender, 0);
+    if (std::sscanf(ti.c_str(), "subject %zu\nfloor %zu", &sub, &flo) == 2) img_thr.add(double(sub) / 0.3, double(flo) / 0.3);
+    else failed = true;
     hand.add(handover_p50(300, false), handover_p50(300, true));
   }
   std::printf("bench_dds: %zu rounds; the publishing thread met %llu samples while polling and %llu after a sleep\n", rounds,
               (unsigned long long)polled, (unsigned long long)woken);
-  const int missed = bench::print_paired({p50, p50_futex, p99, img, thr, hand}, "diff|ratio");
+  const int missed = bench::print_paired({p50, p50_futex, p99, img, thr, img_thr, hand}, "diff|ratio");
   if (failed) std::printf("a round failed (see stderr)\n");
   return missed == 0 && !failed ? 0 : 1;
 }
