@@ -99,6 +99,39 @@ dds_qos_t* ros_qos() {
   return q;
 }
 
+// Every listener of the receiving processes wakes this word after it counted a sample; the
+// receivers wait on it (wait_for_samples) instead of polling their counters.
+std::atomic<int> g_arrived{0};
+
+// Until `have()` reaches `expected`, or 1 s without a sample once they began (a few may be
+// lost before both ends finished matching; for throughput, where nothing is expected, the end
+// of the sending), or 60 s.
+template <class Have>
+void wait_for_samples(Have have, size_t expected) {
+  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
+  TimePoint last = monotonic_now();
+  size_t had = 0;
+  while (have() < expected && monotonic_now() < end) {
+    const int seen = g_arrived.load();
+    const size_t now_had = have();
+    if (now_had != had) had = now_had, last = monotonic_now();
+    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
+    futex_wait(&g_arrived, seen, std::chrono::milliseconds(100));
+  }
+}
+
+// A listener that counts the valid samples it takes into the std::atomic<size_t> it was made with.
+void on_count(dds_entity_t r, void* arg) {
+  void* s[16] = {nullptr};
+  dds_sample_info_t si[16];
+  int k;
+  while ((k = dds_take(r, s, si, 16, 16)) > 0) {
+    for (int i = 0; i < k; ++i) static_cast<std::atomic<size_t>*>(arg)->fetch_add(si[i].valid_data);
+    dds_return_loan(r, s, k);
+  }
+  futex_wake(&g_arrived);
+}
+
 struct FloorReader {
   std::vector<double> lat;
   std::atomic<size_t> n{0};
@@ -116,6 +149,7 @@ void on_floor(dds_entity_t r, void* arg) {
     if (at < f.lat.size()) f.lat[at] = now - m->data._buffer[0], f.n.store(at + 1);
   }
   if (k > 0) dds_return_loan(r, s, k);
+  futex_wake(&g_arrived);
 }
 
 void on_image(dds_entity_t r, void* arg) {
@@ -133,6 +167,7 @@ void on_image(dds_entity_t r, void* arg) {
     if (at < f.lat.size()) f.lat[at] = now - double(t), f.n.store(at + 1);
   }
   if (k > 0) dds_return_loan(r, s, k);
+  futex_wake(&g_arrived);
 }
 
 double pct(std::vector<double> v, double p) {
@@ -275,15 +310,7 @@ int image_receiver(size_t samples, int ready_fd) {
   }
   dds_delete_qos(q);
   if (write(ready_fd, "r", 1) != 1) return 1;
-  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
-  TimePoint last = monotonic_now();
-  size_t had = 0;
-  while ((subject.n.load() < samples || floor.n.load() < samples) && monotonic_now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    const size_t now_had = subject.n.load() + floor.n.load();
-    if (now_had != had) had = now_had, last = monotonic_now();
-    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
-  }
+  wait_for_samples([&] { return std::min(subject.n.load(), floor.n.load()); }, samples);
   std::vector<double> a(subject.lat.begin(), subject.lat.begin() + long(subject.n.load()));
   std::vector<double> b(floor.lat.begin(), floor.lat.begin() + long(floor.n.load()));
   for (auto* v : {&a, &b})
@@ -295,17 +322,18 @@ int image_receiver(size_t samples, int ready_fd) {
   return 0;
 }
 
-int image_sender(size_t samples) {
-  Part part("bench_image");
-  part.add_loop("tx", LoopConfig(std::chrono::milliseconds(10)));
+// The framework's side of the image lines: a 640x480 gray8 board written by BenchImage every
+// cycle (simulated clock, the cycles run by the caller) and published on rt/bench/image.
+std::unique_ptr<Part> image_part() {
+  auto part = std::make_unique<Part>("bench_image");
+  part->add_loop("tx", LoopConfig(std::chrono::milliseconds(10)));
   const BlackboardType* bt = Registry::instance().find_blackboard("image");
-  if (!bt) return 1;
+  if (!bt) return nullptr;
   BlackboardOptions opt;
   opt.values = {{"width", "640"}, {"height", "480"}, {"format", "gray8"}};
-  part.add_blackboard(bt->make("image", opt));
-  Group& g = part.add_group("g", "tx");
-  g.add("src", std::make_unique<BenchImage>(), "BenchImage");
-  RemoteConfig& rc = part.remote_config();
+  part->add_blackboard(bt->make("image", opt));
+  part->add_group("g", "tx").add("src", std::make_unique<BenchImage>(), "BenchImage");
+  RemoteConfig& rc = part->remote_config();
   rc.enabled = true;
   rc.domain = kDomain;
   RemotePublish p;
@@ -313,18 +341,42 @@ int image_sender(size_t samples) {
   p.type = RemoteType::kImage;
   p.from_blackboard = "image";
   rc.publish.push_back(p);
-  part.build();
-  part.use_sim_clock(true);
-  DdsBridge bridge(part);
+  part->build();
+  part->use_sim_clock(true);
+  return part;
+}
+
+// The floor's side: a bare writer of the same Image on rt/bench/image_floor, and its message.
+struct BareImageWriter {
   dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
-  dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/bench/image_floor", nullptr, nullptr);
-  dds_qos_t* q = ros_qos();
-  dds_entity_t w = dds_create_writer(pp, tp, q, nullptr);
-  dds_delete_qos(q);
-  part.start();
+  dds_entity_t w = 0;
+  std::vector<unsigned char> pixels = std::vector<unsigned char>(640 * 480, 0);
+  BareImageWriter() {
+    dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/bench/image_floor", nullptr, nullptr);
+    dds_qos_t* q = ros_qos();
+    w = dds_create_writer(pp, tp, q, nullptr);
+    dds_delete_qos(q);
+  }
+  ~BareImageWriter() { dds_delete(pp); }
+  dds_return_t write() {
+    sensor_msgs_msg_dds__Image_ m{};
+    m.header.frame_id = const_cast<char*>("image");
+    m.height = 480, m.width = 640, m.step = 640;
+    m.encoding = const_cast<char*>("mono8");
+    m.data._length = m.data._maximum = uint32_t(pixels.size());
+    m.data._buffer = pixels.data();
+    return dds_write(w, &m);
+  }
+};
+
+int image_sender(size_t samples) {
+  auto part = image_part();
+  if (!part) return 1;
+  DdsBridge bridge(*part);
+  BareImageWriter bare;
+  part->start();
   bridge.start();
-  if (!wait_for_discovery(bridge, w)) return 1;
-  std::vector<unsigned char> pixels(640 * 480, 0);
+  if (!wait_for_discovery(bridge, bare.w)) return 1;
   TimePoint next = monotonic_now();
   for (size_t i = 0; i < 2 * samples; ++i) {
     next += std::chrono::microseconds(5000);
@@ -332,22 +384,15 @@ int image_sender(size_t samples) {
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
     }
     if (i % 2 == 0) {
-      part.run_cycles(1);
+      part->run_cycles(1);
     } else {
-      sensor_msgs_msg_dds__Image_ m{};
-      m.header.frame_id = const_cast<char*>("image");
-      m.height = 480, m.width = 640, m.step = 640;
-      m.encoding = const_cast<char*>("mono8");
       const int64_t t = monotonic_now().count();
-      std::memcpy(pixels.data(), &t, sizeof t);
-      m.data._length = m.data._maximum = uint32_t(pixels.size());
-      m.data._buffer = pixels.data();
-      dds_write(w, &m);
+      std::memcpy(bare.pixels.data(), &t, sizeof t);
+      bare.write();
     }
   }
   bridge.stop();
-  part.stop();
-  dds_delete(pp);
+  part->stop();
   return 0;
 }
 
@@ -373,37 +418,19 @@ int tp_receiver(size_t, int ready_fd) {
   s.group = "g";
   rc.subscribe.push_back(s);
   part.build();
+  in->notify = &g_arrived;
   DdsBridge bridge(part);
-  FloorReader floor;
-  floor.lat.resize(1);  // counts only
   std::atomic<size_t> floor_count{0};
   dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
   dds_entity_t tpc = dds_create_topic(pp, &std_msgs_msg_dds__Float64MultiArray__desc, "rt/bench/floor", nullptr, nullptr);
   dds_listener_t* l = dds_create_listener(&floor_count);
-  dds_lset_data_available(l, [](dds_entity_t r, void* arg) {
-    void* s[16] = {nullptr};
-    dds_sample_info_t si[16];
-    int k;
-    while ((k = dds_take(r, s, si, 16, 16)) > 0) {
-      for (int i = 0; i < k; ++i) static_cast<std::atomic<size_t>*>(arg)->fetch_add(si[i].valid_data);
-      dds_return_loan(r, s, k);
-    }
-  });
+  dds_lset_data_available(l, on_count);
   dds_qos_t* q = ros_qos();
   dds_create_reader(pp, tpc, q, l);
   dds_delete_qos(q);
   dds_delete_listener(l);
   if (write(ready_fd, "r", 1) != 1) return 1;
-  // until 1 s without a sample once they began (or 60 s)
-  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
-  TimePoint last = monotonic_now();
-  size_t had = 0;
-  while (monotonic_now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    const size_t now_had = size_t(in->received.load()) + floor_count.load();
-    if (now_had != had) had = now_had, last = monotonic_now();
-    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
-  }
+  wait_for_samples([&] { return size_t(in->received.load()) + floor_count.load(); }, SIZE_MAX);
   std::printf("subject %zu\nfloor %zu\n", size_t(in->received.load()), floor_count.load());
   std::fflush(stdout);
   dds_delete(pp);
@@ -466,29 +493,13 @@ int img_tp_receiver(size_t, int ready_fd) {
   for (int k = 0; k < 2; ++k) {
     dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, names[k], nullptr, nullptr);
     dds_listener_t* l = dds_create_listener(&counts[k]);
-    dds_lset_data_available(l, [](dds_entity_t r, void* arg) {
-      void* s[4] = {nullptr};
-      dds_sample_info_t si[4];
-      int n;
-      while ((n = dds_take(r, s, si, 4, 4)) > 0) {
-        for (int i = 0; i < n; ++i) static_cast<std::atomic<size_t>*>(arg)->fetch_add(si[i].valid_data);
-        dds_return_loan(r, s, n);
-      }
-    });
+    dds_lset_data_available(l, on_count);
     dds_create_reader(pp, tp, q, l);
     dds_delete_listener(l);
   }
   dds_delete_qos(q);
   if (write(ready_fd, "r", 1) != 1) return 1;
-  const TimePoint end = monotonic_now() + std::chrono::seconds(60);
-  TimePoint last = monotonic_now();
-  size_t had = 0;
-  while (monotonic_now() < end) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    const size_t now_had = counts[0].load() + counts[1].load();
-    if (now_had != had) had = now_had, last = monotonic_now();
-    else if (had > 0 && monotonic_now() - last > std::chrono::seconds(1)) break;
-  }
+  wait_for_samples([&] { return counts[0].load() + counts[1].load(); }, SIZE_MAX);
   std::printf("subject %zu\nfloor %zu\n", counts[0].load(), counts[1].load());
   std::fflush(stdout);
   dds_delete(pp);
@@ -496,55 +507,26 @@ int img_tp_receiver(size_t, int ready_fd) {
 }
 
 int img_tp_sender(size_t) {
-  Part part("bench_image");
-  part.add_loop("tx", LoopConfig(std::chrono::milliseconds(10)));
-  const BlackboardType* bt = Registry::instance().find_blackboard("image");
-  if (!bt) return 1;
-  BlackboardOptions opt;
-  opt.values = {{"width", "640"}, {"height", "480"}, {"format", "gray8"}};
-  part.add_blackboard(bt->make("image", opt));
-  Group& g = part.add_group("g", "tx");
-  g.add("src", std::make_unique<BenchImage>(), "BenchImage");
-  RemoteConfig& rc = part.remote_config();
-  rc.enabled = true;
-  rc.domain = kDomain;
-  RemotePublish p;
-  p.topic = "bench/image";
-  p.type = RemoteType::kImage;
-  p.from_blackboard = "image";
-  rc.publish.push_back(p);
-  part.build();
-  part.use_sim_clock(true);
-  DdsBridge bridge(part);
-  dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
-  dds_entity_t tp = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/bench/image_floor", nullptr, nullptr);
-  dds_qos_t* q = ros_qos();
-  dds_entity_t w = dds_create_writer(pp, tp, q, nullptr);
-  dds_delete_qos(q);
-  part.start();
+  auto part = image_part();
+  if (!part) return 1;
+  DdsBridge bridge(*part);
+  BareImageWriter bare;
+  part->start();
   bridge.start();
-  if (!wait_for_discovery(bridge, w)) return 1;
+  if (!wait_for_discovery(bridge, bare.w)) return 1;
   uint64_t cycles = 0, writes = 0;
   TimePoint stop = monotonic_now() + std::chrono::milliseconds(300);
-  while (monotonic_now() < stop) part.run_cycles(1), ++cycles;
+  while (monotonic_now() < stop) part->run_cycles(1), ++cycles;
   const uint64_t written = bridge.written(0);
-  std::vector<unsigned char> pixels(640 * 480, 0);
   stop = monotonic_now() + std::chrono::milliseconds(300);
   while (monotonic_now() < stop) {
-    sensor_msgs_msg_dds__Image_ m{};
-    m.header.frame_id = const_cast<char*>("image");
-    m.height = 480, m.width = 640, m.step = 640;
-    m.encoding = const_cast<char*>("mono8");
-    pixels[0] = static_cast<unsigned char>(writes);
-    m.data._length = m.data._maximum = uint32_t(pixels.size());
-    m.data._buffer = pixels.data();
-    writes += dds_write(w, &m) == DDS_RETCODE_OK;
+    bare.pixels[0] = static_cast<unsigned char>(writes);
+    writes += bare.write() == DDS_RETCODE_OK;
   }
   std::fprintf(stderr, "image throughput sender: %llu loop cycles, %llu images written by the publishing thread; floor %llu writes (0.3 s each)\n",
                (unsigned long long)cycles, (unsigned long long)written, (unsigned long long)writes);
   bridge.stop();
-  part.stop();
-  dds_delete(pp);
+  part->stop();
   return 0;
 }
 
