@@ -39,9 +39,11 @@ std::unique_ptr<Part> load_text(const std::string& text) {
   return part;
 }
 
-TEST(DdsBridge, LoopbackRemoteEdgeCyclesWithoutHeapAllocation) {
+// A part (simulated clock, CYCLONEDDS_URI on loopback) whose hand.features.si[0:8] go out on
+// rt/<topic> and come back into hand.features.si[8:16] through the subscription `back`.
+std::unique_ptr<Part> echo_part(const std::string& name, int domain, const std::string& topic) {
   setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
-  auto part = load_text(R"(part: loopback
+  auto part = load_text("part: " + name + R"(
 loops:
   fast: {period: 1ms}
 groups:
@@ -50,13 +52,18 @@ groups:
     modules:
       features: {type: tactile.Features}
 remote:
-  domain: 63
+  domain: )" + std::to_string(domain) + R"(
   publish:
-    - {topic: mcakit_test/loopback, from: "hand.features.si[0:8]"}
+    - {topic: )" + topic + R"(, from: "hand.features.si[0:8]"}
   subscribe:
-    - {topic: mcakit_test/loopback, to: "hand.features.si[8:16]", name: back, max_age: 1s}
+    - {topic: )" + topic + R"(, to: "hand.features.si[8:16]", name: back, max_age: 1s}
 )");
   part->use_sim_clock(true);
+  return part;
+}
+
+TEST(DdsBridge, LoopbackRemoteEdgeCyclesWithoutHeapAllocation) {
+  auto part = echo_part("loopback", 63, "mcakit_test/loopback");
   DdsBridge bridge(*part);
   const DataVector& si = part->get("hand.features").si();
   const std::string first = si.element(0).name;
@@ -273,23 +280,7 @@ remote:
 // SCHED_FIFO priority, so that other work on the machine cannot come between them and neither
 // preempts the other: the loop runs while the publisher polls only if the poll yields.
 TEST(DdsBridge, PollingGivesTheCpuToTheLoopSharingIt) {
-  setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
-  auto part = load_text(R"(part: one_cpu
-loops:
-  fast: {period: 1ms}
-groups:
-  hand:
-    loop: fast
-    modules:
-      features: {type: tactile.Features}
-remote:
-  domain: 62
-  publish:
-    - {topic: mcakit_test/one_cpu, from: "hand.features.si[0:8]"}
-  subscribe:
-    - {topic: mcakit_test/one_cpu, to: "hand.features.si[8:16]", name: back, max_age: 1s}
-)");
-  part->use_sim_clock(true);  // the loop's cycles run on this thread, one per real millisecond below
+  auto part = echo_part("one_cpu", 62, "mcakit_test/one_cpu");  // simulated clock: the loop's cycles run on this thread, one per real millisecond below
   DdsBridge bridge(*part);    // Cyclone's threads: normal scheduling, any CPU
   cpu_set_t all, one;
   ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
