@@ -3,10 +3,12 @@
 add_library(mcakit_framework SHARED
   src/blackboard.cpp
   src/builtin_boards.cpp
-  src/channels.cpp
-  src/foxglove_schemas.cpp
+  src/channel.cpp
   src/command_queue.cpp
   src/config.cpp
+  src/config_graph.cpp
+  src/config_node.cpp
+  src/config_text.cpp
   src/data_vector.cpp
   src/edge.cpp
   src/element.cpp
@@ -24,9 +26,9 @@ add_library(mcakit_framework SHARED
   src/part_summary.cpp
   src/paths.cpp
   src/registry.cpp
-  src/remote.cpp
   src/resolve.cpp
   src/stats.cpp
+  src/tap_rings.cpp
   src/time.cpp
 )
 add_library(mcakit::framework ALIAS mcakit_framework)
@@ -48,10 +50,14 @@ install(TARGETS mcakit_framework EXPORT mcakitTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/mca DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set_source_files_properties(src/config.cpp PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")  # yaml-cpp 0.7 headers trip GCC 12
-add_subdirectory(record)
-option(MCAKIT_DDS "Build mcakit::dds (remote edges over Cyclone DDS; Debian: cyclonedds-dev cyclonedds-tools)" ON)
-if(MCAKIT_DDS)
-  add_subdirectory(dds)
+# yaml-cpp 0.7 headers trip GCC 12
+set_source_files_properties(src/config.cpp src/config_graph.cpp src/config_node.cpp src/config_text.cpp
+  PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")
+if(MCAKIT_FRAMEWORK_ONLY)
+  return()
 endif()
+# The feature libraries: each owns its config section and its dependencies.
+add_subdirectory(channels)
+add_subdirectory(record)
+add_subdirectory(dds)
 add_subdirectory(live)

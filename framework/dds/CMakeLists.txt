@@ -1,17 +1,27 @@
-# mcakit::dds: remote edges over Eclipse Cyclone DDS (mca/dds_bridge.h). Its own library, so
-# that a plugin linking only mcakit::framework pulls in no DDS.
+# mcakit::dds: remote edges over Eclipse Cyclone DDS (mca/remote.h, mca/dds_bridge.h) and the
+# `remote:` config section. Its own library, so that a plugin linking only mcakit::framework
+# pulls in no DDS. With -DMCAKIT_DDS=OFF it is a stub that only says so at a `remote:` line.
+option(MCAKIT_DDS "Build mcakit::dds over Cyclone DDS (Debian: cyclonedds-dev cyclonedds-tools)" ON)
+if(NOT MCAKIT_DDS)
+  add_library(mcakit_dds SHARED src/remote_stub.cpp)
+  add_library(mcakit::dds ALIAS mcakit_dds)
+  set_target_properties(mcakit_dds PROPERTIES OUTPUT_NAME mcakit_dds EXPORT_NAME dds)
+  target_link_libraries(mcakit_dds PUBLIC mcakit_framework)
+  install(TARGETS mcakit_dds EXPORT mcakitTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  return()
+endif()
 enable_language(C)
 find_package(CycloneDDS REQUIRED)
 # The ROS 2 message types as IDL; final extensibility = XCDR1, what ROS 2 (rmw_cyclonedds) sends.
 idlc_generate(TARGET mcakit_ros_types FILES idl/ros_types.idl DEFAULT_EXTENSIBILITY final)
-add_library(mcakit_dds SHARED src/dds_bridge.cpp)
+add_library(mcakit_dds SHARED src/dds_bridge.cpp src/remote.cpp src/remote_section.cpp)
 add_library(mcakit::dds ALIAS mcakit_dds)
 set_target_properties(mcakit_dds PROPERTIES OUTPUT_NAME mcakit_dds EXPORT_NAME dds
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(mcakit_dds PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mcakit_dds PUBLIC mcakit_framework PRIVATE CycloneDDS::ddsc $<BUILD_INTERFACE:mcakit_ros_types>)
+target_link_libraries(mcakit_dds PUBLIC mcakit_framework mcakit_channels PRIVATE CycloneDDS::ddsc $<BUILD_INTERFACE:mcakit_ros_types>)
 target_compile_definitions(mcakit_dds PUBLIC MCA_HAVE_DDS=1)
 install(TARGETS mcakit_dds EXPORT mcakitTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

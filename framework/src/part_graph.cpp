@@ -5,7 +5,6 @@
 
 #include "mca/part.h"
 #include "mca/registry.h"
-#include "mca/remote.h"
 #include "part_internal.h"
 
 namespace mca {
@@ -60,20 +59,19 @@ void Part::bind_all() {
       if (p->is_writer()) {
         auto wit = writers.find(board);
         if (wit != writers.end()) {
-          // An image subscription is told at its entry, whichever of the two came first.
-          auto* sub = dynamic_cast<RemoteBoardInput*>(&m);
+          // A port a library added for the user is told where the user asked for it.
           Module* other = wit->second.first;
           BlackboardPortBase* other_port = wit->second.second;
-          if (!sub) {
-            sub = dynamic_cast<RemoteBoardInput*>(other);
+          const BlackboardPortBase* added = p;
+          if (!added->writer_origin()) {
+            added = other_port;
             other = &m;
             other_port = p;
           }
-          if (sub)
-            throw ConfigError(sub->board_where.known() ? sub->board_where : sub->where,
-                              "subscription rt/" + sub->topic + ": blackboard '" + board->name() + "' already has a writer, " +
-                                  describe(*other) + " (port '" + other_port->name() +
-                                  "'); a blackboard has one writer: receive the images into a board of their own");
+          if (const auto* o = added->writer_origin())
+            throw ConfigError(o->where, o->who + ": blackboard '" + board->name() + "' already has a writer, " +
+                                            describe(*other) + " (port '" + other_port->name() +
+                                            "'); a blackboard has one writer" + o->advice);
           throw ConfigError(w.known() ? w : board->where,
                             "blackboard '" + board->name() + "' has two writers: " + describe(*wit->second.first) +
                                 " (port '" + wit->second.second->name() + "') and " + describe(m) + " (port '" +

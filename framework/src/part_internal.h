@@ -11,6 +11,7 @@
 #include "mca/edge.h"
 #include "mca/error.h"
 #include "mca/group.h"
+#include "mca/resolve.h"
 
 namespace mca::detail {
 
@@ -19,17 +20,7 @@ std::vector<std::string> split_path(std::string_view dotted);
 
 // The module at `path` below `from`, or nullptr.
 Module* find_path(const Group& from, const std::vector<std::string>& path);
-// Same, but {"self"} is `from` itself, and a missing name throws ConfigError at `where`
-// naming the known children; `text` is the path as the user wrote it.
-Module& walk(Group& from, const std::vector<std::string>& path, const SourceLocation& where, const std::string& text);
-
-// Element indices of an endpoint's selection in `v` (all when it has none): names, indices,
-// ranges "a:b" (b excluded). `vec_name` ("g.m.so") is for messages. Throws ConfigError.
-std::vector<uint32_t> select_elements(const DataVector& v, const Endpoint& ep, const std::string& vec_name,
-                                      const SourceLocation& where);
-// Exactly one element named or indexed by `item`. Throws ConfigError.
-uint32_t select_element(const DataVector& v, const std::string& item, const std::string& vec_name,
-                        const SourceLocation& where);
+// walk(), select_elements(), select_element(): mca/resolve.h
 
 // Where the config declared `m` (its parent group's record), or an unknown location.
 SourceLocation location_of(const Module& m);

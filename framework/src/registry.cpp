@@ -36,6 +36,33 @@ void Registry::add_blackboard(BlackboardType t) {
   blackboards_.push_back(std::move(t));
 }
 
+void Registry::add_section(ConfigSection s) {
+  for (auto& o : sections_)
+    if (o->key == s.key) {
+      conflicts_.push_back("config section '" + s.key + "' is registered twice: by " + o->library + " and by " +
+                           s.library + "; a top-level key has one parser");
+      return;
+    }
+  sections_.push_back(std::make_unique<ConfigSection>(std::move(s)));
+}
+
+const ConfigSection* Registry::find_section(const std::string& key) const {
+  for (const auto& s : sections_)
+    if (s->key == key) return s.get();
+  return nullptr;
+}
+
+std::vector<const ConfigSection*> Registry::sections() const {
+  std::vector<const ConfigSection*> v;
+  for (const auto& s : sections_) v.push_back(s.get());
+  std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->key < b->key; });
+  return v;
+}
+
+void register_config_section(ConfigSection section) { Registry::instance().add_section(std::move(section)); }
+const ConfigSection* find_config_section(const std::string& key) { return Registry::instance().find_section(key); }
+std::vector<const ConfigSection*> config_sections() { return Registry::instance().sections(); }
+
 std::unique_ptr<Module> Registry::create(const ModuleType& t, const std::string& label, const SourceLocation& where) const {
   try {
     std::unique_ptr<Module> m = t.make();

@@ -17,7 +17,7 @@ mca_link_modules(bench_record mcakit_control mcakit_vision mcakit_tactile mcakit
 # valgrind driver of the module chain (tools/count-step-instructions.sh)
 add_executable(chain_driver chain_driver.cpp)
 target_link_libraries(chain_driver PRIVATE mcakit::framework)
-if(TARGET mcakit::dds AND TARGET dds_test_ros_types)
+if(MCAKIT_DDS AND TARGET dds_test_ros_types)
   enable_language(C)
   find_package(CycloneDDS REQUIRED)
   # One-way latency of an 8-double remote edge between two processes vs bare Cyclone DDS.

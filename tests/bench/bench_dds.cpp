@@ -186,7 +186,7 @@ int receiver(size_t samples, int ready_fd) {
   in->fixed_size = kN;
   in->topic = "bench/edge";
   g.add("edge", std::move(in_owner), "remote.Subscription");
-  RemoteConfig& rc = part.remote_config();
+  RemoteConfig& rc = remote_config(part);
   rc.enabled = true;
   rc.domain = kDomain;
   RemoteSubscribe s;
@@ -242,7 +242,7 @@ int sender(size_t samples) {
   part.add_loop("tx", LoopConfig(std::chrono::milliseconds(1)));
   Group& g = part.add_group("g", "tx");
   g.add("src", std::make_unique<BenchSource>(), "BenchSource");
-  RemoteConfig& rc = part.remote_config();
+  RemoteConfig& rc = remote_config(part);
   rc.enabled = true;
   rc.domain = kDomain;
   RemotePublish p;
@@ -333,7 +333,7 @@ std::unique_ptr<Part> image_part() {
   opt.values = {{"width", "640"}, {"height", "480"}, {"format", "gray8"}};
   part->add_blackboard(bt->make("image", opt));
   part->add_group("g", "tx").add("src", std::make_unique<BenchImage>(), "BenchImage");
-  RemoteConfig& rc = part->remote_config();
+  RemoteConfig& rc = remote_config(*part);
   rc.enabled = true;
   rc.domain = kDomain;
   RemotePublish p;
@@ -409,7 +409,7 @@ int tp_receiver(size_t, int ready_fd) {
   in->fixed_size = kN;
   in->topic = "bench/edge";
   g.add("edge", std::move(in_owner), "remote.Subscription");
-  RemoteConfig& rc = part.remote_config();
+  RemoteConfig& rc = remote_config(part);
   rc.enabled = true;
   rc.domain = kDomain;
   RemoteSubscribe s;
@@ -442,7 +442,7 @@ int tp_sender(size_t) {
   part.add_loop("tx", LoopConfig(std::chrono::milliseconds(1)));
   Group& g = part.add_group("g", "tx");
   g.add("src", std::make_unique<BenchSource>(), "BenchSource");
-  RemoteConfig& rc = part.remote_config();
+  RemoteConfig& rc = remote_config(part);
   rc.enabled = true;
   rc.domain = kDomain;
   RemotePublish p;

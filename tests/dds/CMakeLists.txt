@@ -25,7 +25,7 @@ gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The core side (no DDS): config diagnostics, the subscription module under the simulated clock.
 add_executable(remote_tests test_remote.cpp)
-target_link_libraries(remote_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_link_libraries(remote_tests PRIVATE mcakit::framework mcakit::dds GTest::gtest_main)
 mca_link_modules(remote_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

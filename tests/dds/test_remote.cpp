@@ -72,7 +72,7 @@ TEST(RemoteConfig, AGoodBlockLoads) {
             "");
 }
 
-// Without a topic, a publication takes its channel's name (mca/channels.h, as in MCAP files).
+// Without a topic, a publication takes its channel's name (mca/channel.h, as in MCAP files).
 TEST(RemoteConfig, DefaultTopicIsTheChannelName) {
   TempDir t;
   std::string f = t.write("part.yaml", kHead + R"(remote:
@@ -80,8 +80,8 @@ TEST(RemoteConfig, DefaultTopicIsTheChannelName) {
     - {from: "hand.features.so[force, contact]"}
 )");
   auto part = load_part(f);
-  ASSERT_EQ(part->remote_config().publish.size(), 1u);
-  EXPECT_EQ(part->remote_config().publish[0].topic, "hand/features/so");
+  ASSERT_EQ(remote_config(*part).publish.size(), 1u);
+  EXPECT_EQ(remote_config(*part).publish[0].topic, "hand/features/so");
 }
 
 TEST(RemoteConfig, UnknownTypeNamesFileLineAndKnownTypes) {

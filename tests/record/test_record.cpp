@@ -480,7 +480,7 @@ TEST(RecordConfigKey, ValidatedWithFileAndLine) {
     try {
       auto part = load_part(path);
       std::remove(path.c_str());
-      return std::string("OK ") + part->record_config().file + " " + part->record_config().compression;
+      return std::string("OK ") + record_config(static_cast<const Part&>(*part)).file + " " + record_config(static_cast<const Part&>(*part)).compression;
     } catch (const ConfigError& e) {
       std::remove(path.c_str());
       return std::string(e.what());

@@ -67,7 +67,6 @@ static int check_or_graph(int argc, char** argv, bool graph) {
     mca::LoadOptions lo;
     lo.sets = sets;
     auto part = mca::load_part(config, lo);
-    mca::check_record_select(mca::part_channels(*part), part->record_config());
     if (graph) {
       if (output.empty()) {
         mca::tool::write_dot(*part, std::cout);

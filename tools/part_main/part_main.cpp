@@ -17,6 +17,7 @@
 #include "mca/config.h"
 #ifdef MCA_HAVE_DDS
 #include "mca/dds_bridge.h"
+#include "mca/remote_config.h"
 #endif
 #include "mca/live_server.h"
 #include "mca/recorder.h"
@@ -182,7 +183,7 @@ std::unique_ptr<Part> load(RunOptions& o) {
 
 // Step 3a: the recording asked for by the config or the command line (the command line wins).
 std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
-  RecordConfig rc = part.record_config();
+  RecordConfig rc = record_config(static_cast<const Part&>(part));
   if (!o.record_file.empty()) {
     rc.file = o.record_file;
     rc.where = SourceLocation{"--record " + o.record_file, 0, 0};
@@ -204,33 +205,34 @@ std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
   return std::make_unique<Recorder>(part, rc);
 }
 
-// Step 3b: the remote edges of the config's `remote:` block (mcakit::dds).
+// Step 3b: the remote edges of the config's `remote:` block (mcakit::dds). Without Cyclone
+// DDS the `remote:` section itself refuses the config at load, so there is nothing to run.
 #ifdef MCA_HAVE_DDS
 using RemoteBridge = DdsBridge;
+std::unique_ptr<RemoteBridge> attach_remote(Part& part, const RunOptions& o) {
+  if (!remote_config(static_cast<const Part&>(part)).enabled) {
+    if (o.domain >= 0) throw UsageError{"--domain needs a config with a remote: block"};
+    return nullptr;
+  }
+  if (o.domain >= 0) remote_config(part).domain = o.domain;
+  return std::make_unique<DdsBridge>(part);
+}
 #else
 struct RemoteBridge {
   void start() {}
   void stop() {}
   void print_summary(std::ostream&) const {}
 };
-#endif
-std::unique_ptr<RemoteBridge> attach_remote(Part& part, const RunOptions& o) {
-  if (!part.remote_config().enabled) {
-    if (o.domain >= 0) throw UsageError{"--domain needs a config with a remote: block"};
-    return nullptr;
-  }
-  if (o.domain >= 0) part.remote_config().domain = o.domain;
-#ifdef MCA_HAVE_DDS
-  return std::make_unique<DdsBridge>(part);
-#else
-  throw ConfigError(part.remote_config().where, "'remote' needs mcakit::dds, which this build leaves out (configure with -DMCAKIT_DDS=ON)");
-#endif
+std::unique_ptr<RemoteBridge> attach_remote(Part&, const RunOptions& o) {
+  if (o.domain >= 0) throw UsageError{"--domain needs mcakit::dds, which this build leaves out"};
+  return nullptr;
 }
+#endif
 
 // Step 3b: the live server asked for by the config or the command line (the port of the
 // command line wins).
 std::unique_ptr<LiveServer> attach_live(Part& part, const RunOptions& o) {
-  LiveConfig lc = part.live_config();
+  LiveConfig lc = live_config(static_cast<const Part&>(part));
   if (o.live_port != -1) {
     lc.enabled = true;
     if (o.live_port >= 0) lc.port = o.live_port;
@@ -421,7 +423,7 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   }
   if (!o->quiet) report(*part, trace, recorder.get(), remote.get(), live.get());
   if (part->any_loop_faulted()) rc = 3;
-  if (recorder && recorder->failed() && part->record_config().required) rc = 5;
+  if (recorder && recorder->failed() && record_config(static_cast<const Part&>(*part)).required) rc = 5;
   std::string which;
   if (size_t n = faulted_modules(part->root(), which)) {
     std::cout.flush();

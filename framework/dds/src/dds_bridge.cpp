@@ -448,7 +448,7 @@ struct DdsBridge::Impl {
 DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   Impl& b = *impl_;
   check_remote(part);
-  const RemoteConfig& rc = part.remote_config();
+  const RemoteConfig& rc = remote_config(static_cast<const Part&>(part));
   dds_qos_t* pq = dds_create_qos();
   dds_qset_userdata(pq, kParticipantUserData, sizeof kParticipantUserData - 1);
   b.participant = dds_create_participant(dds_domainid_t(rc.domain), pq, nullptr);
@@ -594,7 +594,7 @@ bool DdsBridge::all_matched() const {
 
 void DdsBridge::print_summary(std::ostream& out) const {
   const Impl& b = *impl_;
-  out << "remote (DDS domain " << b.part.remote_config().domain << "):\n";
+  out << "remote (DDS domain " << remote_config(static_cast<const Part&>(b.part)).domain << "):\n";
   for (const auto& p : b.pubs) {
     out << "  publish   rt/" << p->config.topic << " (" << ros_type_name(p->config.type) << ", ";
     if (p->board_outlet) out << "blackboard " << p->config.from_blackboard;

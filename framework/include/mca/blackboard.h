@@ -196,6 +196,16 @@ class BlackboardPortBase {
   BlackboardBase* board() const { return board_; }      // nullptr until bound (optional ports: maybe never)
   bool connected() const { return board_ != nullptr; }
   void bind(BlackboardBase* b) { board_ = b; }          // by the Part at build time
+  // A writer port that a library adds for the user (a subscription's board, say) can say who
+  // it is and where the user asked for it, so that a second writer of the board is reported
+  // there: "<who>: blackboard 'b' already has a writer, <other>; a blackboard has one writer<advice>".
+  struct WriterOrigin {
+    std::string who;
+    SourceLocation where;
+    std::string advice;
+  };
+  void set_writer_origin(WriterOrigin o) { origin_ = std::move(o); }
+  const WriterOrigin* writer_origin() const { return origin_.who.empty() ? nullptr : &origin_; }
 
  protected:
   Module* owner_;
@@ -207,6 +217,7 @@ class BlackboardPortBase {
   bool required_;
   std::string description_;
   BlackboardBase* board_ = nullptr;
+  WriterOrigin origin_;
 };
 
 // Declared as a module member: BlackboardWriter<cv::Mat> out{this, "image", "left camera image"};

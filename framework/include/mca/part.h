@@ -22,6 +22,8 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <typeindex>
 #include <vector>
 
 #include "mca/blackboard.h"
@@ -29,11 +31,14 @@
 #include "mca/group.h"
 #include "mca/loop.h"
 #include "mca/observer.h"
-#include "mca/live_config.h"
-#include "mca/record_config.h"
-#include "mca/remote_config.h"
 
 namespace mca {
+
+// What a feature library keeps on a part (the settings its config section read, say): one
+// slot per C++ type, made on first use (Part::extension<T>()).
+struct PartExtension {
+  virtual ~PartExtension() = default;
+};
 
 class Part {
  public:
@@ -59,15 +64,12 @@ class Part {
   void set_initial_parameter(const std::string& path, const std::string& value,
                              const SourceLocation& where = {}, const std::string& base_dir = "");
   void request_realtime(bool on) { realtime_ = on; }
-  // What the config's `record:` asks for (file "" = nothing); the part runner records it.
-  RecordConfig& record_config() { return record_; }
-  const RecordConfig& record_config() const { return record_; }
-  // What the config's `remote:` asks for (mca/remote_config.h); mcakit::dds (mca/dds_bridge.h) runs it.
-  RemoteConfig& remote_config() { return remote_; }
-  const RemoteConfig& remote_config() const { return remote_; }
-  // What the config's `live:` asks for (enabled false = nothing); the part runner serves it.
-  LiveConfig& live_config() { return live_; }
-  const LiveConfig& live_config() const { return live_; }
+  // The extension slot of type T (a PartExtension), default-made on first use.
+  template <class T>
+  T& extension();
+  // The slot of type T, or nullptr when nobody made it.
+  template <class T>
+  const T* find_extension() const;
   void use_sim_clock(bool on) { sim_clock_ = on; }
   bool sim_clock() const { return sim_clock_; }
 
@@ -130,7 +132,7 @@ class Part {
   // the simulated clock.
   std::string rt_warning() const { return rt_warning_; }
   bool any_loop_faulted() const;
-  // For the part's helper threads (live server, recorder, DDS publishing thread), called on
+  // For the part's helper threads (live server, recorder, remote-edge publishing), called on
   // the thread itself: keeps it off the CPUs that loops are pinned to (a loop's `cpu:`), so
   // that a pinned loop has its CPU to itself. Does nothing when no loop is pinned or when the
   // loops' CPUs are all the thread may use. Returns the CPUs it left, e.g. "0" ("" if none).
@@ -175,14 +177,26 @@ class Part {
   bool built_ = false;
   bool running_ = false;
   std::string rt_warning_;
-  RecordConfig record_;
-  RemoteConfig remote_;
-  LiveConfig live_;
+  std::map<std::type_index, std::unique_ptr<PartExtension>> extensions_;
   std::vector<Module*> modules_;   // every module but the root, for the fault reports (start())
   uint64_t fault_reports_seen_ = ~uint64_t(0);
   sigset_t saved_mask_;
   bool mask_saved_ = false;
 };
+
+template <class T>
+T& Part::extension() {
+  static_assert(std::is_base_of_v<PartExtension, T>, "an extension slot holds a PartExtension");
+  auto& slot = extensions_[std::type_index(typeid(T))];
+  if (!slot) slot = std::make_unique<T>();
+  return static_cast<T&>(*slot);
+}
+
+template <class T>
+const T* Part::find_extension() const {
+  auto it = extensions_.find(std::type_index(typeid(T)));
+  return it == extensions_.end() ? nullptr : static_cast<const T*>(it->second.get());
+}
 
 template <class T>
 Blackboard<T>& Part::blackboard_as(const std::string& name) const {

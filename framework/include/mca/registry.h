@@ -1,4 +1,4 @@
-// Registry: module types and blackboard types by dotted name. The only global mutable
+// Registry: module types and blackboard types by dotted name, config sections by key. The only global mutable
 // state of the framework. Register with one line at namespace scope in the module's .cpp:
 //   MCA_REGISTER_MODULE(mca::sim::AxisPlant, "sim.Axis1D", "1-D mass with damping: force in, position out");
 //   MCA_REGISTER_BLACKBOARD_TYPE(mca::GraspList, "grasp_candidates", "planned grasp candidates");
@@ -10,11 +10,12 @@
 #include <vector>
 
 #include "mca/blackboard.h"
+#include "mca/config_section.h"
 #include "mca/module.h"
 
 namespace mca {
 
-struct BoardCodec;  // mca/channels.h
+struct BoardCodec;  // mca/channel.h
 
 struct ModuleType {
   std::string name;          // dotted type name, "tactile.Features"
@@ -28,7 +29,7 @@ struct BlackboardType {
   std::string description;
   std::type_index type;
   std::function<std::unique_ptr<BlackboardBase>(const std::string& board, BlackboardOptions&)> make;
-  // How its boards become channels of recorders and live views (mca/channels.h); none: not exposed.
+  // How its boards become channels (mca/channel.h) and messages; none: not exposed.
   std::shared_ptr<const BoardCodec> codec = nullptr;
   // More channels of the same boards (another message of the same snapshot, e.g. the plan's
   // 3-D scene beside its image annotations): topic /blackboards/<board>/<view's topic_suffix>.
@@ -42,6 +43,7 @@ class Registry {
   // not taken: it is recorded as a conflict naming both libraries (see conflicts()).
   void add_module(ModuleType t);
   void add_blackboard(BlackboardType t);
+  void add_section(ConfigSection s);  // mca/config_section.h
   // "type 'x.Y' is registered twice: by LIB1 and by LIB2", one per conflict; load_part()
   // and load_plugin() turn them into errors.
   const std::vector<std::string>& conflicts() const { return conflicts_; }
@@ -54,6 +56,8 @@ class Registry {
   const BlackboardType* find_blackboard(std::type_index t) const;        // by C++ type
   std::vector<const ModuleType*> modules() const;  // sorted by name
   std::vector<const BlackboardType*> blackboards() const;  // sorted by name
+  const ConfigSection* find_section(const std::string& key) const;
+  std::vector<const ConfigSection*> sections() const;  // sorted by key
   std::string module_names() const;      // "a.B, c.D" for messages
   std::string blackboard_names() const;  // likewise
   std::string type_label(std::type_index t) const;  // registered name, else the C++ type
@@ -61,6 +65,7 @@ class Registry {
  private:
   std::vector<ModuleType> modules_;
   std::vector<BlackboardType> blackboards_;
+  std::vector<std::unique_ptr<ConfigSection>> sections_;  // stable addresses
   std::vector<std::string> conflicts_;
 };
 
@@ -84,8 +89,10 @@ std::unique_ptr<BlackboardBase> make_plain_board(const std::string& board, Black
 }
 }  // namespace detail
 
+#ifndef MCA_CONCAT
 #define MCA_CONCAT_INNER(a, b) a##b
 #define MCA_CONCAT(a, b) MCA_CONCAT_INNER(a, b)
+#endif
 
 #define MCA_REGISTER_MODULE(Type, name, description)                                        \
   namespace {                                                                               \

@@ -2,7 +2,7 @@
 // running part, so that Foxglove (or Lichtblick, or `mca live`) watches every data vector and
 // image blackboard, reads and sets parameters and, with live.allow_writes, pokes inputs.
 //
-//   mca::LiveServer live(part, part.live_config());  // built, not started: binds the port
+//   mca::LiveServer live(part, mca::live_config(part));  // built, not started: binds the port
 //   part.start(); live.start();
 //   ... part runs; clients come and go ...
 //   live.stop(); part.stop();

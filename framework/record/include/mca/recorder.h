@@ -1,6 +1,6 @@
 // Recorder: writes the channels of a running part (mca/channels.h) into an MCAP file.
 //
-//   auto rec = std::make_unique<mca::Recorder>(part, part.record_config());  // built, not started
+//   auto rec = std::make_unique<mca::Recorder>(part, mca::record_config(part));  // built, not started
 //   part.start(); rec->start();
 //   ... part runs ...
 //   part.stop(); rec->stop();   // drains what is left, writes drops and the index

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mca/error.h"
+#include "mca/part.h"
 #include "mca/time.h"
 
 namespace mca {
@@ -53,12 +54,17 @@ struct RemoteSubscribe {
   std::map<std::string, SourceLocation> where_of;
 };
 
-struct RemoteConfig {
+struct RemoteConfig : PartExtension {
   bool enabled = false;
   int domain = 0;
   std::vector<RemotePublish> publish;
   std::vector<RemoteSubscribe> subscribe;
   SourceLocation where;
 };
+
+// The part's remote edges, read by the `remote:` config section of mcakit::dds (made empty,
+// enabled false, on first use).
+inline RemoteConfig& remote_config(Part& part) { return part.extension<RemoteConfig>(); }
+const RemoteConfig& remote_config(const Part& part);  // a default (disabled) when none
 
 }  // namespace mca

@@ -12,10 +12,10 @@
 #include <set>
 #include <sstream>
 
-#include "mca/channels.h"
+#include "mca/channel.h"
 #include "mca/part.h"
 #include "mca/registry.h"
-#include "part_internal.h"
+#include "mca/resolve.h"
 
 namespace mca {
 
@@ -317,7 +317,7 @@ RemoteSource resolve_remote_source(const Part& part, const RemotePublish& p) {
 
 RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p) {
   const SourceLocation w = p.where_of.count("from_blackboard") ? p.where_of.at("from_blackboard") : p.where;
-  for (const Channel& c : part_channels(part)) {
+  for (const Channel& c : describe_channels(part)) {
     if (c.kind != ChannelKind::kBlackboard || !c.board || c.board->name() != p.from_blackboard) continue;
     if (c.loop.empty())
       throw ConfigError(w, "publication rt/" + p.topic + ": no module writes blackboard '" + p.from_blackboard + "'");
@@ -332,7 +332,7 @@ RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p)
 }
 
 void check_remote(const Part& part) {
-  const RemoteConfig& rc = part.remote_config();
+  const RemoteConfig& rc = remote_config(part);
   if (!rc.enabled) return;
   struct Seen {
     RemoteType type;

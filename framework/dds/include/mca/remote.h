@@ -1,7 +1,6 @@
 // Remote edges: what a part publishes to and subscribes from other parts (`remote:` in a
-// config), and the real-time ends of those edges. The middleware itself (Cyclone DDS, topics
-// as ROS 2 sees them) is the mcakit::dds library (mca/dds_bridge.h); this core side has no
-// dependency, so that `mca check` validates a `remote:` block in any build.
+// config, read by this library's `remote:` section), and the real-time ends of those edges;
+// the middleware side (Cyclone DDS, topics as ROS 2 sees them) is mca/dds_bridge.h.
 //
 //  - A subscription is a module (RemoteInput, named like the subscription, added to the group
 //    of its target) whose SO holds the newest accepted sample followed by status elements
@@ -118,7 +117,7 @@ class RemoteBoardInput : public Module, public RemoteInputStatus {
   void sense() override;
   void health(std::ostream& out) const override;
 
-  // Configured: the raw snapshot header of the board (mca/channels.h: int32 rows, cols, OpenCV
+  // Configured: the raw snapshot header of the board (mca/channel.h: int32 rows, cols, OpenCV
   // type, 1 for RGB order else 0) that every accepted image matches, and its pixel bytes.
   int rows() const { return layout_[0]; }
   int cols() const { return layout_[1]; }
@@ -134,6 +133,7 @@ class RemoteBoardInput : public Module, public RemoteInputStatus {
     std::memcpy(reinterpret_cast<unsigned char*>(mailbox_->write_buffer() + 1), layout_, kHeader);
     mailbox_->publish();
   }
+  BoardWriterPort& port() { return port_; }
   std::atomic<uint64_t> rejected{0};  // images that do not fit the board
   std::atomic<uint64_t> restore_failed{0};  // accepted, but the board refused them (none expected)
 
@@ -193,7 +193,7 @@ class RemoteOutlet : public Tap {
 
 // The sending end of a blackboard publication (images): a tap on the board writer's loop that,
 // every `every_n`-th cycle, copies the board's newest version with its codec's raw snapshot
-// (mca/channels.h BoardCodec::snapshot; the image codec's is a 16-byte header of rows, cols,
+// (mca/channel.h BoardCodec::snapshot; the image codec's is a 16-byte header of rows, cols,
 // OpenCV type, RGB flag, then the pixels) into a latest-value buffer and wakes the publisher.
 class RemoteBoardOutlet : public Tap {
  public:

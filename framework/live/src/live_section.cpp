@@ -1,0 +1,60 @@
+// The `live:` config section: {port, bind, allow_writes, rate_hz, queue_mib, max_clients,
+// enabled}, or `live: PORT`, or `live: true|false`. Checked here; the part runner starts the
+// server (mca/live_server.h).
+#include "mca/config_section.h"
+#include "mca/live_config.h"
+#include "mca/parameter.h"
+
+namespace mca {
+namespace {
+
+void parse_live(Part& part, const ConfigNode& r) {
+  LiveConfig& c = live_config(part);
+  if (c.where.known()) throw ConfigError(r.where(), "'live' is given twice (first at " + c.where.str() + "); give it once");
+  c.where = r.where();
+  if (r.is_scalar()) {
+    ParamValue pv;
+    if (parse_param_text(ParamKind::kBool, r.scalar("live"), pv).empty()) {
+      c.enabled = pv.b;
+      return;
+    }
+    c.enabled = true;
+    c.port = int(r.integer("live (a port)", 0, 65535));
+    return;
+  }
+  r.expect_map("'live'");
+  r.check_keys({"port", "bind", "allow_writes", "rate_hz", "queue_mib", "max_clients", "enabled"}, "'live'");
+  for (const auto& e : r.entries()) c.where_of[e.key] = e.value.where();
+  c.enabled = true;
+  if (ConfigNode v = r["enabled"]) c.enabled = v.boolean("live.enabled");
+  if (ConfigNode v = r["allow_writes"]) c.allow_writes = v.boolean("live.allow_writes");
+  if (ConfigNode v = r["port"]) c.port = int(v.integer("live.port", 0, 65535));
+  if (ConfigNode v = r["max_clients"]) c.max_clients = int(v.integer("live.max_clients", 1, 16));
+  if (ConfigNode v = r["bind"]) {
+    c.bind = v.scalar("live.bind");
+    if (c.bind.empty() || c.bind.find_first_not_of("0123456789abcdefABCDEF.:") != std::string::npos)
+      throw ConfigError(v.where(), "live.bind '" + c.bind + "' must be a numeric IPv4 or IPv6 address, like 127.0.0.1 or 0.0.0.0");
+  }
+  if (ConfigNode v = r["rate_hz"]) c.rate_hz = v.number("live.rate_hz", 0.1, 1000);
+  if (ConfigNode v = r["queue_mib"]) c.queue_mib = v.number("live.queue_mib", 0.0625, 1024);
+}
+
+ConfigSection live_section() {
+  ConfigSection s;
+  s.key = "live";
+  s.library = "mcakit::live";
+  s.parse = &parse_live;
+  return s;
+}
+
+}  // namespace
+
+const LiveConfig& live_config(const Part& part) {
+  static const LiveConfig none;
+  const LiveConfig* c = part.find_extension<LiveConfig>();
+  return c ? *c : none;
+}
+
+MCA_REGISTER_CONFIG_SECTION(live_section())
+
+}  // namespace mca
