@@ -12,6 +12,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(MCA_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The core library and its own tests only: needs a C++17 compiler, yaml-cpp and GoogleTest,
+# none of the feature or module libraries' dependencies (tools/check-framework-alone.sh).
+option(MCAKIT_FRAMEWORK_ONLY "Build only the core library (mcakit::framework) and its tests" OFF)
 option(MCA_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
 set(MCA_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (address+undefined) or 'thread'")
 
@@ -46,12 +49,19 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+if(MCAKIT_FRAMEWORK_ONLY)
+  add_subdirectory(framework)
+  if(MCA_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
+  return()
+endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-
-include(GNUInstallDirs)
-set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # Module libraries are CMake OBJECT libraries: their objects register module types with
 # the registry at load, so every object must reach the executable (an archive would let

@@ -1,4 +1,25 @@
-add_executable(framework_tests test_basics.cpp test_scheduler.cpp test_config.cpp test_config_limits.cpp test_module_types.cpp test_elements.cpp test_phases.cpp)
+# The core's own tests: nothing but the framework (they build with MCAKIT_FRAMEWORK_ONLY too).
+add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp)
+target_link_libraries(framework_core_tests PRIVATE mcakit::framework GTest::gtest_main)
+gtest_discover_tests(framework_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Bounds checks as Debug and sanitizer builds have them, in a Release build too.
+add_executable(framework_bounds_tests test_bounds.cpp)
+target_link_libraries(framework_bounds_tests PRIVATE mcakit::framework GTest::gtest_main)
+target_compile_definitions(framework_bounds_tests PRIVATE MCA_BOUNDS_CHECK=1)
+gtest_discover_tests(framework_bounds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+# The core knows no protocol (no Foxglove, ROS 2, DDS word in framework/src, framework/include);
+# the checker itself must find the words in a fixture.
+add_test(NAME framework.CoreNamesNoProtocol
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_core_words.sh ${PROJECT_SOURCE_DIR}/framework/src ${PROJECT_SOURCE_DIR}/framework/include)
+add_test(NAME framework.CoreWordCheckFindsAWord
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_core_words.sh ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/protocol_words)
+set_tests_properties(framework.CoreWordCheckFindsAWord PROPERTIES PASS_REGULAR_EXPRESSION "protocol words in the core:.*bad.cpp:1:")
+if(MCAKIT_FRAMEWORK_ONLY)
+  return()
+endif()
+
+add_executable(framework_tests test_scheduler.cpp test_config.cpp test_config_limits.cpp test_module_types.cpp test_phases.cpp)
 target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
@@ -20,8 +41,3 @@ target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gte
 mca_link_modules(framework_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-# Bounds checks as Debug and sanitizer builds have them, in a Release build too.
-add_executable(framework_bounds_tests test_bounds.cpp)
-target_link_libraries(framework_bounds_tests PRIVATE mcakit::framework GTest::gtest_main)
-target_compile_definitions(framework_bounds_tests PRIVATE MCA_BOUNDS_CHECK=1)
-gtest_discover_tests(framework_bounds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
