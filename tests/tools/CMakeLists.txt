@@ -31,3 +31,11 @@ target_link_libraries(stereo_real_tests PRIVATE GTest::gtest_main opencv_core op
 target_compile_definitions(stereo_real_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(stereo_real_tests mca)
 gtest_discover_tests(stereo_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The structure checker (file and function length limits) on its own fixtures.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME tools.check_structure
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_check_structure.py)
+  set_tests_properties(tools.check_structure PROPERTIES TIMEOUT 300)
+endif()
