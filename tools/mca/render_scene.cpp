@@ -15,6 +15,41 @@ namespace fs = std::filesystem;
 
 namespace mca::tool {
 
+namespace {
+
+// Renders `frames` pairs into the folder `out` (created) as left_NN.png and right_NN.png;
+// 1 when an image cannot be written, else 0.
+int write_pairs(sim::StereoScene& s, const std::string& out, int frames) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out))
+    throw std::runtime_error("cannot create the output folder '" + out + "'" + (ec ? ": " + ec.message() : ": not a folder"));
+  cv::Mat l, r;
+  for (int i = 0; i < frames; ++i) {
+    s.frame(l, r, uint64_t(i));
+    char a[32], b[32];
+    std::snprintf(a, sizeof a, "left_%02d.png", i + 1);
+    std::snprintf(b, sizeof b, "right_%02d.png", i + 1);
+    for (const auto& [name, img] : {std::pair<const char*, const cv::Mat*>{a, &l}, {b, &r}}) {
+      const std::string path = (fs::path(out) / name).string();
+      bool ok = vision::check_output_file(path, "").empty();
+      try {
+        ok = ok && cv::imwrite(path, *img);
+      } catch (const cv::Exception&) {
+        ok = false;
+      }
+      if (!ok) {
+        std::cerr << "mca render-scene: cannot write '" << path << "' (read-only or full folder?)\n";
+        return 1;
+      }
+    }
+    std::cerr << "pair " << i + 1 << "/" << frames << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
 int render_scene(int argc, char** argv) {
   po::options_description opts("Options");
   std::string scene, rig, out, write_rig;
@@ -66,34 +101,7 @@ int render_scene(int argc, char** argv) {
       s.rig().save(write_rig);
       std::cerr << "wrote " << write_rig << "\n";
     }
-    if (!out.empty()) {
-      std::error_code ec;
-      fs::create_directories(out, ec);
-      if (ec || !fs::is_directory(out))
-        throw std::runtime_error("cannot create the output folder '" + out + "'" + (ec ? ": " + ec.message() : ": not a folder"));
-      cv::Mat l, r;
-      for (int i = 0; i < frames; ++i) {
-        s.frame(l, r, uint64_t(i));
-        char a[32], b[32];
-        std::snprintf(a, sizeof a, "left_%02d.png", i + 1);
-        std::snprintf(b, sizeof b, "right_%02d.png", i + 1);
-        for (const auto& [name, img] : {std::pair<const char*, const cv::Mat*>{a, &l}, {b, &r}}) {
-          const std::string path = (fs::path(out) / name).string();
-          bool ok = vision::check_output_file(path, "").empty();
-          try {
-            ok = ok && cv::imwrite(path, *img);
-          } catch (const cv::Exception&) {
-            ok = false;
-          }
-          if (!ok) {
-            std::cerr << "mca render-scene: cannot write '" << path << "' (read-only or full folder?)\n";
-            return 1;
-          }
-        }
-        std::cerr << "pair " << i + 1 << "/" << frames << "\n";
-      }
-    }
-    return 0;
+    return out.empty() ? 0 : write_pairs(s, out, frames);
   });
 }
 

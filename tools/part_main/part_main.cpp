@@ -71,6 +71,52 @@ void report_all(const Module& m, std::ostream& out) {
     for (const auto& c : g->children()) report_all(*c, out);
 }
 
+void print_help(const std::string& program, const std::string& default_config, const po::options_description& opts) {
+  std::cout << "Usage: " << program << " [CONFIG] [options]\n"
+            << "Runs a part from its YAML config"
+            << (default_config.empty() ? "" : " (default: " + default_config + ")") << ".\n"
+            << "Stops cleanly on Ctrl-C (SIGINT) or SIGTERM and prints a summary: cycles, overruns,\n"
+            << "wake-up latency per loop, time and faults per module.\n\n"
+            << opts
+            << "\nOn the real clock it prints 'mca: running' on stderr once every loop runs.\n"
+            << "Recording (--record or 'record:' in the config) writes an indexed MCAP file that Foxglove and the\n"
+            << "MCAP tools open; Ctrl-C ends it complete. Inspect it with 'mca mcap info FILE'.\n"
+            << "Live view (--live or 'live:' in the config): connect Foxglove to the ws:// URL it prints, or use\n"
+            << "'mca live list|echo|get|set URL'. It binds 127.0.0.1; parameters and inputs are read-only unless\n"
+            << "live.allow_writes is true.\n"
+            << "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted, 4 a module\n"
+            << "faulted, 5 the recording failed and record.required is set, 130/143/129 interrupted by\n"
+            << "SIGINT/SIGTERM/SIGHUP before starting.\n";
+}
+
+// The option values checked against each other and their ranges; fills in the defaults. Throws UsageError.
+void check_options(RunOptions& o, const po::variables_map& vm, const std::string& duration_text, const std::string& default_config) {
+  if (o.config.empty()) o.config = default_config;
+  if (o.config.empty()) throw UsageError{"no config file given"};
+  if (vm.count("domain") && (o.domain < 0 || o.domain > 232)) throw UsageError{"--domain " + std::to_string(o.domain) + " is out of range (0..232)"};
+  if (vm.count("duration") && vm.count("cycles")) throw UsageError{"give --duration or --cycles, not both"};
+  if (o.cycles < 0) throw UsageError{"--cycles must be positive"};
+  if (!o.probes.empty() && o.trace_file.empty()) throw UsageError{"--probe needs --trace FILE"};
+  if (!o.trace_file.empty() && o.probes.empty()) throw UsageError{"--trace needs at least one --probe ELEMENT"};
+  if (o.record_file.empty() && vm.count("record")) throw UsageError{"--record needs a file name"};
+  for (const auto& s : o.record_select)
+    if (s.empty() || s[0] != '/') throw UsageError{"--record-select '" + s + "' must start with '/', like '/hand/*'"};
+  if (!o.record_compression.empty() && !mcap::parse_compression(o.record_compression))
+    throw UsageError{"--record-compression '" + o.record_compression + "': known: none, zstd, lz4"};
+  if (vm.count("live") && (o.live_port < -2 || o.live_port == -1 || o.live_port > 65535))
+    throw UsageError{"--live " + std::to_string(o.live_port) + ": a port is 0 .. 65535"};
+  if (!duration_text.empty()) {
+    try {
+      o.duration = parse_duration(duration_text);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError{std::string("--duration: ") + e.what()};
+    }
+  }
+  o.sim = vm.count("sim-clock") > 0;
+  o.realtime = vm.count("realtime") > 0;
+  o.quiet = vm.count("quiet") > 0;
+}
+
 // Step 1: options. Returns nullopt after --help (printed). Throws UsageError.
 std::optional<RunOptions> parse_options(int argc, char** argv, const std::string& program,
                                         const std::string& default_config) {
@@ -114,47 +160,10 @@ std::optional<RunOptions> parse_options(int argc, char** argv, const std::string
     throw UsageError{e.what()};
   }
   if (vm.count("help")) {
-    std::cout << "Usage: " << program << " [CONFIG] [options]\n"
-              << "Runs a part from its YAML config"
-              << (default_config.empty() ? "" : " (default: " + default_config + ")") << ".\n"
-              << "Stops cleanly on Ctrl-C (SIGINT) or SIGTERM and prints a summary: cycles, overruns,\n"
-              << "wake-up latency per loop, time and faults per module.\n\n"
-              << opts
-              << "\nOn the real clock it prints 'mca: running' on stderr once every loop runs.\n"
-              << "Recording (--record or 'record:' in the config) writes an indexed MCAP file that Foxglove and the\n"
-              << "MCAP tools open; Ctrl-C ends it complete. Inspect it with 'mca mcap info FILE'.\n"
-              << "Live view (--live or 'live:' in the config): connect Foxglove to the ws:// URL it prints, or use\n"
-              << "'mca live list|echo|get|set URL'. It binds 127.0.0.1; parameters and inputs are read-only unless\n"
-              << "live.allow_writes is true.\n"
-              << "Exit codes: 0 success, 1 configuration error, 2 usage error, 3 a loop faulted, 4 a module\n"
-              << "faulted, 5 the recording failed and record.required is set, 130/143/129 interrupted by\n"
-              << "SIGINT/SIGTERM/SIGHUP before starting.\n";
+    print_help(program, default_config, opts);
     return std::nullopt;
   }
-  if (o.config.empty()) o.config = default_config;
-  if (o.config.empty()) throw UsageError{"no config file given"};
-  if (vm.count("domain") && (o.domain < 0 || o.domain > 232)) throw UsageError{"--domain " + std::to_string(o.domain) + " is out of range (0..232)"};
-  if (vm.count("duration") && vm.count("cycles")) throw UsageError{"give --duration or --cycles, not both"};
-  if (o.cycles < 0) throw UsageError{"--cycles must be positive"};
-  if (!o.probes.empty() && o.trace_file.empty()) throw UsageError{"--probe needs --trace FILE"};
-  if (!o.trace_file.empty() && o.probes.empty()) throw UsageError{"--trace needs at least one --probe ELEMENT"};
-  if (o.record_file.empty() && vm.count("record")) throw UsageError{"--record needs a file name"};
-  for (const auto& s : o.record_select)
-    if (s.empty() || s[0] != '/') throw UsageError{"--record-select '" + s + "' must start with '/', like '/hand/*'"};
-  if (!o.record_compression.empty() && !mcap::parse_compression(o.record_compression))
-    throw UsageError{"--record-compression '" + o.record_compression + "': known: none, zstd, lz4"};
-  if (vm.count("live") && (o.live_port < -2 || o.live_port == -1 || o.live_port > 65535))
-    throw UsageError{"--live " + std::to_string(o.live_port) + ": a port is 0 .. 65535"};
-  if (!duration_text.empty()) {
-    try {
-      o.duration = parse_duration(duration_text);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError{std::string("--duration: ") + e.what()};
-    }
-  }
-  o.sim = vm.count("sim-clock") > 0;
-  o.realtime = vm.count("realtime") > 0;
-  o.quiet = vm.count("quiet") > 0;
+  check_options(o, vm, duration_text, default_config);
   return o;
 }
 
