@@ -95,6 +95,61 @@ class McapReplay : public Module {
     size_t next = 0;
   };
 
+  // The SO elements of topic(), a vector channel, declared from its JSON schema; their names
+  // in `names`. Returns the channel's id.
+  uint16_t declare_vector(const mcap::Reader& r, const std::string& path, const std::map<std::string, uint16_t>& by_topic,
+                          const std::string& topics, std::vector<std::string>& names) {
+    auto it = by_topic.find(topic());
+    if (it == by_topic.end())
+      throw ConfigError("replay: " + path + " has no topic '" + topic() + "'; topics: " + topics);
+    const uint16_t vec_channel = it->second;
+    const mcap::Channel& ch = r.channels.at(vec_channel);
+    auto s = r.schemas.find(ch.schema_id);
+    nlohmann::ordered_json schema;
+    if (s != r.schemas.end()) schema = nlohmann::ordered_json::parse(s->second.data, nullptr, false);
+    if (ch.message_encoding != "json" || !schema.is_object() || !schema.contains("properties") ||
+        !schema["properties"].is_object())
+      throw ConfigError("replay: topic '" + topic() + "' of " + path + " is not a vector channel (JSON with element properties)");
+    std::vector<ElementSpec> elements;
+    for (const auto& kv : schema["properties"].items()) {
+      ElementSpec e;
+      e.name = kv.key();
+      names.push_back(e.name);
+      if (kv.value().is_object() && kv.value().contains("description") && kv.value()["description"].is_string()) {
+        const std::string d = kv.value()["description"].get<std::string>();
+        const size_t colon = d.find(": ");
+        e.unit = d.rfind("(no unit)", 0) == 0 ? "" : d.substr(0, colon == std::string::npos ? d.size() : colon);
+        e.description = "replayed from " + topic();
+      }
+      elements.push_back(std::move(e));
+    }
+    so().declare(std::move(elements));
+    return vec_channel;
+  }
+  // The image of message m on track t, decoded and checked against the track's board.
+  cv::Mat decode_image(const mcap::Reader& r, const mcap::Message& m, const Track& t, std::string& png) {
+    auto j = nlohmann::json::parse(m.data.begin(), m.data.end(), nullptr, false);
+    const std::string where = "replay: image " + std::to_string(m.sequence) + " of " + r.channels.at(t.channel).topic;
+    if (!j.is_object() || !j.contains("data") || !j["data"].is_string())
+      throw ConfigError(where + " is not a foxglove.CompressedImage (no \"data\")");
+    if (!base64_decode(j["data"].get<std::string>(), png)) throw ConfigError(where + ": \"data\" is not base64");
+    cv::Mat img = cv::imdecode(cv::Mat(1, int(png.size()), CV_8UC1, png.data()), cv::IMREAD_UNCHANGED);
+    if (img.empty()) throw ConfigError(where + ": \"data\" is not an image OpenCV can decode");
+    if (img.channels() == 3 && vision::image_board_is_rgb(*t.port->board())) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
+    cv::Size board_size;
+    int board_type = -1;
+    t.port->for_each_buffer([&](cv::Mat& b) {
+      board_size = b.size();
+      board_type = b.type();
+    });
+    if (img.size() != board_size || img.type() != board_type)
+      throw ConfigError(where + " is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + " with " +
+                        std::to_string(img.channels()) + " channel(s), but board '" + t.port->board()->name() + "' holds " +
+                        std::to_string(board_size.width) + "x" + std::to_string(board_size.height) + " with " +
+                        std::to_string(CV_MAT_CN(board_type)) + " channel(s) of type " + std::to_string(board_type));
+    return img;
+  }
+
   void load(const std::string& path) {
     mcap::Reader r(path);
     std::map<std::string, uint16_t> by_topic;
@@ -108,33 +163,7 @@ class McapReplay : public Module {
       if (md.name == "mcakit" && md.values.count("start_time_ns")) start = std::stoll(md.values.at("start_time_ns"));
     uint16_t vec_channel = 0;
     std::vector<std::string> names;
-    if (!topic().empty()) {
-      auto it = by_topic.find(topic());
-      if (it == by_topic.end())
-        throw ConfigError("replay: " + path + " has no topic '" + topic() + "'; topics: " + topics);
-      vec_channel = it->second;
-      const mcap::Channel& ch = r.channels.at(vec_channel);
-      auto s = r.schemas.find(ch.schema_id);
-      nlohmann::ordered_json schema;
-      if (s != r.schemas.end()) schema = nlohmann::ordered_json::parse(s->second.data, nullptr, false);
-      if (ch.message_encoding != "json" || !schema.is_object() || !schema.contains("properties") ||
-          !schema["properties"].is_object())
-        throw ConfigError("replay: topic '" + topic() + "' of " + path + " is not a vector channel (JSON with element properties)");
-      std::vector<ElementSpec> elements;
-      for (const auto& kv : schema["properties"].items()) {
-        ElementSpec e;
-        e.name = kv.key();
-        names.push_back(e.name);
-        if (kv.value().is_object() && kv.value().contains("description") && kv.value()["description"].is_string()) {
-          const std::string d = kv.value()["description"].get<std::string>();
-          const size_t colon = d.find(": ");
-          e.unit = d.rfind("(no unit)", 0) == 0 ? "" : d.substr(0, colon == std::string::npos ? d.size() : colon);
-          e.description = "replayed from " + topic();
-        }
-        elements.push_back(std::move(e));
-      }
-      so().declare(std::move(elements));
-    }
+    if (!topic().empty()) vec_channel = declare_vector(r, path, by_topic, topics, names);
     tracks_.clear();
     for (auto& port : images) {
       if (!port.connected()) continue;
@@ -163,25 +192,7 @@ class McapReplay : public Module {
       }
       for (Track& t : tracks_) {
         if (m.channel_id != t.channel) continue;
-        auto j = nlohmann::json::parse(m.data.begin(), m.data.end(), nullptr, false);
-        const std::string where = "replay: image " + std::to_string(m.sequence) + " of " + r.channels.at(t.channel).topic;
-        if (!j.is_object() || !j.contains("data") || !j["data"].is_string())
-          throw ConfigError(where + " is not a foxglove.CompressedImage (no \"data\")");
-        if (!base64_decode(j["data"].get<std::string>(), png)) throw ConfigError(where + ": \"data\" is not base64");
-        cv::Mat img = cv::imdecode(cv::Mat(1, int(png.size()), CV_8UC1, png.data()), cv::IMREAD_UNCHANGED);
-        if (img.empty()) throw ConfigError(where + ": \"data\" is not an image OpenCV can decode");
-        if (img.channels() == 3 && vision::image_board_is_rgb(*t.port->board())) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
-        cv::Size board_size;
-        int board_type = -1;
-        t.port->for_each_buffer([&](cv::Mat& b) {
-          board_size = b.size();
-          board_type = b.type();
-        });
-        if (img.size() != board_size || img.type() != board_type)
-          throw ConfigError(where + " is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + " with " +
-                            std::to_string(img.channels()) + " channel(s), but board '" + t.port->board()->name() + "' holds " +
-                            std::to_string(board_size.width) + "x" + std::to_string(board_size.height) + " with " +
-                            std::to_string(CV_MAT_CN(board_type)) + " channel(s) of type " + std::to_string(board_type));
+        cv::Mat img = decode_image(r, m, t, png);
         used += double(img.total() * img.elemSize());
         t.times.push_back(rel);
         t.frames.push_back(std::move(img));

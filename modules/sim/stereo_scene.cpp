@@ -1,15 +1,11 @@
 #include "sim/stereo_scene.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "mca/error.h"
-#include "vision/input_limits.h"
 
 namespace mca::sim {
 
@@ -283,116 +279,6 @@ cv::Point3d StereoScene::silhouette_point(size_t i, cv::Point2d l, double* dista
   }
   if (distance) *distance = best_d;
   return best;
-}
-
-std::string SceneSpec::check_size(cv::Size size, int supersampling) {
-  const std::string text = std::to_string(size.width) + "x" + std::to_string(size.height);
-  if (size.width < 16 || size.height < 16 || size.width > kMaxSide || size.height > kMaxSide)
-    return "head size " + text + " must be at least 16x16 and at most " + std::to_string(kMaxSide) + " px a side";
-  if (supersampling < 1 || supersampling > 8) return "supersampling must be in 1..8, got " + std::to_string(supersampling);
-  if (double(size.width) * size.height * supersampling * supersampling > kMaxRays)
-    return "head size " + text + " with supersampling " + std::to_string(supersampling) + " needs more than " +
-           std::to_string(int(kMaxRays / 1e6)) + " M rays per image; lower one of them";
-  return "";
-}
-
-SceneSpec SceneSpec::load(const std::string& path) {
-  SceneSpec s;
-  YAML::Node root;
-  // a FIFO or device would block the YAML reader, a huge file would be read whole
-  if (std::string why = vision::check_input_file(path, vision::limits::kMaxTextFileBytes, "scene file"); !why.empty()) {
-    if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read scene file (it does not exist)");
-    throw ConfigError(SourceLocation{path, 0, 0}, "cannot read scene file: " + why);
-  }
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(SourceLocation{path, 0, 0}, "cannot read scene file");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(SourceLocation{path, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
-  }
-  auto at = [&](const YAML::Node& n) { return SourceLocation{path, n.Mark().line + 1, n.Mark().column + 1}; };
-  // every number finite and in a sane range: NaN or 1e300 would give NaN rays or endless renders
-  auto num = [&](const YAML::Node& n, const char* what, double lo = -1e6, double hi = 1e6) {
-    double v;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      throw ConfigError(at(n), std::string(what) + " expects a number");
-    }
-    std::string why = vision::check_number(v, lo, hi);
-    if (!why.empty()) throw ConfigError(at(n), std::string(what) + " " + why);
-    return v;
-  };
-  auto get = [&](const YAML::Node& m, const char* key, double& out, double lo = -1e6, double hi = 1e6) {
-    if (m[key]) out = num(m[key], key, lo, hi);
-  };
-  if (!root.IsMap()) throw ConfigError(SourceLocation{path, 1, 1}, "a scene file is a mapping with 'objects:'");
-  if (YAML::Node h = root["head"]) {
-    if (!h.IsMap()) throw ConfigError(at(h), "'head' is a mapping like {width: 640, height: 480, focal_mm: 4.8, ...}");
-    double w = s.head.size.width, ht = s.head.size.height;
-    get(h, "width", w, 16, kMaxSide);
-    get(h, "height", ht, 16, kMaxSide);
-    if (w != std::floor(w) || ht != std::floor(ht)) throw ConfigError(at(h), "head width and height are whole pixels");
-    s.head.size = cv::Size(int(w), int(ht));
-    get(h, "focal_mm", s.head.focal_mm, 1e-3, 1e3);
-    get(h, "pixel_um", s.head.pixel_um, 1e-3, 1e3);
-    get(h, "baseline_m", s.head.baseline_m, 1e-4, 10);
-    get(h, "vergence_deg", s.head.vergence_deg, -45, 45);
-    get(h, "distance_m", s.head.distance_m, 1e-3, 100);
-    get(h, "elevation_deg", s.head.elevation_deg, 1, 90);
-    const double f = s.head.focal_mm * 1e3 / s.head.pixel_um;
-    if (f < 1 || f > 1e6) throw ConfigError(at(h), "focal_mm / pixel_um gives a focal length of " + std::to_string(f) + " px, outside [1, 1e6]");
-    if (YAML::Node d = h["distortion"]) {
-      if (!d.IsSequence() || d.size() != 5) throw ConfigError(at(d), "distortion expects [k1, k2, p1, p2, k3]");
-      s.head.distortion = cv::Mat(1, 5, CV_64F);
-      for (int i = 0; i < 5; ++i) s.head.distortion.at<double>(i) = num(d[i], "distortion", -1e3, 1e3);
-    }
-  }
-  get(root, "table_albedo", s.table_albedo, 0, 10);
-  get(root, "table_texture", s.table_texture, 0, 10);
-  get(root, "table_stripes", s.table_stripes, 0, 1);
-  get(root, "stripe_period_m", s.stripe_period_m, 1e-4, 100);
-  get(root, "ambient", s.ambient, 0, 1);
-  get(root, "noise_sigma", s.noise_sigma, 0, 255);
-  get(root, "blur_px", s.blur_px, 0, 20);
-  double ss = s.supersampling;
-  get(root, "supersampling", ss, 1, 8);
-  s.supersampling = int(ss);
-  if (YAML::Node l = root["light"]) {
-    if (!l.IsSequence() || l.size() != 3) throw ConfigError(at(l), "light expects [x, y, z]");
-    s.light = cv::Vec3d(num(l[0], "light"), num(l[1], "light"), num(l[2], "light"));
-    if (cv::norm(s.light) < 1e-9) throw ConfigError(at(l), "light must not be [0, 0, 0]");
-  }
-  YAML::Node objs = root["objects"];
-  if (!objs || !objs.IsSequence() || objs.size() == 0)
-    throw ConfigError(SourceLocation{path, 1, 1}, "a scene needs 'objects:', a list of {polygon: [[x, y], ...], height: ...}");
-  if (objs.size() > kMaxObjects)
-    throw ConfigError(at(objs), "a scene holds at most " + std::to_string(kMaxObjects) + " objects, got " + std::to_string(objs.size()));
-  for (const auto& o : objs) {
-    SceneObject ob;
-    if (!o.IsMap()) throw ConfigError(at(o), "an object is a mapping like {polygon: [[x, y], ...], height: ...}");
-    YAML::Node poly = o["polygon"];
-    if (!poly || !poly.IsSequence() || poly.size() < 3) throw ConfigError(at(o), "an object needs a 'polygon' of at least 3 [x, y] points (m)");
-    if (poly.size() > kMaxPolygonPoints)
-      throw ConfigError(at(poly), "a polygon has at most " + std::to_string(kMaxPolygonPoints) + " points, got " + std::to_string(poly.size()));
-    for (const auto& p : poly) {
-      if (!p.IsSequence() || p.size() != 2) throw ConfigError(at(p), "a polygon point is [x, y]");
-      ob.polygon.emplace_back(num(p[0], "polygon", -100, 100), num(p[1], "polygon", -100, 100));
-    }
-    get(o, "height", ob.height, -100, 100);
-    get(o, "x", ob.x, -100, 100);
-    get(o, "y", ob.y, -100, 100);
-    double yaw_deg = 0;
-    get(o, "yaw_deg", yaw_deg, -3600, 3600);
-    ob.yaw = yaw_deg * kPi / 180.0;
-    get(o, "albedo", ob.albedo, 0, 10);
-    get(o, "texture", ob.texture, 0, 10);
-    if (ob.height <= 0) throw ConfigError(at(o), "object height must be > 0");
-    s.objects.push_back(ob);
-  }
-  if (std::string why = check_size(s.head.size, s.supersampling); !why.empty()) throw ConfigError(SourceLocation{path, 1, 1}, why);
-  return s;
 }
 
 }  // namespace mca::sim

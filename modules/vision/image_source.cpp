@@ -47,79 +47,14 @@ class ImageSource : public Module {
   void configure() override {
     const std::string src = source();
     if (src.empty()) throw ConfigError("parameter 'source' is empty; give files, a pattern, a video or camera:N");
-    Kind k = kind();
-    if (k == Kind::kAuto) {
-      std::string ext = fs::path(src).extension().string();
-      for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-      if (src.rfind("camera:", 0) == 0) k = Kind::kCamera;
-      else if (src.find('%') != std::string::npos) k = Kind::kPattern;
-      else if (ext == ".avi" || ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".webm" || ext == ".mpg") k = Kind::kVideo;
-      else k = Kind::kFiles;
-    }
+    const Kind k = kind() == Kind::kAuto ? kind_of(src) : kind();
     kind_ = k;
     files_.clear();
     const size_t most = size_t(max_files());
-    if (k == Kind::kFiles) {
-      if (src[0] == '@') {
-        std::string list = source.resolve_path(src.substr(1));
-        // a FIFO, a device (/dev/zero) or a huge file would block or never end: check first
-        std::string why = check_input_file(list, limits::kMaxTextFileBytes, "file list");
-        if (!why.empty()) throw ConfigError(why.find("does not exist") != std::string::npos ? "cannot read the file list '" + list + "': it does not exist" : why);
-        std::ifstream in(list);
-        if (!in) throw ConfigError("cannot read the file list '" + list + "'");
-        std::string line;
-        while (std::getline(in, line)) {
-          line = trim(line);
-          if (line.empty() || line[0] == '#') continue;
-          if (files_.size() >= most)
-            throw ConfigError("the file list '" + list + "' names more than max_files = " + std::to_string(most) + " files");
-          fs::path p(line);
-          files_.push_back(p.is_absolute() ? line : (fs::path(list).parent_path() / p).string());
-        }
-      } else {
-        size_t start = 0;
-        while (start <= src.size()) {
-          size_t c = src.find(',', start);
-          std::string item = trim(src.substr(start, c == std::string::npos ? std::string::npos : c - start));
-          if (!item.empty()) files_.push_back(source.resolve_path(item));
-          if (files_.size() > most) throw ConfigError("'source' names more than max_files = " + std::to_string(most) + " files");
-          if (c == std::string::npos) break;
-          start = c + 1;
-        }
-      }
-      if (files_.empty()) throw ConfigError("the file list '" + src + "' names no file");
-      for (const auto& f : files_) {
-        std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
-        if (!why.empty()) throw ConfigError(why);
-      }
-    } else if (k == Kind::kPattern) {
-      Pattern pat = parse_pattern(src);
-      std::string previous;
-      for (int i = first();; ++i) {
-        std::string f = source.resolve_path(pat.name(i));
-        if (f == previous) throw ConfigError("pattern '" + src + "' gives the same file name '" + f + "' for every index");
-        previous = f;
-        if (!fs::exists(f)) break;
-        if (files_.size() >= most || i == std::numeric_limits<int>::max())
-          throw ConfigError("pattern '" + src + "' matches more than max_files = " + std::to_string(most) + " files");
-        std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
-        if (!why.empty()) throw ConfigError(why);
-        files_.push_back(f);
-      }
-      if (files_.empty())
-        throw ConfigError("pattern '" + src + "': its first file '" + pat.name(first()) + "' does not exist");
-    } else if (k == Kind::kVideo) {
-      std::string f = source.resolve_path(src);
-      if (!fs::exists(f)) throw ConfigError("video file '" + f + "' does not exist");
-      std::string why = check_input_file(f, UINTMAX_MAX, "video file");  // a FIFO would block the decoder
-      if (!why.empty()) throw ConfigError(why);
-      if (!cap_.open(f)) throw ConfigError("cannot open video '" + f + "' (no decoder for it?)");
-    } else {
-      std::string idx = src.rfind("camera:", 0) == 0 ? src.substr(7) : src;
-      bool numeric = !idx.empty() && idx.find_first_not_of("0123456789") == std::string::npos;
-      bool ok = numeric ? cap_.open(std::stoi(idx)) : cap_.open(idx);
-      if (!ok) throw ConfigError("cannot open camera '" + idx + "'");
-    }
+    if (k == Kind::kFiles) list_files(src, most);
+    else if (k == Kind::kPattern) list_pattern(src, most);
+    else if (k == Kind::kVideo) open_video(src);
+    else open_camera(src);
     if (!files_.empty()) {  // the first file must decode: catch unreadable files now
       std::string why;
       cv::Mat m = read_image(files_[0], cv::IMREAD_UNCHANGED, why, "image file");
@@ -161,6 +96,84 @@ class ImageSource : public Module {
   }
 
  private:
+  // kind: auto, from the source's form.
+  static Kind kind_of(const std::string& src) {
+    Kind k;
+    std::string ext = fs::path(src).extension().string();
+    for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (src.rfind("camera:", 0) == 0) k = Kind::kCamera;
+    else if (src.find('%') != std::string::npos) k = Kind::kPattern;
+    else if (ext == ".avi" || ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".webm" || ext == ".mpg") k = Kind::kVideo;
+    else k = Kind::kFiles;
+    return k;
+  }
+  // files: a comma-separated list, or @LIST, a file with one name a line ('#' comments).
+  void list_files(const std::string& src, size_t most) {
+    if (src[0] == '@') {
+      std::string list = source.resolve_path(src.substr(1));
+      // a FIFO, a device (/dev/zero) or a huge file would block or never end: check first
+      std::string why = check_input_file(list, limits::kMaxTextFileBytes, "file list");
+      if (!why.empty()) throw ConfigError(why.find("does not exist") != std::string::npos ? "cannot read the file list '" + list + "': it does not exist" : why);
+      std::ifstream in(list);
+      if (!in) throw ConfigError("cannot read the file list '" + list + "'");
+      std::string line;
+      while (std::getline(in, line)) {
+        line = trim(line);
+        if (line.empty() || line[0] == '#') continue;
+        if (files_.size() >= most)
+          throw ConfigError("the file list '" + list + "' names more than max_files = " + std::to_string(most) + " files");
+        fs::path p(line);
+        files_.push_back(p.is_absolute() ? line : (fs::path(list).parent_path() / p).string());
+      }
+    } else {
+      size_t start = 0;
+      while (start <= src.size()) {
+        size_t c = src.find(',', start);
+        std::string item = trim(src.substr(start, c == std::string::npos ? std::string::npos : c - start));
+        if (!item.empty()) files_.push_back(source.resolve_path(item));
+        if (files_.size() > most) throw ConfigError("'source' names more than max_files = " + std::to_string(most) + " files");
+        if (c == std::string::npos) break;
+        start = c + 1;
+      }
+    }
+    if (files_.empty()) throw ConfigError("the file list '" + src + "' names no file");
+    for (const auto& f : files_) {
+      std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
+      if (!why.empty()) throw ConfigError(why);
+    }
+  }
+  // pattern: the files of a printf pattern from index 'first' on, up to the first missing one.
+  void list_pattern(const std::string& src, size_t most) {
+    Pattern pat = parse_pattern(src);
+    std::string previous;
+    for (int i = first();; ++i) {
+      std::string f = source.resolve_path(pat.name(i));
+      if (f == previous) throw ConfigError("pattern '" + src + "' gives the same file name '" + f + "' for every index");
+      previous = f;
+      if (!fs::exists(f)) break;
+      if (files_.size() >= most || i == std::numeric_limits<int>::max())
+        throw ConfigError("pattern '" + src + "' matches more than max_files = " + std::to_string(most) + " files");
+      std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
+      if (!why.empty()) throw ConfigError(why);
+      files_.push_back(f);
+    }
+    if (files_.empty())
+      throw ConfigError("pattern '" + src + "': its first file '" + pat.name(first()) + "' does not exist");
+  }
+  void open_video(const std::string& src) {
+    std::string f = source.resolve_path(src);
+    if (!fs::exists(f)) throw ConfigError("video file '" + f + "' does not exist");
+    std::string why = check_input_file(f, UINTMAX_MAX, "video file");  // a FIFO would block the decoder
+    if (!why.empty()) throw ConfigError(why);
+    if (!cap_.open(f)) throw ConfigError("cannot open video '" + f + "' (no decoder for it?)");
+  }
+  void open_camera(const std::string& src) {
+    std::string idx = src.rfind("camera:", 0) == 0 ? src.substr(7) : src;
+    bool numeric = !idx.empty() && idx.find_first_not_of("0123456789") == std::string::npos;
+    bool ok = numeric ? cap_.open(std::stoi(idx)) : cap_.open(idx);
+    if (!ok) throw ConfigError("cannot open camera '" + idx + "'");
+  }
+
   // A numbered pattern: literal text around exactly one integer conversion (%d, %02d, %5d,
   // %i; flags "-+ 0#" and a width up to 99); %% is a literal percent. Never passed to
   // printf as a whole: only the checked conversion is.

@@ -276,29 +276,7 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   m.second = hit.second;
   if (hit.score < p.min_score) m.status = MatchStatus::kLowScore;
   else if (hit.second > -2 && hit.score - hit.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
-  if (p.lr_check && m.status == MatchStatus::kOk) {
-    // back along L_l = F^T G_r (eq. 11) over the same depth interval, now on the right ray
-    // through G_r: X = -R^T T + lambda R^T C_r^-1 G_r
-    std::vector<double>& rt = back_tmpl_;
-    if (sample(R, m.right, w, rt) && normalise(rt) > 0) {
-      cv::Point2d b2, d2;
-      double lo2, hi2;
-      const cv::Vec3d rray = M2inv_ * cv::Vec3d(ur.x, ur.y, 1.0);
-      const cv::Vec3d o2 = -(rig_.R.t() * rig_.T), v2 = rig_.R.t() * (rray * (1.0 / rray[2]));
-      Hit back;
-      if (clip(rig_.line_in_left(ur), lbox, b2, d2, lo2, hi2) &&
-          depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2))
-        back = search(L, false, b2, d2, lo2, hi2, rt, w);
-      if (std::isnan(back.s)) {
-        m.status = MatchStatus::kLeftRightMismatch;
-      } else {
-        cv::Point2d bp = rig_.distort_left(b2 + back.s * d2);
-        m.lr_error = std::hypot(bp.x - left_px.x, bp.y - left_px.y);
-        if (m.lr_error > p.lr_tolerance) m.status = MatchStatus::kLeftRightMismatch;
-        else if (back.second > -2 && back.score - back.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
-      }
-    }
-  }
+  if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, m);
   finish(m, p);
   if (m.accepted) {
     // the triangulated point itself: in front of both cameras and in the range
@@ -309,6 +287,31 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
     m.accepted = m.status == MatchStatus::kOk;
   }
   return m;
+}
+
+void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w, const MatchParams& p,
+                               PointMatch& m) {
+  // back along L_l = F^T G_r (eq. 11) over the same depth interval, now on the right ray
+  // through G_r: X = -R^T T + lambda R^T C_r^-1 G_r
+  std::vector<double>& rt = back_tmpl_;
+  if (sample(R, m.right, w, rt) && normalise(rt) > 0) {
+    cv::Point2d b2, d2;
+    double lo2, hi2;
+    const cv::Vec3d rray = M2inv_ * cv::Vec3d(ur.x, ur.y, 1.0);
+    const cv::Vec3d o2 = -(rig_.R.t() * rig_.T), v2 = rig_.R.t() * (rray * (1.0 / rray[2]));
+    Hit back;
+    if (clip(rig_.line_in_left(ur), lbox, b2, d2, lo2, hi2) &&
+        depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2))
+      back = search(L, false, b2, d2, lo2, hi2, rt, w);
+    if (std::isnan(back.s)) {
+      m.status = MatchStatus::kLeftRightMismatch;
+    } else {
+      cv::Point2d bp = rig_.distort_left(b2 + back.s * d2);
+      m.lr_error = std::hypot(bp.x - m.left.x, bp.y - m.left.y);
+      if (m.lr_error > p.lr_tolerance) m.status = MatchStatus::kLeftRightMismatch;
+      else if (back.second > -2 && back.score - back.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
+    }
+  }
 }
 
 PointMatch StereoMatcher::match_contour(const ObjectFeatures& lf, const ObjectFeatures& rf, cv::Point2d left_px,

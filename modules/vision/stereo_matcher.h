@@ -113,6 +113,10 @@ class StereoMatcher {
   // a left depth in [zmin, zmax] (no limit where <= 0). false when nothing is left.
   bool depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool right_camera, double zmin, double zmax,
                       cv::Point2d base, cv::Point2d dir, double& lo, double& hi) const;
+  // The left-right check of m (matched at undistorted right point ur): the search back along
+  // the left epipolar line must land within lr_tolerance of m.left, and be unique.
+  void check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w, const MatchParams& p,
+                  PointMatch& m);
 
   StereoRig rig_;
   cv::Matx33d M1inv_ = cv::Matx33d::eye(), M2inv_ = cv::Matx33d::eye();
