@@ -1,5 +1,5 @@
-// The MCAP reader and `recover`: every length is checked against what is left before it is
-// used, so that a damaged file gives an Error, never a crash, a hang or a huge allocation.
+// The MCAP reader: every length is checked against what is left before it is used, so that a
+// damaged file gives an Error, never a crash, a hang or a huge allocation.
 #include <fcntl.h>
 #include <lz4frame.h>
 #include <sys/stat.h>
@@ -393,81 +393,6 @@ std::string Reader::scan(const std::function<void(uint8_t, std::string_view, uin
     }
     pos += 9 + len;
   }
-}
-
-RecoverReport recover(const std::string& in, const std::string& out, Compression compression) {
-  Reader r(in, true);
-  WriterOptions wo;
-  wo.compression = compression;
-  wo.profile = r.profile;
-  Writer w(out, wo);
-  RecoverReport rep;
-  std::map<uint16_t, uint16_t> schema_ids, channel_ids;
-  bool bad = false;
-  auto record = [&](uint8_t op, std::string_view content, uint64_t offset) {
-    if (op == kSchema) {
-      Schema s = parse_schema(content);
-      if (!schema_ids.count(s.id)) {
-        schema_ids[s.id] = w.add_schema(s.name, s.encoding, s.data);
-        ++rep.schemas;
-      }
-    } else if (op == kChannel) {
-      Channel ch = parse_channel(content);
-      if (channel_ids.count(ch.id)) return;
-      uint16_t sid = 0;
-      if (ch.schema_id != 0) {
-        auto it = schema_ids.find(ch.schema_id);
-        if (it == schema_ids.end())
-          throw Error("at offset " + std::to_string(offset) + ": channel " + ch.topic + " names an unknown schema");
-        sid = it->second;
-      }
-      channel_ids[ch.id] = w.add_channel(sid, ch.topic, ch.message_encoding, ch.metadata);
-      ++rep.channels;
-    } else if (op == kMessage) {
-      Message m = parse_message(content);
-      auto it = channel_ids.find(m.channel_id);
-      if (it == channel_ids.end())
-        throw Error("at offset " + std::to_string(offset) + ": message for undefined channel " + std::to_string(m.channel_id));
-      w.write(it->second, m.sequence, m.log_time, m.publish_time, m.data.data(), m.data.size());
-      ++rep.messages;
-    } else if (op == kMetadata) {
-      Metadata md = parse_metadata(content);
-      w.add_metadata(md.name, md.values);
-    }
-  };
-  std::string records;
-  std::string stopped = r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
-    if (bad) return;
-    try {
-      if (op != kChunk) {
-        record(op, content, offset);
-        return;
-      }
-      // a chunk counts only when all of it is sound: check it whole before writing any of it
-      r.chunk_records(content, offset, records);
-      std::vector<std::pair<uint8_t, std::string_view>> inner;
-      std::string_view rs(records);
-      size_t pos = 0;
-      while (pos < rs.size()) {
-        if (rs.size() - pos < 9) throw Error("at offset " + std::to_string(offset) + ": chunk ends inside a record header");
-        detail::Cursor c(rs.substr(pos, 9), "record");
-        uint8_t iop = c.u8();
-        uint64_t len = c.u64();
-        if (len > rs.size() - pos - 9) throw Error("at offset " + std::to_string(offset) + ": a record overruns its chunk");
-        inner.emplace_back(iop, rs.substr(pos + 9, size_t(len)));
-        pos += 9 + size_t(len);
-      }
-      for (const auto& rec : inner) record(rec.first, rec.second, offset);
-      ++rep.chunks;
-    } catch (const Error& e) {
-      bad = true;
-      rep.stopped = e.what();
-    }
-  });
-  if (rep.stopped.empty()) rep.stopped = stopped;
-  w.add_metadata("mcakit.recovered", {{"from", in}, {"stopped", rep.stopped.empty() ? "complete" : rep.stopped}});
-  w.finish();
-  return rep;
 }
 
 }  // namespace mca::mcap

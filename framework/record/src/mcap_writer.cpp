@@ -261,6 +261,55 @@ void Writer::add_metadata(const std::string& name, const StringMap& values) {
   ++stats_.metadata_count;
 }
 
+namespace {
+
+// The summary's records: a Schema, the Statistics, a ChunkIndex, appended to s.
+void put_schema(std::string& s, const Schema& sc) {
+  std::string c;
+  put_u16(c, sc.id);
+  put_str(c, sc.name);
+  put_str(c, sc.encoding);
+  put_u32(c, uint32_t(sc.data.size()));
+  c += sc.data;
+  put_record(s, kSchema, c);
+}
+void put_statistics(std::string& s, const Statistics& st) {
+  std::string c;
+  put_u64(c, st.message_count);
+  put_u16(c, st.schema_count);
+  put_u32(c, st.channel_count);
+  put_u32(c, st.attachment_count);
+  put_u32(c, st.metadata_count);
+  put_u32(c, st.chunk_count);
+  put_u64(c, st.start_time);
+  put_u64(c, st.end_time);
+  put_u32(c, uint32_t(st.channel_message_counts.size() * 10));
+  for (const auto& kv : st.channel_message_counts) {
+    put_u16(c, kv.first);
+    put_u64(c, kv.second);
+  }
+  put_record(s, kStatistics, c);
+}
+void put_chunk_index(std::string& s, const ChunkIndex& ci) {
+  std::string c;
+  put_u64(c, ci.start_time);
+  put_u64(c, ci.end_time);
+  put_u64(c, ci.offset);
+  put_u64(c, ci.length);
+  put_u32(c, uint32_t(ci.message_index_offsets.size() * 10));
+  for (const auto& kv : ci.message_index_offsets) {
+    put_u16(c, kv.first);
+    put_u64(c, kv.second);
+  }
+  put_u64(c, ci.message_index_length);
+  put_str(c, ci.compression);
+  put_u64(c, ci.compressed_size);
+  put_u64(c, ci.uncompressed_size);
+  put_record(s, kChunkIndex, c);
+}
+
+}  // namespace
+
 void Writer::finish() {
   if (finished_) return;
   flush_chunk();
@@ -284,56 +333,16 @@ void Writer::finish() {
     if (len) groups.push_back({op, start, len});
   };
   group(kSchema, [&] {
-    for (const auto& sc : schemas_) {
-      std::string c;
-      put_u16(c, sc.id);
-      put_str(c, sc.name);
-      put_str(c, sc.encoding);
-      put_u32(c, uint32_t(sc.data.size()));
-      c += sc.data;
-      put_record(s, kSchema, c);
-    }
+    for (const auto& sc : schemas_) put_schema(s, sc);
   });
   group(kChannel, [&] {
     for (const auto& ch : channels_) put_record(s, kChannel, channel_content(ch));
   });
-  group(kStatistics, [&] {
-    std::string c;
-    stats_.schema_count = uint16_t(schemas_.size());
-    stats_.channel_count = uint32_t(channels_.size());
-    put_u64(c, stats_.message_count);
-    put_u16(c, stats_.schema_count);
-    put_u32(c, stats_.channel_count);
-    put_u32(c, stats_.attachment_count);
-    put_u32(c, stats_.metadata_count);
-    put_u32(c, stats_.chunk_count);
-    put_u64(c, stats_.start_time);
-    put_u64(c, stats_.end_time);
-    put_u32(c, uint32_t(stats_.channel_message_counts.size() * 10));
-    for (const auto& kv : stats_.channel_message_counts) {
-      put_u16(c, kv.first);
-      put_u64(c, kv.second);
-    }
-    put_record(s, kStatistics, c);
-  });
+  stats_.schema_count = uint16_t(schemas_.size());
+  stats_.channel_count = uint32_t(channels_.size());
+  group(kStatistics, [&] { put_statistics(s, stats_); });
   group(kChunkIndex, [&] {
-    for (const auto& ci : chunk_indexes_) {
-      std::string c;
-      put_u64(c, ci.start_time);
-      put_u64(c, ci.end_time);
-      put_u64(c, ci.offset);
-      put_u64(c, ci.length);
-      put_u32(c, uint32_t(ci.message_index_offsets.size() * 10));
-      for (const auto& kv : ci.message_index_offsets) {
-        put_u16(c, kv.first);
-        put_u64(c, kv.second);
-      }
-      put_u64(c, ci.message_index_length);
-      put_str(c, ci.compression);
-      put_u64(c, ci.compressed_size);
-      put_u64(c, ci.uncompressed_size);
-      put_record(s, kChunkIndex, c);
-    }
+    for (const auto& ci : chunk_indexes_) put_chunk_index(s, ci);
   });
   group(kMetadataIndex, [&] {
     for (size_t i = 0; i < metadata_.size(); ++i) {
