@@ -389,7 +389,8 @@ def main(argv):
     here = os.path.dirname(os.path.abspath(__file__))
     parser = argparse.ArgumentParser(
         description=f"List .cpp files over {MAX_FILE_LINES} lines and functions whose body is over "
-                    f"{MAX_FUNCTION_LINES} lines. Exits 1 when anything is listed, 0 otherwise.")
+                    f"{MAX_FUNCTION_LINES} lines (brace to brace), as file:line: ... Exits 1 when anything is listed, "
+                    "0 otherwise, 2 when a path does not exist.")
     parser.add_argument("paths", nargs="*",
                         help="files or directories to check (default: " + ", ".join(DEFAULT_DIRS)
                              + " under --root)")
