@@ -94,11 +94,15 @@ TEST(Live, HandshakePrefersSdkAndEchoesTheChosenSubprotocol) {
 TEST(Live, ServerInfoAndAdvertiseDescribeEveryChannel) {
   Running r;
   LiveClient c(r.url());
-  const json& info = c.server_info();
+  const json info = json::parse(c.server_info().message);
   EXPECT_EQ(info["name"], "probe");
   EXPECT_EQ(info["capabilities"], json::array({"parameters", "parametersSubscribe", "time"}));  // no clientPublish: writes off
   EXPECT_EQ(info["supportedEncodings"], json::array({"json"}));
   EXPECT_TRUE(info["sessionId"].is_string());
+  EXPECT_EQ(c.server_info().name, "probe");
+  EXPECT_EQ(c.server_info().capabilities, (std::vector<std::string>{"parameters", "parametersSubscribe", "time"}));
+  EXPECT_FALSE(c.server_info().has("clientPublish"));
+  EXPECT_EQ(c.server_info().session_id, info["sessionId"].get<std::string>());
   auto all = part_channels(*r.part);
   ASSERT_EQ(c.channels().size(), all.size() + 1);  // and the statistics
   EXPECT_EQ(c.channels().back().topic, "/mcakit/stats");
@@ -117,7 +121,9 @@ TEST(Live, ServerInfoAndAdvertiseDescribeEveryChannel) {
   EXPECT_NE(schema["properties"]["value"]["description"].get<std::string>().find("mm"), std::string::npos);
   Running w(loopback(true));
   LiveClient cw(w.url());
-  EXPECT_EQ(cw.server_info()["capabilities"], json::array({"parameters", "parametersSubscribe", "time", "clientPublish"}));
+  EXPECT_EQ(json::parse(cw.server_info().message)["capabilities"],
+            json::array({"parameters", "parametersSubscribe", "time", "clientPublish"}));
+  EXPECT_TRUE(cw.server_info().has("clientPublish"));
 }
 
 TEST(Live, SubscribedVectorArrivesRateLimitedWithIncreasingTimestamps) {
@@ -262,19 +268,20 @@ TEST(Live, ImageBoardIsACompressedImage) {
 TEST(Live, GetParametersListsEveryParameterWithItsValue) {
   Running r;
   LiveClient c(r.url());
-  json ps = c.get_parameters({});
-  std::map<std::string, json> by;
-  for (const auto& p : ps) by[p["name"]] = p;
+  std::vector<LiveParameter> ps = c.get_parameters({});
+  std::map<std::string, LiveParameter> by;
+  for (const auto& p : ps) by[p.name] = p;
   ASSERT_EQ(by.size(), 5u);
-  EXPECT_EQ(by["g.m.gain"]["value"], 1.0);
-  EXPECT_EQ(by["g.m.gain"]["type"], "float64");
-  EXPECT_EQ(by["g.m.count"]["value"], 3);
-  EXPECT_EQ(by["g.m.flag"]["value"], false);
-  EXPECT_EQ(by["g.m.label"]["value"], "probe");
-  EXPECT_EQ(by["g.m.size"]["value"], 4);
-  json one = c.get_parameters({"g.m.count"});
+  EXPECT_EQ(by["g.m.gain"].value, LiveValue(1.0));
+  EXPECT_EQ(by["g.m.gain"].type, "float64");
+  EXPECT_EQ(by["g.m.count"].value, LiveValue(3));
+  EXPECT_EQ(by["g.m.count"].type, "");
+  EXPECT_EQ(by["g.m.flag"].value, LiveValue(false));
+  EXPECT_EQ(by["g.m.label"].value, LiveValue("probe"));
+  EXPECT_EQ(by["g.m.size"].value, LiveValue(4));
+  std::vector<LiveParameter> one = c.get_parameters({"g.m.count"});
   ASSERT_EQ(one.size(), 1u);
-  EXPECT_EQ(one[0]["name"], "g.m.count");
+  EXPECT_EQ(one[0].name, "g.m.count");
 }
 
 TEST(Live, SetRuntimeParameterChangesBehaviourAndIsBroadcast) {
@@ -299,14 +306,15 @@ TEST(Live, SetRuntimeParameterChangesBehaviourAndIsBroadcast) {
     return parse_data(m, d) && d.subscription == sub && json::parse(d.payload)["value"] == 7.0;
   });
   EXPECT_TRUE(seen) << "so.value never became 3.5 * 2";
-  EXPECT_EQ(c.get_parameters({"g.m.gain"})[0]["value"], 3.5);
+  EXPECT_EQ(c.get_parameters({"g.m.gain"})[0].value, LiveValue(3.5));
   EXPECT_EQ(c.set_parameter("g.m.count", 7), "");
   EXPECT_EQ(c.set_parameter("g.m.flag", true), "");
   EXPECT_EQ(c.set_parameter("g.m.label", "hello"), "");
-  json all = c.get_parameters({"g.m.count", "g.m.flag", "g.m.label"});
-  EXPECT_EQ(all[0]["value"], 7);
-  EXPECT_EQ(all[1]["value"], true);
-  EXPECT_EQ(all[2]["value"], "hello");
+  std::vector<LiveParameter> all = c.get_parameters({"g.m.count", "g.m.flag", "g.m.label"});
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].value, LiveValue(7));
+  EXPECT_EQ(all[1].value, LiveValue(true));
+  EXPECT_EQ(all[2].value, LiveValue("hello"));
 }
 
 TEST(Live, RefusedParameterChangesSayWhyAndChangeNothing) {
@@ -325,11 +333,12 @@ TEST(Live, RefusedParameterChangesSayWhyAndChangeNothing) {
   EXPECT_TRUE(has(e, "whole number")) << e;
   e = c.set_parameter("g.m.flag", 1);
   EXPECT_TRUE(has(e, "true or false")) << e;
-  json ps = c.get_parameters({"g.m.size", "g.m.gain", "g.m.count", "g.m.flag"});
-  EXPECT_EQ(ps[0]["value"], 4);
-  EXPECT_EQ(ps[1]["value"], 1.0);
-  EXPECT_EQ(ps[2]["value"], 3);
-  EXPECT_EQ(ps[3]["value"], false);
+  std::vector<LiveParameter> ps = c.get_parameters({"g.m.size", "g.m.gain", "g.m.count", "g.m.flag"});
+  ASSERT_EQ(ps.size(), 4u);
+  EXPECT_EQ(ps[0].value, LiveValue(4));
+  EXPECT_EQ(ps[1].value, LiveValue(1.0));
+  EXPECT_EQ(ps[2].value, LiveValue(3));
+  EXPECT_EQ(ps[3].value, LiveValue(false));
   EXPECT_DOUBLE_EQ(static_cast<LiveProbe&>(r.part->get("g.m")).gain(), 1.0);
 }
 

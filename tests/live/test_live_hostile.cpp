@@ -166,7 +166,7 @@ struct Server {
       LiveData d;
       return parse_data(m, d) && d.subscription == sub;
     }));
-    EXPECT_EQ(c.get_parameters({"g.m.gain"})[0]["value"], 1.0);
+    EXPECT_EQ(c.get_parameters({"g.m.gain"})[0].value, LiveValue(1.0));
   }
 };
 

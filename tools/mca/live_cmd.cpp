@@ -36,13 +36,13 @@ struct Usage {
   std::string message;
 };
 
-std::string value_text(const json& v) {
-  if (v.is_string()) return v.get<std::string>();
-  if (v.is_number_float()) return format_param(v.get<double>());
-  return v.dump();
+std::string value_text(const LiveValue& v) {
+  if (v.kind() == LiveValue::Kind::kString) return v.as_string();
+  if (v.kind() == LiveValue::Kind::kDouble) return format_param(v.as_double());
+  return v.json_text();
 }
 
-json value_of(const std::string& text) {
+LiveValue value_of(const std::string& text) {
   if (text == "true") return true;
   if (text == "false") return false;
   char* end = nullptr;
@@ -57,14 +57,12 @@ json value_of(const std::string& text) {
 
 int list(const std::string& url) {
   LiveClient c(url);
-  const json& info = c.server_info();
-  std::cout << "server:       " << info.value("name", "?") << " (" << c.subprotocol() << ")\n";
+  const LiveServerInfo& info = c.server_info();
+  std::cout << "server:       " << (info.name.empty() ? "?" : info.name) << " (" << c.subprotocol() << ")\n";
   std::string caps;
-  for (const auto& x : info.value("capabilities", json::array())) caps += (caps.empty() ? "" : ", ") + x.get<std::string>();
+  for (const auto& x : info.capabilities) caps += (caps.empty() ? "" : ", ") + x;
   std::cout << "capabilities: " << caps << "\n";
-  if (info.contains("metadata") && info["metadata"].is_object())
-    for (auto it = info["metadata"].begin(); it != info["metadata"].end(); ++it)
-      std::cout << "  " << it.key() << ": " << value_text(it.value()) << "\n";
+  for (const auto& [key, value] : info.metadata) std::cout << "  " << key << ": " << value << "\n";
   std::cout << "channels:     " << c.channels().size() << "\n";
   size_t w = 0;
   for (const auto& ch : c.channels()) w = std::max(w, ch.topic.size());
@@ -84,7 +82,7 @@ const LiveChannel& channel_or_throw(const LiveClient& c, const std::string& topi
   for (const auto& ch : c.channels())
     if ((first(ch.topic) == first(topic) && last(ch.topic) == last(topic)) || module(ch.topic) == module(topic))
       near += (near.empty() ? "" : ", ") + ch.topic;
-  throw std::runtime_error("no channel '" + topic + "' on " + c.server_info().value("name", "the server") +
+  throw std::runtime_error("no channel '" + topic + "' on " + (c.server_info().name.empty() ? "the server" : c.server_info().name) +
                            (near.empty() ? "; 'mca live list URL' shows them" : "; near: " + near));
 }
 
@@ -159,12 +157,11 @@ int echo(const std::string& url, const std::string& topic, double rate, long lon
 
 int get(const std::string& url, const std::string& pattern) {
   LiveClient c(url, std::chrono::milliseconds(5000), {"foxglove.sdk.v1", "foxglove.websocket.v1"}, false);
-  json ps = c.get_parameters({});
+  const std::vector<LiveParameter> ps = c.get_parameters({});
   size_t n = 0;
   for (const auto& p : ps) {
-    const std::string name = p.value("name", "");
-    if (!pattern.empty() && !topic_matches(pattern, name)) continue;
-    std::cout << name << " = " << value_text(p.value("value", json())) << "\n";
+    if (!pattern.empty() && !topic_matches(pattern, p.name)) continue;
+    std::cout << p.name << " = " << value_text(p.value) << "\n";
     ++n;
   }
   if (n == 0 && !pattern.empty()) {
@@ -181,8 +178,7 @@ int set(const std::string& url, const std::string& name, const std::string& valu
     std::cerr << "mca live set: " << err << "\n";
     return 1;
   }
-  json ps = c.get_parameters({name});
-  for (const auto& p : ps) std::cout << p.value("name", "") << " = " << value_text(p.value("value", json())) << "\n";
+  for (const auto& p : c.get_parameters({name})) std::cout << p.name << " = " << value_text(p.value) << "\n";
   return 0;
 }
 

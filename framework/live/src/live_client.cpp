@@ -7,7 +7,10 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+#include <ostream>
 
+#include "live_limits.h"
 #include "mca/live_protocol.h"
 
 namespace mca {
@@ -20,17 +23,107 @@ using tcp = net::ip::tcp;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+namespace {
+
+json to_json(const LiveValue& v) {
+  switch (v.kind()) {
+    case LiveValue::Kind::kNull: return nullptr;
+    case LiveValue::Kind::kBool: return v.as_bool();
+    case LiveValue::Kind::kInt: return v.as_int();
+    case LiveValue::Kind::kDouble: return v.as_double();
+    case LiveValue::Kind::kString: return v.as_string();
+    case LiveValue::Kind::kOther: return json::parse(v.as_string(), nullptr, false);
+  }
+  return nullptr;
+}
+
+LiveValue from_json_value(const json& j) {
+  if (j.is_boolean()) return LiveValue(j.get<bool>());
+  if (j.is_number_unsigned()) return LiveValue(j.get<uint64_t>());
+  if (j.is_number_integer()) return LiveValue(j.get<int64_t>());
+  if (j.is_number_float()) return LiveValue(j.get<double>());
+  if (j.is_string()) return LiveValue(j.get<std::string>());
+  if (j.is_null()) return LiveValue();
+  return LiveValue::from_json(j.dump());  // an array or an object: kOther
+}
+
+std::string text_of(const json& j, const char* key) {
+  auto it = j.find(key);
+  if (it == j.end()) return "";
+  return it->is_string() ? it->get<std::string>() : it->dump();
+}
+
+std::vector<std::string> strings_of(const json& j, const char* key) {
+  std::vector<std::string> out;
+  auto it = j.find(key);
+  if (it != j.end() && it->is_array())
+    for (const json& x : *it) out.push_back(x.is_string() ? x.get<std::string>() : x.dump());
+  return out;
+}
+
+LiveServerInfo server_info_of(const json& j) {
+  LiveServerInfo info;
+  info.message = j.dump();
+  info.name = text_of(j, "name");
+  info.session_id = text_of(j, "sessionId");
+  info.capabilities = strings_of(j, "capabilities");
+  info.supported_encodings = strings_of(j, "supportedEncodings");
+  auto md = j.find("metadata");
+  if (md != j.end() && md->is_object())
+    for (auto it = md->begin(); it != md->end(); ++it)
+      info.metadata.emplace_back(it.key(), it.value().is_string() ? it.value().get<std::string>() : it.value().dump());
+  return info;
+}
+
+bool is_op(const json& j, const std::string& op) { return j.is_object() && j.value("op", "") == op; }
+
+}  // namespace
+
+LiveValue LiveValue::from_json(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw std::invalid_argument("not JSON: " + text.substr(0, 64));
+  if (!j.is_array() && !j.is_object()) return from_json_value(j);
+  LiveValue v;
+  v.kind_ = Kind::kOther;
+  v.s_ = j.dump();
+  return v;
+}
+
+std::string LiveValue::json_text() const { return to_json(*this).dump(); }
+
+bool LiveValue::operator==(const LiveValue& o) const {
+  if (kind_ != o.kind_) return false;
+  switch (kind_) {
+    case Kind::kNull: return true;
+    case Kind::kBool: return b_ == o.b_;
+    case Kind::kInt: return i_ == o.i_;
+    case Kind::kDouble: return d_ == o.d_;
+    case Kind::kString: return s_ == o.s_;
+    case Kind::kOther: return json::parse(s_, nullptr, false) == json::parse(o.s_, nullptr, false);
+  }
+  return false;
+}
+
+std::ostream& operator<<(std::ostream& out, const LiveValue& v) { return out << v.json_text(); }
+
+bool LiveServerInfo::has(const std::string& capability) const {
+  for (const auto& c : capabilities)
+    if (c == capability) return true;
+  return false;
+}
+
 bool parse_data(const LiveMessage& m, LiveData& out) {
-  if (!m.binary || m.data.size() < 13 || uint8_t(m.data[0]) != live::kMessageData) return false;
+  if (!m.binary || m.data.size() < live::kMessageDataHeaderBytes || uint8_t(m.data[0]) != live::kMessageData)
+    return false;
   const auto* p = reinterpret_cast<const unsigned char*>(m.data.data());
   out.subscription = live::get_u32(p + 1);
   out.timestamp_ns = live::get_u64(p + 5);
-  out.payload = std::string_view(m.data).substr(13);
+  out.payload = std::string_view(m.data).substr(live::kMessageDataHeaderBytes);
   return true;
 }
 
 bool parse_time(const LiveMessage& m, uint64_t& ns) {
-  if (!m.binary || m.data.size() != 9 || uint8_t(m.data[0]) != live::kTime) return false;
+  if (!m.binary || m.data.size() != live::kTimeBytes || uint8_t(m.data[0]) != live::kTime) return false;
   ns = live::get_u64(reinterpret_cast<const unsigned char*>(m.data.data()) + 1);
   return true;
 }
@@ -109,7 +202,7 @@ struct LiveClient::Impl {
       err = ec;
       done = true;
     });
-    if (!run_until(done, Clock::now() + std::chrono::seconds(10))) throw LiveError(url + ": sending timed out");
+    if (!run_until(done, Clock::now() + live::kClientSendTimeout)) throw LiveError(url + ": sending timed out");
     if (err) throw LiveError(url + ": cannot send: " + err.message());
   }
 };
@@ -162,20 +255,21 @@ LiveClient::LiveClient(const std::string& url, ms timeout, std::vector<std::stri
   }
   beast::get_lowest_layer(s.ws).expires_never();
   websocket::stream_base::timeout t{};
-  t.handshake_timeout = std::chrono::seconds(5);
+  t.handshake_timeout = live::kClientHandshakeTimeout;
   t.idle_timeout = websocket::stream_base::none();
   t.keep_alive_pings = false;
   s.ws.set_option(t);
-  s.ws.read_message_max(size_t(256) << 20);
+  s.ws.read_message_max(live::kClientMaxMessageBytes);
   subprotocol_ = std::string(res[http::field::sec_websocket_protocol]);
   s.arm_read();
   auto info = wait_op("serverInfo", std::chrono::duration_cast<ms>(deadline - Clock::now()) + ms(100));
   if (!info) throw LiveError(url + ": no serverInfo from the server");
-  server_info_ = *info;
+  server_info_ = server_info_of(json::parse(*info));
   if (!wait_for_advertise) return;
   auto adv = wait_op("advertise", std::chrono::duration_cast<ms>(deadline - Clock::now()) + ms(100));
   if (!adv) throw LiveError(url + ": no advertise from the server");
-  for (const json& c : (*adv)["channels"]) {
+  const json a = json::parse(*adv);
+  for (const json& c : a.value("channels", json::array())) {
     LiveChannel ch;
     ch.id = c.value("id", 0u);
     ch.topic = c.value("topic", "");
@@ -227,16 +321,16 @@ bool LiveClient::next(LiveMessage& m, ms timeout) {
   return true;
 }
 
-std::optional<json> LiveClient::wait_op(const std::string& op, ms timeout) {
+std::optional<std::string> LiveClient::wait_op(const std::string& op, ms timeout) {
   Impl& s = *impl_;
   const auto deadline = Clock::now() + timeout;
   // the kept ones first, in order
   for (auto it = kept_.begin(); it != kept_.end(); ++it)
     if (!it->binary) {
-      json j = json::parse(it->data, nullptr, false);
-      if (j.is_object() && j.value("op", "") == op) {
+      if (is_op(json::parse(it->data, nullptr, false), op)) {
+        std::string text = std::move(it->data);
         kept_.erase(it);
-        return j;
+        return text;
       }
     }
   for (;;) {
@@ -250,12 +344,9 @@ std::optional<json> LiveClient::wait_op(const std::string& op, ms timeout) {
     }
     LiveMessage m = std::move(s.arrived.front());
     s.arrived.pop_front();
-    if (!m.binary) {
-      json j = json::parse(m.data, nullptr, false);
-      if (j.is_object() && j.value("op", "") == op) return j;
-    }
+    if (!m.binary && is_op(json::parse(m.data, nullptr, false), op)) return std::move(m.data);
     kept_.push_back(std::move(m));
-    if (kept_.size() > 100000) kept_.pop_front();  // a flood of data while waiting: oldest go
+    if (kept_.size() > live::kClientMaxKept) kept_.pop_front();  // a flood of data while waiting: oldest go
   }
 }
 
@@ -269,22 +360,30 @@ void LiveClient::unsubscribe(uint32_t subscription) {
   send_text(json{{"op", "unsubscribe"}, {"subscriptionIds", json::array({subscription})}}.dump());
 }
 
-json LiveClient::get_parameters(const std::vector<std::string>& names, ms timeout) {
+std::vector<LiveParameter> LiveClient::get_parameters(const std::vector<std::string>& names, ms timeout) {
   const std::string id = "get-" + std::to_string(next_request_++);
   send_text(json{{"op", "getParameters"}, {"parameterNames", names}, {"id", id}}.dump());
   const auto deadline = Clock::now() + timeout;
   for (;;) {
     auto left = std::chrono::duration_cast<ms>(deadline - Clock::now());
     if (left <= ms(0)) throw LiveError(impl_->url + ": no parameterValues within " + std::to_string(timeout.count()) + " ms");
-    auto j = wait_op("parameterValues", left);
-    if (!j) continue;
-    if (j->value("id", "") == id) return (*j)["parameters"];
+    auto text = wait_op("parameterValues", left);
+    if (!text) continue;
+    const json j = json::parse(*text);
+    if (j.value("id", "") != id) continue;
+    std::vector<LiveParameter> out;
+    for (const json& p : j.value("parameters", json::array())) {
+      if (!p.is_object()) continue;
+      out.push_back({p.value("name", ""), from_json_value(p.value("value", json())), p.value("type", "")});
+    }
+    return out;
   }
 }
 
-std::string LiveClient::set_parameter(const std::string& name, const json& value, ms timeout) {
+std::string LiveClient::set_parameter(const std::string& name, const LiveValue& value, ms timeout) {
   const std::string id = "set-" + std::to_string(next_request_++);
-  send_text(json{{"op", "setParameters"}, {"parameters", json::array({{{"name", name}, {"value", value}}})}, {"id", id}}.dump());
+  send_text(json{{"op", "setParameters"}, {"parameters", json::array({{{"name", name}, {"value", to_json(value)}}})}, {"id", id}}
+                .dump());
   const auto deadline = Clock::now() + timeout;
   std::string error;
   for (;;) {
@@ -295,7 +394,7 @@ std::string LiveClient::set_parameter(const std::string& name, const json& value
     json j = json::parse(m.data, nullptr, false);
     if (!j.is_object()) continue;
     const std::string op = j.value("op", "");
-    if (op == "status" && j.value("id", "") == id && j.value("level", 0) == 2) {
+    if (op == "status" && j.value("id", "") == id && j.value("level", 0) == int(live::StatusLevel::kError)) {
       if (error.empty()) error = j.value("message", "refused");
     } else if (op == "parameterValues" && j.value("id", "") == id) {
       return error;  // the answer comes after the statuses of the same request
@@ -312,7 +411,7 @@ uint32_t LiveClient::advertise(const std::string& topic) {
 }
 
 void LiveClient::publish(uint32_t channel, const std::string& payload) {
-  std::string b(5, '\0');
+  std::string b(live::kClientMessageDataHeaderBytes, '\0');
   b[0] = char(live::kClientMessageData);
   live::put_u32(reinterpret_cast<unsigned char*>(&b[1]), channel);
   send_binary(b + payload);

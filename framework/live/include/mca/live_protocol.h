@@ -14,8 +14,14 @@ inline constexpr size_t kMaxFrameBytes = size_t(1) << 20;  // client frames beyo
 // Binary opcodes, server to client.
 inline constexpr uint8_t kMessageData = 0x01;  // u32 subscription id, u64 timestamp ns, payload
 inline constexpr uint8_t kTime = 0x02;         // u64 timestamp ns
+inline constexpr size_t kMessageDataHeaderBytes = 13;
+inline constexpr size_t kTimeBytes = 9;
 // Binary opcodes, client to server.
 inline constexpr uint8_t kClientMessageData = 0x01;  // u32 client channel id, payload
+inline constexpr size_t kClientMessageDataHeaderBytes = 5;
+
+// The "level" of a status message.
+enum class StatusLevel : int { kInfo = 0, kWarning = 1, kError = 2 };
 
 inline void put_u32(unsigned char* p, uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = uint8_t(v >> (8 * i));

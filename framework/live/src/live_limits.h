@@ -1,0 +1,47 @@
+// The live server's limits and timings, in one place: what a client may ask for, how much of
+// its input is echoed back in a status, how long the server waits for it, how often the
+// server's own messages go out. The frame size limit (live::kMaxFrameBytes) is in
+// mca/live_protocol.h, since clients need it too.
+#pragma once
+#include <chrono>
+#include <cstddef>
+
+#include "mca/live_protocol.h"
+
+namespace mca::live {
+
+// ---- client input ----
+inline constexpr int kMaxJsonDepth = 32;              // deeper JSON is refused before parsing
+inline constexpr size_t kMaxSubscriptions = 1024;     // per client
+inline constexpr size_t kMaxClientChannels = 1024;    // advertised by one client
+inline constexpr size_t kMaxHandshaking = 32;         // connections before their handshake; the oldest goes
+// A status quotes at most this much of what the client sent.
+inline constexpr size_t kEchoName = 128;              // a parameter name or a topic
+inline constexpr size_t kEchoKey = 64;                // an op or an element name
+inline constexpr size_t kEchoValue = 32;              // a JSON value (an id)
+
+// ---- timeouts ----
+inline constexpr std::chrono::seconds kHttpReadTimeout{10};    // the upgrade request
+inline constexpr std::chrono::seconds kHandshakeTimeout{10};   // the WebSocket handshake
+inline constexpr std::chrono::seconds kIdleTimeout{30};        // pinged after half of it; then closed
+inline constexpr std::chrono::seconds kRejectWriteTimeout{5};  // an HTTP refusal's answer
+
+// ---- server timings ----
+inline constexpr std::chrono::milliseconds kPumpPeriod{50};     // the timer: the wake-up's safety net
+inline constexpr std::chrono::milliseconds kTimePeriod{50};     // binary time messages
+inline constexpr std::chrono::seconds kDropReportPeriod{1};    // "N messages dropped" statuses
+inline constexpr std::chrono::seconds kStatsPeriod{1};         // the /mcakit/stats channel
+inline constexpr int kServerNice = 10;                          // the server thread, below the loops
+
+// ---- memory ----
+inline constexpr size_t kTapRingBytes = size_t(8) << 20;     // the rings of all channel taps together
+inline constexpr size_t kMinSendQueueBytes = size_t(64) << 10;  // per client, whatever live.queue_mib says
+inline constexpr size_t kStatsSlots = 4;                      // snapshots a stats tap holds
+
+// ---- the client (mca/live_client.h) ----
+inline constexpr size_t kClientMaxMessageBytes = size_t(256) << 20;
+inline constexpr size_t kClientMaxKept = 100000;  // messages kept while waiting for an answer
+inline constexpr std::chrono::seconds kClientSendTimeout{10};
+inline constexpr std::chrono::seconds kClientHandshakeTimeout{5};
+
+}  // namespace mca::live

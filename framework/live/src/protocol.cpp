@@ -1,0 +1,122 @@
+// The Foxglove protocol's plain functions (protocol.h).
+#include "protocol.h"
+
+#include "live_limits.h"
+#include "mca/parameter.h"
+
+namespace mca::live {
+
+namespace {
+
+const std::map<std::string, Op>& ops() {
+  static const std::map<std::string, Op> m{
+      {"subscribe", Op::kSubscribe},
+      {"unsubscribe", Op::kUnsubscribe},
+      {"getParameters", Op::kGetParameters},
+      {"setParameters", Op::kSetParameters},
+      {"subscribeParameterUpdates", Op::kSubscribeParameterUpdates},
+      {"unsubscribeParameterUpdates", Op::kUnsubscribeParameterUpdates},
+      {"advertise", Op::kAdvertise},
+      {"unadvertise", Op::kUnadvertise},
+  };
+  return m;
+}
+
+}  // namespace
+
+Request parse_request(const std::string& text) {
+  Request r;
+  if (too_deep(text, kMaxJsonDepth)) {
+    r.error = "invalid request: JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+    return r;
+  }
+  r.body = json::parse(text, nullptr, false);
+  if (r.body.is_discarded()) {
+    r.error = "invalid request: not JSON";
+  } else if (!r.body.is_object()) {
+    r.error = "invalid request: expected a JSON object with an \"op\"";
+  } else if (auto op = r.body.find("op"); op == r.body.end() || !op->is_string()) {
+    r.error = "invalid request: no \"op\" string";
+  } else if (auto known = ops().find(op->get<std::string>()); known == ops().end()) {
+    r.error = "unknown op '" + clip(op->get<std::string>(), kEchoKey) +
+              "'; this server knows subscribe, unsubscribe, getParameters, setParameters, "
+              "subscribeParameterUpdates, unsubscribeParameterUpdates, advertise, unadvertise";
+  } else {
+    r.op = known->second;
+  }
+  return r;
+}
+
+json status_message(StatusLevel level, const std::string& message, const json& id) {
+  json j{{"op", "status"}, {"level", int(level)}, {"message", message}};
+  if (!id.is_null()) j["id"] = id;
+  return j;
+}
+
+json server_info_message(const std::string& part_name, bool sim_clock, const LiveConfig& config,
+                         const std::string& session_id) {
+  json caps = json::array({"parameters", "parametersSubscribe", "time"});
+  if (config.allow_writes) caps.push_back("clientPublish");
+  return json{{"op", "serverInfo"},
+              {"name", part_name},
+              {"capabilities", caps},
+              {"supportedEncodings", json::array({"json"})},
+              {"metadata",
+               {{"framework", "mcakit"},
+                {"clock", sim_clock ? "simulated" : "real"},
+                {"allow_writes", config.allow_writes ? "true" : "false"},
+                {"rate_hz", format_param(config.rate_hz)}}},
+              {"sessionId", session_id}};
+}
+
+json advertise_message(const std::vector<Channel>& channels) {
+  json chans = json::array();
+  for (const Channel& c : channels)
+    chans.push_back({{"id", c.id},
+                     {"topic", c.topic},
+                     {"encoding", c.message_encoding},
+                     {"schemaName", c.schema_name},
+                     {"schema", c.schema},
+                     {"schemaEncoding", c.schema_encoding}});
+  return json{{"op", "advertise"}, {"channels", chans}};
+}
+
+// Deeper JSON than this is refused before parsing (the parser and the value's destructor
+// need not be trusted with 10^6 nested brackets).
+bool too_deep(const std::string& text, int limit) {
+  int depth = 0;
+  bool in_string = false, escape = false;
+  for (char c : text) {
+    if (in_string) {
+      if (escape) escape = false;
+      else if (c == '\\') escape = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return true;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return false;
+}
+
+bool as_u32(const json& v, uint32_t& out) {
+  if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0)) return false;
+  unsigned long long u = v.get<unsigned long long>();
+  if (u > 0xffffffffULL) return false;
+  out = uint32_t(u);
+  return true;
+}
+
+const char* json_type(const json& v) {
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_array()) return "an array";
+  if (v.is_object()) return "an object";
+  return "null";
+}
+
+}  // namespace mca::live
