@@ -400,3 +400,24 @@ TEST(LiveProtocol, ServerInfoAndAdvertiseDescribeTheServer) {
   EXPECT_EQ(so["schemaEncoding"], "jsonschema");
   EXPECT_TRUE(json::parse(so["schema"].get<std::string>()).is_object());
 }
+
+TEST(LiveProtocol, ClientValuesKeepTheProtocolsTypes) {
+  EXPECT_EQ(LiveValue(3.5).kind(), LiveValue::Kind::kDouble);
+  EXPECT_EQ(LiveValue(3.5).json_text(), "3.5");
+  EXPECT_EQ(LiveValue(7).kind(), LiveValue::Kind::kInt);
+  EXPECT_EQ(LiveValue(7).json_text(), "7");
+  EXPECT_NE(LiveValue(7), LiveValue(7.0));  // as the server tells a whole number from a number
+  EXPECT_DOUBLE_EQ(LiveValue(7).as_double(), 7.0);
+  EXPECT_EQ(LiveValue(true).json_text(), "true");
+  EXPECT_EQ(LiveValue("say \"hi\"").json_text(), "\"say \\\"hi\\\"\"");
+  EXPECT_EQ(LiveValue().json_text(), "null");
+  EXPECT_EQ(LiveValue(uint64_t(1) << 63).kind(), LiveValue::Kind::kDouble);  // beyond int64
+  EXPECT_EQ(LiveValue::from_json("7"), LiveValue(7));
+  EXPECT_EQ(LiveValue::from_json("7.0"), LiveValue(7.0));
+  EXPECT_EQ(LiveValue::from_json("\"x\""), LiveValue("x"));
+  const LiveValue list = LiveValue::from_json("[1, {\"a\": 2}]");
+  EXPECT_EQ(list.kind(), LiveValue::Kind::kOther);
+  EXPECT_EQ(list.json_text(), "[1,{\"a\":2}]");
+  EXPECT_EQ(list, LiveValue::from_json("[1,{\"a\":2}]"));
+  EXPECT_THROW(LiveValue::from_json("{"), std::invalid_argument);
+}
