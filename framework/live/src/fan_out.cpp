@@ -63,6 +63,7 @@ void LiveServer::Impl::pump() {
   latest_ns = std::max(latest_ns, stats.latest_cycle_ns());
   taps->drain([this](const TapMessage& m) { fan_out(m); }, &encode_error, [this, now](size_t ch, TimePoint t) {
     latest_ns = std::max<int64_t>(latest_ns, t.count());
+    if (subscribers[ch] > 0 && SteadyClock::now() - now > live::kDrainBudget) return false;  // over budget
     return due(ch, t.count(), now);
   });
   pump_stats(now);

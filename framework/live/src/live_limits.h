@@ -32,6 +32,10 @@ inline constexpr std::chrono::milliseconds kTimePeriod{50};     // binary time m
 inline constexpr std::chrono::seconds kDropReportPeriod{1};    // "N messages dropped" statuses
 inline constexpr std::chrono::seconds kStatsPeriod{1};         // the /mcakit/stats channel
 inline constexpr int kServerNice = 10;                          // the server thread, below the loops
+// One drain of the taps encodes for at most this long; beyond it, the messages still waiting
+// are passed over (as if not due), so that a producer faster than the encoder (images on a
+// busy machine) cannot keep the server's thread in one drain for ever.
+inline constexpr std::chrono::milliseconds kDrainBudget{200};
 
 // ---- memory ----
 inline constexpr size_t kTapRingBytes = size_t(8) << 20;     // the rings of all channel taps together
