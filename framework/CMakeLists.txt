@@ -27,6 +27,7 @@ add_library(mcakit_framework SHARED
   src/remote.cpp
   src/resolve.cpp
   src/stats.cpp
+  src/thread.cpp
   src/time.cpp
 )
 add_library(mcakit::framework ALIAS mcakit_framework)

@@ -1,8 +1,5 @@
 #include "mca/loop.h"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <linux/futex.h>
 #include <sys/syscall.h>
@@ -15,6 +12,7 @@
 
 #include "mca/edge.h"
 #include "mca/group.h"
+#include "mca/thread.h"
 
 namespace mca {
 
@@ -258,10 +256,12 @@ static timespec to_timespec(TimePoint t) {
 void Loop::start_thread(bool realtime, std::string* rt_warning) {
   stop_.store(false);
   wake_.store(0);
-  started_.store(0);
-  thread_ = std::thread([this, realtime] { thread_main(realtime); });
-  while (started_.load() == 0) std::this_thread::yield();
-  if (rt_warning && !rt_problem_.empty()) *rt_warning = rt_problem_;
+  ThreadOptions o;
+  o.name = thread_name("mca:loop:", name_);
+  o.priority = realtime ? config_.priority : 0;
+  o.cpu = config_.cpu;
+  o.what = "loop '" + name_ + "'";
+  thread_ = start_named_thread(o, [this] { thread_main(); }, rt_warning);
 }
 
 // The wait for the next period: FUTEX_WAIT_BITSET with an absolute CLOCK_MONOTONIC timeout
@@ -295,27 +295,9 @@ void Loop::join() {
   if (thread_.joinable()) thread_.join();
 }
 
-void Loop::thread_main(bool realtime) {
-  std::string problem;
-  if (config_.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(config_.cpu, &set);
-    int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-    if (rc != 0) problem += "cannot pin loop '" + name_ + "' to CPU " + std::to_string(config_.cpu) + ": " + std::strerror(rc) + ". ";
-  }
-  if (realtime && config_.priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = config_.priority;
-    int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    if (rc != 0)
-      problem += "SCHED_FIFO priority " + std::to_string(config_.priority) + " for loop '" + name_ +
-                 "' not permitted (" + std::strerror(rc) + "); running with normal scheduling. ";
-  }
+void Loop::thread_main() {
   // Timer slack defaults to 50 us for normal threads; a periodic loop wants its wake-ups on time.
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
-  rt_problem_ = problem;
-  started_.store(1);
 
   const int64_t period = config_.period.count();
   TimePoint next = monotonic_now() + Duration(period);

@@ -29,6 +29,7 @@
 
 #include "mca/edge.h"
 #include "mca/registry.h"
+#include "mca/thread.h"
 #include "tactile/dsacon_protocol.h"
 #include "tactile/patch.h"
 
@@ -65,7 +66,7 @@ class Dsacon32Driver : public Module {
 
   void start() override {
     stop_ = false;
-    io_ = std::thread([this] { io_main(); });
+    io_ = start_named_thread("mca:dsacon", [this] { io_main(); });
   }
   void stop() override { halt(); }
   bool needs_real_time_io() const override { return true; }

@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "mca/thread.h"
 #include "tactile/dsacon_protocol.h"
 
 namespace mca::tactile {
@@ -106,7 +107,7 @@ void Dsacon32Simulator::start() {
     port_ = ntohs(a.sin_port);
   }
   stop_ = false;
-  thread_ = std::thread([this] { run(); });
+  thread_ = start_named_thread("mca:dsacon-sim", [this] { run(); });
 }
 
 void Dsacon32Simulator::stop() {

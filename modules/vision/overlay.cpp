@@ -14,6 +14,8 @@
 
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "vision/opencv_threads.h"
+#include "mca/thread.h"
 #include "vision/boards.h"
 
 namespace fs = std::filesystem;
@@ -37,6 +39,7 @@ class Overlay : public Module {
   SoElement write_failures{this, "write_failures", "", 0, "PNG files that could not be written (read-only or full folder)"};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     dir_ = output_dir();
     std::error_code ec;
     fs::create_directories(dir_, ec);
@@ -48,7 +51,7 @@ class Overlay : public Module {
   }
   void start() override {
     stop_ = false;
-    writer_ = std::thread([this] { write_loop(); });
+    writer_ = start_named_thread("mca:overlay", [this] { write_loop(); });
   }
   void sense() override {
     write_failures.set(double(failures_.load(std::memory_order_relaxed)));

@@ -21,6 +21,7 @@
 #include "mca/live_server.h"
 #include "mca/recorder.h"
 #include "mca/registry.h"
+#include "mca/thread.h"
 
 namespace po = boost::program_options;
 
@@ -328,7 +329,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridg
     }
   } else {
     std::atomic<bool> finished{false};
-    std::thread drainer([&] {
+    std::thread drainer = start_named_thread("mca:trace", [&] {
       while (!finished.load()) {
         trace.drain();
         std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -100,7 +100,7 @@ class Loop {
   bool running() const { return thread_.joinable(); }
 
  private:
-  void thread_main(bool realtime);
+  void thread_main();
   bool wait_until(TimePoint t);  // false: a stop was requested
 
   // One step of a phase's schedule. kHook and kEdges: a module (kHook: its hook is called);
@@ -154,8 +154,6 @@ class Loop {
   std::atomic<bool> stop_{false};
   std::atomic<int> wake_{0};  // the futex word of the wait: 1 after request_stop()
   std::atomic<bool> faulted_{false};
-  std::atomic<int> started_{0};
-  std::string rt_problem_;
 };
 
 }  // namespace mca

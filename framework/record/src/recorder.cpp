@@ -1,4 +1,5 @@
 #include "mca/recorder.h"
+#include "mca/thread.h"
 
 #include <signal.h>
 #include <sys/resource.h>
@@ -81,7 +82,7 @@ void Recorder::start() {
     fail(e.what());
   }
   chunk_opened_ = std::chrono::steady_clock::now();
-  if (!part_.sim_clock()) thread_ = std::thread([this] { thread_main(); });
+  if (!part_.sim_clock()) thread_ = start_named_thread("mca:rec", [this] { thread_main(); });
 }
 
 void Recorder::pump() {
