@@ -2,6 +2,7 @@
 // configuration and publishes both images every cycle with fresh noise.
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "vision/opencv_threads.h"
 #include "sim/stereo_scene.h"
 #include "sim/world.h"
 
@@ -20,6 +21,7 @@ class StereoSceneModule : public Module {
   SoElement objects{this, "objects", "", 0, "objects in the scene"};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
     SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
     if (!rig().empty()) {
@@ -65,6 +67,7 @@ class WorldModule : public Module {
   SoElement objects{this, "objects", "", 0, "objects in the scene"};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
     SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
     if (!rig().empty()) {

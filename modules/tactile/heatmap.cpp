@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -88,6 +89,9 @@ class HeatMap : public Module {
   Parameter<int> image_every_n{this, "image_every_n", 4, ParamInfo().min(1).describe("the image port: every n-th cycle").runtime()};
 
   void configure() override {
+    // OpenCV on the calling (hand loop) thread, no pool of unnamed workers: as the vision
+    // modules do (vision/opencv_threads.h says why).
+    cv::setNumThreads(0);
     cells.declare(pad_cells(pads(), rows(), cols()), "cells");
     if (image.connected() && pads() * rows() * cols() > TactilePads::kMaxCells)
       throw ConfigError("the image port takes at most " + std::to_string(TactilePads::kMaxCells) + " cells, not " +

@@ -13,6 +13,7 @@
 
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "vision/opencv_threads.h"
 #include "vision/input_limits.h"
 
 namespace fs = std::filesystem;
@@ -45,6 +46,7 @@ class ImageSource : public Module {
   SoElement height{this, "height", "px"};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     const std::string src = source();
     if (src.empty()) throw ConfigError("parameter 'source' is empty; give files, a pattern, a video or camera:N");
     Kind k = kind();

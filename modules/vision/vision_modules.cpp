@@ -8,6 +8,7 @@
 
 #include "mca/config.h"
 #include "mca/registry.h"
+#include "vision/opencv_threads.h"
 #include "vision/boards.h"
 
 namespace mca::vision {
@@ -38,6 +39,7 @@ class ObjectFeaturesModule : public Module {
   SoElement frame{this, "frame", "", 0, "image sequence number"};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     features.for_each_buffer([](ObjectFeatures& f) { f.reserve(16384, 512); });
   }
   void sense() override {
@@ -108,6 +110,7 @@ class GraspPlannerModule : public Module {
   SoElement theta{this, "theta", "rad", 0, "worst force angle of the best grasp"};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     const size_t n = size_t(max_candidates());
     grasps.for_each_buffer([n](GraspList& g) { g.grasps.reserve(n); });
   }
@@ -198,6 +201,7 @@ class StereoMatcherModule : public Module {
   std::array<PointOut, 3> grasp_points{{{this, 0}, {this, 1}, {this, 2}}};
 
   void configure() override {
+    vision::run_opencv_on_calling_thread();
     if (calibration().empty()) throw ConfigError("parameter 'calibration' is required (a stereo calibration file)");
     if (zmax() > 0 && zmin() >= zmax())
       throw ConfigError("parameters zmin " + zmin.value_text() + " and zmax " + zmax.value_text() +
