@@ -51,10 +51,7 @@ struct Row {
 };
 std::vector<Row> drain(mca::Observer& obs) {
   std::vector<Row> rows;
-  uint64_t cycle;
-  mca::TimePoint time;
-  std::vector<double> v;
-  while (obs.pop(cycle, time, v)) rows.push_back({cycle, time, v[0], v[1]});
+  while (std::optional<mca::Sample> s = obs.pop()) rows.push_back({s->cycle, s->time, s->values[0], s->values[1]});
   return rows;
 }
 

@@ -1,5 +1,6 @@
 #include "mca/observer.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace mca {
@@ -9,7 +10,8 @@ Observer::Observer(std::vector<Probe> probes, size_t capacity)
       capacity_(capacity),
       values_(capacity * (probes_.empty() ? 1 : probes_.size())),
       cycles_(capacity),
-      times_(capacity) {
+      times_(capacity),
+      popped_(probes_.size()) {
   if (capacity < 1) throw std::invalid_argument("observer capacity must be at least 1");
 }
 
@@ -28,31 +30,16 @@ void Observer::capture(const CycleContext& ctx) {
   head_.store(head + 1, std::memory_order_release);
 }
 
-const double* Observer::peek(uint64_t& cycle, TimePoint& time) const {
+std::optional<Sample> Observer::pop() {
   size_t tail = tail_.load(std::memory_order_relaxed);
   size_t head = head_.load(std::memory_order_acquire);
-  if (tail == head) return nullptr;
+  if (tail == head) return std::nullopt;
   size_t slot = tail % capacity_;
-  cycle = cycles_[slot];
-  time = times_[slot];
-  return values_.data() + slot * probes_.size();
-}
-
-void Observer::release() {
-  size_t tail = tail_.load(std::memory_order_relaxed);
-  if (tail != head_.load(std::memory_order_acquire)) tail_.store(tail + 1, std::memory_order_release);
-}
-
-bool Observer::pop(uint64_t& cycle, TimePoint& time, std::vector<double>& values) {
-  size_t tail = tail_.load(std::memory_order_relaxed);
-  size_t head = head_.load(std::memory_order_acquire);
-  if (tail == head) return false;
-  size_t slot = tail % capacity_;
-  values.assign(values_.begin() + long(slot * probes_.size()), values_.begin() + long((slot + 1) * probes_.size()));
-  cycle = cycles_[slot];
-  time = times_[slot];
+  const double* in = values_.data() + slot * probes_.size();
+  std::copy(in, in + probes_.size(), popped_.begin());
+  Sample s{cycles_[slot], times_[slot], SampleValues(popped_.data(), probes_.size())};
   tail_.store(tail + 1, std::memory_order_release);
-  return true;
+  return s;
 }
 
 }  // namespace mca

@@ -245,13 +245,11 @@ TEST(Schedule, AGroupWithAHookOfItsOwnStaysOneStepAndRunsItsChildren) {
   EXPECT_EQ(sub.calls, 4);
   EXPECT_EQ(x.out(), 1.0);
   EXPECT_EQ(y.out(), 2.0);
-  uint64_t cycle = 0;
-  TimePoint t{0};
-  std::vector<double> v;
   int seen = 0;
-  while (obs.pop(cycle, t, v)) {
+  while (std::optional<Sample> s = obs.pop()) {
     ++seen;
-    EXPECT_EQ(v.at(0), 2.0) << "an observer made before build() reads the arena (cycle " << cycle << ")";
+    ASSERT_EQ(s->values.size(), 1u);
+    EXPECT_EQ(s->values[0], 2.0) << "an observer made before build() reads the arena (cycle " << s->cycle << ")";
   }
   EXPECT_EQ(seen, 4);
   part.stop();

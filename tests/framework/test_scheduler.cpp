@@ -393,16 +393,15 @@ TEST(Scheduler, ObserverSeesEveryCycleInOrder) {
   Observer& obs = t.part.observe("main", {"g.c.so.value"}, 64);
   t.part.start();
   t.part.run_for(milliseconds(100));
-  uint64_t cycle;
-  TimePoint time;
-  std::vector<double> v;
   for (uint64_t k = 0; k < 10; ++k) {
-    ASSERT_TRUE(obs.pop(cycle, time, v));
-    EXPECT_EQ(cycle, k);
-    EXPECT_EQ(time, milliseconds(10 * k));
-    EXPECT_EQ(v[0], double(k));
+    std::optional<Sample> s = obs.pop();
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->cycle, k);
+    EXPECT_EQ(s->time, milliseconds(10 * k));
+    ASSERT_EQ(s->values.size(), 1u);
+    EXPECT_EQ(s->values[0], double(k));
   }
-  EXPECT_FALSE(obs.pop(cycle, time, v));
+  EXPECT_FALSE(obs.pop());
   t.part.run_for(milliseconds(1000));  // 100 more cycles into a ring of 64: lossy, counted
   EXPECT_EQ(obs.dropped(), 36u);
 }
@@ -419,12 +418,10 @@ std::vector<std::vector<double>> trace_axis_part(Duration d) {
   part->run_for(d);
   part->stop();
   std::vector<std::vector<double>> rows;
-  uint64_t cycle;
-  TimePoint t;
-  std::vector<double> v;
-  while (obs.pop(cycle, t, v)) {
-    v.push_back(double(cycle));
-    v.push_back(double(t.count()));
+  while (std::optional<Sample> s = obs.pop()) {
+    std::vector<double> v = s->values.to_vector();
+    v.push_back(double(s->cycle));
+    v.push_back(double(s->time.count()));
     rows.push_back(v);
   }
   EXPECT_EQ(obs.dropped(), 0u);

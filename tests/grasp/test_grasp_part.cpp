@@ -46,13 +46,11 @@ TEST(GraspPart, SixMillimetreErrorIsCorrectedBelowOneWithinTwoSeconds) {
   part->start();
   part->run_for(std::chrono::seconds(2));
   // the trace: first measured error near 6 mm, then below 1 mm, in 'hold' (state 5) by 2 s
-  uint64_t cycle;
-  TimePoint time;
-  std::vector<double> v;
   double first_error = -1, hold_time = -1, true_error = -1;
-  while (obs.pop(cycle, time, v)) {
+  while (std::optional<Sample> s = obs.pop()) {
+    const SampleValues& v = s->values;
     if (first_error < 0 && v[1] > 0) first_error = v[1];
-    if (hold_time < 0 && v[0] == 5) hold_time = to_seconds(time);
+    if (hold_time < 0 && v[0] == 5) hold_time = to_seconds(s->time);
     true_error = v[2];
   }
   std::cout << "[ figures  ] first measured error " << first_error << " mm, hold at " << hold_time

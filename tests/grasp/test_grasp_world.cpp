@@ -61,10 +61,8 @@ Outcome run_grasp(const std::vector<std::string>& sets, const fs::path& out) {
   part->run_for(std::chrono::seconds(4));
   part->stop();
   Outcome r;
-  uint64_t cycle;
-  TimePoint time;
-  std::vector<double> v;
-  while (obs.pop(cycle, time, v)) {
+  while (std::optional<Sample> s = obs.pop()) {
+    const SampleValues& v = s->values;
     if (v[0] >= 0 && r.planning_error < 0) r.planning_error = v[0];
     if (r.first_measured < 0 && v[2] >= 0) r.first_measured = v[2], r.first_true = v[1];
     r.final_true = v[1];
@@ -161,16 +159,16 @@ TEST(GraspWorld, EveryPlanTheHandSeesIsOneFramesPlanOnTheRealClock) {
                                           "hand.matcher.so.Z1", "hand.controller.so.state"},
                                  1 << 14);
   std::map<double, std::array<double, 4>> by_frame;  // vision: frame -> its points
-  uint64_t cycle;
-  TimePoint time;
-  std::vector<double> v;
   size_t hand_samples = 0, checked = 0, mismatches = 0, changed_during_grasp = 0;
   std::set<double> frames_waiting, frames_grasping;
   double grasp_frame = -1;
   auto drain = [&] {
-    while (vis.pop(cycle, time, v))
+    while (std::optional<Sample> s = vis.pop()) {
+      const SampleValues& v = s->values;
       if (v[0] > 0 && v[0] == v[5]) by_frame[v[0]] = {v[1], v[2], v[3], v[4]};  // the plan of the frame just matched
-    while (hand.pop(cycle, time, v)) {
+    }
+    while (std::optional<Sample> s = hand.pop()) {
+      const SampleValues& v = s->values;
       ++hand_samples;
       if (v[0] <= 0) continue;
       if (v[5] == 0) {

@@ -176,12 +176,9 @@ TEST_P(RoundTrip, EveryMessageInOrderWithTheObservedValues) {
 
   std::vector<std::vector<double>> seen;
   std::vector<TimePoint> times;
-  uint64_t cycle;
-  TimePoint tp;
-  std::vector<double> v;
-  while (obs.pop(cycle, tp, v)) {
-    seen.push_back(v);
-    times.push_back(tp);
+  while (std::optional<Sample> s = obs.pop()) {
+    seen.push_back(s->values.to_vector());
+    times.push_back(s->time);
   }
   ASSERT_EQ(seen.size(), 600u);
 
@@ -440,11 +437,8 @@ TEST(Recorder, DiskFullStopsTheRecordingNotThePart) {
   EXPECT_EQ(err.find("failed: "), err.rfind("failed: ")) << "said once: " << err;
   EXPECT_NE(err.find("the part goes on without recording"), std::string::npos) << err;
   EXPECT_EQ(t.part.loops()[0]->stats().cycles, 600u);
-  uint64_t c;
-  TimePoint tp;
-  std::vector<double> v;
   size_t n = 0;
-  while (obs.pop(c, tp, v)) ++n;
+  while (obs.pop()) ++n;
   EXPECT_EQ(n, 600u);
   std::remove(rc.file.c_str());
 }

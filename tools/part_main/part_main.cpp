@@ -47,15 +47,12 @@ struct RunOptions {
 struct Trace {
   Observer* obs = nullptr;
   std::ofstream out;
-  std::vector<double> values;
   void drain() {
     if (!obs) return;
-    uint64_t cycle;
-    TimePoint t;
-    while (obs->pop(cycle, t, values)) {
-      out << std::setprecision(9) << to_seconds(t) << ',' << cycle;
+    while (std::optional<Sample> s = obs->pop()) {
+      out << std::setprecision(9) << to_seconds(s->time) << ',' << s->cycle;
       out << std::setprecision(12);
-      for (double v : values) out << ',' << v;
+      for (double v : s->values) out << ',' << v;
       out << '\n';
     }
   }

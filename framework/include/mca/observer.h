@@ -4,6 +4,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,17 +27,37 @@ struct Probe {
   size_t index;
 };
 
+// The values of one snapshot, in probe order: a view into the observer.
+class SampleValues {
+ public:
+  SampleValues(const double* data, size_t n) : data_(data), n_(n) {}
+  size_t size() const { return n_; }
+  double operator[](size_t i) const { return data_[i]; }
+  const double* begin() const { return data_; }
+  const double* end() const { return data_ + n_; }
+  std::vector<double> to_vector() const { return std::vector<double>(begin(), end()); }
+
+ private:
+  const double* data_;
+  size_t n_;
+};
+
+// One cycle's snapshot as pop() returns it.
+struct Sample {
+  uint64_t cycle;      // the loop's cycle number
+  TimePoint time;      // its scheduled time
+  SampleValues values; // valid until the next pop() on the same observer
+};
+
 class Observer : public Tap {
  public:
   Observer(std::vector<Probe> probes, size_t capacity);
   // Loop side (real-time): copies the probed values, or counts a drop when full.
   void capture(const CycleContext& ctx) override;
-  // Consumer side, without copying: the oldest snapshot's values (probes().size() of them),
-  // or nullptr when none is waiting; release() hands the slot back to the loop.
-  const double* peek(uint64_t& cycle, TimePoint& time) const;
-  void release();
-  // Consumer side: takes the oldest snapshot; false when none is waiting.
-  bool pop(uint64_t& cycle, TimePoint& time, std::vector<double>& values);
+  // Consumer side (one thread): takes the oldest snapshot, or nullopt when none is waiting.
+  // Allocates nothing: the values are copied into the observer's own buffer, so the slot
+  // goes back to the loop at once.
+  std::optional<Sample> pop();
   const std::vector<Probe>& probes() const { return probes_; }
   uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 
@@ -46,6 +67,7 @@ class Observer : public Tap {
   std::vector<double> values_;
   std::vector<uint64_t> cycles_;
   std::vector<TimePoint> times_;
+  std::vector<double> popped_;  // the consumer's copy of the last popped snapshot
   alignas(64) std::atomic<size_t> head_{0};
   alignas(64) std::atomic<size_t> tail_{0};
   std::atomic<uint64_t> dropped_{0};
