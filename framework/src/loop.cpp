@@ -20,6 +20,7 @@ static_assert(sizeof(std::atomic<int>) == sizeof(int), "the futex word is an ato
 
 Loop::Loop(std::string name, LoopConfig config) : name_(std::move(name)), config_(std::move(config)) {
   ctx_.period = config_.period;
+  ctx_.fault_reports = &fault_reports_;
 }
 
 Loop::~Loop() {

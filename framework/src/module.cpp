@@ -61,12 +61,6 @@ void Module::freeze_vectors() {
   for (auto& v : vec_) v.freeze();
 }
 
-namespace {
-std::atomic<uint64_t> g_fault_reports{0};
-}
-
-uint64_t fault_report_generation() { return g_fault_reports.load(std::memory_order_acquire); }
-
 void FaultText::assign(const char* s) {
   size_t i = 0;
   if (s)
@@ -87,7 +81,7 @@ void Module::record_fault(bool sense_phase, const char* what) {
     report_.sense = sense_phase;
     report_.text.assign(what);
     report_.full.store(1, std::memory_order_release);
-    g_fault_reports.fetch_add(1, std::memory_order_release);
+    if (ctx_ && ctx_->fault_reports) ctx_->fault_reports->fetch_add(1, std::memory_order_release);
   }
 }
 

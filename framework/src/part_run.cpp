@@ -28,7 +28,8 @@ sigset_t Part::stop_signals() {
 }
 
 void Part::print_fault_reports() {
-  const uint64_t gen = fault_report_generation();
+  uint64_t gen = 0;
+  for (const auto& l : loops_) gen += l->fault_reports();
   if (gen == fault_reports_seen_) return;
   fault_reports_seen_ = gen;
   for (Module* m : modules_) m->print_fault_report();
@@ -150,7 +151,7 @@ void Part::run_for(Duration d) {
     loops_[size_t(best)]->run_cycle(sim_now_);
     sim_next_[size_t(best)] += loops_[size_t(best)]->config().period;
     for (auto& fn : sim_consumers_) fn();
-    print_fault_reports();  // one atomic load unless a module faulted
+    print_fault_reports();  // one atomic load per loop unless a module faulted
   }
   sim_now_ = end;
 }

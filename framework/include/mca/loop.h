@@ -67,6 +67,9 @@ class Loop {
   const CycleContext& context() const { return ctx_; }   // what its modules see (now(), cycle())
   const LoopStats& stats() const { return stats_; }
   bool faulted() const { return faulted_.load(); }       // too many consecutive overruns (any thread)
+  // How often one of this loop's modules filled its fault report slot (any thread): the
+  // part's cheap "anything to print?" check, counted per loop so parts do not see each other.
+  uint64_t fault_reports() const { return fault_reports_.load(std::memory_order_acquire); }
   const std::vector<Group*>& groups() const { return sense_groups_; }  // in sense order
 
   // Configuration (by the Part, before start). compile() takes the loop's top-level groups
@@ -154,6 +157,7 @@ class Loop {
   std::atomic<bool> stop_{false};
   std::atomic<int> wake_{0};  // the futex word of the wait: 1 after request_stop()
   std::atomic<bool> faulted_{false};
+  std::atomic<uint64_t> fault_reports_{0};
 };
 
 }  // namespace mca

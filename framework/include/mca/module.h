@@ -47,6 +47,8 @@ struct CycleContext {
   // hook: its end is the next one's start, so a hook's time includes the edge copies before it.
   mutable uint64_t mark = 0;  // in hook_ticks() (mca/time.h)
   bool simulated = false;  // virtual time: the part runs single-threaded and deterministically
+  // The loop's count of filled fault report slots (its modules add to it; the part reads it).
+  std::atomic<uint64_t>* fault_reports = nullptr;
 };
 
 struct HookStats {           // (every hook runs once per cycle of its loop)
@@ -94,8 +96,6 @@ struct FaultReport {
   bool sense = true;
   FaultText text;
 };
-// Incremented whenever any module fills its report slot: a cheap "anything to print?" check.
-uint64_t fault_report_generation();
 
 class alignas(64) Module {
  public:
