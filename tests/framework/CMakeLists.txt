@@ -6,7 +6,7 @@ gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120
 add_library(mca_test_plugin_faulting SHARED plugins/faulting.cpp)
 target_link_libraries(mca_test_plugin_faulting PRIVATE mcakit::framework)
 
-add_executable(framework_realtime_tests test_realtime.cpp)
+add_executable(framework_realtime_tests test_realtime.cpp test_threads.cpp)
 target_link_libraries(framework_realtime_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 target_compile_definitions(framework_realtime_tests PRIVATE MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
                                                          MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

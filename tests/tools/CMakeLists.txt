@@ -31,3 +31,11 @@ target_link_libraries(stereo_real_tests PRIVATE GTest::gtest_main opencv_core op
 target_compile_definitions(stereo_real_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(stereo_real_tests mca)
 gtest_discover_tests(stereo_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The names of a running grasp part's threads (real clock, live server and recording on).
+add_executable(thread_names_tests test_thread_names.cpp)
+target_link_libraries(thread_names_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(thread_names_tests PRIVATE MCA_GRASP_PART="$<TARGET_FILE:grasp_part>"
+                                                      MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(thread_names_tests grasp_part)
+gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
