@@ -29,6 +29,7 @@ add_library(mcakit_framework SHARED
   src/resolve.cpp
   src/stats.cpp
   src/tap_rings.cpp
+  src/thread.cpp
   src/time.cpp
 )
 add_library(mcakit::framework ALIAS mcakit_framework)

@@ -39,3 +39,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_check_structure.py)
   set_tests_properties(tools.check_structure PROPERTIES TIMEOUT 300)
 endif()
+
+# The names of a running grasp part's threads (real clock, live server and recording on).
+add_executable(thread_names_tests test_thread_names.cpp)
+target_link_libraries(thread_names_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(thread_names_tests PRIVATE MCA_GRASP_PART="$<TARGET_FILE:grasp_part>"
+                                                      MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(thread_names_tests grasp_part)
+gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

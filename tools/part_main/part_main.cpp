@@ -22,6 +22,7 @@
 #include "mca/live_server.h"
 #include "mca/recorder.h"
 #include "mca/registry.h"
+#include "mca/thread.h"
 
 namespace po = boost::program_options;
 
@@ -47,15 +48,12 @@ struct RunOptions {
 struct Trace {
   Observer* obs = nullptr;
   std::ofstream out;
-  std::vector<double> values;
   void drain() {
     if (!obs) return;
-    uint64_t cycle;
-    TimePoint t;
-    while (obs->pop(cycle, t, values)) {
-      out << std::setprecision(9) << to_seconds(t) << ',' << cycle;
+    while (std::optional<Sample> s = obs->pop()) {
+      out << std::setprecision(9) << to_seconds(s->time) << ',' << s->cycle;
       out << std::setprecision(12);
-      for (double v : values) out << ',' << v;
+      for (double v : s->values) out << ',' << v;
       out << '\n';
     }
   }
@@ -339,7 +337,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridg
     }
   } else {
     std::atomic<bool> finished{false};
-    std::thread drainer([&] {
+    std::thread drainer = start_named_thread("mca:trace", [&] {
       while (!finished.load()) {
         trace.drain();
         std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -22,6 +22,7 @@
 
 #include "mca/part.h"
 #include "mca/remote.h"
+#include "mca/thread.h"
 #include "ros_types.h"
 
 namespace mca {
@@ -569,7 +570,7 @@ DdsBridge::~DdsBridge() = default;
 void DdsBridge::start() {
   if (impl_->thread.joinable() || impl_->pubs.empty()) return;
   impl_->stop.store(false);
-  impl_->thread = std::thread([this] { impl_->publish_loop(); });
+  impl_->thread = start_named_thread("mca:dds", [this] { impl_->publish_loop(); });
 }
 
 void DdsBridge::stop() { impl_->stop_thread(); }

@@ -67,6 +67,9 @@ class Loop {
   const CycleContext& context() const { return ctx_; }   // what its modules see (now(), cycle())
   const LoopStats& stats() const { return stats_; }
   bool faulted() const { return faulted_.load(); }       // too many consecutive overruns (any thread)
+  // How often one of this loop's modules filled its fault report slot (any thread): the
+  // part's cheap "anything to print?" check, counted per loop so parts do not see each other.
+  uint64_t fault_reports() const { return fault_reports_.load(std::memory_order_acquire); }
   const std::vector<Group*>& groups() const { return sense_groups_; }  // in sense order
 
   // Configuration (by the Part, before start). compile() takes the loop's top-level groups
@@ -100,7 +103,7 @@ class Loop {
   bool running() const { return thread_.joinable(); }
 
  private:
-  void thread_main(bool realtime);
+  void thread_main();
   bool wait_until(TimePoint t);  // false: a stop was requested
 
   // One step of a phase's schedule. kHook and kEdges: a module (kHook: its hook is called);
@@ -154,8 +157,7 @@ class Loop {
   std::atomic<bool> stop_{false};
   std::atomic<int> wake_{0};  // the futex word of the wait: 1 after request_stop()
   std::atomic<bool> faulted_{false};
-  std::atomic<int> started_{0};
-  std::string rt_problem_;
+  std::atomic<uint64_t> fault_reports_{0};
 };
 
 }  // namespace mca

@@ -8,6 +8,8 @@
 // queue (Part::set_parameter / set_value).
 #include "mca/live_server.h"
 
+#include "mca/thread.h"
+
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <time.h>
@@ -151,7 +153,7 @@ void LiveServer::start() {
   s.do_accept();
   s.schedule_pump();
   s.arm_wake();
-  s.thread = std::thread([&s] {
+  s.thread = start_named_thread("mca:live", [&s] {
     // Below the loops (Linux: nice is per thread): with every CPU busy, a loop wins.
     setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), live::kServerNice);
     s.part.keep_thread_off_loop_cpus();  // and off the CPUs of pinned loops
