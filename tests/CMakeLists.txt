@@ -34,3 +34,30 @@ add_test(NAME docs.ReadmeModuleExample
          COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
                  -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/filter_module/moving_average.h
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_example.cmake)
+add_test(NAME docs.WritingModulesExample
+         COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/writing-modules.md
+                 -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/filter_module/moving_average.h
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_example.cmake)
+
+# The shell blocks of README.md and docs/*.md marked `<!-- runnable -->` run against this build
+# tree, each bounded in time (check_doc_blocks.cmake), one test per page that has such blocks.
+file(GLOB doc_pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+foreach(page ${PROJECT_SOURCE_DIR}/README.md ${doc_pages})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${page})
+  file(STRINGS ${page} marks REGEX "^<!-- runnable -->")
+  if(NOT marks)
+    continue()
+  endif()
+  get_filename_component(name ${page} NAME_WE)
+  add_test(NAME docs.runnable.${name}
+           COMMAND ${CMAKE_COMMAND} -DDOC=${page} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
+                   -DTIMEOUT=120 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_blocks.cmake)
+  set_tests_properties(docs.runnable.${name} PROPERTIES TIMEOUT 900)
+endforeach()
+# The checker can fail: a page whose block does not print what the page shows.
+add_test(NAME docs.runnable.CheckerCatchesWrongOutput
+         COMMAND ${CMAKE_COMMAND} -DDOC=${CMAKE_CURRENT_SOURCE_DIR}/check_doc_blocks_wrong.md
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_blocks.cmake)
+set_tests_properties(docs.runnable.CheckerCatchesWrongOutput PROPERTIES
+  PASS_REGULAR_EXPRESSION "output lacks[ \n]+the[ \n]+line[ \n]+shown")
