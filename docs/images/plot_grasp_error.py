@@ -33,7 +33,7 @@ def main(trace, out):
     true = column(rows, "hand.gripper.so.true_error")
     state = [int(float(r["hand.controller.so.state"])) for r in rows]
 
-    plt.rcParams.update({"svg.fonttype": "none", "font.size": 9})
+    plt.rcParams.update({"svg.fonttype": "none", "svg.hashsalt": "mcakit", "font.size": 9})
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 4),
                                       gridspec_kw={"height_ratios": [3, 2]})
     top.step(t, true, where="post", label="true contact error (simulation's ground truth)", color="#999999")
