@@ -9,6 +9,7 @@ packages=(
   opencv-doc graphviz
   libzstd-dev liblz4-dev nlohmann-json3-dev
   cyclonedds-dev cyclonedds-tools
+  gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-tools
 )
 missing=()
 for p in "${packages[@]}"; do
