@@ -101,7 +101,7 @@ class Camera : public Module {
 
   void configure() override;
   void start() override {
-    last_seq_ = 0, have_frame_ = false, taken_ = 0, dropped_ = 0, late_ = 0;
+    last_seq_ = 0, have_frame_ = false, have_offset_ = false, taken_ = 0, dropped_ = 0, late_ = 0;
     watchdog_ = start_capture(state_);
   }
   void stop() override { halt(); }
@@ -123,8 +123,8 @@ class Camera : public Module {
   std::shared_ptr<CaptureState> state_;
   std::thread watchdog_;
   uint64_t last_seq_ = 0, seen_exposure_ = 0, seen_gain_ = 0;
-  int64_t last_capture_ns_ = 0;
-  bool have_frame_ = false;
+  int64_t last_capture_ns_ = 0, sim_offset_ = 0;
+  bool have_frame_ = false, have_offset_ = false;
   std::atomic<uint64_t> taken_{0}, dropped_{0}, late_{0}, invalid_spells_{0};  // the loop writes, health() reads
 };
 
@@ -178,8 +178,11 @@ void Camera::sense() {
   if (const FrameMailbox::Slot* f = s.mailbox.take()) {
     f->image.copyTo(image.begin_write());  // same size and type: no allocation
     const int64_t age = t - f->capture_ns;
-    // the capture time on the loop's clock (the steady clock, or the virtual one of a test)
-    const int64_t stamp = simulated_clock() ? now().count() - age : f->capture_ns;
+    // the capture time on the loop's clock: the steady clock's, or under the simulated clock
+    // shifted once so that the first frame's lands on the cycle that takes it (the stamps keep
+    // their real spacing, so two cameras' stamps stay comparable)
+    if (simulated_clock() && !have_offset_) sim_offset_ = f->capture_ns + age - now().count(), have_offset_ = true;
+    const int64_t stamp = f->capture_ns - (simulated_clock() ? sim_offset_ : 0);
     image.commit(TimePoint(stamp));
     if (last_seq_ && f->seq > last_seq_ + 1) dropped_.store(dropped_.load() + (f->seq - last_seq_ - 1));
     if (age > int64_t(max_age_ms() * 1e6)) late_.store(late_.load() + 1);

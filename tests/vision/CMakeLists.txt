@@ -9,3 +9,8 @@ add_executable(vision_alloc_tests test_vision_alloc.cpp)
 target_link_libraries(vision_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
 mca_link_modules(vision_alloc_tests mcakit_vision mcakit_sim mcakit_control mcakit_tactile mcakit_grasp)
 gtest_discover_tests(vision_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+add_executable(camera_tests test_camera.cpp test_camera_stereo.cpp)
+target_link_libraries(camera_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
+mca_link_modules(camera_tests mcakit_vision)
+gtest_discover_tests(camera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
