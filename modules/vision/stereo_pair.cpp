@@ -8,6 +8,7 @@
 // boards get one version per pair, with the same sequence number.
 #include <opencv2/core.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <ostream>
 #include <vector>
@@ -73,14 +74,14 @@ class StereoPair : public Module {
     const bool fresh = ingest(left_in, l_) | ingest(right_in, r_);
     paired.set(0);
     if (fresh) pair();
-    unpaired_left.set(double(l_.unpaired));
-    unpaired_right.set(double(r_.unpaired));
-    pairs.set(double(pairs_));
+    unpaired_left.set(double(l_.unpaired.load()));
+    unpaired_right.set(double(r_.unpaired.load()));
+    pairs.set(double(pairs_.load()));
     valid.set(have_pair_ && double(now().count() - pair_stamp_) * 1e-6 <= max_age_ms());
   }
 
   void health(std::ostream& os) const override {
-    os << "pairs " << pairs_ << ", unpaired left " << l_.unpaired << ", unpaired right " << r_.unpaired;
+    os << "pairs " << pairs_.load() << ", unpaired left " << l_.unpaired.load() << ", unpaired right " << r_.unpaired.load();
   }
 
  private:
@@ -94,7 +95,7 @@ class StereoPair : public Module {
     std::vector<Frame> ring;
     size_t next = 0;
     uint64_t version = 0;
-    uint64_t unpaired = 0;
+    std::atomic<uint64_t> unpaired{0};  // the loop writes, health() may read while it runs
     int64_t last_paired = INT64_MIN;  // capture time of the side's frame in the newest pair
   };
 
@@ -104,7 +105,7 @@ class StereoPair : public Module {
     auto r = in.read();
     if (!r || r.sequence() == s.version) return false;
     Frame& f = s.ring[s.next];
-    if (f.filled && !f.settled) ++s.unpaired;  // falls out of the history without a partner
+    if (f.filled && !f.settled) s.unpaired.store(s.unpaired.load() + 1);  // falls out of the history without a partner
     r->copyTo(f.image);
     f.stamp = r.timestamp().count();
     f.version = r.sequence();
@@ -144,7 +145,7 @@ class StereoPair : public Module {
     for (Frame& f : s.ring) {
       if (!f.filled || f.settled || f.stamp > paired) continue;
       f.settled = true;
-      if (f.stamp < paired) ++s.unpaired;
+      if (f.stamp < paired) s.unpaired.store(s.unpaired.load() + 1);
     }
     s.last_paired = paired;
   }
@@ -154,7 +155,7 @@ class StereoPair : public Module {
     b.image.copyTo(right.begin_write());
     left.commit(TimePoint(a.stamp));
     right.commit(TimePoint(b.stamp));
-    ++pairs_;
+    pairs_.store(pairs_.load() + 1);
     have_pair_ = true;
     pair_stamp_ = a.stamp;
     paired.set(1);
@@ -165,7 +166,7 @@ class StereoPair : public Module {
   }
 
   Side l_, r_;
-  uint64_t pairs_ = 0;
+  std::atomic<uint64_t> pairs_{0};
   bool have_pair_ = false;
   int64_t pair_stamp_ = 0;
 };
