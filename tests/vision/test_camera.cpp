@@ -142,6 +142,30 @@ TEST(Camera, SequenceAndCaptureTimeAdvance) {
       << "the board is stamped with the capture time";
 }
 
+// A stream much faster than the loop: the frames replaced between two cycles are counted as
+// dropped, so that every captured frame since the first one taken is either on the board once
+// or dropped. A stream slower than max_age_ms allows: its frames count as late.
+TEST(Camera, DroppedAndLateFramesAreCounted) {
+  {
+    auto part = camera_part("drop", "videotestsrc ! video/x-raw,format=GRAY8,width=32,height=24 ! appsink sync=false", 32, 24, "gray8");
+    ASSERT_TRUE(run_until(*part, [&] { return so(*part, kCam, "frames") >= 1; }));
+    const double first = so(*part, kCam, "seq"), frames0 = so(*part, kCam, "frames"), dropped0 = so(*part, kCam, "dropped");
+    ASSERT_TRUE(run_until(*part, [&] { return so(*part, kCam, "dropped") >= 50 && so(*part, kCam, "frames") >= frames0 + 10; }))
+        << "dropped " << so(*part, kCam, "dropped");
+    part->stop();
+    // every sequence number after `first` was either taken or dropped
+    EXPECT_EQ(so(*part, kCam, "seq") - first, so(*part, kCam, "frames") - frames0 + so(*part, kCam, "dropped") - dropped0);
+    EXPECT_EQ(so(*part, kCam, "late"), 0) << "fresh frames are not late";
+  }
+  {
+    auto part = camera_part("late", "videotestsrc is-live=true ! video/x-raw,format=GRAY8,width=32,height=24,framerate=5/1 ! appsink", 32, 24,
+                            "gray8", "          max_age_ms: 1\n");
+    ASSERT_TRUE(run_until(*part, [&] { return so(*part, kCam, "late") >= 2; })) << "late " << so(*part, kCam, "late");
+    part->stop();
+    EXPECT_EQ(so(*part, kCam, "dropped"), 0) << "a slow stream loses no frame";
+  }
+}
+
 TEST(Camera, PipelinesThatFailToStartAreRetriedNotFatal) {
   for (const char* src : {"nosuchelement ! appsink", "/dev/no_such_camera"}) {
     auto part = camera_part("fail", src, 32, 24, "gray8");
