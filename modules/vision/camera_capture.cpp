@@ -62,7 +62,10 @@ void report_connected(CaptureState& s, cv::VideoCapture& cap) {
     text += buf;
   }
   std::snprintf(buf, sizeof buf, "; board %dx%d", c.cols, c.rows);
-  s.say(kSaidConnected, text + buf);
+  text += buf;
+  for (const auto& [name, ctl] : {std::pair<const char*, CaptureControl*>{"exposure", &s.exposure}, {"gain", &s.gain}})
+    if (ctl->applied.load() < 0) text += std::string("; ") + name + " refused: the backend has no such control";
+  s.say(kSaidConnected, text);
 }
 
 // A new exposure or gain value asked for by the loop, applied between two reads.

@@ -231,9 +231,12 @@ TEST(Camera, SaysEachStateChangeOnceOnStderr) {
 }
 
 TEST(Camera, ControlsTheBackendLacksAreRefusedWithAReason) {
-  auto part = camera_part("ctl", "videotestsrc ! video/x-raw,format=GRAY8,width=32,height=24 ! appsink", 32, 24, "gray8");
+  auto part = camera_part("ctl", "videotestsrc ! video/x-raw,format=GRAY8,width=32,height=24 ! appsink", 32, 24, "gray8",
+                          "          gain: 2\n");
   EXPECT_EQ(part->set_parameter("vision.cam.exposure", "-1"), "");
   ASSERT_TRUE(run_until(*part, [&] { return so(*part, kCam, "valid") == 1; }));
+  EXPECT_EQ(so(*part, kCam, "gain_applied"), -1) << "the configured gain: refused by the backend";
+  EXPECT_EQ(so(*part, kCam, "exposure_applied"), 0) << "no exposure asked";
   const std::string why = part->set_parameter("vision.cam.exposure", "20");
   EXPECT_NE(why.find("no exposure control"), std::string::npos) << why;
   EXPECT_NE(part->set_parameter("vision.cam.gain", "3").find("no gain control"), std::string::npos);
