@@ -36,7 +36,7 @@ void probe_control(cv::VideoCapture& cap, int prop, CaptureControl& c) {
 bool open_capture(CaptureState& s, cv::VideoCapture& cap) {
   const CaptureConfig& c = s.cfg;
   if (c.gstreamer) return cap.open(c.source, cv::CAP_GSTREAMER);
-  const bool index = !c.source.empty() && c.source.find_first_not_of("0123456789") == std::string::npos;
+  const bool index = !c.source.empty() && c.source.size() <= 4 && c.source.find_first_not_of("0123456789") == std::string::npos;
   const bool ok = index ? cap.open(std::stoi(c.source), cv::CAP_V4L2) : cap.open(c.source, cv::CAP_V4L2);
   if (!ok) return false;
   if (c.fourcc.size() == 4) cap.set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc(c.fourcc[0], c.fourcc[1], c.fourcc[2], c.fourcc[3]));
@@ -107,7 +107,12 @@ void read_frames(CaptureState& s, uint64_t gen, cv::VideoCapture& cap) {
     std::lock_guard<std::mutex> writer(s.write_m);  // an abandoned thread that returns late never writes
     if (!s.live(gen)) return;
     FrameMailbox::Slot& slot = s.mailbox.write_slot();
-    const std::string why = convert_frame(raw, slot.image, s.cfg.rgb, scratch, scratch2);
+    std::string why;
+    try {
+      why = convert_frame(raw, slot.image, s.cfg.rgb, scratch, scratch2);
+    } catch (const cv::Exception& e) {  // e.g. YUYV of an odd width
+      why = std::string("a ") + to_string(classify_frame(raw)) + " frame: " + e.what();
+    }
     if (!why.empty()) {
       ++s.convert_failures;
       s.say(kSaidLost, s.cfg.label + ": cannot convert " + why);
@@ -122,8 +127,7 @@ void read_frames(CaptureState& s, uint64_t gen, cv::VideoCapture& cap) {
   }
 }
 
-void capture_main(std::shared_ptr<CaptureState> sp, uint64_t gen) {
-  CaptureState& s = *sp;
+void capture_session(CaptureState& s, uint64_t gen) {
   int backoff = s.cfg.backoff_ms;
   while (s.live(gen)) {
     s.set_phase(gen, CaptureState::kOpening);
@@ -146,6 +150,22 @@ void capture_main(std::shared_ptr<CaptureState> sp, uint64_t gen) {
     s.set_phase(gen, CaptureState::kIdle);
     cap.release();
     if (!back_off(s, gen, backoff)) break;
+  }
+}
+
+void capture_main(std::shared_ptr<CaptureState> sp, uint64_t gen) {
+  CaptureState& s = *sp;
+  for (;;) {
+    try {
+      capture_session(s, gen);
+      break;
+    } catch (const std::exception& e) {  // a backend that throws: counted, said, and tried again
+      ++s.read_failures;
+      s.connected = 0;
+      s.say(kSaidLost, s.cfg.label + ": the backend failed: " + e.what() + "; reconnecting");
+      int backoff = s.cfg.max_backoff_ms;
+      if (!back_off(s, gen, backoff)) break;
+    }
   }
   if (s.generation.load() == gen) s.connected = 0;
   std::lock_guard<std::mutex> lk(s.m);
