@@ -226,7 +226,7 @@ void CaptureState::say(int state, const std::string& text) {
   std::lock_guard<std::mutex> lk(m);
   if (state == said) return;
   said = state;
-  if (!cfg.quiet) std::fprintf(stderr, "%s\n", text.c_str());
+  std::fprintf(stderr, "%s\n", text.c_str());
 }
 
 std::thread start_capture(const std::shared_ptr<CaptureState>& s) {

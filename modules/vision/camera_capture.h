@@ -30,7 +30,6 @@ struct CaptureConfig {
   int rows = 0, cols = 0, type = 0;  // the board
   int open_timeout_ms = 5000, read_timeout_ms = 2000;
   int backoff_ms = 100, max_backoff_ms = 2000, stop_timeout_ms = 500;
-  bool quiet = false;         // no stderr (tests that count messages set it off)
 };
 
 // A device control (exposure, gain): what the loop asks, what the backend did with it.
