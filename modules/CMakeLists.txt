@@ -3,6 +3,7 @@
 add_subdirectory(control)
 add_subdirectory(vision)
 add_subdirectory(tactile)
+add_subdirectory(gripper)
 add_subdirectory(grasp)
 add_subdirectory(sim)
 add_subdirectory(replay)

@@ -6,4 +6,7 @@ mca_link_modules(mca mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mc
 add_executable(dsacon32_sim dsacon32_sim.cpp)
 target_link_libraries(dsacon32_sim PRIVATE mcakit::framework Boost::program_options)
 mca_link_modules(dsacon32_sim mcakit_tactile)
-install(TARGETS mca dsacon32_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_executable(wsg50_sim wsg50_sim.cpp)
+target_link_libraries(wsg50_sim PRIVATE mcakit::framework Boost::program_options)
+mca_link_modules(wsg50_sim mcakit_gripper)
+install(TARGETS mca dsacon32_sim wsg50_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
