@@ -28,6 +28,7 @@ class Wsg50Driver : public Module {
                   "why safe: 0 none, 1 cannot connect, 2 disconnected, 3 timeout, 4 bad CRC, 5 stale state, 6 device error, 7 fast stop"};
   SoElement updates{this, "updates", "", 0, "state updates received"};
   SoElement replies{this, "replies", "", 0, "packets received"};
+  SoElement answered{this, "answered", "", 0, "first replies to the driver's commands"};
   SoElement crc_errors{this, "crc_errors", "", 0, "packets with a bad CRC"};
   SoElement timeouts{this, "timeouts", "", 0, "replies or updates that did not come in time"};
   SoElement reconnects{this, "reconnects", "", 0, "connections made after the first"};
@@ -103,6 +104,7 @@ class Wsg50Driver : public Module {
     fault.set(n.fault.load());
     updates.set(double(n.updates.load()));
     replies.set(double(n.replies.load()));
+    answered.set(double(n.answered.load()));
     crc_errors.set(double(n.crc_errors.load()));
     timeouts.set(double(n.timeouts.load()));
     reconnects.set(double(n.reconnects.load()));

@@ -231,6 +231,7 @@ bool Wsg50Link::handle(const Packet& p, int64_t now) {
   auto answered = [&] {
     n_.round_trip_ms = double(now - awaiting_[p.id]) / kMs;
     awaiting_[p.id] = 0;
+    ++n_.answered;
   };
   const bool motion = p.id == kHoming || p.id == kPrePosition || p.id == kGrasp || p.id == kRelease;
   if (p.id >= kSystemState && p.id <= kTemperature && p.id != kGraspingStats) {

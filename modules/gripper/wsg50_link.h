@@ -45,7 +45,7 @@ struct LinkState {  // one message of the state mailbox
 };
 
 struct LinkCounters {
-  std::atomic<uint64_t> updates{0}, commands{0}, replies{0}, error_replies{0}, crc_errors{0}, timeouts{0}, reconnects{0},
+  std::atomic<uint64_t> updates{0}, commands{0}, replies{0}, answered{0}, error_replies{0}, crc_errors{0}, timeouts{0}, reconnects{0},
       fast_stops{0}, safe_entries{0};
   std::atomic<int> connected{0}, safe{0}, fast_stop{0}, fault{0}, last_error{0};
   std::atomic<double> round_trip_ms{-1};
