@@ -254,6 +254,11 @@ void Wsg50Simulator::value(Session& s, uint8_t id, const uint8_t* pl, size_t len
     if (len >= 1 && (pl[0] & 1)) grasps_ = no_part_ = lost_ = 0;
     return reply(s, id, E_SUCCESS, v, 8);
   }
+  if (id == kTemperature && len == 0) {  // asked without the update flags (as one public driver does)
+    uint8_t v[8];
+    const size_t n = value_payload(id, v);
+    return reply(s, id, E_SUCCESS, v, n);
+  }
   if (len != 3) return reply(s, id, E_CMD_FORMAT_ERROR);
   s.period_ms[i] = (pl[0] & kAutoUpdate) ? std::max<int>(1, get_u16(pl + 1)) : 0;
   s.on_change[i] = pl[0] & kOnChangeOnly;
@@ -278,7 +283,7 @@ size_t Wsg50Simulator::value_payload(uint8_t id, uint8_t* out) const {
     case kOpeningWidth: put_f32(out, float(width_)); return 4;
     case kSpeed: put_f32(out, float(speed_)); return 4;
     case kForce: put_f32(out, float(force)); return 4;
-    case kTemperature: put_u16(out, 312); return 2;  // 31.2 degrees C
+    case kTemperature: put_u32(out, 312); return 4;  // a 32-bit value; its unit is not verified (here 0.1 degrees C)
     default: return 0;
   }
 }

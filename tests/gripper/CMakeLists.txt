@@ -1,4 +1,4 @@
-add_executable(gripper_tests test_wsg50_protocol.cpp test_wsg50_driver.cpp)
+add_executable(gripper_tests test_wsg50_protocol.cpp test_wsg50_sim.cpp test_wsg50_driver.cpp)
 target_link_libraries(gripper_tests PRIVATE mcakit::framework GTest::gtest_main)
 mca_link_modules(gripper_tests mcakit_gripper)
 target_compile_definitions(gripper_tests PRIVATE MCA_WSG50_SIM="$<TARGET_FILE:wsg50_sim>")
