@@ -1,5 +1,5 @@
 # Part executables: thin mains that link the module libraries and default to a config.
-set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim mcakit_replay)
+set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim mcakit_replay mcakit_gripper)
 # A part's default config is its file in this source tree (the part executables belong to
 # the tree; the installed library never refers to it).
 add_executable(axis_part axis_part.cpp)

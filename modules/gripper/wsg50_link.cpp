@@ -17,6 +17,8 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "mca/thread.h"
+
 namespace mca::gripper {
 
 using namespace wsg;
@@ -60,7 +62,7 @@ void Wsg50Link::start(const LinkConfig& c) {
   std::memcpy(addr_.data(), res->ai_addr, std::min(addr_.size(), size_t(res->ai_addrlen)));
   freeaddrinfo(res);
   stop_ = false;
-  io_ = std::thread([this] { io_main(); });
+  io_ = start_named_thread("mca:wsg50", [this] { io_main(); });
 }
 
 void Wsg50Link::stop() {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "gripper/wsg50_protocol.h"
+#include "mca/thread.h"
 
 namespace mca::gripper {
 
@@ -77,7 +78,7 @@ void Wsg50Simulator::start() {
   getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
   port_ = ntohs(a.sin_port);
   stop_ = false;
-  thread_ = std::thread([this] { run(); });
+  thread_ = start_named_thread("mca:wsg50-sim", [this] { run(); });
 }
 
 void Wsg50Simulator::stop() {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "mca/thread.h"
 #include "mca/time.h"
 
 namespace mca::vision {
@@ -177,7 +178,7 @@ void spawn(const std::shared_ptr<CaptureState>& s, uint64_t gen) {
   ++s->threads;
   s->phase = CaptureState::kIdle;
   s->phase_since_ns = now_ns();
-  std::thread(capture_main, s, gen).detach();  // it ends by itself; the state outlives it
+  start_named_thread("mca:camera", [s, gen] { capture_main(s, gen); }).detach();  // it ends by itself; the state outlives it
 }
 
 // Whether the live capture thread has been stuck in open() or read() for too long.
@@ -231,7 +232,7 @@ void CaptureState::say(int state, const std::string& text) {
 
 std::thread start_capture(const std::shared_ptr<CaptureState>& s) {
   s->stop = false;
-  return std::thread(watchdog_main, s);
+  return start_named_thread("mca:cam-watch", [s] { watchdog_main(s); });
 }
 
 void stop_capture(const std::shared_ptr<CaptureState>& s, std::thread& watchdog) {
