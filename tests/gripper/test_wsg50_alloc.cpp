@@ -2,6 +2,7 @@
 // streams a new target every cycle and the link answers; and the codec allocates nothing.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <vector>
 
 #include "gripper/wsg50_protocol.h"
@@ -23,10 +24,12 @@ TEST(Wsg50Allocation, LoopCyclesAllocateNothing) {
   const size_t opening = *rig.drv->ci().find("opening"), updates = *rig.drv->so().find("updates");
   const double u0 = rig.drv->so()[updates];
   // cycles as fast as they go, a new target every 100, until the driver has delivered 50
-  // new states (the I/O thread's updates arrive meanwhile)
+  // new states (the I/O thread's updates arrive meanwhile, at the simulator's real-time
+  // rate: the bound is time, not a number of cycles)
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   test::start_counting_allocations();
   int k = 1;
-  for (; k <= 5000000 && rig.drv->so()[updates] < u0 + 50; ++k) {
+  for (; rig.drv->so()[updates] < u0 + 50 && (k % 1024 || std::chrono::steady_clock::now() < deadline); ++k) {
     rig.drv->ci().set(opening, 60 + 30 * ((k / 100) % 2));
     hand.run_cycle(t + std::chrono::milliseconds(5 * k));
   }
