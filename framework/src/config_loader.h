@@ -44,11 +44,7 @@ struct Doc {
 
 // The checked readers every step uses (each throws ConfigError at the node).
 struct Reader {
-  static SourceLocation at(const std::string& file, const YAML::Node& n) {
-    YAML::Mark m = n.Mark();
-    if (m.line < 0) return SourceLocation{file, 0, 0};
-    return SourceLocation{file, m.line + 1, m.column + 1};
-  }
+  static SourceLocation at(const std::string& file, const YAML::Node& n) { return yaml_location(file, n); }
 
   // Two libraries registering one type name is an error, never a silent replacement.
   static void check_registry(const SourceLocation& where) {
@@ -56,15 +52,7 @@ struct Reader {
     if (!c.empty()) throw ConfigError(where, join(c, "; "));
   }
 
-  static std::string kind_of(const YAML::Node& n) {
-    switch (n.Type()) {
-      case YAML::NodeType::Map: return "a mapping";
-      case YAML::NodeType::Sequence: return "a list";
-      case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-      case YAML::NodeType::Null: return "nothing";
-      default: return "an undefined value";
-    }
-  }
+  static std::string kind_of(const YAML::Node& n) { return yaml_kind(n); }
 
   static void expect_map(const std::string& file, const YAML::Node& n, const std::string& what) {
     if (!n.IsMap()) throw ConfigError(at(file, n), what + " must be a mapping (key: value), got " + kind_of(n));
