@@ -34,7 +34,7 @@ std::vector<Channel> describe_channels(const Part& part) {
     }
   });
   for (const auto& kv : part.blackboards()) {
-    const BlackboardType* t = Registry::instance().find_blackboard(kv.second->type());
+    const BlackboardType* t = part.registry().find_blackboard(kv.second->type());
     if (!t || !t->codec) continue;
     std::string loop;
     if (!kv.second->writer.empty())

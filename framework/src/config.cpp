@@ -21,9 +21,9 @@ using namespace config_detail;
 namespace {
 
 // The loader's own top-level keys, then every registered section's.
-std::vector<std::string> top_level_keys() {
+std::vector<std::string> top_level_keys(const Registry& registry) {
   std::vector<std::string> keys = {"part", "include", "plugins", "realtime", "loops", "blackboards", "groups", "edges", "params"};
-  for (const ConfigSection* s : Registry::instance().sections()) keys.push_back(s->key);
+  for (const ConfigSection* s : registry.sections()) keys.push_back(s->key);
   return keys;
 }
 
@@ -97,7 +97,7 @@ struct Loader : GraphReader {
 
   // The registered sections (mca/config_section.h) of `stage` in one document.
   static void sections(Part& part, const Doc& d, ConfigSection::Stage stage) {
-    for (const ConfigSection* sec : Registry::instance().sections()) {
+    for (const ConfigSection* sec : part.registry().sections()) {
       if (sec->stage != stage || !sec->parse) continue;
       const YAML::Node& root = d.root;
       YAML::Node v = root[sec->key];
@@ -106,14 +106,15 @@ struct Loader : GraphReader {
   }
 
   // The whole file set, section by section over all documents (includes first).
-  std::unique_ptr<Part> build(const std::string& main_file) {
+  std::unique_ptr<Part> build(const std::string& main_file, const Registry& registry) {
     collect(main_file, {});
     const Doc& main = docs.back();
     current = main.file;
     std::string name = "part";
     if (YAML::Node p = main.root["part"]) name = scalar(main.file, p, "part");
     auto part = std::make_unique<Part>(name);
-    check_registry({});
+    part->use_registry(registry);
+    check_registry(registry, {});
     // Each step over every document; `current` names the file for a stray yaml-cpp exception.
     auto each = [&](const std::function<void(const Doc&)>& step) {
       for (const Doc& d : docs) {
@@ -123,7 +124,7 @@ struct Loader : GraphReader {
     };
     each([&](const Doc& d) { load_plugins(d); });
     // after the plugins: they may register sections of their own
-    each([&](const Doc& d) { check_keys(d.file, d.root, top_level_keys(), "the part config"); });
+    each([&](const Doc& d) { check_keys(d.file, d.root, top_level_keys(registry), "the part config"); });
     each([&](const Doc& d) { realtime(*part, d); });
     each([&](const Doc& d) { sections(*part, d, ConfigSection::Stage::kBeforeGroups); });
     each([&](const Doc& d) { loops(*part, d); });
@@ -148,7 +149,7 @@ std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& opti
     Loader l;
     std::unique_ptr<Part> part;
     try {
-      part = l.build(file);
+      part = l.build(file, options.registry ? *options.registry : Registry::instance());
     } catch (const YAML::Exception& e) {
       const std::string f = l.current.empty() ? file : l.current;
       throw ConfigError(SourceLocation{f, e.mark.line + 1, e.mark.column + 1}, "YAML error in '" + f + "': " + e.msg);
@@ -163,7 +164,7 @@ std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& opti
       if (part->loops().empty())
         throw ConfigError(SourceLocation{file, 1, 1}, "part '" + part->name() + "' has no loops; declare one under 'loops:'");
       part->build();
-      for (const ConfigSection* sec : Registry::instance().sections())
+      for (const ConfigSection* sec : part->registry().sections())
         if (sec->check) sec->check(*part);
     }
     return part;

@@ -153,13 +153,13 @@ void GraphReader::group_body(Part& part, const std::string& file, const YAML::No
       check_keys(file, m, {"type", "params", "blackboards"}, "module '" + name + "'");
       if (!m["type"]) throw ConfigError(w, "module '" + name + "' needs a 'type' (or 'modules:' for a nested group)");
       std::string type = scalar(file, m["type"], "type");
-      const ModuleType* t = Registry::instance().find_module(type);
+      const ModuleType* t = part.registry().find_module(type);
       if (!t)
         throw ConfigError(at(file, m["type"]), unknown_message("module type", type, " for module '" + name + "'",
-                                                               Registry::instance().module_names()) +
+                                                               part.registry().module_names()) +
                                                    " (out-of-tree types load with 'plugins:')");
       const std::string label = g.path().empty() ? name : g.path() + "." + name;
-      Module& mod = g.add(name, Registry::instance().create(*t, label, w), type, w);
+      Module& mod = g.add(name, part.registry().create(*t, label, w), type, w);
       if (YAML::Node params = m["params"]) {
         expect_map(file, params, "'params' of module '" + name + "'");
         for (auto p = params.begin(); p != params.end(); ++p) {
@@ -195,12 +195,12 @@ void GraphReader::loops(Part& part, const Doc& d) {
 void GraphReader::blackboard(Part& part, const std::string& file, const std::string& n, const SourceLocation& w,
                        const YAML::Node& b) {
   expect_map(file, b, "blackboard '" + n + "'");
-  if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + Registry::instance().blackboard_names());
+  if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + part.registry().blackboard_names());
   std::string type = scalar(file, b["type"], "type");
-  const BlackboardType* t = Registry::instance().find_blackboard(type);
+  const BlackboardType* t = part.registry().find_blackboard(type);
   if (!t)
     throw ConfigError(at(file, b["type"]), unknown_message("blackboard type", type, " for blackboard '" + n + "'",
-                                                           Registry::instance().blackboard_names()));
+                                                           part.registry().blackboard_names()));
   BlackboardOptions opts;
   opts.board_where = w;
   for (auto o = b.begin(); o != b.end(); ++o) {

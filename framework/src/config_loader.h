@@ -47,8 +47,8 @@ struct Reader {
   static SourceLocation at(const std::string& file, const YAML::Node& n) { return yaml_location(file, n); }
 
   // Two libraries registering one type name is an error, never a silent replacement.
-  static void check_registry(const SourceLocation& where) {
-    const auto& c = Registry::instance().conflicts();
+  static void check_registry(const Registry& registry, const SourceLocation& where) {
+    const auto& c = registry.conflicts();
     if (!c.empty()) throw ConfigError(where, join(c, "; "));
   }
 

@@ -64,7 +64,7 @@ void Part::add_blackboard(std::unique_ptr<BlackboardBase> board) {
   check_name(n, "blackboard", board->where);
   if (boards_.count(n))
     throw ConfigError(board->where, "duplicate blackboard '" + n + "' (first declared at " + boards_[n]->where.str() + ")");
-  if (board->type_name().empty()) board->set_type_name(Registry::instance().type_label(board->type()));
+  if (board->type_name().empty()) board->set_type_name(registry().type_label(board->type()));
   boards_[n] = std::move(board);
 }
 
@@ -148,5 +148,8 @@ void Part::build() {
   }
   built_ = true;
 }
+
+
+const Registry& Part::registry() const { return registry_ ? *registry_ : Registry::instance(); }
 
 }  // namespace mca

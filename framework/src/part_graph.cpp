@@ -55,7 +55,7 @@ void Part::bind_all() {
       if (board->type() != p->type())
         throw ConfigError(w.known() ? w : board->where,
                           "blackboard '" + board->name() + "' holds '" + board->type_name() + "' but port '" + p->name() +
-                              "' of " + describe(m) + " expects '" + Registry::instance().type_label(p->type()) + "'");
+                              "' of " + describe(m) + " expects '" + registry().type_label(p->type()) + "'");
       if (p->is_writer()) {
         auto wit = writers.find(board);
         if (wit != writers.end()) {

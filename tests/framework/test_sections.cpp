@@ -200,3 +200,28 @@ TEST(ConfigNode, ReadersNameWhatWasExpected) {
   EXPECT_EQ(seen[6], "nodes.map must be a single value, got a mapping");
   EXPECT_EQ(seen[7], "nodes.list must be a mapping (key: value), got a list");
 }
+
+// A part is built from the registry the loader is given (LoadOptions::registry), not from
+// the process-wide one: its module types, blackboard types and sections.
+TEST(LoadOptions, APartIsBuiltFromTheRegistryItIsGiven) {
+  Registry mine;
+  mine.add_module(ModuleType{"test.OnlyMine", "a module type of one registry only",
+                             [] { return std::unique_ptr<Module>(new SectionProbe()); }, "test_sections"});
+  Files f;
+  const std::string own = f.write("own.yaml", "loops: {main: {period: 1ms}}\ngroups: {g: {modules: {m: {type: test.OnlyMine}}}}\n");
+  LoadOptions o;
+  o.registry = &mine;
+  auto part = load_part(own, o);
+  EXPECT_EQ(&part->registry(), &mine);
+  EXPECT_NE(part->find("g.m"), nullptr);
+  // the process-wide registry does not know the type ...
+  EXPECT_NE(error_of(own).find("unknown module type 'test.OnlyMine'"), std::string::npos) << error_of(own);
+  // ... and the given one knows neither the global types nor the global sections
+  const std::string global = f.write("global.yaml", std::string(kPart) + "probe: {gain: 1}\n");
+  try {
+    load_part(global, o);
+    ADD_FAILURE() << "loaded a type the given registry does not have";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'probe'"), std::string::npos) << e.what();
+  }
+}

@@ -10,9 +10,14 @@
 
 namespace mca {
 
+class Registry;
+
 struct LoadOptions {
   std::vector<std::string> sets;  // "group.module.param=value", applied after the file's values
   bool build = true;              // call Part::build() (validate, configure, order)
+  // The module, blackboard and section types to build from; nullptr: the process-wide
+  // registry (Registry::instance(), what libraries and plugins register into).
+  const Registry* registry = nullptr;
 };
 
 // Loads (and by default builds) the part described by `file`. Throws ConfigError naming

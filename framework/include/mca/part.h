@@ -34,6 +34,8 @@
 
 namespace mca {
 
+class Registry;
+
 // What a feature library keeps on a part (the settings its config section read, say): one
 // slot per C++ type, made on first use (Part::extension<T>()).
 struct PartExtension {
@@ -64,6 +66,10 @@ class Part {
   void set_initial_parameter(const std::string& path, const std::string& value,
                              const SourceLocation& where = {}, const std::string& base_dir = "");
   void request_realtime(bool on) { realtime_ = on; }
+  // The module, blackboard and section types the part is built from: the process-wide
+  // registry (Registry::instance()) unless the loader was given another (LoadOptions).
+  void use_registry(const Registry& r) { registry_ = &r; }
+  const Registry& registry() const;
   // The extension slot of type T (a PartExtension), default-made on first use.
   template <class T>
   T& extension();
@@ -178,6 +184,7 @@ class Part {
   bool running_ = false;
   std::string rt_warning_;
   std::map<std::type_index, std::unique_ptr<PartExtension>> extensions_;
+  const Registry* registry_ = nullptr;  // nullptr: Registry::instance()
   std::vector<Module*> modules_;   // every module but the root, for the fault reports (start())
   uint64_t fault_reports_seen_ = ~uint64_t(0);
   sigset_t saved_mask_;
