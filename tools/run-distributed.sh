@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The grasp system as two processes over Cyclone DDS (issue #14): config/hand_part.yaml and
+# The grasp system as two processes over Cyclone DDS: config/hand_part.yaml and
 # config/vision_part.yaml, each its own `mca run`, their lines prefixed [hand] / [vision].
 # Watches both: when one ends (or Ctrl-C, SIGTERM), the other is stopped with SIGINT, so both
 # print their summaries. The network is CYCLONEDDS_URI (default: config/dds/loopback.xml, this

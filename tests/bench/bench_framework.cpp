@@ -44,7 +44,7 @@ void BM_ModuleChainSetCalls(benchmark::State& state) {
 // (tools/count-step-instructions.sh: tests/bench/chain_driver.cpp runs 1000 and 3000 cycles of
 // a chain of N = 100; the difference of the totals over 2000 x 101 module steps), 2026-12-14:
 //   floor                                                    88
-//   mcakit before issue 11's schedule (ff48264), timing off  145, sampled 149 (write()); 139 / 143 (set())
+//   mcakit before the compiled schedule (ff48264), timing off 145, sampled 149 (write()); 139 / 143 (set())
 //   mcakit now, timing off                                   99, sampled 101 (write()); 130 (set(), sampled)
 // D1 cache lines missed per module step at N = 1000 (cachegrind, same driver): floor 2.63,
 // before 12.80, now 4.02 (4.08 sampled).

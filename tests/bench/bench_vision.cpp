@@ -2,7 +2,7 @@
 // planning, stereo matching of the grasp points, triangulation - single thread, against a
 // floor from the same run: thresholding and findContours on both images. And window
 // matching of 500 corners: the constrained search (cheirality, depth range, uniqueness,
-// texture, left-right check over the same interval) against the search before issue 10
+// texture, left-right check over the same interval) against the search as it was before the constraints
 // (legacy_window_matcher.h), in the same run.
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-// The window-mode search of vision::StereoMatcher as it was before issue 10 (commit
+// The window-mode search of vision::StereoMatcher as it was before its constraints (commit
 // 1218a73): the whole clipped epipolar line (or a depth range widened by w px either side),
 // no cheirality, uniqueness or texture checks, and a search back in a band of +-4 w around
 // G_l. Kept only as the benchmark's baseline for the constrained search; not used elsewhere.

@@ -1,5 +1,5 @@
 // A hostile command-line campaign against `mca render-scene`, `mca stereo-match` and
-// `mca calibrate` (issue 8): bad numbers, huge sizes, missing, wrong-type and endless files
+// `mca calibrate`: bad numbers, huge sizes, missing, wrong-type and endless files
 // (FIFOs without a writer, /dev/zero, directories), degenerate calibrations and mismatched
 // images. Every invocation runs under `ulimit -v` and a timeout and must end with exit code
 // 1 (error) or 2 (usage) and a clear message: no crash, no hang, no runaway memory

@@ -1,4 +1,4 @@
-// Hostile inputs to the vision modules and loaders (issue 8): format strings in file
+// Hostile inputs to the vision modules and loaders: format strings in file
 // patterns, endless or blocking files (/dev/zero, FIFOs), oversized images, scenes and
 // calibrations, numbers that are not numbers, degenerate calibrations in the matcher, and
 // overlay folders that cannot be written. Each must end in a clear error, never in a crash,

@@ -35,7 +35,7 @@ TEST(VisionAllocation, SteadyStateCyclesAllocateNothing) {
       EXPECT_EQ(part->get("vision.matcher").so()[0], 2.0) << mode;
     } else {
       // window mode on these contour points: the object's other edges along L_r score
-      // within the uniqueness margin, so they are rejected as ambiguous (issue 10); the
+      // within the uniqueness margin, so they are rejected as ambiguous; the
       // matcher still ran on every frame's grasp
       EXPECT_GE(part->get("vision.matcher").so()[2], 60.0) << mode << ": frames matched";
     }
