@@ -15,6 +15,8 @@
 #include "commands.h"
 #include "stereo_files.h"
 #include "stereo_options.h"
+#include "calibrate_views.h"
+#include "calibrate_capture.h"
 #include "mca/config.h"
 #include "vision/input_limits.h"
 #include "vision/stereo_matcher.h"
@@ -65,18 +67,6 @@ std::vector<std::string> glob_files(const std::string& pattern) {
   return out;
 }
 
-// --board "9x6": inner corners per row x column, both in 2..kMaxBoardSide.
-constexpr int kMaxBoardSide = 100;
-bool parse_board(const std::string& text, cv::Size& board) {
-  int a = 0, b = 0;
-  char x = 0;
-  std::istringstream ss(text);
-  if (!(ss >> a >> x >> b) || x != 'x' || a < 2 || b < 2 || a > kMaxBoardSide || b > kMaxBoardSide) return false;
-  if (ss >> std::ws, !ss.eof()) return false;
-  board = cv::Size(a, b);
-  return true;
-}
-
 // The image pairs of --list FILE, or of --left GLOB --right GLOB paired in sorted order.
 std::vector<std::pair<std::string, std::string>> image_pairs(const std::string& list, const std::string& left_glob,
                                                              const std::string& right_glob) {
@@ -93,22 +83,12 @@ std::vector<std::pair<std::string, std::string>> image_pairs(const std::string& 
   return pairs;
 }
 
-// The chessboard corners of the usable pairs, with the board's 3-D corners for each.
-struct BoardViews {
-  std::vector<std::vector<cv::Point2f>> left, right;
-  std::vector<std::vector<cv::Point3f>> object;
-  cv::Size size;     // of the images (all pairs alike)
-  int rejected = 0;  // pairs without a usable board
-};
-
 // Finds the board in both images of each pair, printing progress per pair and the reason
 // for each rejected pair on stderr.
 BoardViews find_boards(const std::vector<std::pair<std::string, std::string>>& pairs, cv::Size board, double square,
                        const std::string& board_text) {
   BoardViews v;
-  std::vector<cv::Point3f> corners3;
-  for (int j = 0; j < board.height; ++j)
-    for (int i = 0; i < board.width; ++i) corners3.emplace_back(float(i * square), float(j * square), 0.f);
+  const std::vector<cv::Point3f> corners3 = board_corners(board, square);
   for (size_t k = 0; k < pairs.size(); ++k) {
     std::cerr << "pair " << k + 1 << "/" << pairs.size() << " " << fs::path(pairs[k].first).filename().string() << " "
               << fs::path(pairs[k].second).filename().string() << ": ";
@@ -121,12 +101,10 @@ BoardViews find_boards(const std::vector<std::pair<std::string, std::string>>& p
       if (!fs::exists(f)) why = std::string(s ? "right" : "left") + " image does not exist";
       else if ((img = vision::read_image(f, cv::IMREAD_GRAYSCALE, error)).empty()) why = std::string(s ? "right" : "left") + ": " + error;
       else if (!v.size.empty() && img.size() != v.size) why = "image size differs from the first pair's";
-      else if (!cv::findChessboardCorners(img, board, c[s], cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+      else if (!find_corners(img, board, c[s], false))
         why = std::string(s ? "right" : "left") + ": no " + board_text + " chessboard found";
-      else {
-        cv::cornerSubPix(img, c[s], {11, 11}, {-1, -1}, {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01});
-        if (v.size.empty()) v.size = img.size();
-      }
+      else if (v.size.empty())
+        v.size = img.size();
     }
     if (!why.empty()) {
       std::cerr << "rejected (" << why << ")\n";
@@ -142,13 +120,33 @@ BoardViews find_boards(const std::vector<std::pair<std::string, std::string>>& p
   return v;
 }
 
-struct Calibration {
-  vision::StereoRig rig;  // F from eqs. 6-8
-  double rms = 0;         // RMS reprojection error of the pair, px
-  double f_diff = 0;      // largest difference of F to stereoCalibrate's F (unit-norm matrices)
-};
+}  // namespace
 
-// Calibrates each camera, then the pair (progress on stderr).
+// --board "9x6": inner corners per row x column, both in 2..kMaxBoardSide.
+bool parse_board(const std::string& text, cv::Size& board) {
+  int a = 0, b = 0;
+  char x = 0;
+  std::istringstream ss(text);
+  if (!(ss >> a >> x >> b) || x != 'x' || a < 2 || b < 2 || a > kMaxBoardSide || b > kMaxBoardSide) return false;
+  if (ss >> std::ws, !ss.eof()) return false;
+  board = cv::Size(a, b);
+  return true;
+}
+
+std::vector<cv::Point3f> board_corners(cv::Size board, double square) {
+  std::vector<cv::Point3f> corners3;
+  for (int j = 0; j < board.height; ++j)
+    for (int i = 0; i < board.width; ++i) corners3.emplace_back(float(i * square), float(j * square), 0.f);
+  return corners3;
+}
+
+bool find_corners(const cv::Mat& gray, cv::Size board, std::vector<cv::Point2f>& corners, bool fast) {
+  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | (fast ? cv::CALIB_CB_FAST_CHECK : 0);
+  if (!cv::findChessboardCorners(gray, board, corners, flags)) return false;
+  cv::cornerSubPix(gray, corners, {11, 11}, {-1, -1}, {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01});
+  return true;
+}
+
 Calibration calibrate_pair(const BoardViews& v) {
   std::cerr << "calibrating each camera ...\n";
   cv::Mat M1, D1, M2, D2, R, T, E, F;
@@ -176,8 +174,7 @@ Calibration calibrate_pair(const BoardViews& v) {
   return c;
 }
 
-// The figures on stdout: pairs, RMS, and the epipolar distances of all corners, on
-// undistorted points (eq. 12, 13), with how many exceed `threshold` px.
+// On undistorted points (eq. 12, 13).
 void report_calibration(const BoardViews& v, const Calibration& c, double threshold, const std::string& out) {
   const vision::StereoRig& rig = c.rig;
   std::vector<double> dl, dr, cost, sum;
@@ -214,8 +211,6 @@ void report_calibration(const BoardViews& v, const Calibration& c, double thresh
             << c.f_diff << " (unit-norm matrices)\nwrote " << out << "\n";
 }
 
-}  // namespace
-
 int calibrate(int argc, char** argv) {
   const char* cmd = "mca calibrate";
   po::options_description opts("Options");
@@ -227,13 +222,21 @@ int calibrate(int argc, char** argv) {
       "left", po::value(&left_glob), "glob of left images (with --right; paired in sorted order)")(
       "right", po::value(&right_glob), "glob of right images")("out,o", po::value(&out), "write the calibration here (YAML)")(
       "threshold", po::value(&threshold), "count corners whose d_l or d_r exceed this (px, default 1)");
+  CaptureOptions capture;
+  add_capture_options(opts, capture);
   po::variables_map vm;
   if (!parse_args(argc, argv, opts, nullptr, nullptr, vm, cmd)) return 2;
   if (vm.count("help")) {
-    std::cout << "Usage: " << cmd << " (--list FILE | --left GLOB --right GLOB) [--board 9x6] [--square 0.025] --out FILE\n"
+    std::cout << "Usage: " << cmd << " (--list FILE | --left GLOB --right GLOB | --capture LEFT RIGHT) [--board 9x6] [--square 0.025] --out FILE\n"
               << "Stereo calibration from chessboard pairs. Prints progress per pair, names rejected pairs with the\n"
               << "reason, writes M1 D1 M2 D2 R T E F, and reports the RMS reprojection error and the symmetric\n"
               << "epipolar distances of all corners (d_l, d_r of eq. 12 and C = d_l^2 + d_r^2).\n\n"
+              << "With --capture the pairs come from two live cameras: frames whose capture times differ by at most\n"
+              << "--max-skew are paired, and a pair is kept when both images show the whole board, sharp, and it moved\n"
+              << "by --min-move from every kept view. Progress: views kept / wanted, how much of each image the kept\n"
+              << "boards cover, and the rejects by reason. Exit codes: 0 written, 1 error, 2 bad command line,\n"
+              << "3 timed out (--timeout), 130 stopped by Ctrl-C (nothing is written then).\n"
+              << "  e.g. " << cmd << " --capture /dev/video0 /dev/video2 --size 1280x720 --views 20 --out rig.yaml\n\n"
               << opts;
     return 0;
   }
@@ -247,13 +250,19 @@ int calibrate(int argc, char** argv) {
     std::cerr << cmd << ": --square must be > 0\n";
     return 2;
   }
-  if (list.empty() == (left_glob.empty() || right_glob.empty()) || out.empty()) {
-    std::cerr << cmd << ": give --list FILE or both --left GLOB and --right GLOB, and --out FILE\n";
+  const bool live = vm.count("capture") > 0;
+  cv::Size size;
+  if (live && !check_capture_options(cmd, capture, size)) return 2;
+  if (int(live) + int(!list.empty()) + int(!left_glob.empty() || !right_glob.empty()) != 1 ||
+      (!live && list.empty() && (left_glob.empty() || right_glob.empty())) || out.empty()) {
+    std::cerr << cmd << ": give one of --list FILE, both --left GLOB and --right GLOB, or --capture LEFT RIGHT; and --out FILE\n";
     return 2;
   }
   return guarded(cmd, [&] {
     check_output(out, "the calibration");
-    const BoardViews views = find_boards(image_pairs(list, left_glob, right_glob), board, square, board_text);
+    BoardViews views;
+    if (!live) views = find_boards(image_pairs(list, left_glob, right_glob), board, square, board_text);
+    else if (const int code = capture_views(capture, size, board, square, board_text, views)) return code;
     const Calibration c = calibrate_pair(views);
     c.rig.save(out);
     report_calibration(views, c, threshold, out);

@@ -27,7 +27,7 @@ static const char* kUsage =
     "  render-scene SCENE --out DIR   render a synthetic stereo scene to PNG pairs\n"
     "  stereo-match --calib F --left L --right R (--points P | --detect N) --csv OUT\n"
     "                             match points along epipolar lines (eqs. 11-13)\n"
-    "  calibrate (--list F | --left G --right G) --out F   stereo calibration from chessboards\n"
+    "  calibrate (--list F | --left G --right G | --capture L R) --out F   stereo calibration from chessboards\n"
     "  mcap info|echo|recover ... look into MCAP recordings (mca mcap --help)\n"
     "  live list|echo|get|set URL ...  watch and steer a part run with --live (mca live --help)\n"
     "  launch FILE [-- ARGS]      start, watch and stop several parts together (mca launch --help)\n"
