@@ -47,3 +47,10 @@ target_compile_definitions(thread_names_tests PRIVATE MCA_GRASP_PART="$<TARGET_F
                                                       MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(thread_names_tests grasp_part)
 gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# `mca calibrate --capture` on GStreamer pipelines that play opencv-doc's chessboard pairs.
+add_executable(calibrate_capture_tests test_calibrate_capture.cpp)
+target_link_libraries(calibrate_capture_tests PRIVATE GTest::gtest_main opencv_core)
+target_compile_definitions(calibrate_capture_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(calibrate_capture_tests mca)
+gtest_discover_tests(calibrate_capture_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
