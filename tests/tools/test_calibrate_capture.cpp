@@ -2,10 +2,16 @@
 // its file against the one `mca calibrate` writes from the same image files, both computed
 // here; and a stream without a chessboard, which must time out with a reason and exit code 3.
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "cli_support.h"
 
@@ -27,15 +33,15 @@ double number_after(const std::string& text, const std::string& label) {
   return i == std::string::npos ? -1 : std::stod(text.substr(i + label.size()));
 }
 
-double baseline(const fs::path& file) {
+cv::Mat matrix(const fs::path& file, const char* key) {
   cv::FileStorage fs(file.string(), cv::FileStorage::READ);
-  cv::Mat T;
-  fs["T"] >> T;
-  return T.empty() ? -1 : cv::norm(T);
+  cv::Mat m;
+  fs[key] >> m;
+  return m;
 }
 
 // The 13 pairs (opencv-doc has no left10/right10) as l/01.jpg..13.jpg and r/..., numbered
-// without a gap for multifilesrc.
+// without a gap for multifilesrc, which ends the stream at the first missing file.
 void copy_pairs(const fs::path& dir) {
   fs::create_directories(dir / "l");
   fs::create_directories(dir / "r");
@@ -50,9 +56,11 @@ void copy_pairs(const fs::path& dir) {
   }
 }
 
+// Plays one side's images at 2 fps, decoded as OpenCV's imread decodes them (the accurate
+// integer IDCT; jpegdec's default, the fast one, gives grey levels a little off).
 std::string player(const fs::path& dir) {
   return "'multifilesrc location=" + (dir / "%02d.jpg").string() +
-         " index=1 caps=image/jpeg,framerate=2/1 ! jpegdec ! videoconvert ! appsink'";
+         " index=1 caps=image/jpeg,framerate=2/1 ! jpegdec idct-method=islow ! videoconvert ! appsink'";
 }
 }  // namespace
 
@@ -72,14 +80,23 @@ TEST(CalibrateCapture, PlayedChessboardPairsGiveTheFileCalibration) {
   EXPECT_NE(live.out.find("view 13/13 kept"), std::string::npos) << live.out;
   EXPECT_NE(live.out.find("pairs used 13"), std::string::npos) << live.out;
   const double rms_files = number_after(files.out, "RMS reprojection error "), rms_live = number_after(live.out, "RMS reprojection error ");
-  const double b_files = baseline(t.dir / "files.yml"), b_live = baseline(t.dir / "live.yml");
+  const cv::Mat t_files = matrix(t.dir / "files.yml", "T"), t_live = matrix(t.dir / "live.yml", "T");
+  ASSERT_EQ(t_files.total(), 3u);
+  ASSERT_EQ(t_live.total(), 3u);
+  const double b_files = cv::norm(t_files), b_live = cv::norm(t_live);
   std::cout << "[ figures  ] RMS " << rms_live << " px live, " << rms_files << " px from the files; baseline " << b_live << " m live, "
             << b_files << " m from the files\n";
   ASSERT_GT(rms_files, 0);
   ASSERT_GT(b_files, 0);
-  // the same views; the frames are decoded by GStreamer's jpegdec instead of OpenCV's imread
-  EXPECT_NEAR(rms_live, rms_files, 0.01 * rms_files);
-  EXPECT_NEAR(b_live, b_files, 0.001 * b_files);
+  // the same pixels and views (perhaps in another order, when a frame was missed and taken on
+  // a replay): the same calibration, up to rounding
+  EXPECT_NEAR(rms_live, rms_files, 1e-4);  // as printed: 4 decimals
+  EXPECT_NEAR(b_live, b_files, 1e-6 * b_files);
+  for (const char* key : {"M1", "M2", "D1", "D2", "R"}) {
+    const cv::Mat a = matrix(t.dir / "files.yml", key), b = matrix(t.dir / "live.yml", key);
+    ASSERT_EQ(a.size(), b.size()) << key;
+    EXPECT_LT(cv::norm(a, b, cv::NORM_INF), 1e-6 * std::max(1.0, cv::norm(a, cv::NORM_INF))) << key;
+  }
   // covered: a number per image that grew to something
   EXPECT_GT(number_after(live.out, "view 13/13 kept; covered: left "), 20) << live.out;
 }
@@ -93,6 +110,55 @@ TEST(CalibrateCapture, StreamWithoutChessboardTimesOutWithReason) {
   EXPECT_NE(r.out.find("with 0 of 20 views"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("no 9x6 chessboard was seen"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("rejected: no corners "), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(t.dir / "c.yml")) << "nothing is written";
+}
+
+// Runs `mca` with `args` (output of both streams into `out`), sends it SIGINT as soon as its
+// output contains `when`, and returns its exit code (-1 if it did not end within the bound).
+int interrupt_when(const std::vector<std::string>& args, const std::string& when, std::string& out) {
+  int fds[2];
+  if (pipe(fds) != 0) return -1;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], 1), dup2(fds[1], 2), close(fds[0]), close(fds[1]);
+    std::vector<char*> argv{const_cast<char*>(kMca.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool sent = false;
+  for (char buf[4096];;) {
+    pollfd p{fds[0], POLLIN, 0};
+    if (std::chrono::steady_clock::now() > deadline) break;
+    if (poll(&p, 1, 200) <= 0) continue;
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n <= 0) break;  // it ended
+    out.append(buf, size_t(n));
+    if (!sent && out.find(when) != std::string::npos) sent = kill(pid, SIGINT) == 0;
+  }
+  close(fds[0]);
+  int status = 0;
+  if (std::chrono::steady_clock::now() > deadline) kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return sent && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(CalibrateCapture, CtrlCStopsCleanlyAndSaysHowFarItGot) {
+  Tmp t;
+  const std::string v = "videotestsrc is-live=true pattern=ball ! video/x-raw,width=320,height=240,framerate=10/1 ! videoconvert ! appsink";
+  std::string out;
+  const auto start = std::chrono::steady_clock::now();
+  const int code = interrupt_when({"calibrate", "--capture", v, v, "--size", "320x240", "--timeout", "50", "--out",
+                                   (t.dir / "c.yml").string()},
+                                  "first reject: no corners", out);
+  EXPECT_EQ(code, 130) << out;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(45)) << "stopped by the signal, not the timeout";
+  EXPECT_NE(out.find("interrupted after"), std::string::npos) << out;
+  EXPECT_NE(out.find("with 0 of 20 views"), std::string::npos) << out;
+  EXPECT_EQ(out.find("timed out"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(t.dir / "c.yml")) << "nothing is written";
 }
 
