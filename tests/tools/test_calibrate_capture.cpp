@@ -111,6 +111,12 @@ TEST(CalibrateCapture, StreamWithoutChessboardTimesOutWithReason) {
   EXPECT_NE(r.out.find("no 9x6 chessboard was seen"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("rejected: no corners "), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(t.dir / "c.yml")) << "nothing is written";
+  // a camera that is not there: said, retried, and named when the time is up
+  auto m = run(kMca + " calibrate --capture " + v + " /dev/mca_no_such_camera --size 320x240 --timeout 2 --out " +
+               (t.dir / "c.yml").string());
+  EXPECT_EQ(m.code, 3) << m.out;
+  EXPECT_NE(m.out.find("right camera: cannot open '/dev/mca_no_such_camera'"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("no frame from the right camera"), std::string::npos) << m.out;
 }
 
 // Runs `mca` with `args` (output of both streams into `out`), sends it SIGINT as soon as its
