@@ -56,11 +56,12 @@ void copy_pairs(const fs::path& dir) {
   }
 }
 
-// Plays one side's images at 2 fps, decoded as OpenCV's imread decodes them (the accurate
+// Plays one side's images at 1 fps (pairing allows half a period, 500 ms, for the two
+// pipelines to start apart on a loaded machine), decoded as imread decodes them (the accurate
 // integer IDCT; jpegdec's default, the fast one, gives grey levels a little off).
 std::string player(const fs::path& dir) {
   return "'multifilesrc location=" + (dir / "%02d.jpg").string() +
-         " index=1 caps=image/jpeg,framerate=2/1 ! jpegdec idct-method=islow ! videoconvert ! appsink'";
+         " index=1 caps=image/jpeg,framerate=1/1 ! jpegdec idct-method=islow ! videoconvert ! appsink'";
 }
 }  // namespace
 
@@ -98,7 +99,9 @@ TEST(CalibrateCapture, PlayedChessboardPairsGiveTheFileCalibration) {
     EXPECT_LT(cv::norm(a, b, cv::NORM_INF), 1e-6 * std::max(1.0, cv::norm(a, cv::NORM_INF))) << key;
   }
   // covered: a number per image that grew to something
-  EXPECT_GT(number_after(live.out, "view 13/13 kept; covered: left "), 20) << live.out;
+  const size_t last = live.out.find("view 13/13 kept");
+  ASSERT_NE(last, std::string::npos);
+  EXPECT_GT(number_after(live.out.substr(last), "covered: left "), 20) << live.out;
 }
 
 TEST(CalibrateCapture, StreamWithoutChessboardTimesOutWithReason) {

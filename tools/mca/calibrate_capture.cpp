@@ -113,7 +113,7 @@ class Collector {
     v_.size = size;
     for (auto& m : cover_) m = cv::Mat1b::zeros((size.height + kCell - 1) / kCell, (size.width + kCell - 1) / kCell);
   }
-  void consider(const cv::Mat& left, const cv::Mat& right);
+  void consider(const cv::Mat& left, const cv::Mat& right, double skew_ms);  // skew: right minus left capture time
   void reject(Reject r, const std::string& detail = "");
   int kept() const { return int(v_.left.size()); }
   int rejected(Reject r) const { return rejects_[r]; }
@@ -138,7 +138,7 @@ void Collector::reject(Reject r, const std::string& detail) {
     std::cerr << "  first reject: " << kRejectNames[r] << (detail.empty() ? "" : " (" + detail + ")") << "\n";
 }
 
-void Collector::consider(const cv::Mat& left, const cv::Mat& right) {
+void Collector::consider(const cv::Mat& left, const cv::Mat& right, double skew_ms) {
   std::vector<cv::Point2f> c[2];
   const bool found[2] = {find_corners(left, board_, c[0], true), find_corners(right, board_, c[1], true)};
   if (!found[0] && !found[1])
@@ -167,8 +167,8 @@ void Collector::consider(const cv::Mat& left, const cv::Mat& right) {
   cover(0, c[0]);
   cover(1, c[1]);
   char buf[160];
-  std::snprintf(buf, sizeof buf, "view %d/%d kept; covered: left %.0f %%, right %.0f %% of the image\n", kept(), o_.views,
-                coverage(0), coverage(1));
+  std::snprintf(buf, sizeof buf, "view %d/%d kept (skew %.1f ms); covered: left %.0f %%, right %.0f %% of the image\n", kept(),
+                o_.views, skew_ms, coverage(0), coverage(1));
   std::cerr << buf;
 }
 
@@ -306,7 +306,7 @@ int capture_views(const CaptureOptions& o, cv::Size size, cv::Size board, double
       (dt > 0 ? left : right).have = false;  // the older one waits no longer
       continue;
     }
-    col.consider(left.image, right.image);
+    col.consider(left.image, right.image, double(dt) * 1e-6);
     left.have = right.have = false;
   }
   left.stop(), right.stop();
