@@ -2,10 +2,10 @@
 // pairing of their newest frames by capture time, and the tests a pair passes to be kept.
 #include "calibrate_capture.h"
 
-#include <atomic>
+#include <pthread.h>
+
 #include <chrono>
 #include <csignal>
-#include <pthread.h>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "mca/part.h"
+#include "mca/time.h"
 #include "stereo_options.h"
 #include "vision/camera_capture.h"
 
@@ -44,7 +45,8 @@ class InterruptGuard {
   bool got_ = false;
 };
 
-int64_t now_ns() { return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+// The clock of the frames' capture times.
+int64_t now_ns() { return monotonic_now().count(); }
 
 bool ends_in_appsink(const std::string& pipeline) {
   const size_t bang = pipeline.rfind('!');
@@ -281,8 +283,9 @@ int capture_views(const CaptureOptions& o, cv::Size size, cv::Size board, double
       left.stop(), right.stop();
       status(true);
       char buf[200];
-      std::snprintf(buf, sizeof buf, "%s after %.1f s with %d of %d views (frames: left %llu, right %llu); nothing written", guard.interrupted() ? "interrupted" : "timed out",
-                    elapsed, col.kept(), o.views, (unsigned long long)left.frames, (unsigned long long)right.frames);
+      std::snprintf(buf, sizeof buf, "%s after %.1f s with %d of %d views (frames: left %llu, right %llu); nothing written",
+                    guard.interrupted() ? "interrupted" : "timed out", elapsed, col.kept(), o.views,
+                    (unsigned long long)left.frames, (unsigned long long)right.frames);
       std::cerr << "mca calibrate: " << buf << "\n";
       if (guard.interrupted()) return kExitInterrupted;
       std::cerr << "  " << timeout_hint(left, right, col, board_text) << "\n";
