@@ -1,6 +1,7 @@
 // `mca calibrate --capture` on GStreamer pipelines that play opencv-doc's chessboard pairs:
 // its file against the one `mca calibrate` writes from the same image files, both computed
-// here; and a stream without a chessboard, which must time out with a reason and exit code 3.
+// here; a stream without a chessboard, which must time out with a reason and exit code 3;
+// each reason a pair is rejected for; and Ctrl-C.
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
@@ -59,9 +60,9 @@ void copy_pairs(const fs::path& dir) {
 // Plays one side's images at 1 fps (pairing allows half a period, 500 ms, for the two
 // pipelines to start apart on a loaded machine), decoded as imread decodes them (the accurate
 // integer IDCT; jpegdec's default, the fast one, gives grey levels a little off).
-std::string player(const fs::path& dir) {
-  return "'multifilesrc location=" + (dir / "%02d.jpg").string() +
-         " index=1 caps=image/jpeg,framerate=1/1 ! jpegdec idct-method=islow ! videoconvert ! appsink'";
+std::string player(const fs::path& dir, int fps = 1) {
+  return "'multifilesrc location=" + (dir / "%02d.jpg").string() + " index=1 caps=image/jpeg,framerate=" + std::to_string(fps) +
+         "/1 ! jpegdec idct-method=islow ! videoconvert ! appsink'";
 }
 }  // namespace
 
@@ -120,6 +121,28 @@ TEST(CalibrateCapture, StreamWithoutChessboardTimesOutWithReason) {
   EXPECT_EQ(m.code, 3) << m.out;
   EXPECT_NE(m.out.find("right camera: cannot open '/dev/mca_no_such_camera'"), std::string::npos) << m.out;
   EXPECT_NE(m.out.find("no frame from the right camera"), std::string::npos) << m.out;
+}
+
+// Each reject reason, from streams made to give it; the first of each kind is explained.
+TEST(CalibrateCapture, RejectsByReason) {
+  Tmp t;
+  copy_pairs(t.dir);
+  const std::string l = player(t.dir / "l", 2), r = player(t.dir / "r", 2), out = " --out " + (t.dir / "c.yml").string();
+  const std::string none = "'videotestsrc is-live=true ! video/x-raw,width=640,height=480,framerate=2/1 ! videoconvert ! appsink'";
+  struct Case {
+    std::string args, reject;
+  } cases[] = {
+      {l + " " + none, "first reject: corners in one image only (only the left image shows the whole board)"},
+      {l + " " + r + " --max-blur 0.5", "first reject: blurred (left edges "},
+      {l + " " + r + " --min-move 100000", "first reject: too similar to a kept view (corners moved "},
+      {l + " " + r + " --max-skew 0", "first reject: unpaired (capture times too far apart) (the "},
+  };
+  for (const Case& c : cases) {
+    auto res = run(kMca + " calibrate --capture " + c.args + " --timeout 5" + out);
+    EXPECT_EQ(res.code, 3) << c.args << "\n" << res.out;
+    EXPECT_NE(res.out.find(c.reject), std::string::npos) << c.args << "\n" << res.out;
+    EXPECT_FALSE(fs::exists(t.dir / "c.yml"));
+  }
 }
 
 // Runs `mca` with `args` (output of both streams into `out`), sends it SIGINT as soon as its
