@@ -19,6 +19,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "gripper/wsg50_sim.h"
@@ -85,7 +86,7 @@ class StreamServer {
 };
 
 struct Options {
-  std::string scene = "config/scenes/two_objects.yaml", rig;
+  std::string scene = "config/scenes/two_objects.yaml", rig, points;
   int left_port = 5600, right_port = 5601, wsg_port = 5100, dsacon_port = 5000;
   double fps = 30, seconds = 0, stiffness_n_per_m = 1500, noise = -1;
   mca::sim::RobotGraspSpec grasp;
@@ -100,8 +101,9 @@ bool parse(int argc, char** argv, Options& o, int& rc) {
       "wsg-port", po::value(&o.wsg_port), "TCP port of the WSG 50 protocol (default 5100; 0 = any free)")(
       "dsacon-port", po::value(&o.dsacon_port), "TCP port of the DSACON32 protocol (default 5000; 0 = any free)")(
       "fps", po::value(&o.fps), "camera frame rate (default 30)")("noise", po::value(&o.noise), "image noise, grey levels (default: the scene file's)")(
-      "object", po::value(&o.grasp.object), "index of the object the arm grasps (default 0)")(
-      "closing-deg", po::value(&o.grasp.closing_deg), "closing line against the object's x axis, degrees (default 0)")(
+      "grasp", po::value(&o.points), "the arm's grasp points X0,Y0,Z0,X1,Y1,Z1 (head frame, m; e.g. the vision part's plan)")(
+      "object", po::value(&o.grasp.object), "without --grasp: index of the object the arm grasps (default 0)")(
+      "closing-deg", po::value(&o.grasp.closing_deg), "without --grasp: closing line against the object's x axis, degrees (default 0)")(
       "error-u", po::value(&o.grasp.error_u_mm), "the arm's positioning error along the object, mm (default 0)")(
       "error-v", po::value(&o.grasp.error_v_mm), "the arm's positioning error downwards, mm (default 0)")(
       "stiffness", po::value(&o.stiffness_n_per_m), "contact stiffness per finger, N/m (default 1500, as sim.Gripper)")(
@@ -119,7 +121,8 @@ bool parse(int argc, char** argv, Options& o, int& rc) {
                  "Simulates the grasping robot at its protocols, from one scene, on 127.0.0.1: two cameras (raw gray8\n"
                  "streams over TCP; it prints the vision.Camera pipeline of each), a WSG 50 gripper and a DSACON32\n"
                  "tactile controller whose frames show the fingers' contact with the scene's object. The arm has no\n"
-                 "driver: it holds the gripper at a fixed grasp across the object (--object, --closing-deg) with a\n"
+                 "driver: it holds the gripper at fixed grasp points (--grasp), else across an object (--object,\n"
+                 "--closing-deg), with a "
                  "positioning error (--error-u, --error-v). Ends on SIGINT/SIGTERM or --seconds and prints the\n"
                  "ground truth (true contact error). docs/hardware.md.\n\n"
               << opts;
@@ -127,9 +130,35 @@ bool parse(int argc, char** argv, Options& o, int& rc) {
   }
   for (int p : {o.left_port, o.right_port, o.wsg_port, o.dsacon_port})
     if (p < 0 || p > 65535) return std::cerr << "robot_sim: port " << p << " out of range 0..65535\n", rc = 2, false;
+  if (!o.points.empty()) {
+    std::istringstream in(o.points);
+    double v[6];
+    char sep = ',';
+    bool ok = true;
+    for (int i = 0; i < 6 && ok; ++i) ok = (i == 0 || ((in >> sep) && sep == ',')) && (in >> v[i]) && std::isfinite(v[i]);
+    if (!ok || !(in >> std::ws).eof() || !(v[2] > 0 && v[5] > 0))
+      return std::cerr << "robot_sim: --grasp expects six numbers X0,Y0,Z0,X1,Y1,Z1 (m, head frame, Z > 0), got '" << o.points << "'\n", rc = 2, false;
+    o.grasp.at_points = true;
+    o.grasp.points[0] = {v[0], v[1], v[2]};
+    o.grasp.points[1] = {v[3], v[4], v[5]};
+  }
   if (!(o.fps > 0 && o.fps <= 200)) return std::cerr << "robot_sim: --fps must be in (0, 200]\n", rc = 2, false;
   if (!(o.stiffness_n_per_m >= 10)) return std::cerr << "robot_sim: --stiffness must be at least 10 N/m\n", rc = 2, false;
   return true;
+}
+
+// The head pose over the table as a frames file states it (config/frames/*.yaml: wcs_hcs,
+// the head's axes and origin in the table frame).
+std::string head_pose(const mca::sim::StereoScene& scene) {
+  const cv::Matx33d R = scene.table_to_head_rotation();  // x_head = R x_table + t
+  const cv::Vec3d t = scene.table_to_head_translation();
+  const cv::Matx33d Rt = R.t();
+  const cv::Vec3d o = -(Rt * t);
+  std::ostringstream s;
+  s << std::setprecision(6) << "wcs_hcs: {translation: [" << o[0] << ", " << o[1] << ", " << o[2] << "], rotation: [";
+  for (int i = 0; i < 9; ++i) s << (i ? ", " : "") << Rt.val[i];
+  s << "]}";
+  return s.str();
 }
 
 std::string pipeline(int port, cv::Size s, double fps) {
@@ -202,8 +231,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const cv::Size size = scene->spec().head.size;
-  std::cout << std::fixed << std::setprecision(2) << "robot_sim: scene " << o.scene << ", object " << o.grasp.object << " grasped "
-            << grasp.width_mm << " mm wide, positioning error (" << o.grasp.error_u_mm << ", " << o.grasp.error_v_mm << ") mm\n"
+  std::cout << std::fixed << std::setprecision(2) << "robot_sim: scene " << o.scene << "; the arm grasps "
+            << (o.grasp.at_points ? "at the --grasp points" : "object " + std::to_string(o.grasp.object)) << ", " << grasp.width_mm
+            << " mm wide, positioning error (" << o.grasp.error_u_mm << ", " << o.grasp.error_v_mm << ") mm\n"
+            << "robot_sim: head pose: " << head_pose(*scene) << "\n"
             << "robot_sim: left camera: " << pipeline(cam_l->port(), size, o.fps) << "\n"
             << "robot_sim: right camera: " << pipeline(cam_r->port(), size, o.fps) << "\n"
             << "robot_sim: wsg50: " << wsg.address() << "\n"
@@ -234,6 +265,7 @@ int main(int argc, char** argv) {
   std::cout << "robot_sim: cameras served " << cam_l->clients() << " + " << cam_r->clients() << " client(s); wsg50 " << w.commands
             << " commands, opening " << w.width << " mm, force " << w.force << " N; dsacon32 " << dsacon.frames_sent() << " frames\n";
   std::cout << "robot_sim: ground truth: object width " << grasp.width_mm << " mm, ";
+  if (grasp.planning_mm >= 0) std::cout << "3-D planning error " << grasp.planning_mm << " mm, ";
   if (truth.first < 0) std::cout << "no contact";
   else std::cout << "true contact error at the first contact " << truth.first << " mm, at the end " << truth.last << " mm (max force " << truth.max_force << " N)";
   std::cout << std::endl;

@@ -4,6 +4,13 @@
 // function. Invalid tactile data (SI tactile_valid = 0, from tactile.Dsacon32's so.valid) is
 // sensor loss: state sensor_lost, no correction, the current grip kept (not opened), and the
 // state it left resumed when fresh data returns (a pending verification is measured again).
+// An invalid gripper (SI gripper_valid = 0, from a gripper module's so.valid: stale state, a
+// fault, its safe state) is treated the same: no new motion is commanded on stale state.
+// The controller drives any gripper of the gripper interface (gripper/gripper_interface.h):
+// it streams the target opening (CI opening, follow mode) and reads the measured opening.
+// Lateral corrections need something that moves the fingers along the object (sim.Gripper's
+// pos_u, pos_v; on a robot, the arm): without it (can_position false) an error beyond the
+// tolerance fails the grasp instead of waiting for a move that never comes.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -50,6 +57,7 @@ class Controller : public Module {
   SiBlock hausdorff{this, "hausdorff", 2, "px"};  // hausdorff0, hausdorff1
   SiElement plan_alive{this, "plan_alive", "", 1, "0: the plan is stale or its publisher lost (a remote plan's <name>_alive): no grasp starts on it; default 1"};
   SiElement tactile_valid{this, "tactile_valid", "", 1, "0: tactile data stale or link down (sensor loss); default 1 (no edge: always valid)"};
+  SiElement gripper_valid{this, "gripper_valid", "", 1, "0: the gripper's state is stale or it is in its safe state (treated as sensor loss); default 1"};
   CoElement opening_cmd{this, "opening", "mm", 110, "opening command"};
   CoElement pos_u_cmd{this, "pos_u", "mm", 0, "lateral position command"};
   CoElement pos_v_cmd{this, "pos_v", "mm", 0, "vertical position command"};
@@ -61,7 +69,7 @@ class Controller : public Module {
   SoElement corrections{this, "corrections"};
   SoElement remeasures{this, "remeasures"};
   SoElement state_time{this, "state_time", "s", 0, "time in the current state"};
-  SoElement sensor_losses{this, "sensor_losses", "", 0, "times the tactile data became invalid"};
+  SoElement sensor_losses{this, "sensor_losses", "", 0, "times the tactile data or the gripper's state became invalid"};
   SoElement grasp_frame{this, "grasp_frame", "", 0, "vision frame of the plan the grasp runs on"};
   SoElement plan_good_s{this, "plan_good_s", "s", 0, "while waiting: how long the plan has been good (accepted, alive); 0: no good plan"};
 
@@ -78,6 +86,8 @@ class Controller : public Module {
   Parameter<double> max_overtravel_mm{this, "max_overtravel_mm", 8.0, ParamInfo().min(0).unit("mm").describe("closing this far past the object without contact fails").runtime()};
   Parameter<int> max_remeasures{this, "max_remeasures", 5, ParamInfo().min(0).describe("failed measurements before 'fail'").runtime()};
   Parameter<double> max_opening_mm{this, "max_opening_mm", 110.0, ParamInfo().min(1).unit("mm")};
+  Parameter<bool> can_position{this, "can_position", true,
+                                ParamInfo().describe("the fingers can be moved along the object (CO pos_u, pos_v are executed); false: an error beyond the tolerance fails").runtime()};
   Parameter<double> plan_settle_s{this, "plan_settle_s", 0.0,
                                   ParamInfo().min(0).unit("s").describe("a plan must stay good (accepted, alive) this long before a grasp starts").runtime()};
 
@@ -107,8 +117,8 @@ class Controller : public Module {
       since_ = now();
     }
     const Cycle in = read_cycle();
-    // Sensor loss: the tactile inputs mean nothing now. Keep the grip as it is (no regulation,
-    // no correction, no opening) until fresh data returns, then resume.
+    // Sensor loss: the tactile inputs (or the gripper's state) mean nothing now. Keep the grip
+    // as it is (no regulation, no correction, no opening) until fresh data returns, then resume.
     if (!in.tactile_ok && state_ != State::kSensorLost && state_ != State::kFail) {
       resume_ = state_ == State::kVerify ? State::kContact : state_;  // a pending measurement: again
       ++sensor_losses_;
@@ -136,7 +146,7 @@ class Controller : public Module {
     double grip;      // mean force of the two pads (N)
     double width_mm;  // the object's width from the plan
     bool both;        // both pads in contact with at least contact_force
-    bool tactile_ok;  // the tactile data is fresh
+    bool tactile_ok;  // the tactile data and the gripper's state are fresh
   };
   Cycle read_cycle() const {
     Cycle in;
@@ -144,7 +154,7 @@ class Controller : public Module {
     in.grip = 0.5 * (force[0] + force[1]);
     in.both = contact[0] > 0 && contact[1] > 0 && force[0] >= contact_force() && force[1] >= contact_force();
     in.width_mm = width() * 1000.0;
-    in.tactile_ok = tactile_valid() >= 1;
+    in.tactile_ok = tactile_valid() >= 1 && gripper_valid() >= 1;
     return in;
   }
   // One cycle of the current state: each state has its own step, which may go() to the next.
@@ -198,6 +208,7 @@ class Controller : public Module {
     error_ = error();
     record();
     if (error_ <= tolerance_mm()) go(State::kHold);
+    else if (!can_position()) go(State::kFail);  // nothing can move the fingers onto the contact
     else if (hausdorff[0] > margin_px() || hausdorff[1] > margin_px()) measure_again();  // outside the margin
     else start_correction();
   }

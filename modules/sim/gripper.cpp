@@ -24,12 +24,20 @@
 // grip force (sigma ~ F^(1/3), Hertz-like) and whose cells sum to F / newton_per_count; each
 // finger is a spring of `stiffness` N/m (the object centres itself between the fingers, so
 // both see the same force). Noise is Gaussian per cell; values are clamped to 0..4095.
+//
+// It presents the gripper interface (gripper/gripper_interface.h), so a grasp controller drives
+// it as it drives gripper.Wsg50 and a config swaps one for the other: CI opening (followed at
+// the open_speed rate limit; speed, force_limit and command are accepted, the plant is in
+// position mode), SO opening, speed, force, grasp state, and a link that is always up and
+// fresh (connected = valid = 1, safe = 0).
 #include <array>
 #include <cmath>
 #include <iomanip>
 #include <ostream>
 
+#include "gripper/gripper_interface.h"
 #include "mca/registry.h"
+#include "sim/contact_model.h"
 #include "sim/world.h"
 #include "tactile/patch.h"
 
@@ -38,7 +46,7 @@ namespace mca::sim {
 class Gripper : public Module {
  public:
   static constexpr int kRows = 7, kCols = 8, kCells = kRows * kCols;
-  CiElement opening_cmd{this, "opening", "mm", 110, "opening command"};
+  gripper::GripperCommands cmd{this};  // CI opening (the opening command), speed, force_limit, command
   CiElement pos_u_cmd{this, "pos_u", "mm", 0, "position along the object"};
   CiElement pos_v_cmd{this, "pos_v", "mm", 0, "position downwards"};
   struct Target {  // the commanded grasp point of finger f (head frame)
@@ -51,7 +59,7 @@ class Gripper : public Module {
   SiElement width{this, "width", "m", 0, "object width along the grasp line (used without a world)"};
   BlackboardReader<World> world{this, "world", "the true scene (sim.StereoScene's world); without it the object is where the plan says", false};
   SoBlock cells{this, "cells", tactile::pad_cells(2, kRows, kCols)};  // finger 0 (7 x 8), then finger 1
-  SoElement opening{this, "opening", "mm", 0, "measured opening"};
+  gripper::GripperState state{this};  // SO opening, speed, force, grasp_state, ..., valid, safe
   SoElement pos_u{this, "pos_u", "mm", 0, "measured position along the object"};
   SoElement pos_v{this, "pos_v", "mm", 0, "measured position downwards"};
   SoElement force0{this, "force0", "N", 0, "true grip force, finger 0"};
@@ -87,6 +95,7 @@ class Gripper : public Module {
   void start() override {
     plan_error_ = first_true_ = last_true_ = -1;
     opening_ = max_opening_mm();
+    rate_ = 0;
     u_ = v_ = 0;
     rng_ = 0x9E3779B97F4A7C15ull;
   }
@@ -96,7 +105,9 @@ class Gripper : public Module {
       double d = target - x, m = rate * h;
       return x + std::clamp(d, -m, m);
     };
-    opening_ = approach(opening_, std::clamp(opening_cmd(), 0.0, max_opening_mm()), open_speed());
+    const double before = opening_;
+    opening_ = approach(opening_, std::clamp(cmd.opening(), 0.0, max_opening_mm()), open_speed());
+    rate_ = h > 0 ? std::abs(opening_ - before) / h : 0.0;
     u_ = approach(u_, pos_u_cmd(), move_speed());
     v_ = approach(v_, pos_v_cmd(), move_speed());
   }
@@ -119,7 +130,7 @@ class Gripper : public Module {
         cells.set(size_t(f * kCells + i), std::clamp(std::round(patch_[i] + noise_counts() * gaussian()), 0.0, 4095.0));
     }
     const double mu = 0.5 * (cu[0] + cu[1]), mv = 0.5 * (cv[0] + cv[1]);
-    opening.set(opening_);
+    publish_state(F);
     pos_u.set(u_);
     pos_v.set(v_);
     force0.set(F);
@@ -138,47 +149,34 @@ class Gripper : public Module {
   }
 
  private:
+  // The gripper interface's state: a plant whose link never fails.
+  void publish_state(double F) {
+    using G = gripper::GraspStateCode;
+    state.opening.set(opening_);
+    state.speed.set(rate_);
+    state.force.set(F);
+    state.grasp_state.set(double(int(F > 0 ? G::kHolding : rate_ > 0 ? G::kPositioning : G::kIdle)));
+    state.connected.set(1);
+    state.valid.set(1);
+    state.state_age_ms.set(0);
+    state.safe.set(0);
+  }
   bool has_target() const {
     for (const auto& t : target)
       if (t.Z() <= 0) return false;  // in front of the head: a commanded point
     return true;
   }
-  // The world model (see the header): contact offsets on both pads (mm, pad coordinates) and
-  // the true width (mm) along the closing line; 0 when the closing line misses every object.
+  // The world model (sim/contact_model.h): contact offsets on both pads (mm, pad coordinates)
+  // and the true width (mm) along the closing line; 0 when the closing line misses every object.
   double true_contacts(const StereoScene& scene, double* cu, double* cv, double& planning) const {
-    const cv::Matx33d R = scene.table_to_head_rotation();  // x_head = R x_table + t
-    const cv::Vec3d t = scene.table_to_head_translation();
-    const cv::Matx33d& K = scene.rig().M1;
-    cv::Vec3d P[2], T[2];
-    for (int f = 0; f < 2; ++f) {
-      const cv::Vec3d ph(target[size_t(f)].X(), target[size_t(f)].Y(), target[size_t(f)].Z());
-      P[f] = R.t() * (ph - t);
-      // the planned point as the true left camera sees it (undistorted pixel), and the true
-      // outline point that pixel's ray passes closest to, over all objects
-      const cv::Point2d px(K(0, 0) * ph[0] / ph[2] + K(0, 1) * ph[1] / ph[2] + K(0, 2), K(1, 1) * ph[1] / ph[2] + K(1, 2));
-      double best = 1e300;
-      for (size_t i = 0; i < scene.spec().objects.size(); ++i) {
-        double d = 0;
-        cv::Point3d X = scene.silhouette_point(i, px, &d);
-        if (d < best) best = d, T[f] = R.t() * (cv::Vec3d(X.x, X.y, X.z) - t);
-      }
-      if (best > 0.01) return 0;  // more than 1 cm off every outline: nothing to grasp there
-    }
-    planning = 0.5e3 * (cv::norm(T[0] - P[0]) + cv::norm(T[1] - P[1]));
-    const cv::Vec3d z(0, 0, 1);
-    cv::Vec3d x = P[1] - P[0];
-    x[2] = 0;
-    if (cv::norm(x) < 1e-6) return 0;
-    x *= 1.0 / cv::norm(x);
-    const cv::Vec3d y = z.cross(x);
-    for (int f = 0; f < 2; ++f) {
-      // the finger centre: the commanded point, moved along the object and down, with the error
-      const cv::Vec3d F = P[f] + 1e-3 * ((u_ + error_u_mm()) * y - (v_ + error_v_mm()) * z);
-      const cv::Vec3d o = T[f] - F;
-      cu[f] = 1e3 * o.dot(y);
-      cv[f] = -1e3 * o.dot(z);
-    }
-    return std::max(0.0, 1e3 * (T[1] - T[0]).dot(x));
+    cv::Vec3d ph[2];
+    for (size_t f = 0; f < 2; ++f) ph[f] = cv::Vec3d(target[f].X(), target[f].Y(), target[f].Z());
+    FingerContacts c;
+    const bool hit = sim::true_contacts(scene, ph, u_ + error_u_mm(), v_ + error_v_mm(), c);
+    planning = c.planning_mm;
+    if (!hit) return 0;
+    for (int f = 0; f < 2; ++f) cu[f] = c.cu[f], cv[f] = c.cv[f];
+    return c.width_mm;
   }
   double gaussian() {  // Box-Muller on a xorshift generator: deterministic, no allocation
     auto next = [this] {
@@ -192,7 +190,7 @@ class Gripper : public Module {
   }
   double patch_[kCells] = {};
   double plan_error_ = -1, first_true_ = -1, last_true_ = -1;
-  double opening_ = 110, u_ = 0, v_ = 0;
+  double opening_ = 110, rate_ = 0, u_ = 0, v_ = 0;
   uint64_t rng_ = 1;
 };
 

@@ -1,6 +1,8 @@
 // The fixed grasp of tools/robot_sim's arm on the true scene (robot_grasp.h).
 #include "sim/robot_grasp.h"
 
+#include "sim/contact_model.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -25,11 +27,31 @@ cv::Point2d area_centroid(const std::vector<cv::Point2d>& p) {
   return {cx / (3 * a), cy / (3 * a)};
 }
 
+// The grasp at commanded points: sim.Gripper's contact model; both pads show the mean contact.
+RobotGrasp at_points(const StereoScene& scene, const RobotGraspSpec& spec) {
+  FingerContacts c;
+  if (!true_contacts(scene, spec.points, spec.error_u_mm, spec.error_v_mm, c))
+    throw std::invalid_argument("the commanded grasp points are more than 1 cm off every object's outline (or coincide)");
+  RobotGrasp g;
+  g.width_mm = c.width_mm;
+  g.cu_mm = 0.5 * (c.cu[0] + c.cu[1]);
+  g.cv_mm = 0.5 * (c.cv[0] + c.cv[1]);
+  g.planning_mm = c.planning_mm;
+  const cv::Matx33d R = scene.table_to_head_rotation();
+  const cv::Vec3d t = scene.table_to_head_translation();
+  for (int f = 0; f < 2; ++f) {
+    const cv::Vec3d h = R * c.truth[f] + t;
+    g.contact[f] = {h[0], h[1], h[2]};
+  }
+  return g;
+}
+
 }  // namespace
 
 double RobotGrasp::true_error_mm() const { return std::hypot(cu_mm, cv_mm); }
 
 RobotGrasp robot_grasp(const StereoScene& scene, const RobotGraspSpec& spec) {
+  if (spec.at_points) return at_points(scene, spec);
   const auto& objects = scene.spec().objects;
   if (spec.object >= objects.size())
     throw std::invalid_argument("object " + std::to_string(spec.object) + " does not exist (the scene has " + std::to_string(objects.size()) + ")");
