@@ -233,7 +233,8 @@ int main(int argc, char** argv) {
   const cv::Size size = scene->spec().head.size;
   std::cout << std::fixed << std::setprecision(2) << "robot_sim: scene " << o.scene << "; the arm grasps "
             << (o.grasp.at_points ? "at the --grasp points" : "object " + std::to_string(o.grasp.object)) << ", " << grasp.width_mm
-            << " mm wide, positioning error (" << o.grasp.error_u_mm << ", " << o.grasp.error_v_mm << ") mm\n"
+            << " mm wide, positioning error (" << o.grasp.error_u_mm << ", " << o.grasp.error_v_mm << ") mm; true contacts on the pads ("
+            << grasp.cu_mm[0] << ", " << grasp.cv_mm[0] << ") and (" << grasp.cu_mm[1] << ", " << grasp.cv_mm[1] << ") mm\n"
             << "robot_sim: head pose: " << head_pose(*scene) << "\n"
             << "robot_sim: left camera: " << pipeline(cam_l->port(), size, o.fps) << "\n"
             << "robot_sim: right camera: " << pipeline(cam_r->port(), size, o.fps) << "\n"
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
     if (sigtimedwait(&set, nullptr, &ts) > 0) break;
     if (o.seconds > 0 && Clock::now() - t0 >= std::chrono::duration<double>(o.seconds)) break;
     const double force = wsg.snapshot().force;
-    dsacon.set_contact(force, grasp.cu_mm, grasp.cv_mm);
+    dsacon.set_contacts(force, grasp.cu_mm, grasp.cv_mm);
     if (force > 0) {
       if (truth.first < 0) truth.first = grasp.true_error_mm();
       truth.last = grasp.true_error_mm();

@@ -27,15 +27,14 @@ cv::Point2d area_centroid(const std::vector<cv::Point2d>& p) {
   return {cx / (3 * a), cy / (3 * a)};
 }
 
-// The grasp at commanded points: sim.Gripper's contact model; both pads show the mean contact.
+// The grasp at commanded points: sim.Gripper's contact model, a contact of its own per pad.
 RobotGrasp at_points(const StereoScene& scene, const RobotGraspSpec& spec) {
   FingerContacts c;
   if (!true_contacts(scene, spec.points, spec.error_u_mm, spec.error_v_mm, c))
     throw std::invalid_argument("the commanded grasp points are more than 1 cm off every object's outline (or coincide)");
   RobotGrasp g;
   g.width_mm = c.width_mm;
-  g.cu_mm = 0.5 * (c.cu[0] + c.cu[1]);
-  g.cv_mm = 0.5 * (c.cv[0] + c.cv[1]);
+  for (int f = 0; f < 2; ++f) g.cu_mm[f] = c.cu[f], g.cv_mm[f] = c.cv[f];
   g.planning_mm = c.planning_mm;
   const cv::Matx33d R = scene.table_to_head_rotation();
   const cv::Vec3d t = scene.table_to_head_translation();
@@ -48,7 +47,7 @@ RobotGrasp at_points(const StereoScene& scene, const RobotGraspSpec& spec) {
 
 }  // namespace
 
-double RobotGrasp::true_error_mm() const { return std::hypot(cu_mm, cv_mm); }
+double RobotGrasp::true_error_mm() const { return std::hypot(0.5 * (cu_mm[0] + cu_mm[1]), 0.5 * (cv_mm[0] + cv_mm[1])); }
 
 RobotGrasp robot_grasp(const StereoScene& scene, const RobotGraspSpec& spec) {
   if (spec.at_points) return at_points(scene, spec);
@@ -78,8 +77,7 @@ RobotGrasp robot_grasp(const StereoScene& scene, const RobotGraspSpec& spec) {
   if (lo < -1e299 || hi > 1e299) lo = mn, hi = mx;  // the centroid outside a non-convex outline
   RobotGrasp g;
   g.width_mm = 1e3 * (hi - lo);
-  g.cu_mm = -spec.error_u_mm;
-  g.cv_mm = -spec.error_v_mm;
+  for (int f = 0; f < 2; ++f) g.cu_mm[f] = -spec.error_u_mm, g.cv_mm[f] = -spec.error_v_mm;
   const cv::Matx33d R = scene.table_to_head_rotation();
   const cv::Vec3d t = scene.table_to_head_translation();
   const double cs = std::cos(ob.yaw), sn = std::sin(ob.yaw);

@@ -8,7 +8,8 @@
 //   angle to the object's x axis: the object is as wide as that chord, and the contacts sit
 //   at the pads' centres.
 // Either way the fingers land with a systematic positioning error along the object (u) and
-// downwards (v) on top.
+// downwards (v) on top. The true error is that of the fingers' mean contact, as sim.Gripper
+// reports it.
 #pragma once
 #include <opencv2/core.hpp>
 #include <string>
@@ -27,10 +28,10 @@ struct RobotGraspSpec {
 
 struct RobotGrasp {
   double width_mm = 0;             // chord of the outline along the closing line
-  double cu_mm = 0, cv_mm = 0;     // the contact on both pads (pad coordinates)
+  double cu_mm[2] = {0, 0}, cv_mm[2] = {0, 0};  // the contact on pad f (pad coordinates, mm)
   cv::Point3d contact[2];          // the true contact points (head frame, m)
   double planning_mm = -1;         // distance of the commanded points from the true ones (-1: chord)
-  double true_error_mm() const;    // distance of the contact from the pad centre
+  double true_error_mm() const;    // distance of the fingers' mean contact from the pad centre
 };
 
 // Throws std::invalid_argument (with the reason) when the object does not exist or the grasp

@@ -52,6 +52,15 @@ void Dsacon32Simulator::set_contact(double force, double cu, double cv) {
   cfg_.force_n = force;
   cfg_.cu_mm = cu;
   cfg_.cv_mm = cv;
+  cfg_.own_finger1 = false;
+}
+
+void Dsacon32Simulator::set_contacts(double force, const double cu[2], const double cv[2]) {
+  std::lock_guard<std::mutex> l(m_);
+  cfg_.force_n = force;
+  cfg_.cu_mm = cu[0], cfg_.cv_mm = cv[0];
+  cfg_.cu1_mm = cu[1], cfg_.cv1_mm = cv[1];
+  cfg_.own_finger1 = true;
 }
 
 void Dsacon32Simulator::set_fault(Fault f, int every) {
@@ -70,15 +79,16 @@ void Dsacon32Simulator::cells(uint16_t* out) const {
     std::lock_guard<std::mutex> l(m_);
     c = cfg_;
   }
-  double pad[kCellsY * 2 * kCellsX];
-  render_patch(pad, kCellsY, 2 * kCellsX, c.cu_mm, c.cv_mm, c.force_n, c.model);
+  double pads[2][kCellsY * 2 * kCellsX];
+  render_patch(pads[0], kCellsY, 2 * kCellsX, c.cu_mm, c.cv_mm, c.force_n, c.model);
+  if (c.own_finger1) render_patch(pads[1], kCellsY, 2 * kCellsX, c.cu1_mm, c.cv1_mm, c.force_n, c.model);
   // matrix 2f: pad columns 0..3 of finger f, matrix 2f + 1: columns 4..7; each row-major
   size_t k = 0;
   for (int f = 0; f < 2; ++f)
     for (int half = 0; half < 2; ++half)
       for (int r = 0; r < kCellsY; ++r)
         for (int x = 0; x < kCellsX; ++x)
-          out[k++] = uint16_t(std::clamp(std::round(pad[r * 2 * kCellsX + half * kCellsX + x]), 0.0, 4095.0));
+          out[k++] = uint16_t(std::clamp(std::round(pads[f == 1 && c.own_finger1][r * 2 * kCellsX + half * kCellsX + x]), 0.0, 4095.0));
 }
 
 void Dsacon32Simulator::start() {

@@ -25,6 +25,8 @@ struct SimulatorConfig {
   int port = 0;             // TCP port; 0 picks a free one
   double force_n = 3.0;     // the contact shown on both pads
   double cu_mm = 0, cv_mm = 0;
+  bool own_finger1 = false;        // finger 1 shows its own contact (cu1_mm, cv1_mm), else the same
+  double cu1_mm = 0, cv1_mm = 0;
   PatchModel model;
   Fault fault = Fault::kNone;
   int fault_every = 10;     // frames between faults
@@ -43,6 +45,8 @@ class Dsacon32Simulator {
   // "tcp:127.0.0.1:PORT" or the pty's slave path
   std::string address() const;
   void set_contact(double force_n, double cu_mm, double cv_mm);
+  // A contact of its own on each finger's pad (finger f at cu[f], cv[f]), the same force.
+  void set_contacts(double force_n, const double cu_mm[2], const double cv_mm[2]);
   void set_fault(Fault f, int every);
   uint64_t frames_sent() const { return frames_.load(); }
   uint64_t connections() const { return connections_.load(); }

@@ -16,6 +16,14 @@ add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plug
                  mca_test_plugin_throwing)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# tools/robot_sim against the robot part config/grasp_robot.yaml (two real-time runs of 10-15 s).
+add_executable(robot_sim_tests test_robot_sim.cpp)
+target_link_libraries(robot_sim_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(robot_sim_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_ROBOT_SIM="$<TARGET_FILE:robot_sim>"
+                                                   MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(robot_sim_tests mca robot_sim)
+gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # The hostile-input campaign: a few hundred `mca` children (each mostly dynamic linking,
 # about 0.35 s of CPU), about 45 s on two idle cores; its own binary for its own timeout.
 add_executable(hostile_config_tests test_hostile_config.cpp)
