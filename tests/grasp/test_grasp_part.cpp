@@ -143,6 +143,43 @@ TEST(GraspPart, InvalidTactileDataWhileHoldingKeepsTheGripAndResumes) {
   part->stop();
 }
 
+// An invalid gripper (gripper_valid = 0: its state stale, a fault, its safe state) is treated
+// like sensor loss: no new motion on stale state, and holding again once it is valid.
+TEST(GraspPart, InvalidGripperWhileHoldingSendsNoNewMotionAndResumes) {
+  Tmp t;
+  auto part = grasp_part({}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  ASSERT_EQ(so(*part, "hand.controller", "state"), 5.0) << "hold";
+  const Module& c = part->get("hand.controller");
+  auto co = [&](const char* e) { return c.co()[*c.co().find(e)]; };
+  const double opening = co("opening"), measure = co("measure");
+  ASSERT_EQ(part->set_value("hand.controller.si.gripper_valid", 0.0), "");
+  part->run_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 7.0) << "sensor_lost";
+  EXPECT_EQ(co("opening"), opening) << "no new motion";
+  EXPECT_EQ(co("measure"), measure);
+  EXPECT_EQ(so(*part, "hand.controller", "sensor_losses"), 1.0);
+  ASSERT_EQ(part->set_value("hand.controller.si.gripper_valid", 1.0), "");
+  part->run_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "holding again";
+  part->stop();
+}
+
+// A gripper that cannot be moved along the object (can_position false, as on a robot without
+// an arm driver): the 6 mm error is measured, not corrected, and the grasp fails (opens).
+TEST(GraspPart, WithoutPositioningAnErrorBeyondTheToleranceFails) {
+  Tmp t;
+  auto part = grasp_part({"hand.gripper.error_u_mm=6.0", "hand.controller.can_position=false"}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(3));
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 6.0) << "fail";
+  EXPECT_EQ(so(*part, "hand.controller", "corrections"), 0.0);
+  EXPECT_GT(so(*part, "hand.controller", "grasp_error"), 1.0);
+  EXPECT_NEAR(so(*part, "hand.gripper", "opening"), 110.0, 1e-6) << "opened";
+  part->stop();
+}
+
 #include <thread>
 
 #include "mca/registry.h"
