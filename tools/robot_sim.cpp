@@ -188,6 +188,28 @@ struct Truth {
   uint64_t contact_samples = 0;
 };
 
+// The world's step until a stop signal or `seconds`: the gripper's force presses each finger's
+// contact into its pad.
+Truth run_world(const mca::sim::RobotGrasp& grasp, const mca::gripper::Wsg50Simulator& wsg, mca::tactile::Dsacon32Simulator& dsacon,
+                const sigset_t& set, double seconds) {
+  Truth truth;
+  const auto t0 = Clock::now();
+  for (;;) {
+    timespec ts{0, 2000000};
+    if (sigtimedwait(&set, nullptr, &ts) > 0) break;
+    if (seconds > 0 && Clock::now() - t0 >= std::chrono::duration<double>(seconds)) break;
+    const double force = wsg.snapshot().force;
+    dsacon.set_contacts(force, grasp.cu_mm, grasp.cv_mm);
+    if (force > 0) {
+      if (truth.first < 0) truth.first = grasp.true_error_mm();
+      truth.last = grasp.true_error_mm();
+      truth.max_force = std::max(truth.max_force, force);
+      ++truth.contact_samples;
+    }
+  }
+  return truth;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -243,21 +265,7 @@ int main(int argc, char** argv) {
             << "robot_sim: ready" << std::endl;
   std::atomic<bool> stop{false};
   std::thread cams([&] { camera_loop(*scene, *cam_l, *cam_r, o.fps, stop); });
-  Truth truth;
-  const auto t0 = Clock::now();
-  for (;;) {  // the world's step: the gripper's force presses the contact into both pads
-    timespec ts{0, 2000000};
-    if (sigtimedwait(&set, nullptr, &ts) > 0) break;
-    if (o.seconds > 0 && Clock::now() - t0 >= std::chrono::duration<double>(o.seconds)) break;
-    const double force = wsg.snapshot().force;
-    dsacon.set_contacts(force, grasp.cu_mm, grasp.cv_mm);
-    if (force > 0) {
-      if (truth.first < 0) truth.first = grasp.true_error_mm();
-      truth.last = grasp.true_error_mm();
-      truth.max_force = std::max(truth.max_force, force);
-      ++truth.contact_samples;
-    }
-  }
+  const Truth truth = run_world(grasp, wsg, dsacon, set, o.seconds);
   stop = true;
   cams.join();
   wsg.stop();
