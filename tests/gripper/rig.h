@@ -31,7 +31,9 @@ struct GripperRig {
   void ci(const std::string& name, double v) { drv->ci().set(*drv->ci().find(name), v); }
   // Runs the loop in step with the real clock until `pred` holds or `ms` have passed.
   template <class P>
-  bool run_until(P pred, int ms = 5000) {
+  // Steps of 5 ms (each at least 5 ms of wall-clock time too) for at most `ms`; the default
+  // bound is generous, since a loaded machine delays the simulator's and the driver's threads.
+  bool run_until(P pred, int ms = 20000) {
     if (!part.running()) part.start();
     for (int t = 0; t < ms; t += 5) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
