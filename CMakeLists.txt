@@ -51,6 +51,10 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 include(GNUInstallDirs)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# Where the config data is installed, and the same path relative to the executables
+# (installed parts find their default config through it: no absolute path is built in).
+set(MCA_CONFIG_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/mcakit/config)
+file(RELATIVE_PATH MCA_CONFIG_FROM_BINDIR /${CMAKE_INSTALL_BINDIR} /${MCA_CONFIG_INSTALL_DIR})
 if(MCAKIT_FRAMEWORK_ONLY)
   add_subdirectory(framework)
   if(MCA_BUILD_TESTS)
@@ -63,12 +67,36 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
-# Module libraries are CMake OBJECT libraries: their objects register module types with
-# the registry at load, so every object must reach the executable (an archive would let
-# the linker drop them). An executable lists every module library it uses, including the
-# ones those depend on (objects reach only direct consumers).
+# Module libraries are shared libraries whose static initialisers register their module
+# types with the registry when the library is loaded. A part often names no symbol of a
+# module library (it only lists the types in its config), so every consumer links them with
+# --no-as-needed (carried by the exported targets too): the library stays a DT_NEEDED entry
+# and is loaded. mca_link_modules(target libs...) links module libraries to an executable.
 function(mca_link_modules target)
   target_link_libraries(${target} PRIVATE ${ARGN})
+endfunction()
+
+# mca_module_library(NAME SOURCES...): the shared module library mcakit_NAME (mcakit::NAME),
+# its headers installed under include/mcakit/NAME/ and its targets in the export set
+# mcakit_NAMETargets (a find_package component).
+function(mca_module_library name)
+  set(lib mcakit_${name})
+  add_library(${lib} SHARED ${ARGN})
+  add_library(mcakit::${name} ALIAS ${lib})
+  set_target_properties(${lib} PROPERTIES EXPORT_NAME ${name}
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_include_directories(${lib} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mcakit>)
+  target_link_options(${lib} INTERFACE "LINKER:--no-as-needed")
+  install(TARGETS ${lib} EXPORT ${lib}Targets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mcakit/${name}
+    FILES_MATCHING PATTERN "*.h")
+  install(EXPORT ${lib}Targets NAMESPACE mcakit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)
+  export(EXPORT ${lib}Targets NAMESPACE mcakit:: FILE ${PROJECT_BINARY_DIR}/${lib}Targets.cmake)
 endfunction()
 
 add_subdirectory(framework)
@@ -86,7 +114,9 @@ endif()
 # After tests/: the examples' own tests need testing enabled (the examples build without it).
 add_subdirectory(examples)
 
-# CMake package for out-of-tree module libraries: find_package(mcakit) -> mcakit::framework
+# The CMake package: find_package(mcakit [COMPONENTS vision ...]). The same config file
+# serves the install (lib/cmake/mcakit) and the build tree (-Dmcakit_DIR=<build>): it only
+# includes the targets files next to it.
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/mcakitConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/mcakitConfig.cmake
@@ -97,3 +127,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mcakitConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/mcakitConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)
 install(EXPORT mcakitTargets NAMESPACE mcakit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)
+export(EXPORT mcakitTargets NAMESPACE mcakit:: FILE ${PROJECT_BINARY_DIR}/mcakitTargets.cmake)
+# The config data (parts' default configs, scenes, calibrations) under share/mcakit/config.
+install(DIRECTORY config/ DESTINATION ${MCA_CONFIG_INSTALL_DIR})

@@ -24,11 +24,10 @@ add_example_part(example_filter filter_module/filter.yaml filter_module/main.cpp
 # 2. A blackboard: a writer and a reader of a range scan.
 add_example_part(example_blackboard blackboard/scan.yaml blackboard/main.cpp blackboard/scan_modules.cpp)
 
-# 3. Two loops and the mailbox between them, with existing module types. sim.Axis1D lives in
-#    mcakit_sim, which needs the vision and tactile libraries linked as well (objects reach
-#    direct consumers only).
+# 3. Two loops and the mailbox between them, with existing module types (sim.Axis1D lives in
+#    mcakit_sim, which brings the libraries it needs itself).
 add_example_part(example_two_loops two_loops/two_loops.yaml two_loops/main.cpp
-                 MODULES mcakit_control mcakit_sim mcakit_vision mcakit_tactile)
+                 MODULES mcakit_control mcakit_sim)
 
 if(NOT MCA_BUILD_TESTS)
   return()

@@ -1,5 +1,5 @@
-# Module libraries: OBJECT libraries whose objects register their types; executables link
-# them with mca_link_modules() (see the top-level CMakeLists.txt).
+# Module libraries: shared libraries whose objects register their types when loaded;
+# each is mcakit::NAME and a find_package component (mca_module_library, top-level).
 add_subdirectory(control)
 add_subdirectory(vision)
 add_subdirectory(tactile)

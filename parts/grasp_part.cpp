@@ -3,4 +3,4 @@
 // sensors by default. See config/grasp_part.yaml.
 #include "mca/part_main.h"
 
-int main(int argc, char** argv) { return mca::part_main(argc, argv, "grasp_part", MCA_DEFAULT_CONFIG); }
+int main(int argc, char** argv) { return mca::part_main(argc, argv, "grasp_part", mca::beside_executable(MCA_DEFAULT_CONFIG)); }

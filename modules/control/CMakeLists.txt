@@ -1,3 +1,2 @@
-add_library(mcakit_control OBJECT pid.cpp trajectory.cpp waypoints.cpp)
-target_include_directories(mcakit_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+mca_module_library(control pid.cpp trajectory.cpp waypoints.cpp)
 target_link_libraries(mcakit_control PUBLIC mcakit::framework)

@@ -1,3 +1,2 @@
-add_library(mcakit_gripper OBJECT wsg50_protocol.cpp wsg50_sim.cpp wsg50_link.cpp wsg50_driver.cpp)
-target_include_directories(mcakit_gripper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+mca_module_library(gripper wsg50_protocol.cpp wsg50_sim.cpp wsg50_link.cpp wsg50_driver.cpp)
 target_link_libraries(mcakit_gripper PUBLIC mcakit::framework)
