@@ -25,7 +25,9 @@ if(MCA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# The installed SDK: an out-of-tree module library with find_package(mcakit), loaded with plugins:
+# The SDK: an out-of-tree module library (find_package(mcakit), loaded with plugins:) and an
+# out-of-tree part on mcakit::vision and mcakit::part_main, against the build tree and an
+# install; no installed file names the source or build tree (tests/sdk/run_sdk_test.sh).
 add_test(NAME sdk.OutOfTreePluginBuildsAndRuns
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${MCA_SANITIZE}")
 set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT 300)
