@@ -1,0 +1,117 @@
+// The state of a DdsBridge (mca/dds_bridge.h), shared by its parts: the construction of the
+// DDS entities (dds_bridge.cpp), the listeners Cyclone calls on its own thread
+// (dds_listeners.cpp) and the publishing thread with its cycle-synchronous hand-over
+// (dds_publishing.cpp). Private to mcakit::dds.
+#pragma once
+#include <dds/dds.h>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mca/dds_bridge.h"
+#include "mca/remote.h"
+#include "mca/remote_config.h"
+#include "mca/thread.h"
+#include "ros_types.h"
+
+namespace mca {
+
+struct DdsBridge::Impl {
+  struct Pub {
+    RemotePublish config;
+    RemoteSource source;
+    RemoteOutlet* outlet = nullptr;  // owned by the part (vectors)
+    RemoteBoardOutlet* board_outlet = nullptr;  // (images)
+    std::string frame_id;            // images: the board's name
+    dds_entity_t topic = 0, writer = 0;
+    std::string label;                 // "a,b,c": the element names, the layout's dimension label
+    std::vector<char*> names;          // JointState names
+    std::atomic<uint64_t> written{0};
+    std::atomic<uint64_t> failed{0};
+    std::atomic<int> matched{0};
+    std::atomic<uint64_t> foreign_type{0};  // readers of the topic name with another type
+    Impl* impl = nullptr;
+    // publishing thread: the recent capture times (ns), their number, the cadence (the median
+    // distance of consecutive ones) and the phase (the median of them carried forward by
+    // whole cadences to the newest: a loop's cycles start on a grid, one late wake-up does not
+    // shift the prediction)
+    std::array<int64_t, 8> captures{};
+    size_t captures_seen = 0;
+    int64_t last_at = 0, interval = 0, phase = 0;
+  };
+  struct Sub {
+    RemoteSubscribe config;
+    RemoteInput* input = nullptr;            // a vector subscription, or
+    RemoteBoardInput* board_input = nullptr;  // one into an image board
+    RemoteInputStatus* status = nullptr;     // the one of them
+    dds_entity_t topic = 0, reader = 0;
+    std::atomic<int> matched{0};
+    Impl* impl = nullptr;
+    // Images: the sample Cyclone deserialises into, preallocated for the board (its pixel
+    // buffer reused for every image that fits), and the encoding the board accepts.
+    sensor_msgs_msg_dds__Image_* image = nullptr;
+    const char* encoding = nullptr;
+    uint32_t pixel_size = 0;  // bytes of one pixel
+    ~Sub() {
+      if (image) dds_sample_free(image, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_ALL);
+    }
+  };
+
+  Part& part;
+  dds_entity_t participant = 0;
+  dds_entity_t builtin_pubs = 0, builtin_subs = 0;
+  std::vector<std::unique_ptr<Pub>> pubs;
+  std::vector<std::unique_ptr<Sub>> subs;
+  WakeWord wake;
+  std::atomic<uint64_t> caught{0}, woken{0};  // samples found while polling / after a sleep
+  bool poll = true;                            // the cycle-synchronous hand-over (else futex only)
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  std::mutex say_mutex;  // stderr lines of the listener threads
+  int64_t timer_late_ns = 45000;  // the publishing thread's running estimate of its timer lateness
+
+  explicit Impl(Part& p) : part(p) {}
+  ~Impl() {
+    stop_thread();
+    if (participant > 0) dds_delete(participant);  // deletes every child entity, waits for the listeners
+  }
+
+  void say(const std::string& line);
+  void stop_thread();
+
+  // ---- construction (dds_bridge.cpp) ----------------------------------------------------------
+  void create_participant(int domain);
+  dds_entity_t create_topic(const std::string& name, RemoteType t);
+  void add_publication(const RemotePublish& p);
+  void create_writer(Pub& pub);
+  void add_subscription(const RemoteSubscribe& s);
+  void prepare_image_sample(Sub& sub);
+  void create_reader(Sub& sub);
+  void watch_foreign_types();
+
+  // ---- subscriptions (Cyclone's listener thread; dds_listeners.cpp) ---------------------------
+  static void on_data(dds_entity_t reader, void* arg);
+  static void on_image(dds_entity_t reader, void* arg);
+  static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg);
+  static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status, void* arg);
+  static void on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg);
+  static void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg);
+  static void on_builtin_pub(dds_entity_t reader, void* arg);
+  static void on_builtin_sub(dds_entity_t reader, void* arg);
+
+  // ---- publications (the bridge's thread; dds_publishing.cpp) ---------------------------------
+  bool publish_image(Pub& p);  // true when there was a new snapshot
+  void publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim);
+  void note_capture(Pub& p, int64_t at);
+  int64_t next_due(int64_t now) const;
+  void wait_for_samples(int seen);
+  void publish_loop();
+};
+
+}  // namespace mca

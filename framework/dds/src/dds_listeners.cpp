@@ -1,0 +1,176 @@
+// The bridge's listeners (dds_bridge_impl.h), called on Cyclone's listener thread: a
+// subscription's samples are validated and the newest handed to its RemoteInput's mailbox (or
+// an image into its board's), its writers' liveliness, deadlines and matches are counted, and
+// the built-in publication and subscription topics reveal endpoints of a bridged topic name
+// with another type.
+#include <cmath>
+#include <cstring>
+#include <iostream>
+
+#include "dds_bridge_impl.h"
+#include "ros_samples.h"
+
+namespace mca {
+
+using dds_detail::image_mismatch;
+using dds_detail::vector_values;
+
+namespace {
+
+// Built-in DCPSPublication / DCPSSubscription: a writer of a subscribed topic name, or a
+// reader of a published one, with another type. `ends` are the subs or the pubs; `counter`
+// gives an end's count of such endpoints.
+template <class End, class Counter>
+void foreign_endpoints(DdsBridge::Impl& b, dds_entity_t reader, const std::vector<std::unique_ptr<End>>& ends, Counter counter,
+                       const char* who) {
+  constexpr int kMax = 16;
+  void* samples[kMax] = {nullptr};
+  dds_sample_info_t infos[kMax];
+  const int n = dds_take(reader, samples, infos, kMax, kMax);
+  for (int i = 0; i < n; ++i) {
+    if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || infos[i].view_state != DDS_VST_NEW) continue;
+    const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+    if (!e->topic_name || !e->type_name) continue;
+    for (auto& end : ends) {
+      if (("rt/" + end->config.topic) != e->topic_name) continue;
+      if (std::strcmp(e->type_name, dds_type_name(end->config.type)) == 0) continue;
+      if (counter(*end).fetch_add(1) == 0)
+        b.say(std::string("rt/") + end->config.topic + ": a " + who + " of type " + e->type_name + ", not " +
+              dds_type_name(end->config.type) + ": it cannot match (counted in the summary)");
+    }
+  }
+  if (n > 0) dds_return_loan(reader, samples, n);
+}
+
+// Whether a vector sample fits its input: the right number of values (and of names), all
+// finite. A rejected one is counted and its first of each kind said.
+bool accept_values(DdsBridge::Impl::Sub& s, const double* values, uint32_t length, bool named) {
+  RemoteInput& in = *s.input;
+  if (length != in.size() || !named) {
+    if (in.rejected_size.fetch_add(1) == 0)
+      s.impl->say("rt/" + s.config.topic + ": a sample of " + std::to_string(length) + " values" +
+                  (named ? "" : " and another number of names") + ", expected " + std::to_string(in.size()) + " (" +
+                  s.input->path() + "): rejected (counted in the summary)");
+    return false;
+  }
+  bool finite = true;
+  for (uint32_t k = 0; k < length; ++k) finite &= std::isfinite(values[k]);
+  if (!finite) {
+    if (in.rejected_nan.fetch_add(1) == 0)
+      s.impl->say("rt/" + s.config.topic + ": a sample with NaN or infinity: rejected (counted in the summary)");
+    return false;
+  }
+  return true;
+}
+
+// The newest accepted values into the input's mailbox, stamped with their arrival.
+void deliver(RemoteInput& in, const double* values) {
+  double* out = in.mailbox().write_buffer();
+  std::memcpy(out, values, in.size() * sizeof(double));
+  out[in.size()] = double(monotonic_now().count());
+  in.mailbox().publish();
+  in.writer_alive.store(true, std::memory_order_relaxed);
+  if (in.notify) futex_wake(in.notify);
+}
+
+}  // namespace
+
+void DdsBridge::Impl::say(const std::string& line) {
+  std::lock_guard<std::mutex> lock(say_mutex);
+  std::cerr << "mca: remote: " << line << std::endl;
+}
+
+void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
+  Sub& s = *static_cast<Sub*>(arg);
+  RemoteInput& in = *s.input;
+  constexpr int kMax = 16;
+  void* samples[kMax] = {nullptr};
+  dds_sample_info_t infos[kMax];
+  for (;;) {
+    for (auto& p : samples) p = nullptr;  // loaned by Cyclone each time
+    const int n = dds_take(reader, samples, infos, kMax, kMax);
+    if (n <= 0) break;
+    const double* newest = nullptr;
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const double* values = nullptr;
+      uint32_t length = 0;
+      const bool named = vector_values(s.config.type, samples[i], values, length);
+      in.received.fetch_add(1, std::memory_order_relaxed);
+      if (accept_values(s, values, length, named)) newest = values;
+    }
+    if (newest) deliver(in, newest);
+    dds_return_loan(reader, samples, n);
+    if (n < kMax) break;
+  }
+}
+
+// An image subscription: each image is deserialised into the preallocated sample (one at a
+// time; Cyclone reuses its pixel buffer when the image fits, so a fitting image costs no
+// allocation of the sample's), checked against the board and, when it fits, its pixels
+// copied into the module's preallocated mailbox. A rejected one is counted, never copied.
+void DdsBridge::Impl::on_image(dds_entity_t reader, void* arg) {
+  Sub& s = *static_cast<Sub*>(arg);
+  RemoteBoardInput& in = *s.board_input;
+  sensor_msgs_msg_dds__Image_& m = *s.image;
+  void* samples[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(reader, samples, &info, 1, 1) == 1) {
+    if (!info.valid_data) continue;
+    in.received.fetch_add(1, std::memory_order_relaxed);
+    const uint32_t step = uint32_t(in.cols()) * s.pixel_size;
+    if (const char* why = image_mismatch(m, in.cols(), in.rows(), s.encoding, s.pixel_size, in.pixel_bytes())) {
+      if (in.rejected.fetch_add(1) == 0)
+        s.impl->say("rt/" + s.config.topic + ": an image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " " +
+                    (m.encoding ? m.encoding : "(no encoding)") + ", step " + std::to_string(m.step) + ", " +
+                    std::to_string(m.data._length) + " bytes: " + why + " (" + std::to_string(in.cols()) + "x" +
+                    std::to_string(in.rows()) + " " + s.encoding + ", step " + std::to_string(step) + ", blackboard " +
+                    in.board + "): rejected (counted in the summary)");
+      continue;
+    }
+    std::memcpy(in.pixels(), m.data._buffer, in.pixel_bytes());
+    in.set_arrival(monotonic_now().count());
+    in.publish();
+    in.writer_alive.store(true, std::memory_order_relaxed);
+    if (in.notify) futex_wake(in.notify);
+  }
+}
+
+void DdsBridge::Impl::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  Sub& s = *static_cast<Sub*>(arg);
+  s.status->writer_alive.store(status.alive_count > 0, std::memory_order_relaxed);
+  if (status.alive_count_change < 0) {
+    s.status->lost_writers.fetch_add(1);
+    s.impl->say("rt/" + s.config.topic + ": publisher lost (" + std::to_string(status.alive_count) + " alive)");
+  }
+}
+
+void DdsBridge::Impl::on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status, void* arg) {
+  Sub& s = *static_cast<Sub*>(arg);
+  s.status->deadline_missed.fetch_add(status.total_count_change);
+}
+
+void DdsBridge::Impl::on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
+  Sub& s = *static_cast<Sub*>(arg);
+  s.matched.store(int(status.current_count));
+  if (status.current_count == 0) s.status->writer_alive.store(false);
+  s.impl->say("rt/" + s.config.topic + ": " + std::to_string(status.current_count) + " publisher(s) matched");
+}
+
+void DdsBridge::Impl::on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
+  Pub& p = *static_cast<Pub*>(arg);
+  p.matched.store(int(status.current_count));
+  p.impl->say("rt/" + p.config.topic + ": " + std::to_string(status.current_count) + " subscriber(s) matched");
+}
+
+void DdsBridge::Impl::on_builtin_pub(dds_entity_t reader, void* arg) {
+  Impl& b = *static_cast<Impl*>(arg);
+  foreign_endpoints(b, reader, b.subs, [](Sub& s) -> std::atomic<uint64_t>& { return s.status->foreign_type; }, "publisher");
+}
+
+void DdsBridge::Impl::on_builtin_sub(dds_entity_t reader, void* arg) {
+  Impl& b = *static_cast<Impl*>(arg);
+  foreign_endpoints(b, reader, b.pubs, [](Pub& p) -> std::atomic<uint64_t>& { return p.foreign_type; }, "subscriber");
+}
+
+}  // namespace mca

@@ -1,0 +1,22 @@
+// How mcakit's DDS endpoints present themselves to ROS 2: the QoS of a writer or reader from
+// its `qos:` settings (XCDR1 data, USER_DATA as rmw_cyclonedds writes it), the participant's
+// USER_DATA, and error text from a Cyclone return code.
+#pragma once
+#include <dds/dds.h>
+
+#include <string>
+
+#include "mca/remote_config.h"
+
+namespace mca {
+namespace dds_detail {
+
+// "what: the return code's name".
+std::string dds_error(const char* what, dds_return_t rc);
+// The QoS of one endpoint; the caller deletes it (dds_delete_qos).
+dds_qos_t* make_qos(const RemoteQos& q);
+// The participant's QoS (its USER_DATA); the caller deletes it.
+dds_qos_t* make_participant_qos();
+
+}  // namespace dds_detail
+}  // namespace mca
