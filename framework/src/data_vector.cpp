@@ -113,6 +113,11 @@ std::string DataVector::names() const {
   return s;
 }
 
+double DataVector::at(std::string_view name) const {
+  if (auto i = find(name)) return data_[*i];
+  throw std::out_of_range("no element '" + std::string(name) + "' in this vector; known: " + names());
+}
+
 void DataVector::reset_to_defaults() {
   for (size_t i = 0; i < size_; ++i) data_[i] = meta_->specs[i].default_value;
   changed_ = true;

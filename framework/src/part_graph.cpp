@@ -12,6 +12,80 @@ namespace mca {
 using detail::describe;
 using detail::visit;
 
+namespace {
+
+// Throws the error of a second writer `p` (of `m`) of `board`, whose writer is already `first`
+// (port `first_port`). A port a library added for the user is told where the user asked for it.
+[[noreturn]] void two_writers(const BlackboardBase& board, Module& first, BlackboardPortBase* first_port, Module& m,
+                              BlackboardPortBase* p, const SourceLocation& w) {
+  Module* other = &first;
+  BlackboardPortBase* other_port = first_port;
+  const BlackboardPortBase* added = p;
+  if (!added->writer_origin()) {
+    added = other_port;
+    other = &m;
+    other_port = p;
+  }
+  if (const auto* o = added->writer_origin())
+    throw ConfigError(o->where, o->who + ": blackboard '" + board.name() + "' already has a writer, " + describe(*other) +
+                                    " (port '" + other_port->name() + "'); a blackboard has one writer" + o->advice);
+  throw ConfigError(w.known() ? w : board.where,
+                    "blackboard '" + board.name() + "' has two writers: " + describe(first) + " (port '" +
+                        first_port->name() + "') and " + describe(m) + " (port '" + p->name() +
+                        "'); a blackboard has one writer");
+}
+
+// A board's buffers for its readers, its writer and tools.
+void allocate_board(const std::string& name, BlackboardBase& board, size_t readers) {
+  try {
+    board.allocate(readers + 1);  // +1 for tools
+  } catch (const std::exception& e) {
+    throw ConfigError(board.where, "blackboard '" + name + "' cannot allocate its " + std::to_string(readers + 4) +
+                                       " buffers: " + e.what());
+  }
+}
+
+// The element indices an edge copies, source `si` to target `di`: by its 'map', by common
+// names ('match: names') or by the selections of its two ends (of one size).
+void select_edge_elements(const EdgeSpec& spec, const Endpoint& from, const Endpoint& to, const DataVector& sv,
+                          const DataVector& dv, const std::string& sname, const std::string& dname,
+                          std::vector<uint32_t>& si, std::vector<uint32_t>& di) {
+  const SourceLocation& w = spec.where;
+  if (!spec.map.empty()) {
+    if (from.has_selection || to.has_selection)
+      throw ConfigError(w, "an edge with 'map' connects whole vectors; drop the element selection from '" +
+                               (from.has_selection ? spec.from : spec.to) + "'");
+    for (const auto& kv : spec.map) {
+      si.push_back(detail::select_element(sv, kv.first, sname, w));
+      di.push_back(detail::select_element(dv, kv.second, dname, w));
+    }
+  } else if (spec.match_names) {
+    auto sel = detail::select_elements(sv, from, sname, w);
+    for (uint32_t i : sel)
+      if (auto j = dv.find(sv.element(i).name)) {
+        si.push_back(i);
+        di.push_back(uint32_t(*j));
+      }
+    if (si.empty())
+      throw ConfigError(w, "'match: names' found no common element names between " + sname + " (" + sv.names() + ") and " +
+                               dname + " (" + dv.names() + ")");
+  } else {
+    si = detail::select_elements(sv, from, sname, w);
+    di = detail::select_elements(dv, to, dname, w);
+    if (si.size() != di.size())
+      throw ConfigError(w, "size mismatch: '" + spec.from + "' selects " + std::to_string(si.size()) + " element(s) (" +
+                               sv.names() + ") but '" + spec.to + "' selects " + std::to_string(di.size()) + " (" +
+                               dv.names() + ")");
+  }
+}
+
+EdgeKind edge_kind(VectorKind from, VectorKind to) {
+  const bool ss = is_sense_side(from), ds = is_sense_side(to);
+  return ss ? (ds ? EdgeKind::kSense : EdgeKind::kSenseToControl) : (ds ? EdgeKind::kControlToSense : EdgeKind::kControl);
+}
+
+}  // namespace
+
 void Part::bind_all() {
   std::map<BlackboardPortBase*, BlackboardBase*> bound;
   std::vector<std::string> board_names;
@@ -58,25 +132,7 @@ void Part::bind_all() {
                               "' of " + describe(m) + " expects '" + Registry::instance().type_label(p->type()) + "'");
       if (p->is_writer()) {
         auto wit = writers.find(board);
-        if (wit != writers.end()) {
-          // A port a library added for the user is told where the user asked for it.
-          Module* other = wit->second.first;
-          BlackboardPortBase* other_port = wit->second.second;
-          const BlackboardPortBase* added = p;
-          if (!added->writer_origin()) {
-            added = other_port;
-            other = &m;
-            other_port = p;
-          }
-          if (const auto* o = added->writer_origin())
-            throw ConfigError(o->where, o->who + ": blackboard '" + board->name() + "' already has a writer, " +
-                                            describe(*other) + " (port '" + other_port->name() +
-                                            "'); a blackboard has one writer" + o->advice);
-          throw ConfigError(w.known() ? w : board->where,
-                            "blackboard '" + board->name() + "' has two writers: " + describe(*wit->second.first) +
-                                " (port '" + wit->second.second->name() + "') and " + describe(m) + " (port '" +
-                                p->name() + "'); a blackboard has one writer");
-        }
+        if (wit != writers.end()) two_writers(*board, *wit->second.first, wit->second.second, m, p, w);
         writers[board] = {&m, p};
         board->writer = m.path();
       } else {
@@ -86,14 +142,7 @@ void Part::bind_all() {
       p->bind(board);
     }
   });
-  for (auto& kv : boards_) {
-    try {
-      kv.second->allocate(readers[kv.second.get()] + 1);  // +1 for tools
-    } catch (const std::exception& e) {
-      throw ConfigError(kv.second->where, "blackboard '" + kv.first + "' cannot allocate its " +
-                                              std::to_string(readers[kv.second.get()] + 4) + " buffers: " + e.what());
-    }
-  }
+  for (auto& kv : boards_) allocate_board(kv.first, *kv.second, readers[kv.second.get()]);
 }
 
 void Part::resolve_edges(Group& g) {
@@ -119,32 +168,7 @@ void Part::resolve_edges(Group& g) {
     const std::string sname = (src.path().empty() ? name_ : src.path()) + "." + to_string(from.kind);
     const std::string dname = (dst.path().empty() ? name_ : dst.path()) + "." + to_string(to.kind);
     std::vector<uint32_t> si, di;
-    if (!spec.map.empty()) {
-      if (from.has_selection || to.has_selection)
-        throw ConfigError(w, "an edge with 'map' connects whole vectors; drop the element selection from '" +
-                                 (from.has_selection ? spec.from : spec.to) + "'");
-      for (const auto& kv : spec.map) {
-        si.push_back(detail::select_element(sv, kv.first, sname, w));
-        di.push_back(detail::select_element(dv, kv.second, dname, w));
-      }
-    } else if (spec.match_names) {
-      auto sel = detail::select_elements(sv, from, sname, w);
-      for (uint32_t i : sel)
-        if (auto j = dv.find(sv.element(i).name)) {
-          si.push_back(i);
-          di.push_back(uint32_t(*j));
-        }
-      if (si.empty())
-        throw ConfigError(w, "'match: names' found no common element names between " + sname + " (" + sv.names() +
-                                 ") and " + dname + " (" + dv.names() + ")");
-    } else {
-      si = detail::select_elements(sv, from, sname, w);
-      di = detail::select_elements(dv, to, dname, w);
-      if (si.size() != di.size())
-        throw ConfigError(w, "size mismatch: '" + spec.from + "' selects " + std::to_string(si.size()) +
-                                 " element(s) (" + sv.names() + ") but '" + spec.to + "' selects " +
-                                 std::to_string(di.size()) + " (" + dv.names() + ")");
-    }
+    select_edge_elements(spec, from, to, sv, dv, sname, dname, si, di);
     if (si.empty()) throw ConfigError(w, "edge '" + spec.from + "' -> '" + spec.to + "' copies nothing: " + sname + " is empty");
     for (uint32_t j : di) {
       auto key = std::make_pair(static_cast<const DataVector*>(&dv), j);
@@ -160,8 +184,7 @@ void Part::resolve_edges(Group& g) {
     info.to_module = dst.path();
     info.from_kind = from.kind;
     info.to_kind = to.kind;
-    bool ss = is_sense_side(from.kind), ds = is_sense_side(to.kind);
-    info.kind = ss ? (ds ? EdgeKind::kSense : EdgeKind::kSenseToControl) : (ds ? EdgeKind::kControlToSense : EdgeKind::kControl);
+    info.kind = edge_kind(from.kind, to.kind);
     for (size_t k = 0; k < si.size(); ++k) info.elements.emplace_back(sv.element(si[k]).name, dv.element(di[k]).name);
     Loop* ls = loop_of(src);
     Loop* ld = loop_of(dst);

@@ -92,6 +92,30 @@ TEST(Elements, WritesMarkChangedOnlyWhenAValueDiffers) {
   EXPECT_EQ(h.named[1], 3.0);
 }
 
+TEST(Elements, AtReadsAnElementByNameAndNamesTheKnownOnesWhenThereIsNone) {
+  Handles h;
+  h.fingers[1].cv.set(4.5);
+  EXPECT_EQ(h.so().at("cv1"), 4.5);
+  EXPECT_EQ(h.so().at("right"), 2.0);  // a block's element by its own name
+  EXPECT_EQ(h.si().at("in"), 0.25);    // the declared default
+  try {
+    h.so().at("cv2");
+    FAIL() << "no exception for an unknown name";
+  } catch (const std::out_of_range& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'cv2'"), std::string::npos) << what;
+    EXPECT_NE(what.find("valid, cu0, cv0, ok0, cu1, cv1, ok1, left, right"), std::string::npos) << what;
+  }
+  EXPECT_THROW(h.co().at("in"), std::out_of_range);  // an element of another vector
+  DataVector empty;
+  try {
+    empty.at("x");
+    FAIL() << "no exception for an empty vector";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos) << e.what();
+  }
+}
+
 class Twice : public Module {
  public:
   SoElement a{this, "x"};

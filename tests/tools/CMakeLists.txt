@@ -38,6 +38,11 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME tools.check_structure
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_check_structure.py)
   set_tests_properties(tools.check_structure PROPERTIES TIMEOUT 300)
+  # The whole tree within the limits: fails, listing file:line, for any .cpp over 450 lines
+  # or function over 80 lines under framework, modules, tools and parts.
+  add_test(NAME tools.TreeWithinStructureLimits
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check-structure.py --root ${PROJECT_SOURCE_DIR})
+  set_tests_properties(tools.TreeWithinStructureLimits PROPERTIES TIMEOUT 300)
 endif()
 
 # The names of a running grasp part's threads (real clock, live server and recording on).

@@ -83,6 +83,9 @@ class DataVector {
   const std::vector<BlockSpec>& blocks() const;
   std::optional<size_t> find(std::string_view name) const;  // index of the element named so
   std::string names() const;  // "a, b, c" for error messages
+  // Value of the element named so, for tools and tests (looks the name up: not for the loop,
+  // which uses indices). Throws std::out_of_range naming the known elements when there is none.
+  double at(std::string_view name) const;
 
   // ---- real-time access: inline, no allocation, no lock --------------------------------
   // Value of element i (checked under MCA_BOUNDS_CHECK).

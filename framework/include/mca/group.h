@@ -12,9 +12,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include "mca/edge.h"  // EdgeCopy::run, inlined into the phase loops
+#include "mca/edge.h"  // EdgeSpec
 #include "mca/error.h"
 #include "mca/module.h"
+#include "mca/module_phase.h"  // the children's phases, their edge copies inlined
 
 namespace mca {
 
