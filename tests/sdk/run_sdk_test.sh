@@ -56,10 +56,18 @@ done
 
 # 3. The out-of-tree vision part, against the build tree and against the install.
 part_src="$src_dir/tests/sdk/vision_part"
+# An executable of a sanitizer build's libraries is built with the same sanitizer (its runtime
+# must come first); a plugin needs nothing, the sanitized mca loads it.
+san_flags=""
+case "$sanitizer" in
+  address) san_flags="-fsanitize=address,undefined" ;;
+  thread) san_flags="-fsanitize=thread" ;;
+esac
 check_part() {  # name, then cmake's arguments that find mcakit
   local name="$1"; shift
   local b="$work/part-$name"
-  cmake -S "$part_src" -B "$b" "$@" -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXE_LINKER_FLAGS=-Wl,--as-needed \
+  cmake -S "$part_src" -B "$b" "$@" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="$san_flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="-Wl,--as-needed $san_flags" \
     > "$b.cfg.log" 2>&1 || { cat "$b.cfg.log"; fail "configuring the vision part against the $name"; }
   cmake --build "$b" > "$b.build.log" 2>&1 || { cat "$b.build.log"; fail "building the vision part against the $name"; }
   readelf -d "$b/sdk_vision_part" | grep -q "NEEDED.*libmcakit_vision\.so" \
