@@ -65,11 +65,7 @@ struct Reader {
 
   static void check_keys(const std::string& file, const YAML::Node& map, const std::vector<std::string>& known,
                          const std::string& what) {
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      std::string k = it->first.Scalar();
-      if (std::find(known.begin(), known.end(), k) == known.end())
-        throw ConfigError(at(file, it->first), unknown_message("key", k, " in " + what, join(known)));
-    }
+    ConfigNodeAccess::make(file, map).check_keys(known, what);
   }
 
 };
