@@ -24,6 +24,9 @@ set(MCA_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (address+undefi
 option(MCA_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only)" OFF)
 option(MCA_BOUNDS_CHECK "Check data vector and element block indices (always on without NDEBUG)" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Source and build paths in __FILE__ (CV_Assert, assert) and debug info are written relative,
+# so that an installed library does not carry the checkout it was built in.
+add_compile_options("-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=" "-ffile-prefix-map=${PROJECT_BINARY_DIR}/=")
 if(MCA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MCA_FUZZ=ON needs clang++ (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")

@@ -66,4 +66,4 @@ add_test(NAME docs.runnable.CheckerCatchesWrongOutput
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_blocks.cmake)
 set_tests_properties(docs.runnable.CheckerCatchesWrongOutput PROPERTIES
-  PASS_REGULAR_EXPRESSION "output lacks[ \n]+the[ \n]+line[ \n]+shown")
+  PASS_REGULAR_EXPRESSION "output[ \n]+lacks[ \n]+the[ \n]+line[ \n]+shown")
