@@ -31,3 +31,11 @@ target_link_libraries(bench_live PRIVATE mcakit::framework mcakit::live Boost::h
 add_executable(bench_wsg50 bench_wsg50.cpp)
 target_link_libraries(bench_wsg50 PRIVATE mcakit::framework benchmark::benchmark)
 mca_link_modules(bench_wsg50 mcakit_gripper)
+# Capture-to-board latency of vision.Camera vs a bare cv::VideoCapture loop on the same pipeline.
+add_executable(bench_camera bench_camera.cpp)
+target_link_libraries(bench_camera PRIVATE mcakit::framework opencv_core opencv_videoio)
+mca_link_modules(bench_camera mcakit_vision)
+# The hand loop's wake-up p99 with both cameras, the DSACON32 and the WSG 50 drivers vs none.
+add_executable(bench_hand_wakeup bench_hand_wakeup.cpp)
+target_link_libraries(bench_hand_wakeup PRIVATE mcakit::framework)
+mca_link_modules(bench_hand_wakeup mcakit_vision mcakit_tactile mcakit_gripper)
