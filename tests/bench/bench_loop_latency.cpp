@@ -94,6 +94,5 @@ int main(int argc, char** argv) {
   row("bare clock_nanosleep", bare);
   row("mcakit Loop", framework);
   std::printf("overruns of the mcakit loop: %llu\n", (unsigned long long)overruns);
-  bench::print_paired({p50, p99});
-  return 0;
+  return bench::print_paired({p50, p99}) == 0 ? 0 : 1;
 }

@@ -212,6 +212,5 @@ int main(int argc, char** argv) {
   std::printf("  recorded %llu messages, %llu dropped\n", (unsigned long long)messages, (unsigned long long)dropped);
   std::vector<bench::PairedLine> lines = write_lines;
   lines.push_back(p99);
-  bench::print_paired(lines);
-  return 0;
+  return bench::print_paired(lines) == 0 ? 0 : 1;
 }

@@ -1,6 +1,6 @@
 // Runs the registered Google Benchmarks, then prints each measurement as a ratio to the
 // floor measured in the same run (the median of per-repetition pairs and its spread), with
-// the target it is held to.
+// the target it is held to; the run exits 1 when a target is missed.
 #pragma once
 #include <benchmark/benchmark.h>
 
@@ -102,7 +102,7 @@ inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& rati
   }
   std::printf("%d of the targeted ratios missed\n", missed);
   benchmark::Shutdown();
-  return 0;
+  return missed == 0 ? 0 : 1;
 }
 
 }  // namespace mca::bench
