@@ -7,6 +7,13 @@
 // drivers come and go. A probe module first in the hand loop records, in each cycle's sense
 // phase, its wake-up: the time it runs minus the cycle's scheduled time, from the moment the
 // drivers deliver (the connection and homing are not measured). Target: p99 <= 1.10x.
+#include <sched.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +21,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "frame_stream.h"
 #include "gripper/wsg50_sim.h"
@@ -115,6 +123,31 @@ void run_side(Robot& r, bool drivers, bool realtime, double seconds, LatencyHist
   out.merge(dynamic_cast<WakeProbe&>(part->get("hand.probe")).wakeup);
 }
 
+// --busy: a nice-19 spinning process on every CPU this process may use, in both
+// configurations, so that no vCPU halts between cycles (on a VM a halted vCPU wakes when the
+// host gets round to it, which swamps the wake-up tail and favours the side with more threads).
+std::vector<pid_t> start_spinners() {
+  std::vector<pid_t> pids;
+  cpu_set_t allowed;
+  sched_getaffinity(0, sizeof allowed, &allowed);
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (!CPU_ISSET(c, &allowed)) continue;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      setpriority(PRIO_PROCESS, 0, 19);
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(c, &one);
+      sched_setaffinity(0, sizeof one, &one);
+      for (volatile uint64_t n = 0;; n = n + 1) {
+      }
+    }
+    if (pid > 0) pids.push_back(pid);
+  }
+  return pids;
+}
+
 void row(const char* name, const LatencyHistogram& h) {
   std::printf("%-36s %8llu %10.1f %10.1f %10.1f %10.1f\n", name, (unsigned long long)h.count(), h.quantile(0.5) / 1e3,
               h.quantile(0.99) / 1e3, h.quantile(0.999) / 1e3, double(h.max()) / 1e3);
@@ -125,23 +158,26 @@ void row(const char* name, const LatencyHistogram& h) {
 int main(int argc, char** argv) {
   int rounds = 7;
   double seconds = 4;
-  bool realtime = false;
+  bool realtime = false, busy = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) rounds = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--realtime") == 0) realtime = true;
+    else if (std::strcmp(argv[i], "--busy") == 0) busy = true;
     else {
-      std::printf("Usage: bench_hand_wakeup [--rounds N (7)] [--seconds S per side and round (4)] [--realtime]\n"
+      std::printf("Usage: bench_hand_wakeup [--rounds N (7)] [--seconds S per side and round (4)] [--realtime] [--busy]\n"
                   "Wake-up p99 of the 5 ms hand loop with two cameras at 30 fps, the DSACON32 and the WSG 50 drivers\n"
                   "running against their simulators, against the same loop with none (target 1.10x).\n"
-                  "--realtime: the loops on SCHED_FIFO (hand 20, vision 10), as mca run --realtime.\n");
+                  "--realtime: the loops on SCHED_FIFO (hand 20, vision 10), as mca run --realtime.\n"
+                  "--busy: a nice-19 spinning process per CPU on both sides, so that no vCPU halts between cycles.\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
   if (rounds < 1 || seconds <= 0) return std::fprintf(stderr, "bench_hand_wakeup: bad arguments (see --help)\n"), 2;
+  const std::vector<pid_t> spinners = busy ? start_spinners() : std::vector<pid_t>{};  // before any thread
   Robot robot;
-  std::printf("hand loop 5 ms, %d rounds of %.1f s per side, %s; wake-up = the probe's start - scheduled time\n", rounds, seconds,
-              realtime ? "SCHED_FIFO asked" : "normal scheduling");
+  std::printf("hand loop 5 ms, %d rounds of %.1f s per side, %s, %s; wake-up = the probe's start - scheduled time\n", rounds, seconds,
+              realtime ? "SCHED_FIFO asked" : "normal scheduling", busy ? "every CPU kept busy (nice 19)" : "CPUs idle between cycles");
   LatencyHistogram none, with;
   bench::PairedLine p50("hand wake-up p50, drivers / none", "us", std::nullopt);
   bench::PairedLine p99("hand wake-up p99, drivers / none", "us", 1.10);
@@ -158,5 +194,6 @@ int main(int argc, char** argv) {
   row("no driver", none);
   row("2 cameras, DSACON32, WSG 50", with);
   const int missed = bench::print_paired({p50, p99});
+  for (pid_t p : spinners) kill(p, SIGKILL), waitpid(p, nullptr, 0);
   return missed == 0 ? 0 : 1;
 }
