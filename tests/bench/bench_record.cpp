@@ -113,32 +113,11 @@ void row(const char* name, const LatencyHistogram& h, uint64_t overruns) {
               h.quantile(0.99) / 1e3, double(h.max()) / 1e3, (unsigned long long)overruns);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  double sim_seconds = 3, latency_seconds = 10;
-  int write_rounds = int(bench::kMinRounds);
-  std::string dir = "/tmp";
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--sim-seconds") == 0 && i + 1 < argc) sim_seconds = std::atof(argv[++i]);
-    else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) latency_seconds = std::atof(argv[++i]);
-    else if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc) dir = argv[++i];
-    else if (std::strcmp(argv[i], "--write-rounds") == 0 && i + 1 < argc) write_rounds = std::atoi(argv[++i]);
-    else {
-      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--write-rounds N] [--dir DIR]\n"
-                  "Recording throughput (grasp part, every channel and image, N s of simulated time) vs plain\n"
-                  "write(2) of the same bytes into DIR (N rounds, default 7); 1 kHz loop wake-up p99 with\n"
-                  "recording on vs off in 1 s rounds (--seconds N rounds, default 10).\n");
-      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
-    }
-  }
-  std::vector<Channel> channels;
-  double encode_s = 0;
-  Captured c = capture(sim_seconds, channels, encode_s);
-  std::printf("grasp part, %.0f s simulated: %zu messages on %zu channels, %.1f MB of encoded messages\n", sim_seconds,
-              c.data.size(), channels.size(), double(c.bytes) / 1e6);
-  std::printf("  encoding (JSON, PNG + base64) on the recorder's thread: %.1f MB/s\n", double(c.bytes) / 1e6 / encode_s);
-  const std::string plain = dir + "/bench_record_plain.bin", file = dir + "/bench_record.mcap";
+// 1. The MCAP writer with each compression against a plain write(2) of the same bytes, in
+// rounds; returns one line per compression.
+std::vector<bench::PairedLine> measure_writes(const Captured& c, const std::vector<Channel>& channels, const std::string& dir,
+                                              const std::string& file, int write_rounds) {
+  const std::string plain = dir + "/bench_record_plain.bin";
   // Rounds: the plain write and each writer back to back, so each ratio pairs figures of the
   // same moment of the machine (page cache, disk).
   const mcap::Compression comps[] = {mcap::Compression::kNone, mcap::Compression::kLz4, mcap::Compression::kZstd};
@@ -165,6 +144,36 @@ int main(int argc, char** argv) {
                 double(c.bytes) / 1e6 * write_rounds / writer_total[k], double(file_bytes[k]) / 1e6);
   std::remove(plain.c_str());
   std::remove(file.c_str());
+  return write_lines;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double sim_seconds = 3, latency_seconds = 10;
+  int write_rounds = int(bench::kMinRounds);
+  std::string dir = "/tmp";
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--sim-seconds") == 0 && i + 1 < argc) sim_seconds = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) latency_seconds = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc) dir = argv[++i];
+    else if (std::strcmp(argv[i], "--write-rounds") == 0 && i + 1 < argc) write_rounds = std::atoi(argv[++i]);
+    else {
+      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--write-rounds N] [--dir DIR]\n"
+                  "Recording throughput (grasp part, every channel and image, N s of simulated time) vs plain\n"
+                  "write(2) of the same bytes into DIR (N rounds, default 7); 1 kHz loop wake-up p99 with\n"
+                  "recording on vs off in 1 s rounds (--seconds N rounds, default 10).\n");
+      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
+    }
+  }
+  std::vector<Channel> channels;
+  double encode_s = 0;
+  Captured c = capture(sim_seconds, channels, encode_s);
+  std::printf("grasp part, %.0f s simulated: %zu messages on %zu channels, %.1f MB of encoded messages\n", sim_seconds,
+              c.data.size(), channels.size(), double(c.bytes) / 1e6);
+  std::printf("  encoding (JSON, PNG + base64) on the recorder's thread: %.1f MB/s\n", double(c.bytes) / 1e6 / encode_s);
+  const std::string file = dir + "/bench_record.mcap";
+  std::vector<bench::PairedLine> write_lines = measure_writes(c, channels, dir, file, write_rounds);
 
   // 2. wake-up latency with recording on vs off
   std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with and without recording (zstd, every\n"
