@@ -16,6 +16,9 @@ option(MCA_BUILD_TESTS "Build the GoogleTest suite" ON)
 # none of the feature or module libraries' dependencies (tools/check-framework-alone.sh).
 option(MCAKIT_FRAMEWORK_ONLY "Build only the core library (mcakit::framework) and its tests" OFF)
 option(MCA_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+# The `mcakit` Python package (python/, pybind11): off by itself, saying why, when pybind11 or
+# the interpreter's headers or numpy are missing (tools/setup.sh installs them).
+option(MCAKIT_PYTHON "Build the mcakit Python package (pybind11)" ON)
 set(MCA_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (address+undefined) or 'thread'")
 
 # libFuzzer targets of tests/fuzz (tools/run-fuzz.sh): needs CMAKE_CXX_COMPILER=clang++ and a
@@ -116,6 +119,11 @@ if(MCA_FUZZ)
 endif()
 # After tests/: the examples' own tests need testing enabled (the examples build without it).
 add_subdirectory(examples)
+# The Python package, its pytest suite (tests/python) and examples (examples/python).
+include(cmake/McakitPython.cmake)
+if(MCAKIT_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The CMake package: find_package(mcakit [COMPONENTS vision ...]). The same config file
 # serves the install (lib/cmake/mcakit) and the build tree (-Dmcakit_DIR=<build>): it only

@@ -10,6 +10,7 @@ packages=(
   libzstd-dev liblz4-dev nlohmann-json3-dev
   cyclonedds-dev cyclonedds-tools
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-tools
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

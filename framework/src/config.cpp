@@ -33,10 +33,12 @@ struct Loader : GraphReader {
   std::set<std::string> active;
   std::map<std::string, SourceLocation> included;  // canonical path -> where it was included
   std::string current;                             // the file being read, for messages
+  const std::string* main_text = nullptr;          // LoadOptions::text, for the main file
 
   void collect(const std::string& file, const SourceLocation& from) {
     current = file;
-    std::string text = read_config_text(file, from);
+    const bool given = main_text && docs.empty() && active.empty();
+    std::string text = given ? *main_text : read_config_text(file, from);
     std::error_code ec;
     fs::path canon_path = fs::weakly_canonical(fs::path(file), ec);
     std::string canon = ec ? fs::path(file).lexically_normal().string() : canon_path.string();
@@ -147,6 +149,7 @@ std::unique_ptr<Part> load_part(const std::string& file, const LoadOptions& opti
   const SourceLocation main_file{file, 0, 0};
   try {
     Loader l;
+    l.main_text = options.text;
     std::unique_ptr<Part> part;
     try {
       part = l.build(file, options.registry ? *options.registry : Registry::instance());

@@ -18,6 +18,10 @@ struct LoadOptions {
   // The module, blackboard and section types to build from; nullptr: the process-wide
   // registry (Registry::instance(), what libraries and plugins register into).
   const Registry* registry = nullptr;
+  // The main config's YAML text, when it is not read from `file` (bindings, tests): `file` then
+  // only names it in messages ("<yaml>", say), and its relative paths are taken against the
+  // current directory (the directory of a bare name). Includes are still read from files.
+  const std::string* text = nullptr;
 };
 
 // Loads (and by default builds) the part described by `file`. Throws ConfigError naming
