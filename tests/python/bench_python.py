@@ -2,7 +2,8 @@
 """Benchmark of the Python binding against floors measured in the same run.
 
 1. part.run_cycles(10000) from Python against the same Part::run_cycles(10000) called straight
-   from C++ (mcakit._mcakit._cpp_run_cycles) on an identical part: target <= 1.05x.
+   from C++ (mcakit._mcakit._cpp_run_cycles), alternating on one part (two parts would differ by
+   where their memory lies): target <= 1.05x.
 2. One part["..."] read against a bare pybind11 call taking the same string and returning a
    float (reported; the cost of the lookup cache and the element read).
 Exits 1 when the run_cycles target is missed.
@@ -10,7 +11,6 @@ Exits 1 when the run_cycles target is missed.
 import argparse
 import os
 import pathlib
-import statistics
 import sys
 import time
 import timeit
@@ -23,20 +23,20 @@ SOURCE = pathlib.Path(os.environ.get("MCAKIT_SOURCE_DIR", pathlib.Path(__file__)
 
 def run_cycles_ratio(rounds, cycles):
     config = str(SOURCE / "config" / "axis_part.yaml")
-    py_part, cpp_part = mcakit.load(config), mcakit.load(config)
-    py_part.run_cycles(1000)  # warm both: caches, first allocations
-    _mcakit._cpp_run_cycles(cpp_part, 1000)
+    part = mcakit.load(config)
+    part.run_cycles(1000)  # warm: caches, first allocations
+    _mcakit._cpp_run_cycles(part, 1000)
     py_t, cpp_t = [], []
     for i in range(rounds):  # alternating, so that a slower phase of the machine hits both
         for which in ((0, 1) if i % 2 == 0 else (1, 0)):
             t0 = time.perf_counter()
             if which == 0:
-                py_part.run_cycles(cycles)
+                part.run_cycles(cycles)
             else:
-                _mcakit._cpp_run_cycles(cpp_part, cycles)
+                _mcakit._cpp_run_cycles(part, cycles)
             (py_t if which == 0 else cpp_t).append(time.perf_counter() - t0)
-    assert py_part.cycles("servo") == cpp_part.cycles("servo")
-    return statistics.median(py_t), statistics.median(cpp_t)
+    assert part.cycles("servo") == 2000 + 2 * rounds * cycles
+    return min(py_t), min(cpp_t)  # the least disturbed round of each (a shared machine adds only delay)
 
 
 def read_ratio(n):
@@ -51,7 +51,7 @@ def read_ratio(n):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--rounds", type=int, default=21)
+    ap.add_argument("--rounds", type=int, default=41)
     ap.add_argument("--cycles", type=int, default=10000)
     ap.add_argument("--reads", type=int, default=200000)
     a, _ = ap.parse_known_args()
