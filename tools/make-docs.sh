@@ -64,3 +64,13 @@ EOF
 # 4. The grasp error over time, from the run's trace.
 "$python" "$images/plot_grasp_error.py" "$work/grasp_trace.csv" "$images/grasp_error.svg"
 echo "make-docs: $images/grasp_error.svg"
+
+# 5. The Python sweep of injected errors (examples/python/plot_grasp.py), when the build has the
+#    mcakit package (MCAKIT_PYTHON): docs/python.md shows its PNGs.
+if [ -d "$build/python/mcakit" ]; then
+  PYTHONPATH="$build/python" MPLBACKEND=Agg "$python" examples/python/plot_grasp.py --out "$work/plots" --errors 2,4,6 > /dev/null
+  for f in grasp_error tactile_features heatmaps; do
+    cp "$work/plots/$f.png" "$images/python_$f.png"
+    echo "make-docs: $images/python_$f.png"
+  done
+fi
