@@ -6,6 +6,13 @@
 if(NOT MCAKIT_PYTHON)
   return()
 endif()
+if(NOT MCA_SANITIZE STREQUAL "" OR MCA_FUZZ)
+  # An extension built with a sanitizer loads only into an interpreter started with its runtime
+  # preloaded; the sanitizer builds test the C++ side, the normal build the package.
+  message(STATUS "MCAKIT_PYTHON: off in a sanitizer or fuzzing build")
+  set(MCAKIT_PYTHON OFF)
+  return()
+endif()
 if(NOT Python3_EXECUTABLE)
   foreach(candidate python3 /usr/bin/python3)
     find_program(_mcakit_py NAMES ${candidate} NO_CACHE)

@@ -113,12 +113,12 @@ void PartHandle::step(F&& run_chunk, uint64_t chunks) {
       pyb::gil_scoped_release release;
       run_chunk(i);
     }
+    if (!part_->sim_clock()) drain_traces();  // (the simulated clock drains after every cycle)
     if (PyErr_CheckSignals() != 0) {
       if (!part_->sim_clock()) stop();
       throw pyb::error_already_set();
     }
   }
-  drain_traces();
 }
 
 void PartHandle::run_for(double seconds) {

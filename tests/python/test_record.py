@@ -63,3 +63,11 @@ def test_to_mcap(config, tmp_path):
     trace.to_mcap(str(f))
     data = mcap_messages(f)
     assert b"/trace/servo" in data and b"mcakit.Trace" in data
+
+
+def test_recording_on_the_real_clock(config):
+    with mcakit.load(config("axis_part.yaml"), sim_clock=False) as part:
+        trace = part.record("axis.servo.plant.so.position")
+        part.run_for(0.3)
+    assert len(trace) == part.cycles("servo") > 0  # every cycle, drained while it ran and at stop()
+    np.testing.assert_array_equal(trace.cycle, np.arange(len(trace)))
