@@ -117,3 +117,47 @@ groups:
     row = next(line for line in s.splitlines() if line.startswith("g.f "))
     assert row.split()[-1] == "1", s  # the faults column
     assert "Python sense(): ValueError: sensor fault on purpose" in s, s
+
+
+class MovingTarget(mcakit.Module):
+    """A target that moves (a sine), with a scripted fault: in place of the axis part's waypoints."""
+    type_name = "test.MovingTarget"
+    co = [("target", "m")]
+    params = {"amplitude": mcakit.Param(0.3, unit="m", runtime=True), "period": 2.0, "fault_at": -1.0}
+
+    def control(self):
+        if 0 <= self.param("fault_at") <= self.now < self.param("fault_at") + 0.2:
+            raise RuntimeError("target sensor lost")
+        self.co["target"] = self.param("amplitude") * math.sin(2 * math.pi * self.now / self.param("period"))
+
+
+def axis_with_moving_target(config, **params):
+    text = open(config("axis_part.yaml")).read()
+    waypoints = 'waypoints: {type: control.Waypoints, params: {targets: "0.0, 0.5, -0.3, 0.2", dwell: 1.5}}'
+    assert waypoints in text
+    text = text.replace(waypoints, "waypoints: {type: test.MovingTarget}")
+    return mcakit.load(text, set={f"planner.waypoints.{k}": v for k, v in params.items()})
+
+
+def test_python_sensor_drives_the_axis_part(config):
+    part = axis_with_moving_target(config)
+    servo = part.record("axis.servo.plant.so.position", "axis.trajectory.ci.target")
+    part.run_for(4.0)
+    target = servo["target"]
+    assert target.max() == pytest.approx(0.3, abs=0.01) and target.min() == pytest.approx(-0.3, abs=0.01)
+    late = servo.time > 1.0  # the axis follows the moving target through the mailbox, a little behind
+    pos = servo["position"][late]
+    assert pos.max() == pytest.approx(0.3, abs=0.05) and pos.min() == pytest.approx(-0.3, abs=0.05)
+    assert abs(pos - target[late]).max() < 0.2  # behind by less than about 0.2 s of the 2 s period
+
+
+def test_scripted_sensor_fault(config):
+    part = axis_with_moving_target(config, fault_at=1.0)
+    plan = part.record("planner.waypoints.co.target")
+    part.run_for(2.0)
+    during = (plan.time >= 1.0) & (plan.time < 1.2)
+    assert during.sum() == 4  # 50 ms cycles in the fault window: the module faulted in each
+    assert len(set(plan["target"][during])) == 1  # the last good value stays
+    row = next(line for line in part.summary().splitlines() if line.startswith("planner.waypoints "))
+    assert row.split()[-1] == "4"
+    assert plan["target"][-1] != plan["target"][during][0]  # it recovered
