@@ -219,6 +219,33 @@ TEST(Config, IncludesMergeSectionsRelativeToTheFile) {
   EXPECT_EQ(part->loop("fast")->config().period, std::chrono::milliseconds(2));
 }
 
+// LoadOptions::text: the main config given as text, named by `file` in messages; its includes
+// are files, taken against the current directory (the directory of a bare name).
+TEST(Config, TextConfigNamesItselfAndIncludesAgainstTheCurrentDirectory) {
+  TempDir t;
+  fs::create_directories(t.dir / "sub");
+  t.write("sub/loops.yaml", "loops:\n  fast: {period: 2ms}\n");
+  const fs::path cwd = fs::current_path();
+  fs::current_path(t.dir);
+  const std::string text = "include: sub/loops.yaml\ngroups:\n  g:\n    modules:\n      c: {type: control.Pid}\n";
+  LoadOptions o;
+  o.text = &text;
+  std::unique_ptr<Part> part;
+  EXPECT_NO_THROW(part = load_part("<yaml>", o));
+  fs::current_path(cwd);
+  ASSERT_NE(part, nullptr);
+  EXPECT_EQ(part->loop("fast")->config().period, std::chrono::milliseconds(2));
+  const std::string bad = "loops:\n  fast: {period: 2ms}\ngroups:\n  g:\n    modules:\n      c: {type: control.Nope}\n";
+  o.text = &bad;
+  try {
+    load_part("<yaml>", o);
+    ADD_FAILURE() << "an unknown type loads";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().file, "<yaml>");
+    EXPECT_EQ(e.where().line, 6) << e.what();
+  }
+}
+
 TEST(Config, BlackboardsBindByPortNameOrExplicitly) {
   TempDir t;
   auto part = load_part(t.write("p.yaml", R"(loops: {l: {period: 10ms}}
