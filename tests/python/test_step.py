@@ -67,3 +67,32 @@ def test_real_clock_runs_for_wall_time(config):
         assert part.running
         assert part.cycles("servo") > 0
     assert not part.running
+
+
+def test_other_python_threads_run_while_cpp_runs_cycles(config):
+    import threading
+    import time
+    part = axis(config)
+    seen = []  # when the other thread ran
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            seen.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=spin)
+    t.start()
+    try:
+        while not seen:
+            time.sleep(0.001)
+        t0 = time.perf_counter()
+        part.run_for(3000.0)  # 3 million cycles in C++: the GIL is released meanwhile
+        t1 = time.perf_counter()
+    finally:
+        stop.set()
+        t.join()
+    assert part.cycles("servo") == 3_000_000
+    # the other thread ran in the middle half of the call, not only around it
+    middle = [x for x in seen if t0 + 0.25 * (t1 - t0) < x < t0 + 0.75 * (t1 - t0)]
+    assert middle, (t1 - t0, len(seen))
