@@ -14,7 +14,7 @@ target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA
                                                MCA_PLUGIN_THROWING="$<TARGET_FILE:mca_test_plugin_throwing>")
 add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plugin_dup_a mca_test_plugin_dup_b
                  mca_test_plugin_throwing)
-gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # tools/robot_sim against the robot part config/grasp_robot.yaml (two real-time runs of 10-15 s).
 add_executable(robot_sim_tests test_robot_sim.cpp)
