@@ -168,6 +168,41 @@ bool StereoMatcher::depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool 
   return hi >= lo;
 }
 
+double StereoMatcher::ncc(const cv::Mat& img, bool right_camera, cv::Point2d q, const std::vector<double>& tmpl,
+                          int w) const {
+  const int h = w / 2;
+  const cv::Point2d qd = right_camera ? rig_.distort_right(q) : rig_.distort_left(q);
+  if (!(qd.x - h >= 0 && qd.y - h >= 0 && qd.x + h < img.cols - 1 && qd.y + h < img.rows - 1)) return -2;
+  // one pass: the template is zero-mean and unit-norm, so NCC = sum(t c) / sqrt(var(c) * n)
+  const int x0 = int(std::floor(qd.x)) - h, y0 = int(std::floor(qd.y)) - h;
+  const double fx = qd.x - std::floor(qd.x), fy = qd.y - std::floor(qd.y);
+  const double w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+  double stc = 0, sc = 0, scc = 0;
+  size_t i = 0;
+  for (int j = 0; j < w; ++j) {
+    const uchar* r0 = img.ptr<uchar>(y0 + j) + x0;
+    const uchar* r1 = r0 + img.step[0];
+    for (int u = 0; u < w; ++u, ++i) {
+      const double c = w00 * r0[u] + w01 * r0[u + 1] + w10 * r1[u] + w11 * r1[u + 1];
+      stc += tmpl[i] * c;
+      sc += c;
+      scc += c * c;
+    }
+  }
+  const double var = scc - sc * sc / (double(w) * double(w));
+  return var < 1e-9 ? -2 : stc / std::sqrt(var);
+}
+
+namespace {
+// The vertex offset of the parabola through (-1, a), (0, b), (1, c), within half a step; 0
+// when b is not a maximum of the three or a neighbour is missing (-2).
+double vertex(double a, double b, double c) {
+  if (a <= -2 || c <= -2) return 0;
+  const double den = a - 2 * b + c;
+  return den < 0 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0;
+}
+}  // namespace
+
 StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir,
                                          double lo, double hi, const std::vector<double>& tmpl, int w) {
   Hit hit;
@@ -176,36 +211,12 @@ StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, 
   const int n = int(std::floor(std::min(hi - lo, diagonal + 1))) + 1;
   scores_.assign(size_t(n), -2.0);  // within the capacity match_window reserved
   int best = -1;
-  const int h = w / 2;
-  const double count = double(w) * double(w);
   for (int k = 0; k < n; ++k) {
-    cv::Point2d q = base + (lo + k) * dir;
-    cv::Point2d qd = right_camera ? rig_.distort_right(q) : rig_.distort_left(q);
-    if (qd.x - h < 0 || qd.y - h < 0 || qd.x + h >= img.cols - 1 || qd.y + h >= img.rows - 1) continue;
-    // one pass: the template is zero-mean and unit-norm, so NCC = sum(t c) / sqrt(var(c) * n)
-    const int x0 = int(std::floor(qd.x)) - h, y0 = int(std::floor(qd.y)) - h;
-    const double fx = qd.x - std::floor(qd.x), fy = qd.y - std::floor(qd.y);
-    const double w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-    double stc = 0, sc = 0, scc = 0;
-    size_t i = 0;
-    for (int j = 0; j < w; ++j) {
-      const uchar* r0 = img.ptr<uchar>(y0 + j) + x0;
-      const uchar* r1 = r0 + img.step[0];
-      for (int u = 0; u < w; ++u, ++i) {
-        const double c = w00 * r0[u] + w01 * r0[u + 1] + w10 * r1[u] + w11 * r1[u + 1];
-        stc += tmpl[i] * c;
-        sc += c;
-        scc += c * c;
-      }
-    }
-    const double var = scc - sc * sc / count;
-    if (var < 1e-9) continue;
-    const double s = stc / std::sqrt(var);
+    const double s = ncc(img, right_camera, base + (lo + k) * dir, tmpl, w);
     scores_[size_t(k)] = s;
-    if (best < 0 || s > scores_[size_t(best)]) best = k;
+    if (s > -2 && (best < 0 || s > scores_[size_t(best)])) best = k;
   }
   if (best < 0) return hit;
-  hit.score = scores_[size_t(best)];
   // the peak of the best: down both flanks while the score keeps falling, at least 1 px;
   // the runner-up is the best score outside it
   int a = best, b = best;
@@ -215,14 +226,43 @@ StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, 
   b = std::max(b, best + 1);
   for (int k = 0; k < a; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
   for (int k = b + 1; k < n; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
-  double delta = 0;
-  if (best > 0 && best + 1 < n && scores_[size_t(best - 1)] > -2 && scores_[size_t(best + 1)] > -2) {
-    double sa = scores_[size_t(best - 1)], sb = scores_[size_t(best)], sc = scores_[size_t(best + 1)];
-    double den = sa - 2 * sb + sc;
-    if (den < 0) delta = std::clamp(0.5 * (sa - sc) / den, -0.5, 0.5);
-  }
+  hit.score = scores_[size_t(best)];
+  hit.edge_lo = best == 0;
+  hit.edge_hi = best + 1 == n;
+  hit.edge = hit.edge_lo || hit.edge_hi || scores_[size_t(best - 1)] <= -2 || scores_[size_t(best + 1)] <= -2;
+  // the parabola through the best and its neighbours: the sub-pixel peak
+  const double delta = hit.edge ? 0 : vertex(scores_[size_t(best - 1)], hit.score, scores_[size_t(best + 1)]);
   hit.s = std::clamp(lo + best + delta, lo, hi);
   return hit;
+}
+
+MatchStatus StereoMatcher::edge_status(const Hit& hit, double lo, double hi, double clo, double chi) {
+  if ((hit.edge_lo && lo > clo + 1e-9) || (hit.edge_hi && hi < chi - 1e-9)) return MatchStatus::kOutsideRange;
+  return MatchStatus::kOutsideImage;
+}
+
+MatchStatus StereoMatcher::segment(cv::Point2d ul, const Box& rbox, const MatchParams& p, cv::Point2d& base, cv::Point2d& dir,
+                                   double& lo, double& hi, double& flo, double& fhi) const {
+  // L_r = F G_l (eq. 11), in undistorted pixels, clipped to the right image
+  if (!clip(rig_.line_in_right(ul), rbox, base, dir, lo, hi)) return MatchStatus::kOutsideImage;
+  // the left ray through G_l, X = lambda C_l^-1 G_l (eq. 8): where on L_r its points lie
+  // in front of both cameras, and where in the depth range
+  const cv::Vec3d ray = M1inv_ * cv::Vec3d(ul.x, ul.y, 1.0), origin(0, 0, 0);
+  const cv::Vec3d v = ray * (1.0 / ray[2]);
+  flo = lo, fhi = hi;
+  if (!depth_interval(origin, v, true, 0, 0, base, dir, flo, fhi)) return MatchStatus::kBehind;
+  if (!depth_interval(origin, v, true, p.zmin, p.zmax, base, dir, lo, hi)) return MatchStatus::kOutsideRange;
+  return MatchStatus::kOk;
+}
+
+void StereoMatcher::check_point(PointMatch& m, const MatchParams& p) const {
+  if (!m.accepted) return;
+  // the triangulated point itself: in front of both cameras and in the range
+  const cv::Vec3d X(m.X.x, m.X.y, m.X.z);
+  const double zr = (rig_.R * X + rig_.T)[2];
+  if (!(m.X.z > 0) || !(zr > 0)) m.status = MatchStatus::kBehind;
+  else if ((p.zmin > 0 && m.X.z < p.zmin) || (p.zmax > 0 && m.X.z > p.zmax)) m.status = MatchStatus::kOutsideRange;
+  m.accepted = m.status == MatchStatus::kOk;
 }
 
 PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::Point2d left_px, const MatchParams& p) {
@@ -244,27 +284,11 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
     m.status = MatchStatus::kNoTexture;
     return m;
   }
-  // L_r = F G_l (eq. 11), in undistorted pixels, clipped to the right image
   const cv::Point2d ul = rig_.undistort_left(left_px);
   cv::Point2d base, dir;
-  double lo, hi;
-  if (!clip(rig_.line_in_right(ul), rbox, base, dir, lo, hi)) {
-    m.status = MatchStatus::kOutsideImage;
-    return m;
-  }
-  // the left ray through G_l, X = lambda C_l^-1 G_l (eq. 8): where on L_r its points lie
-  // in front of both cameras, and where in the depth range
-  const cv::Vec3d ray = M1inv_ * cv::Vec3d(ul.x, ul.y, 1.0), origin(0, 0, 0);
-  const cv::Vec3d v = ray * (1.0 / ray[2]);
-  double flo = lo, fhi = hi;
-  if (!depth_interval(origin, v, true, 0, 0, base, dir, flo, fhi)) {
-    m.status = MatchStatus::kBehind;
-    return m;
-  }
-  if (!depth_interval(origin, v, true, p.zmin, p.zmax, base, dir, lo, hi)) {
-    m.status = MatchStatus::kOutsideRange;
-    return m;
-  }
+  double lo, hi, flo, fhi;
+  m.status = segment(ul, rbox, p, base, dir, lo, hi, flo, fhi);
+  if (m.status != MatchStatus::kOk) return m;
   const Hit hit = search(R, true, base, dir, lo, hi, tmpl_, w);
   if (std::isnan(hit.s)) {
     m.status = MatchStatus::kOutsideImage;
@@ -276,21 +300,15 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   m.second = hit.second;
   if (hit.score < p.min_score) m.status = MatchStatus::kLowScore;
   else if (hit.second > -2 && hit.score - hit.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
+  else if (hit.edge) m.status = edge_status(hit, lo, hi, flo, fhi);
   if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, m);
   finish(m, p);
-  if (m.accepted) {
-    // the triangulated point itself: in front of both cameras and in the range
-    const cv::Vec3d X(m.X.x, m.X.y, m.X.z);
-    const double zr = (rig_.R * X + rig_.T)[2];
-    if (!(m.X.z > 0) || !(zr > 0)) m.status = MatchStatus::kBehind;
-    else if ((p.zmin > 0 && m.X.z < p.zmin) || (p.zmax > 0 && m.X.z > p.zmax)) m.status = MatchStatus::kOutsideRange;
-    m.accepted = m.status == MatchStatus::kOk;
-  }
+  check_point(m, p);
   return m;
 }
 
-void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w, const MatchParams& p,
-                               PointMatch& m) {
+void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w,
+                               const MatchParams& p, PointMatch& m) {
   // back along L_l = F^T G_r (eq. 11) over the same depth interval, now on the right ray
   // through G_r: X = -R^T T + lambda R^T C_r^-1 G_r
   std::vector<double>& rt = back_tmpl_;
@@ -324,8 +342,19 @@ PointMatch StereoMatcher::match_contour(const ObjectFeatures& lf, const ObjectFe
   }
   const GraspRegion& gl = lf.regions[size_t(left_region)];
   const cv::Point2d ul = rig_.undistort_left(left_px);
+  // the part of L_r in front of both cameras and in the depth range, as in window mode
+  // (the regions lie in the image, so the line is only clipped to a box far around it)
+  const Box far{-1e5, -1e5, 1e5, 1e5};
+  cv::Point2d base, dir;
+  double lo, hi, flo, fhi;
+  const MatchStatus line = segment(ul, far, p, base, dir, lo, hi, flo, fhi);
+  if (line != MatchStatus::kOk) {
+    m.status = line == MatchStatus::kOutsideImage ? MatchStatus::kNoRegion : line;
+    return m;
+  }
   const cv::Vec3d Lr = rig_.line_in_right(ul);
   double best = std::numeric_limits<double>::infinity();
+  bool in_front = false, some = false;  // of the regions that match: any in front, any at all
   for (size_t i = 0; i < rf.regions.size(); ++i) {
     const GraspRegion& g = rf.regions[i];
     double turn = std::acos(std::clamp(g.normal.dot(gl.normal), -1.0, 1.0));
@@ -342,6 +371,12 @@ PointMatch StereoMatcher::match_contour(const ObjectFeatures& lf, const ObjectFe
       hit = std::abs(da) < std::abs(db) ? a : b;
       miss = std::min(std::abs(da), std::abs(db));
     }
+    // where along L_r: only the searched part of it (half a pixel of slack at its ends)
+    const double s = (hit - base).dot(dir);
+    some = true;
+    if (!(s >= flo - 0.5 && s <= fhi + 0.5)) continue;
+    in_front = true;
+    if (!(s >= lo - 0.5 && s <= hi + 0.5)) continue;
     double dphi = std::abs(std::remainder(g.phi - gl.phi, 2 * CV_PI));
     double cost = miss + 0.1 * turn + 0.05 * dphi;  // the line must reach the region first
     if (cost < best) {
@@ -351,8 +386,12 @@ PointMatch StereoMatcher::match_contour(const ObjectFeatures& lf, const ObjectFe
       m.score = 1.0 - turn / CV_PI;
     }
   }
-  if (m.right_region < 0) m.status = MatchStatus::kNoRegion;
+  if (m.right_region < 0) {
+    m.status = !some ? MatchStatus::kNoRegion : in_front ? MatchStatus::kOutsideRange : MatchStatus::kBehind;
+    return m;
+  }
   finish(m, p);
+  check_point(m, p);
   return m;
 }
 

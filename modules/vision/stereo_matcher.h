@@ -12,12 +12,16 @@
 //     best score that is not clearly better than the best one outside its own peak
 //     (uniqueness), and a match that the search back along L_l = F^T G_r (over the same
 //     depth interval) does not bring back, unambiguously, to within lr_tolerance of G_l
-//     are rejected, each with its reason.
+//     are rejected, each with its reason, and so is a best score at an end of the searched
+//     part of L_r (its peak may lie beyond: outside range at a depth limit, else outside
+//     image).
 // Then the deviations d_l, d_r of each point from the other's epipolar line (eq. 12), the
 // cost C = d_l^2 + d_r^2 (eq. 13), acceptance when d_l <= t and d_r <= t, and the 3-D
 // point in the head frame by triangulation. Window mode puts G_r on L_r, so there d_l and
 // d_r only measure the sub-pixel step; contour mode measures how well the independently
 // extracted right contour agrees with the calibration, which is what Table 1 reports.
+// Contour mode takes only a region that L_r meets in front of both cameras and in the depth
+// range, and checks the triangulated point as window mode does.
 #pragma once
 #include <cmath>
 #include <limits>
@@ -91,12 +95,18 @@ class StereoMatcher {
   // The best NCC of `tmpl` along the line base + s dir (undistorted coordinates) of `img`,
   // for s in [lo, hi]: the sub-pixel arc position (NaN when no window fits), its score and
   // the best score outside its peak.
+  // edge: the best sample has no scored neighbour on one side (at an end of [lo, hi], or
+  // where windows stop fitting); edge_lo / edge_hi: that end is the end of [lo, hi].
   struct Hit {
     double s = std::numeric_limits<double>::quiet_NaN();
     double score = -2, second = -2;
+    bool edge = false, edge_lo = false, edge_hi = false;
   };
   Hit search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir, double lo, double hi,
              const std::vector<double>& tmpl, int w);
+  // NCC of the zero-mean, unit-norm `tmpl` with the window of `img` around the undistorted
+  // point q; -2 when the window does not fit or is flat.
+  double ncc(const cv::Mat& img, bool right_camera, cv::Point2d q, const std::vector<double>& tmpl, int w) const;
   bool sample(const cv::Mat& img, cv::Point2d c, int w, std::vector<double>& out) const;
   void finish(PointMatch& m, const MatchParams& p) const;
   // Where an image lies in undistorted pixels: the bounding box of its undistorted border
@@ -117,6 +127,16 @@ class StereoMatcher {
   // the left epipolar line must land within lr_tolerance of m.left, and be unique.
   void check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w, const MatchParams& p,
                   PointMatch& m);
+  // The searched part of L_r for the undistorted left point ul: base + s dir for s in
+  // [lo, hi] (image, front of both cameras, depth range) and [flo, fhi] (image and front
+  // only); kOk, or why nothing is left.
+  MatchStatus segment(cv::Point2d ul, const Box& rbox, const MatchParams& p, cv::Point2d& base, cv::Point2d& dir, double& lo,
+                      double& hi, double& flo, double& fhi) const;
+  // An accepted m whose triangulated point is behind a camera or outside the depth range
+  // is rejected with that reason.
+  void check_point(PointMatch& m, const MatchParams& p) const;
+  // The edge status of a hit on [lo, hi] that the depth range narrowed from [clo, chi].
+  static MatchStatus edge_status(const Hit& hit, double lo, double hi, double clo, double chi);
 
   StereoRig rig_;
   cv::Matx33d M1inv_ = cv::Matx33d::eye(), M2inv_ = cv::Matx33d::eye();
