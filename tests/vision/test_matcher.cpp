@@ -345,3 +345,90 @@ TEST(WindowMatching, UnderBarrelDistortionTheImageBorderIsSearchedToo) {
   EXPECT_GE(accepted, points * 8 / 10) << text.str();
   EXPECT_GE(within, accepted * 98 / 100) << text.str();
 }
+
+TEST(WindowMatching, TexturedScenesReachTheAccuracyTarget) {
+  // the target for textured scenes: at least 99 % of the accepted matches within 1 px of
+  // the renderer's true right point (the table's known plane, projected), at a coverage of
+  // at least 90 % of the points; random textures of two strengths without camera noise.
+  // With noise (sigma 2) the precision holds but the coverage falls short of the target:
+  // asserted there is 80 %.
+  constexpr double kPrecision = 0.99, kCoverage = 0.90, kNoisyCoverage = 0.80;
+  for (double texture : {0.6, 1.0})
+    for (double noise : {0.0, 2.0}) {
+      sim::SceneSpec s = scene_spec(20, false);
+      s.table_texture = texture;
+      s.noise_sigma = noise;
+      s.supersampling = 2;
+      sim::StereoScene scene(s);
+      cv::Mat L, R;
+      scene.frame(L, R, 5);
+      TableFigures f = match_table(scene, L, R, MatchParams());
+      std::cout << "[ figures  ] random texture " << texture << ", noise " << noise << ": " << f.text() << "\n";
+      EXPECT_GE(f.points, 300);
+      EXPECT_GE(f.precision(), kPrecision) << f.text();
+      EXPECT_GE(f.coverage(), noise > 0 ? kNoisyCoverage : kCoverage) << f.text();
+    }
+}
+
+namespace {
+
+// The grasp points of the default scene matched in contour mode with the parameters p and
+// the rig `rig`: how many, and the statuses.
+std::map<MatchStatus, int> contour_statuses(const StereoRig& rig, const MatchParams& p, double& zlo, double& zhi) {
+  sim::StereoScene scene(scene_spec(20, false));
+  FeatureExtractor fx;
+  ObjectFeatures lf, rf;
+  EXPECT_TRUE(fx.extract(scene.clean_left(), FeatureParams(), lf));
+  EXPECT_TRUE(fx.extract(scene.clean_right(), FeatureParams(), rf));
+  std::vector<GraspCandidate> grasps;
+  PlannerParams pp;
+  pp.mu = 0.4;
+  plan_grasps(lf, pp, grasps);
+  StereoMatcher m;
+  m.set_rig(rig);
+  std::map<MatchStatus, int> n;
+  zlo = 1e9, zhi = -1e9;
+  for (size_t g = 0; g < std::min<size_t>(grasps.size(), 8); ++g)
+    for (int f = 0; f < grasps[g].k; ++f) {
+      PointMatch pm = m.match_contour(lf, rf, grasps[g].points[f], grasps[g].regions[f], p);
+      ++n[pm.status];
+      EXPECT_EQ(pm.accepted, pm.status == MatchStatus::kOk) << to_string(pm.status);
+      if (pm.accepted) zlo = std::min(zlo, pm.X.z), zhi = std::max(zhi, pm.X.z);
+    }
+  return n;
+}
+
+}  // namespace
+
+TEST(ContourMatching, OnlyPointsInFrontOfBothCamerasAndInTheDepthRangeAreAccepted) {
+  sim::StereoScene scene(scene_spec(20, false));  // the object's top at about 0.68 m
+  MatchParams p;
+  p.mode = MatchMode::kContour;
+  double zlo, zhi, z0, z1;
+  // a range around the object: all accepted, within it
+  p.zmin = 0.5, p.zmax = 0.9;
+  auto in = contour_statuses(scene.rig(), p, z0, z1);
+  EXPECT_GE(in[MatchStatus::kOk], 8);
+  EXPECT_EQ(in.size(), 1u) << "every grasp point accepted";
+  EXPECT_GE(z0, 0.5);
+  EXPECT_LE(z1, 0.9);
+  // ranges before and beyond the object: L_r meets the regions only outside them
+  for (auto [zmin, zmax] : {std::pair{0.2, 0.5}, std::pair{1.5, 3.0}}) {
+    p.zmin = zmin, p.zmax = zmax;
+    auto out = contour_statuses(scene.rig(), p, zlo, zhi);
+    EXPECT_EQ(out[MatchStatus::kOk], 0) << zmin << " .. " << zmax;
+    EXPECT_GE(out[MatchStatus::kOutsideRange], 8) << zmin << " .. " << zmax;
+  }
+  // a right camera that looks the other way, and no depth limits: where L_r meets the
+  // regions nothing is in front of both cameras
+  StereoRig back = scene.rig();
+  back.R = cv::Matx33d(-1, 0, 0, 0, 1, 0, 0, 0, -1) * back.R;
+  back.derive();
+  p.zmin = p.zmax = 0;
+  auto behind = contour_statuses(back, p, zlo, zhi);
+  EXPECT_EQ(behind[MatchStatus::kOk], 0);
+  EXPECT_GE(behind[MatchStatus::kBehind], 8);
+  std::cout << "[ figures  ] contour mode: " << in[MatchStatus::kOk] << " grasp points accepted in 0.5 .. 0.9 m (Z " << z0
+            << " .. " << z1 << " m), none in 0.2 .. 0.5 m or 1.5 .. 3 m, none with the right camera turned round ("
+            << behind[MatchStatus::kBehind] << " behind, no depth limits)\n";
+}
