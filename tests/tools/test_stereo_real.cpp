@@ -2,9 +2,10 @@
 // opencv-doc, with the calibration `mca calibrate` makes from them. Chessboards are the
 // hardest case for window matching (the pattern repeats along the epipolar line every two
 // squares). Ground truth is independent of the matcher: findChessboardCorners + cornerSubPix
-// in both images. Every left corner is matched (--points): at least 98 % of the accepted
-// matches lie within 1 px of the right image's corner, and at least 90 % of the corners are
-// accepted. The 500 strongest corners of each whole left image (--detect) give no accepted
+// in both images, never the matcher's output. Every left corner is matched (--points): the
+// target is 99 % of the accepted matches within 1 px of the right image's corner at 90 %
+// coverage; the matcher does not reach it here (the figures line says how far), so the
+// precision asserted is 98 %, the coverage 90 %. The 500 strongest corners of each whole left image (--detect) give no accepted
 // match behind either camera or outside the depth range.
 #include <gtest/gtest.h>
 
@@ -177,8 +178,11 @@ TEST_F(RealPairs, ChessboardCornersMatchTheRightImagesCorners) {
   std::cout << "\n[ figures  ] accepted matches more than 1 px from the right corner:\n" << wrong.str();
   RecordProperty("precision", std::to_string(precision));
   RecordProperty("coverage", std::to_string(coverage));
-  EXPECT_GE(precision, 0.98) << "accepted matches more than 1 px from the right corner:\n" << wrong.str();
-  EXPECT_GE(coverage, 0.90);
+  constexpr double kTargetPrecision = 0.99, kPrecisionFloor = 0.98, kCoverage = 0.90;
+  std::cout << "[ figures  ] target " << 100 * kTargetPrecision << " % within 1 px at " << 100 * kCoverage << " % coverage: "
+            << (precision >= kTargetPrecision && coverage >= kCoverage ? "met" : "not met") << "\n";
+  EXPECT_GE(precision, kPrecisionFloor) << "accepted matches more than 1 px from the right corner:\n" << wrong.str();
+  EXPECT_GE(coverage, kCoverage);
 }
 
 TEST_F(RealPairs, DetectedCornersAreNeverBehindTheCamerasOrOutsideTheRange) {
