@@ -4,7 +4,8 @@ find_library(MCA_ZSTD_LIB zstd REQUIRED)
 find_library(MCA_LZ4_LIB lz4 REQUIRED)
 find_path(MCA_ZSTD_INCLUDE zstd.h REQUIRED)
 find_path(MCA_LZ4_INCLUDE lz4frame.h REQUIRED)
-add_library(mcakit_record SHARED src/mcap_writer.cpp src/mcap_reader.cpp src/mcap_recover.cpp src/recorder.cpp src/record_section.cpp)
+add_library(mcakit_record SHARED src/mcap_writer.cpp src/mcap_reader.cpp src/mcap_recover.cpp src/recorder.cpp src/record_section.cpp
+  src/mcap_parse.cpp src/json_limits.cpp)
 add_library(mcakit::record ALIAS mcakit_record)
 set_target_properties(mcakit_record PROPERTIES OUTPUT_NAME mcakit_record EXPORT_NAME record
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "config_loader.h"
+#include "mca/config_files.h"
 #include "mca/paths.h"
 #include "part_internal.h"
 
@@ -114,6 +115,7 @@ struct Loader : GraphReader {
     if (YAML::Node p = main.root["part"]) name = scalar(main.file, p, "part");
     auto part = std::make_unique<Part>(name);
     part->use_registry(registry);
+    for (const Doc& d : docs) part->extension<ConfigFiles>().files.push_back(d.file);
     check_registry(registry, {});
     // Each step over every document; `current` names the file for a stray yaml-cpp exception.
     auto each = [&](const std::function<void(const Doc&)>& step) {

@@ -14,14 +14,74 @@
 #include <opencv2/imgproc.hpp>
 
 #include <array>
+#include <charconv>
 #include <ostream>
+#include <set>
 
 #include "mca/channels.h"
+#include "mca/json_limits.h"
 #include "mca/mcap.h"
 #include "mca/registry.h"
 #include "vision/image_board.h"
 
 namespace mca::replay {
+
+namespace {
+constexpr size_t kMaxElements = 10000;  // of one vector, as of an interface in a part config
+
+// Finds the first key that an object of a JSON text has twice (a JSON schema whose
+// properties repeat a name would otherwise keep only the last).
+struct DuplicateKeys : nlohmann::json::json_sax_t {
+  std::vector<std::set<std::string>> objects;  // the keys of each open object (arrays: empty)
+  std::string duplicate;
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return open(); }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(); }
+  bool end_array() override { return close(); }
+  bool key(string_t& k) override {
+    if (objects.empty() || objects.back().insert(k).second) return true;
+    duplicate = k;
+    return false;  // stops the parse
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+  bool open() {
+    objects.emplace_back();
+    return true;
+  }
+  bool close() {
+    objects.pop_back();
+    return true;
+  }
+};
+
+std::string duplicate_key(const std::string& text) {
+  DuplicateKeys d;
+  nlohmann::json::sax_parse(text, &d, nlohmann::json::input_format_t::json, false);
+  return d.duplicate;
+}
+
+// The recording's start time (Metadata "mcakit", start_time_ns), or -1 when it has none.
+int64_t recorded_start(mcap::Reader& r, const std::string& path) {
+  int64_t start = -1;
+  for (const auto& md : r.metadata()) {
+    auto it = md.values.find("start_time_ns");
+    if (md.name != "mcakit" || it == md.values.end()) continue;
+    const std::string& v = it->second;
+    const auto res = std::from_chars(v.data(), v.data() + v.size(), start);
+    if (res.ec != std::errc() || res.ptr != v.data() + v.size() || start < 0)
+      throw ConfigError("replay: " + path + ": the metadata's start_time_ns '" + v.substr(0, 40) +
+                        "' is not a time in nanoseconds (a whole number >= 0)");
+  }
+  return start;
+}
+}  // namespace
 
 class McapReplay : public Module {
  public:
@@ -95,6 +155,38 @@ class McapReplay : public Module {
     size_t next = 0;
   };
 
+  // The JSON schema of channel `ch`, checked to describe a vector: JSON messages, an object
+  // of at most kMaxElements number properties, each named once. Throws ConfigError saying why.
+  nlohmann::ordered_json vector_schema(const mcap::Reader& r, const mcap::Channel& ch, const std::string& path) {
+    const std::string what = "replay: topic '" + topic() + "' of " + path;
+    auto s = r.schemas.find(ch.schema_id);
+    auto kind = ch.metadata.find("kind");
+    if (kind != ch.metadata.end() && kind->second != "vector")
+      throw ConfigError(what + " is a " + kind->second + " channel (" + (s == r.schemas.end() ? "schemaless" : s->second.name) +
+                        "), not a vector; play image topics through the ports image0..image3");
+    if (ch.message_encoding != "json" || s == r.schemas.end())
+      throw ConfigError(what + " is not a vector channel (JSON with element properties)");
+    if (json_too_deep(s->second.data))
+      throw ConfigError(what + ": its schema is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    const std::string dup = duplicate_key(s->second.data);
+    if (!dup.empty()) throw ConfigError(what + ": its schema names '" + dup + "' twice (each element must be named once)");
+    auto schema = nlohmann::ordered_json::parse(s->second.data, nullptr, false);
+    if (!schema.is_object() || !schema.contains("properties") || !schema["properties"].is_object())
+      throw ConfigError(what + " is not a vector channel (JSON with element properties)");
+    const auto& props = schema["properties"];
+    if (props.size() > kMaxElements)
+      throw ConfigError(what + " has " + std::to_string(props.size()) + " elements, more than the " +
+                        std::to_string(kMaxElements) + " a vector may have");
+    for (const auto& kv : props.items()) {
+      const auto& p = kv.value();
+      if (!p.is_object() || !p.contains("type") || p["type"] != "number")
+        throw ConfigError(what + " is not a vector channel (" + s->second.name + "): its property '" + kv.key().substr(0, 80) +
+                          "' is " + (p.is_object() && p.contains("type") ? "of type " + p["type"].dump() : "not typed") +
+                          ", not a number");
+    }
+    return schema;
+  }
+
   // The SO elements of topic(), a vector channel, declared from its JSON schema; their names
   // in `names`. Returns the channel's id.
   uint16_t declare_vector(const mcap::Reader& r, const std::string& path, const std::map<std::string, uint16_t>& by_topic,
@@ -104,12 +196,7 @@ class McapReplay : public Module {
       throw ConfigError("replay: " + path + " has no topic '" + topic() + "'; topics: " + topics);
     const uint16_t vec_channel = it->second;
     const mcap::Channel& ch = r.channels.at(vec_channel);
-    auto s = r.schemas.find(ch.schema_id);
-    nlohmann::ordered_json schema;
-    if (s != r.schemas.end()) schema = nlohmann::ordered_json::parse(s->second.data, nullptr, false);
-    if (ch.message_encoding != "json" || !schema.is_object() || !schema.contains("properties") ||
-        !schema["properties"].is_object())
-      throw ConfigError("replay: topic '" + topic() + "' of " + path + " is not a vector channel (JSON with element properties)");
+    const nlohmann::ordered_json schema = vector_schema(r, ch, path);
     std::vector<ElementSpec> elements;
     for (const auto& kv : schema["properties"].items()) {
       ElementSpec e;
@@ -128,7 +215,8 @@ class McapReplay : public Module {
   }
   // The image of message m on track t, decoded and checked against the track's board.
   cv::Mat decode_image(const mcap::Reader& r, const mcap::Message& m, const Track& t, std::string& png) {
-    auto j = nlohmann::json::parse(m.data.begin(), m.data.end(), nullptr, false);
+    nlohmann::json j;
+    if (!json_too_deep(m.data)) j = nlohmann::json::parse(m.data.begin(), m.data.end(), nullptr, false);
     const std::string where = "replay: image " + std::to_string(m.sequence) + " of " + r.channels.at(t.channel).topic;
     if (!j.is_object() || !j.contains("data") || !j["data"].is_string())
       throw ConfigError(where + " is not a foxglove.CompressedImage (no \"data\")");
@@ -158,9 +246,7 @@ class McapReplay : public Module {
       by_topic[kv.second.topic] = kv.first;
       topics += (topics.empty() ? "" : ", ") + kv.second.topic;
     }
-    int64_t start = -1;
-    for (const auto& md : r.metadata())
-      if (md.name == "mcakit" && md.values.count("start_time_ns")) start = std::stoll(md.values.at("start_time_ns"));
+    int64_t start = recorded_start(r, path);
     uint16_t vec_channel = 0;
     std::vector<std::string> names;
     if (!topic().empty()) vec_channel = declare_vector(r, path, by_topic, topics, names);
@@ -180,7 +266,8 @@ class McapReplay : public Module {
       if (start < 0) start = int64_t(m.log_time);
       const int64_t rel = int64_t(m.log_time) - start;
       if (m.channel_id == vec_channel && vec_channel != 0) {
-        auto j = nlohmann::json::parse(m.data.begin(), m.data.end(), nullptr, false);
+        nlohmann::json j;
+        if (!json_too_deep(m.data)) j = nlohmann::json::parse(m.data.begin(), m.data.end(), nullptr, false);
         if (!j.is_object())
           throw ConfigError("replay: message " + std::to_string(m.sequence) + " of " + topic() + " is not a JSON object");
         vector_times_.push_back(rel);

@@ -18,3 +18,11 @@ add_executable(record_alloc_tests test_record_alloc.cpp)
 target_link_libraries(record_alloc_tests PRIVATE mcakit::framework mcakit::record GTest::gtest_main mca_alloc_counter opencv_core)
 mca_link_modules(record_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(record_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Hostile recordings and record targets, each through `mca` under a memory limit and a timeout.
+add_executable(record_hostile_tests test_mcap_hostile.cpp test_record_hostile.cpp)
+target_include_directories(record_hostile_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(record_hostile_tests PRIVATE mcakit::record GTest::gtest_main)
+target_compile_definitions(record_hostile_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(record_hostile_tests mca)
+gtest_discover_tests(record_hostile_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "mca/json_limits.h"
 #include "mca/mcap.h"
 
 namespace mca::tool {
@@ -87,6 +88,17 @@ int info(const std::string& path) {
   return 0;
 }
 
+// A CSV field as RFC 4180 has it: quoted (quotes doubled) when it holds a comma, a quote or a
+// line break, so that a text value never splits or shifts the columns.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// A vector element: the number; null as nan, booleans as 0/1; anything else (the data of
+// another writer) as its JSON text in one CSV field. Its depth is bounded by the parse.
 void print_number(std::ostream& out, const ojson& v) {
   if (v.is_number()) {
     char b[32];
@@ -96,13 +108,32 @@ void print_number(std::ostream& out, const ojson& v) {
     out << "nan";
   } else if (v.is_boolean()) {
     out << (v.get<bool>() ? 1 : 0);
+  } else if (v.is_string()) {
+    out << csv_field(v.get<std::string>());
   } else {
-    out << v.dump();
+    out << csv_field(v.dump(-1, ' ', false, ojson::error_handler_t::replace));
   }
+}
+
+// The JSON of a message or schema, nesting bounded (mca/json_limits.h): discarded when it is
+// not JSON or too deep, with the reason in `why`.
+ojson parse_bounded(std::string_view text, std::string& why) {
+  if (json_too_deep(text)) {
+    why = "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+    return ojson(ojson::value_t::discarded);
+  }
+  ojson v = ojson::parse(text.begin(), text.end(), nullptr, false);
+  if (v.is_discarded()) why = "not JSON";
+  return v;
 }
 
 int echo(const std::string& path, const std::string& topic, bool csv) {
   mcap::Reader r(path);
+  if (!r.has_summary())  // the channels are in the data section only: a first pass finds them
+    r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+      if (op == mcap::kSchema) r.define_schema(mcap::parse_schema(content), offset);
+      if (op == mcap::kChannel) r.define_channel(mcap::parse_channel(content), offset);
+    });
   const mcap::Channel* ch = nullptr;
   std::string topics;
   for (const auto& kv : r.channels) {
@@ -117,7 +148,8 @@ int echo(const std::string& path, const std::string& topic, bool csv) {
   if (csv) {
     auto s = r.schemas.find(ch->schema_id);
     ojson schema;
-    if (s != r.schemas.end()) schema = ojson::parse(s->second.data, nullptr, false);
+    std::string why;
+    if (s != r.schemas.end()) schema = parse_bounded(s->second.data, why);
     if (ch->message_encoding != "json" || schema.is_discarded() || !schema.is_object() || !schema.contains("properties") ||
         !schema["properties"].is_object() || (s != r.schemas.end() && s->second.name.rfind("mca.", 0) != 0)) {
       std::cerr << "mca mcap echo: --csv needs a vector channel (JSON with element properties); " << topic << " is "
@@ -127,7 +159,7 @@ int echo(const std::string& path, const std::string& topic, bool csv) {
     std::cout << "time_s,seq";
     for (const auto& kv : schema["properties"].items()) {
       columns.push_back(kv.key());
-      std::cout << "," << kv.key();
+      std::cout << "," << csv_field(kv.key());
     }
     std::cout << "\n";
   }
@@ -140,9 +172,11 @@ int echo(const std::string& path, const std::string& topic, bool csv) {
       std::cout << "\n";
       return true;
     }
-    ojson v = ojson::parse(m.data.begin(), m.data.end(), nullptr, false);
+    std::string why;
+    ojson v = parse_bounded(m.data, why);
     if (v.is_discarded() || !v.is_object())
-      throw mcap::Error(path + ": message " + std::to_string(m.sequence) + " of " + topic + " is not a JSON object");
+      throw mcap::Error(path + ": message " + std::to_string(m.sequence) + " of " + topic + " is not a JSON object" +
+                        (why.empty() ? "" : " (" + why + ")"));
     for (const auto& c : columns) {
       std::cout << ",";
       auto it = v.find(c);
@@ -204,8 +238,9 @@ int mcap_command(int argc, char** argv) {
       std::cerr << "mca mcap recover: unknown compression '" << compression << "'; known: none, zstd, lz4\n";
       return 2;
     }
-    if (pos[0] == pos[1]) {
-      std::cerr << "mca mcap recover: IN and OUT must be different files\n";
+    const auto in_id = mcap::file_id(pos[0]), out_id = mcap::file_id(pos[1]);
+    if (pos[0] == pos[1] || (in_id && out_id && *in_id == *out_id)) {  // ./x, a symlink, a hard link
+      std::cerr << "mca mcap recover: IN and OUT must be different files ('" << pos[1] << "' is '" << pos[0] << "')\n";
       return 2;
     }
     mcap::RecoverReport rep = mcap::recover(pos[0], pos[1], *c);

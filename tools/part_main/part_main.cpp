@@ -410,6 +410,9 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;
+  } catch (const RecordStartError& e) {  // 5 when the recording is required
+    std::cerr << e.what() << "\n";
+    return e.exit_code();
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 1;

@@ -34,6 +34,13 @@ inline void put_map(std::string& o, const StringMap& m) {
   o += body;
 }
 void put_record(std::string& out, uint8_t op, const std::string& content);
+// "a directory", "a FIFO", ... for st_mode bits of a file that is not a regular one.
+std::string file_kind(unsigned mode);
+// Opcodes of the spec's records (0x01 .. 0x0F); others are skipped by length.
+inline bool known_op(uint8_t op) { return op >= kHeader && op <= kDataEnd; }
+// This many zero-length records of unknown opcodes in a row are zeros (a hole, overwritten
+// data), not records: the reader stops there instead of stepping 9 bytes at a time.
+constexpr int kMaxEmptyRun = 16;
 void compress(Compression c, int level, const std::string& in, std::string& out);
 
 // Reads fields from a record's content; throws Error("<what>: truncated ...") past its end.

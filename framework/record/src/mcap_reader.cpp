@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <memory>
@@ -18,8 +19,8 @@ namespace mca::mcap {
 using detail::Cursor;
 
 namespace {
-constexpr uint64_t kMaxChunk = uint64_t(1) << 30;  // uncompressed bytes of one chunk we accept
 constexpr uint64_t kFooterRecord = 1 + 8 + 20;
+constexpr uint64_t kBlock = uint64_t(1) << 20;  // the block buffer of sequential reads
 
 std::string hex_op(uint8_t op) {
   char b[8];
@@ -28,53 +29,17 @@ std::string hex_op(uint8_t op) {
 }
 }  // namespace
 
-Schema parse_schema(std::string_view content) {
-  Cursor c(content, "Schema record");
-  Schema s;
-  s.id = c.u16();
-  s.name = c.str();
-  s.encoding = c.str();
-  s.data = std::string(c.bytes(c.u32()));
-  if (s.id == 0) throw Error("Schema record: id 0 is reserved");
-  return s;
-}
-
-Channel parse_channel(std::string_view content) {
-  Cursor c(content, "Channel record");
-  Channel ch;
-  ch.id = c.u16();
-  ch.schema_id = c.u16();
-  ch.topic = c.str();
-  ch.message_encoding = c.str();
-  ch.metadata = c.map();
-  return ch;
-}
-
-Message parse_message(std::string_view content) {
-  Cursor c(content, "Message record");
-  Message m;
-  m.channel_id = c.u16();
-  m.sequence = c.u32();
-  m.log_time = c.u64();
-  m.publish_time = c.u64();
-  m.data = c.rest();
-  return m;
-}
-
-Metadata parse_metadata(std::string_view content) {
-  Cursor c(content, "Metadata record");
-  Metadata m;
-  m.name = c.str();
-  m.values = c.map();
-  return m;
-}
-
-Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
-  fd_.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_.fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+Reader::Reader(const std::string& path, bool allow_incomplete, bool use_summary) : path_(path) {
+  // A FIFO (or a device) can block in open(): what is not a regular file is refused before it
+  // is opened, and the open itself does not block; fstat checks the file that was opened.
   struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file (" + detail::file_kind(st.st_mode) + ")");
+  fd_.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+  if (fd_.fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
   if (::fstat(fd_.fd, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
+  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file (" + detail::file_kind(st.st_mode) + ")");
+  id_ = FileId{uint64_t(st.st_dev), uint64_t(st.st_ino)};
   size_ = uint64_t(st.st_size);
   if (size_ == 0) throw Error(path + ": empty file (0 bytes), not an MCAP file");
   if (size_ < 8 || read_at(0, 8, "magic") != std::string_view(reinterpret_cast<const char*>(kMagic), 8))
@@ -95,7 +60,10 @@ Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
     fail(17, e.what());
   }
   data_end_ = size_;
-  // Footer and summary
+  if (!use_summary) {
+    complete_ = false;
+    return;
+  }
   if (size_ < 17 + hlen + kFooterRecord + 8 ||
       read_at(size_ - 8, 8, "magic") != std::string_view(reinterpret_cast<const char*>(kMagic), 8)) {
     if (allow_incomplete) {
@@ -104,6 +72,12 @@ Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
     }
     fail(size_, "incomplete: no Footer and closing magic (was the writer killed? `mca mcap recover IN OUT` rebuilds the index)");
   }
+  read_footer(hlen);
+}
+
+Reader::~Reader() = default;
+
+void Reader::read_footer(uint64_t hlen) {
   const uint64_t fpos = size_ - 8 - kFooterRecord;
   std::string f = read_at(fpos, kFooterRecord, "Footer");
   Cursor fc(f, "Footer");
@@ -111,17 +85,14 @@ Reader::Reader(const std::string& path, bool allow_incomplete) : path_(path) {
   const uint64_t summary_start = fc.u64(), summary_offset_start = fc.u64();
   const uint32_t crc = fc.u32();
   data_end_ = fpos;
-  if (summary_start != 0) {
-    if (summary_start < 17 + hlen || summary_start > fpos)
-      fail(fpos, "Footer: summary_start " + std::to_string(summary_start) + " lies outside the file's records");
-    if (summary_offset_start != 0 && (summary_offset_start < summary_start || summary_offset_start > fpos))
-      fail(fpos, "Footer: summary_offset_start " + std::to_string(summary_offset_start) + " lies outside the summary");
-    read_summary(summary_start, summary_offset_start ? summary_offset_start : fpos, crc);
-    data_end_ = summary_start;
-  }
+  if (summary_start == 0) return;
+  if (summary_start < 17 + hlen || summary_start > fpos)
+    fail(fpos, "Footer: summary_start " + std::to_string(summary_start) + " lies outside the file's records");
+  if (summary_offset_start != 0 && (summary_offset_start < summary_start || summary_offset_start > fpos))
+    fail(fpos, "Footer: summary_offset_start " + std::to_string(summary_offset_start) + " lies outside the summary");
+  read_summary(summary_start, summary_offset_start ? summary_offset_start : fpos, crc);
+  data_end_ = summary_start;
 }
-
-Reader::~Reader() = default;
 
 void Reader::fail(uint64_t offset, const std::string& what) const {
   throw Error(path_ + ": at offset " + std::to_string(offset) + ": " + what);
@@ -131,6 +102,8 @@ std::string Reader::read_at(uint64_t offset, uint64_t n, const char* what) {
   if (offset > size_ || n > size_ - offset)
     fail(offset, std::string(what) + " of " + std::to_string(n) + " bytes runs past the end of the file (" +
                      std::to_string(size_) + " bytes)");
+  if (n > kMaxRecordBytes + 9)
+    fail(offset, std::string(what) + " of " + std::to_string(n) + " bytes is larger than the 1 GiB this reader takes");
   std::string out(size_t(n), '\0');
   size_t done = 0;
   while (done < n) {
@@ -142,72 +115,45 @@ std::string Reader::read_at(uint64_t offset, uint64_t n, const char* what) {
   return out;
 }
 
+std::string_view Reader::view_at(uint64_t offset, uint64_t n, const char* what) {
+  if (n > kBlock) {
+    big_ = read_at(offset, n, what);
+    return big_;
+  }
+  if (offset < block_at_ || offset - block_at_ + n > block_.size()) {
+    if (offset > size_ || n > size_ - offset) read_at(offset, n, what);  // fails with the message
+    block_ = read_at(offset, std::min<uint64_t>(kBlock, size_ - offset), what);
+    block_at_ = offset;
+  }
+  return std::string_view(block_).substr(size_t(offset - block_at_), size_t(n));
+}
+
 void Reader::read_summary(uint64_t start, uint64_t end, uint32_t crc) {
-  const uint64_t fpos = size_ - 8 - kFooterRecord;
-  std::string all = read_at(start, fpos + 1 + 8 + 16 - start, "summary");
-  if (crc != 0 && crc32(all.data(), all.size()) != crc)
-    fail(start, "summary CRC mismatch (the summary or the footer is damaged; `mca mcap recover` rebuilds it)");
-  has_summary_ = true;
-  std::string_view s(all.data(), size_t(end - start));
-  size_t pos = 0;
-  while (pos < s.size()) {
-    const uint64_t at = start + pos;
-    if (s.size() - pos < 9) fail(at, "truncated record in the summary");
-    Cursor rc(s.substr(pos, 9), "record");
-    uint8_t op = rc.u8();
-    uint64_t len = rc.u64();
-    if (len > s.size() - pos - 9) fail(at, "record " + hex_op(op) + " of " + std::to_string(len) + " bytes runs past the summary");
-    std::string_view content = s.substr(pos + 9, size_t(len));
-    pos += 9 + size_t(len);
-    try {
-      if (op == kSchema) {
-        Schema sc = parse_schema(content);
-        schemas[sc.id] = std::move(sc);
-      } else if (op == kChannel) {
-        Channel ch = parse_channel(content);
-        channels[ch.id] = std::move(ch);
-      } else if (op == kChunkIndex) {
-        Cursor c(content, "ChunkIndex record");
-        ChunkIndex ci;
-        ci.start_time = c.u64();
-        ci.end_time = c.u64();
-        ci.offset = c.u64();
-        ci.length = c.u64();
-        Cursor m(c.bytes(c.u32()), "ChunkIndex record");
-        while (m.left()) {
-          uint16_t ch = m.u16();
-          ci.message_index_offsets[ch] = m.u64();
-        }
-        ci.message_index_length = c.u64();
-        ci.compression = c.str();
-        ci.compressed_size = c.u64();
-        ci.uncompressed_size = c.u64();
-        chunks.push_back(std::move(ci));
-      } else if (op == kStatistics) {
-        Cursor c(content, "Statistics record");
-        Statistics st;
-        st.message_count = c.u64();
-        st.schema_count = c.u16();
-        st.channel_count = c.u32();
-        st.attachment_count = c.u32();
-        st.metadata_count = c.u32();
-        st.chunk_count = c.u32();
-        st.start_time = c.u64();
-        st.end_time = c.u64();
-        Cursor m(c.bytes(c.u32()), "Statistics record");
-        while (m.left()) {
-          uint16_t ch = m.u16();
-          st.channel_message_counts[ch] = m.u64();
-        }
-        statistics = std::move(st);
-      } else if (op == kMetadataIndex) {
-        Cursor c(content, "MetadataIndex record");
-        uint64_t off = c.u64(), len2 = c.u64();
-        metadata_index.push_back({c.str(), {off, len2}});
-      }
-    } catch (const Error& e) {
-      fail(at, e.what());
+  const uint64_t crc_end = size_ - 8 - kFooterRecord + 1 + 8 + 16;  // up to the Footer's CRC field
+  if (crc_end - start > kMaxRecordBytes)
+    fail(start, "the summary of " + std::to_string(crc_end - start) + " bytes is larger than the 1 GiB this reader takes");
+  if (crc != 0) {
+    uint32_t c = 0;
+    for (uint64_t at = start; at < crc_end; at += kBlock) {
+      std::string_view v = view_at(at, std::min<uint64_t>(kBlock, crc_end - at), "summary");
+      c = crc32(v.data(), v.size(), c);
     }
+    if (c != crc) fail(start, "summary CRC mismatch (the summary or the footer is damaged; `mca mcap recover` rebuilds it)");
+  }
+  has_summary_ = true;
+  int empty_run = 0;
+  for (uint64_t pos = start; pos < end;) {
+    if (end - pos < 9) fail(pos, "truncated record in the summary");
+    Cursor rc(view_at(pos, 9, "record"), "record");
+    const uint8_t op = rc.u8();
+    const uint64_t len = rc.u64();
+    if (len > end - pos - 9) fail(pos, "record " + hex_op(op) + " of " + std::to_string(len) + " bytes runs past the summary");
+    empty_run = !detail::known_op(op) && len == 0 ? empty_run + 1 : 0;
+    if (empty_run >= detail::kMaxEmptyRun)
+      fail(pos, std::to_string(empty_run) + " zero-length records of unknown opcodes in a row: zeros, not a summary");
+    if (op == kSchema || op == kChannel || op == kChunkIndex || op == kStatistics || op == kMetadataIndex)
+      summary_record(op, view_at(pos + 9, len, "summary record"), pos);
+    pos += 9 + len;
   }
   for (const auto& kv : channels)
     if (kv.second.schema_id != 0 && !schemas.count(kv.second.schema_id))
@@ -231,7 +177,7 @@ void Reader::chunk_records(std::string_view content, uint64_t offset, std::strin
   } catch (const Error& e) {
     fail(offset, e.what());
   }
-  if (usize > kMaxChunk)
+  if (usize > kMaxRecordBytes)
     fail(offset, "chunk claims " + std::to_string(usize) + " uncompressed bytes (more than the 1 GiB this reader takes)");
   out.clear();
   if (comp.empty()) {
@@ -301,11 +247,9 @@ void Reader::messages_of(std::string_view records, uint64_t chunk_offset, const 
           fail(chunk_offset, "message for channel " + std::to_string(m.channel_id) + ", which the file does not define");
         go_on = fn(m);
       } else if (op == kSchema) {
-        Schema s = parse_schema(content);
-        schemas[s.id] = s;
+        define_schema(parse_schema(content), chunk_offset);
       } else if (op == kChannel) {
-        Channel ch = parse_channel(content);
-        channels[ch.id] = ch;
+        define_channel(parse_channel(content), chunk_offset);
       }
     } catch (const Error& e) {
       if (std::string_view(e.what()).substr(0, path_.size()) == path_) throw;
@@ -341,11 +285,9 @@ void Reader::read_messages(const std::function<bool(const Message&)>& fn) {
         fail(offset, "message for channel " + std::to_string(m.channel_id) + ", which the file does not define");
       go_on = fn(m);
     } else if (op == kSchema) {
-      Schema s = parse_schema(content);
-      schemas[s.id] = s;
+      define_schema(parse_schema(content), offset);
     } else if (op == kChannel) {
-      Channel ch = parse_channel(content);
-      channels[ch.id] = ch;
+      define_channel(parse_channel(content), offset);
     }
   });
   if (!stop.empty() && go_on) fail(size_, stop);
@@ -373,20 +315,28 @@ std::string Reader::scan(const std::function<void(uint8_t, std::string_view, uin
   Cursor hc(hdr, "Header");
   hc.u8();
   uint64_t pos = 17 + hc.u64();
+  int empty_run = 0;
   for (;;) {
-    if (pos == size_) return "the data ends at offset " + std::to_string(pos) + " without DataEnd or Footer";
-    if (size_ - pos < 9) return "a record header at offset " + std::to_string(pos) + " is cut short";
-    std::string h = read_at(pos, 9, "record");
-    Cursor c(h, "record");
-    uint8_t op = c.u8();
-    uint64_t len = c.u64();
+    const std::string at = " at offset " + std::to_string(pos);
+    if (pos == size_) return "the data ends" + at + " without DataEnd or Footer";
+    if (size_ - pos < 9) return "a record header" + at + " is cut short";
+    Cursor c(view_at(pos, 9, "record"), "record");
+    const uint8_t op = c.u8();
+    const uint64_t len = c.u64();
     if (len > size_ - pos - 9)
-      return "record " + hex_op(op) + " at offset " + std::to_string(pos) + " claims " + std::to_string(len) +
-             " bytes, only " + std::to_string(size_ - pos - 9) + " are left (cut short)";
+      return "record " + hex_op(op) + at + " claims " + std::to_string(len) + " bytes, only " +
+             std::to_string(size_ - pos - 9) + " are left (cut short)";
     if (op == kDataEnd || op == kFooter) return "";
-    std::string content = read_at(pos + 9, len, "record");
+    empty_run = !detail::known_op(op) && len == 0 ? empty_run + 1 : 0;
+    if (empty_run >= detail::kMaxEmptyRun)
+      return std::to_string(empty_run) + " zero-length records of unknown opcodes in a row up to offset " +
+             std::to_string(pos) + ": zeros (a hole or overwritten data), not records";
+    const bool wanted = op == kSchema || op == kChannel || op == kMessage || op == kChunk || op == kMetadata;
+    if (wanted && len > kMaxRecordBytes)
+      return "record " + hex_op(op) + at + " claims " + std::to_string(len) +
+             " bytes, more than the 1 GiB this reader takes in one record";
     try {
-      fn(op, content, pos);
+      fn(op, wanted ? view_at(pos + 9, len, "record") : std::string_view(), pos);
     } catch (const Error& e) {
       if (std::string_view(e.what()).substr(0, path_.size()) == path_) throw;
       fail(pos, e.what());

@@ -1,5 +1,6 @@
 // `recover`: copies the sound part of a damaged or unfinished MCAP file into a new, complete
 // one. A chunk counts only when all of it is sound; the first damaged record ends the copy.
+// Only the data section is read: a damaged summary or footer is what recover replaces.
 #include <map>
 #include <string>
 #include <utility>
@@ -40,7 +41,16 @@ class Copier {
 
  private:
   void copy_channel(const Channel& ch, uint64_t offset) {
-    if (channel_ids_.count(ch.id)) return;
+    auto seen = channels_.find(ch.id);
+    if (seen != channels_.end()) {
+      const Channel& old = seen->second.first;
+      if (old.topic == ch.topic && old.schema_id == ch.schema_id && old.message_encoding == ch.message_encoding &&
+          old.metadata == ch.metadata)
+        return;  // the same definition again
+      throw Error("at offset " + std::to_string(offset) + ": channel id " + std::to_string(ch.id) +
+                  " is defined twice: topic '" + old.topic + "' at offset " + std::to_string(seen->second.second) +
+                  " and topic '" + ch.topic + "' here");
+    }
     uint16_t sid = 0;
     if (ch.schema_id != 0) {
       auto it = schema_ids_.find(ch.schema_id);
@@ -49,12 +59,14 @@ class Copier {
       sid = it->second;
     }
     channel_ids_[ch.id] = w_.add_channel(sid, ch.topic, ch.message_encoding, ch.metadata);
+    channels_.emplace(ch.id, std::make_pair(ch, offset));
     ++rep_.channels;
   }
 
   Writer& w_;
   RecoverReport& rep_;
   std::map<uint16_t, uint16_t> schema_ids_, channel_ids_;
+  std::map<uint16_t, std::pair<Channel, uint64_t>> channels_;  // as first defined, and where
 };
 
 // The records of a chunk's (uncompressed) records, every one checked to lie inside it.
@@ -76,10 +88,11 @@ std::vector<std::pair<uint8_t, std::string_view>> split_records(std::string_view
 }  // namespace
 
 RecoverReport recover(const std::string& in, const std::string& out, Compression compression) {
-  Reader r(in, true);
+  Reader r(in, true, false);  // the data section only: the summary is what is rebuilt
   WriterOptions wo;
   wo.compression = compression;
   wo.profile = r.profile;
+  wo.never_over.push_back({r.id(), "the input '" + in + "'"});
   Writer w(out, wo);
   RecoverReport rep;
   Copier copier(w, rep);

@@ -2,6 +2,7 @@
 #include <fcntl.h>
 #include <lz4frame.h>
 #include <sys/stat.h>
+#include <sys/statfs.h>
 #include <sys/uio.h>
 #include <unistd.h>
 #include <zstd.h>
@@ -82,13 +83,48 @@ void compress(Compression c, int level, const std::string& in, std::string& out)
   }
 }
 
+std::string file_kind(unsigned mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  return "not a regular file";
+}
+
+namespace {
+// A target the writer may write: a regular file that is none of `never`, or a character
+// device (/dev/null, /dev/full). Throws Error saying what it is otherwise.
+void check_target(const std::string& path, const struct stat& st, const WriterOptions& o) {
+  if (!S_ISREG(st.st_mode) && !S_ISCHR(st.st_mode))
+    throw Error("cannot write '" + path + "': it is " + file_kind(st.st_mode) + ", not a regular file");
+  const FileId id{uint64_t(st.st_dev), uint64_t(st.st_ino)};
+  for (const auto& n : o.never_over)
+    if (S_ISREG(st.st_mode) && n.first == id)
+      throw Error("refusing to write '" + path + "': it is " + n.second + " (the same file by device and inode)");
+}
+}  // namespace
+
 }  // namespace detail
 
 using namespace detail;
 
+// Checked before the open (a FIFO would block it), opened without blocking and without
+// truncating, checked again on the descriptor, and only then truncated.
 Writer::Writer(const std::string& path, WriterOptions options) : path_(path), opt_(std::move(options)) {
-  fd_.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) check_target(path, st, opt_);
+  fd_.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | O_NONBLOCK | O_NOCTTY, 0644);
   if (fd_.fd < 0) throw Error("cannot create '" + path + "': " + std::strerror(errno));
+  if (::fstat(fd_.fd, &st) != 0) throw Error("cannot stat '" + path + "': " + std::strerror(errno));
+  check_target(path, st, opt_);
+  struct statfs fs;  // /proc and /sys hold kernel settings, not files to record into
+  if (::fstatfs(fd_.fd, &fs) == 0 && (fs.f_type == 0x9fa0 || fs.f_type == 0x62656572))
+    throw Error("cannot write '" + path + "': it is in /proc or /sys (a kernel interface, not a file)");
+  if (S_ISREG(st.st_mode) && ::ftruncate(fd_.fd, 0) != 0)
+    throw Error("cannot truncate '" + path + "': " + std::strerror(errno));
+  const int flags = ::fcntl(fd_.fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd_.fd, F_SETFL, flags & ~O_NONBLOCK);
   std::string out(reinterpret_cast<const char*>(kMagic), 8);
   std::string h;
   put_str(h, opt_.profile);

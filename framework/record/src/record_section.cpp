@@ -2,8 +2,16 @@
 // chunk_interval, chunk_mib}, or `record: FILE`. Paths relative to the file that says them;
 // checked here, opened by the recorder. After the build, every select pattern must match a
 // channel of the part.
+#include <sys/stat.h>
+
+#include <functional>
+
 #include "mca/channel.h"
+#include "mca/config_files.h"
 #include "mca/config_section.h"
+#include "mca/group.h"
+#include "mca/module.h"
+#include "mca/parameter.h"
 #include "mca/record_config.h"
 
 namespace mca {
@@ -49,7 +57,9 @@ void parse_record(Part& part, const ConfigNode& r) {
 
 void check_record(Part& part) {
   const RecordConfig& c = record_config(static_cast<const Part&>(part));
-  if (!c.file.empty()) check_record_select(describe_channels(part), c);
+  if (c.file.empty()) return;
+  check_record_select(describe_channels(part), c);
+  check_record_target(part, c.file, record_file_where(c));
 }
 
 ConfigSection record_section() {
@@ -80,6 +90,48 @@ void check_record_select(const std::vector<Channel>& all, const RecordConfig& co
     throw ConfigError(w != config.where_of.end() ? w->second : config.where,
                       "record select pattern '" + config.select[i] + "' matches no channel; channels: " + topics);
   }
+}
+
+SourceLocation record_file_where(const RecordConfig& config) {
+  auto w = config.where_of.find("file");
+  return w != config.where_of.end() ? w->second : config.where;
+}
+
+std::vector<std::pair<mcap::FileId, std::string>> part_input_files(const Part& part) {
+  std::vector<std::pair<mcap::FileId, std::string>> out;
+  if (const ConfigFiles* cf = part.find_extension<ConfigFiles>())
+    for (const std::string& f : cf->files)
+      if (auto id = mcap::file_id(f)) out.push_back({*id, "the part's config file '" + f + "'"});
+  std::function<void(const Module&)> visit = [&](const Module& m) {
+    for (const ParameterBase* p : m.parameters()) {
+      const auto* sp = dynamic_cast<const Parameter<std::string>*>(p);
+      if (!sp || !p->info().file_ || (*sp)().empty()) continue;
+      const std::string f = p->resolve_path((*sp)());
+      if (auto id = mcap::file_id(f)) out.push_back({*id, "the input file '" + f + "' of " + m.path() + "." + p->name()});
+    }
+    if (m.is_group())
+      for (const auto& c : static_cast<const Group&>(m).children()) visit(*c);
+  };
+  visit(part.root());
+  return out;
+}
+
+void check_record_target(const Part& part, const std::string& file, const SourceLocation& where) {
+  struct stat st;
+  if (::stat(file.c_str(), &st) != 0) return;  // created later; the recorder says why it cannot be
+  if (!S_ISREG(st.st_mode) && !S_ISCHR(st.st_mode))
+    throw ConfigError(where, "record file '" + file + "' is " +
+                                 (S_ISDIR(st.st_mode)    ? "a directory"
+                                  : S_ISFIFO(st.st_mode) ? "a FIFO"
+                                  : S_ISSOCK(st.st_mode) ? "a socket"
+                                                         : "not a regular file") +
+                                 "; a recording goes to a regular file (or /dev/null)");
+  if (!S_ISREG(st.st_mode)) return;
+  const mcap::FileId id{uint64_t(st.st_dev), uint64_t(st.st_ino)};
+  for (const auto& in : part_input_files(part))
+    if (in.first == id)
+      throw ConfigError(where, "record file '" + file + "' is " + in.second +
+                                   ": recording into it would overwrite it; record into another file");
 }
 
 MCA_REGISTER_CONFIG_SECTION(record_section())

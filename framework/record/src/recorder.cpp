@@ -39,9 +39,12 @@ Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config
   const size_t pending = size_t(config_.max_pending_mib * 1048576.0);
   const size_t ring_budget = std::max<size_t>(size_t(1) << 20, pending > 2 * chunk_bytes ? pending - 2 * chunk_bytes : 0);
   taps_ = std::make_unique<ChannelTaps>(part, std::move(chosen), ring_budget);
+  const SourceLocation where = record_file_where(config_);
+  check_record_target(part, config_.file, where);
   mcap::WriterOptions wo;
   wo.compression = *compression;
   wo.chunk_bytes = std::max<size_t>(1024, chunk_bytes);
+  wo.never_over = part_input_files(part);
   try {
     writer_ = std::make_unique<mcap::Writer>(config_.file, wo);
     std::map<std::pair<std::string, std::string>, uint16_t> schemas;
@@ -54,7 +57,9 @@ Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config
       ids_.push_back(writer_->add_channel(sid, c.topic, c.message_encoding, md));
     }
   } catch (const mcap::Error& e) {
-    throw std::runtime_error(std::string("recording: ") + e.what());
+    throw RecordStartError(where, std::string("recording cannot start: ") + e.what() +
+                                      (config_.required ? " (record.required is set)" : ""),
+                           config_.required);
   }
   offset_ns_ = part.sim_clock() ? 0 : realtime_minus_monotonic();
   taps_->set_stamp_offset(offset_ns_);  // boards' inner timestamps on the log time line

@@ -5,7 +5,9 @@
 // SummaryOffset group and the Footer: what indexed readers (Foxglove, @mcap/core) need.
 // The reader checks every length against the file and every CRC it meets, and throws
 // mcap::Error with a message naming the file, the offset and what is wrong: never a crash,
-// never a hang, never an allocation larger than the file allows.
+// never a hang, never an allocation larger than kMaxRecordBytes. It opens only regular files
+// (a FIFO is refused before anything can block), reads in large blocks, and takes a run of
+// zero-length unknown records (the zeros of a hole) as damage.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -14,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mca::mcap {
@@ -30,6 +33,18 @@ enum class Compression { kNone, kZstd, kLz4 };
 const char* to_string(Compression c);  // "", "zstd", "lz4" (the names in the file)
 // "none" (or ""), "zstd", "lz4"; nullopt otherwise.
 std::optional<Compression> parse_compression(std::string_view s);
+
+// The most the reader takes in one piece: a record's content, a chunk's uncompressed records,
+// the whole summary section. Records it does not need (attachments, indexes) are skipped.
+constexpr uint64_t kMaxRecordBytes = uint64_t(1) << 30;
+
+// A file by device and inode: "the same file" whatever path names it (./x, a symlink, a hard link).
+struct FileId {
+  uint64_t dev = 0, ino = 0;
+  bool operator==(const FileId& o) const { return dev == o.dev && ino == o.ino; }
+};
+// The id of the file `path` names (following symlinks); nullopt when there is none.
+std::optional<FileId> file_id(const std::string& path);
 
 constexpr unsigned char kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 
@@ -98,11 +113,16 @@ struct WriterOptions {
   int zstd_level = 1;
   std::string profile;                   // Header.profile ("" = none)
   std::string library = "mcakit";
+  // Files the writer must never write over (its input, a part's config files): the target is
+  // refused when it is one of them, before anything is truncated.
+  std::vector<std::pair<FileId, std::string>> never_over;  // id, what it is ("the input")
 };
 
 class Writer {
  public:
-  // Creates (truncates) `path` and writes magic and Header. Throws Error.
+  // Creates (truncates) `path` and writes magic and Header. Throws Error. Only a regular file
+  // or a character device (/dev/null) is written: a FIFO, socket or directory is refused
+  // before it is opened, and the open never blocks.
   Writer(const std::string& path, WriterOptions options = {});
   ~Writer();  // closes the file; an unfinished file is left as it is (mca mcap recover reads it)
   Writer(const Writer&) = delete;
@@ -158,13 +178,15 @@ class Reader {
  public:
   // Opens the file and reads magic, Footer and summary (when there is one). Throws Error;
   // also when the Footer is missing unless `allow_incomplete` (then complete() is false and
-  // read_messages() scans the data section up to the first torn record).
-  explicit Reader(const std::string& path, bool allow_incomplete = false);
+  // read_messages() scans the data section up to the first torn record). Without
+  // `use_summary` the Footer and summary are not read at all (recover rebuilds them).
+  explicit Reader(const std::string& path, bool allow_incomplete = false, bool use_summary = true);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
   uint64_t file_size() const { return size_; }
+  FileId id() const { return id_; }
   bool has_summary() const { return has_summary_; }
   bool complete() const { return complete_; }
   std::string profile, library;  // from the Header
@@ -182,14 +204,24 @@ class Reader {
   std::vector<Metadata> metadata();
   // The data section record by record from the start, for files without a summary.
   // Returns "" when it reached DataEnd or the Footer, else where and why it stopped (a
-  // truncated record: what a killed writer leaves); complete chunks before it are delivered.
+  // truncated record: what a killed writer leaves, a record over kMaxRecordBytes, a run of
+  // zero-length unknown records); complete chunks before it are delivered. Only Schema,
+  // Channel, Message, Chunk and Metadata records are read: others come with empty content.
   std::string scan(const std::function<void(uint8_t op, std::string_view content, uint64_t offset)>& fn);
   // Decompresses (and checks) the chunk record whose content is `content`; `records` gets
   // its records. Throws Error.
   void chunk_records(std::string_view content, uint64_t offset, std::string& records);
+  // A Schema / Channel met at `offset`: kept, or Error when its id is already taken by
+  // another definition (both offsets named); the same definition again is fine.
+  void define_schema(Schema s, uint64_t offset);
+  void define_channel(Channel c, uint64_t offset);
 
  private:
   std::string read_at(uint64_t offset, uint64_t n, const char* what);
+  // A view of [offset, offset + n) through a 1 MiB block buffer (valid until the next call).
+  std::string_view view_at(uint64_t offset, uint64_t n, const char* what);
+  void read_footer(uint64_t hlen);
+  void summary_record(uint8_t op, std::string_view content, uint64_t at);
   [[noreturn]] void fail(uint64_t offset, const std::string& what) const;
   void read_summary(uint64_t start, uint64_t summary_offset_start, uint32_t crc);
   void messages_of(std::string_view records, uint64_t chunk_offset, const std::function<bool(const Message&)>& fn,
@@ -201,6 +233,11 @@ class Reader {
   bool has_summary_ = false;
   bool complete_ = true;
   uint64_t data_end_ = 0;  // where the summary starts (or the footer)
+  FileId id_;
+  std::string block_;            // the block buffer of view_at
+  uint64_t block_at_ = 0;        // the file offset of block_[0]
+  std::string big_;              // a piece larger than the block
+  std::map<uint16_t, uint64_t> schema_at_, channel_at_;  // where each id was defined
 };
 
 // Parses a Schema / Channel / Message record content (shared by reader and recover). Throws Error.
@@ -215,7 +252,9 @@ struct RecoverReport {
 };
 // Rebuilds a complete, indexed file from `in` (e.g. after the writer was killed): every
 // message of every complete chunk, the schemas, channels and metadata; a torn last record is
-// left out. Throws Error when `in` is not an MCAP file at all or `out` cannot be written.
+// left out. It reads only the data section (never the summary it rebuilds). Throws Error when
+// `in` is not an MCAP file at all, `out` cannot be written, or `out` is `in` (by device and
+// inode, whatever the paths: the input is never written over).
 RecoverReport recover(const std::string& in, const std::string& out, Compression compression);
 
 }  // namespace mca::mcap

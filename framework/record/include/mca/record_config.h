@@ -8,6 +8,7 @@
 
 #include "mca/channel.h"
 #include "mca/error.h"
+#include "mca/mcap.h"
 #include "mca/part.h"
 #include "mca/time.h"
 
@@ -32,5 +33,15 @@ const RecordConfig& record_config(const Part& part);
 // Throws ConfigError at the pattern's location (where_of "select.N") when a pattern of
 // `select` matches no channel of `all`, listing the topics.
 void check_record_select(const std::vector<Channel>& all, const RecordConfig& config);
+
+// The files a part reads (its config files and includes, the files its modules' file
+// parameters name: calibrations, scenes, images), by device and inode, each with what it is.
+std::vector<std::pair<mcap::FileId, std::string>> part_input_files(const Part& part);
+// Throws ConfigError at `where` when `file` exists and is not a regular file or character
+// device (a FIFO would block the part's start, a directory cannot hold a recording), or is
+// one of the part's input files (it would be overwritten). Opens nothing.
+void check_record_target(const Part& part, const std::string& file, const SourceLocation& where);
+// The location of the record file's setting (the `file:` key, or `record:` itself).
+SourceLocation record_file_where(const RecordConfig& config);
 
 }  // namespace mca

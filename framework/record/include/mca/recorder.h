@@ -31,11 +31,27 @@
 
 namespace mca {
 
+// A recording that cannot start: its file cannot be created or written (a missing directory,
+// a directory, no permission, /dev/full). A ConfigError at the `record:` entry's file:line;
+// exit_code() is the one the part ends with: 5 with record.required (a required recording
+// failed), else 1 (like any configuration error).
+class RecordStartError : public ConfigError {
+ public:
+  RecordStartError(const SourceLocation& where, const std::string& message, bool required)
+      : ConfigError(where, message), required_(required) {}
+  int exit_code() const { return required_ ? 5 : 1; }
+
+ private:
+  bool required_;
+};
+
 class Recorder {
  public:
   // Selects the channels (a select pattern that matches none is a ConfigError at its
-  // location, listing the topics), attaches the taps and creates the file (std::runtime_error
-  // when it cannot). `part` must be built and not yet started, and outlive the recorder's use.
+  // location, listing the topics), attaches the taps and creates the file: a target that is
+  // not a regular file or is one of the part's input files is a ConfigError, a file that
+  // cannot be created or written a RecordStartError, both at the record file's location.
+  // `part` must be built and not yet started, and outlive the recorder's use.
   Recorder(Part& part, const RecordConfig& config);
   ~Recorder();
   Recorder(const Recorder&) = delete;
