@@ -111,9 +111,13 @@ TEST(RecordHostile, ThePartsOwnInputFilesAreNeverRecordedInto) {
   EXPECT_NE(r.out.find("is the part's config file"), std::string::npos) << r.out;
   EXPECT_EQ(read_file(d / "axis_part.yaml"), inc_before);
   // --record naming the config itself
-  r = run_part(inc_cfg, " --record " + inc_cfg);
+  const std::string fine = record_cfg(d, "{file: " + d / "fine.mcap" + "}", "fine.yaml");
+  const std::string fine_before = read_file(fine);
+  r = run_part(fine, " --record " + fine);
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("--record " + inc_cfg + ": record file"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--record " + fine + ": record file '" + fine + "' is the part's config file"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(read_file(fine), fine_before);
   // a module's input file (replay.Mcap's recording), through a symlink
   const std::string rec = recording(d / "in.mcap", "/v", "mca.t.so", vector_schema({"a"}), {{"kind", "vector"}}, "0");
   const std::string rec_before = read_file(rec);

@@ -194,6 +194,7 @@ std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
   if (!o.record_file.empty()) {
     rc.file = o.record_file;
     rc.where = SourceLocation{"--record " + o.record_file, 0, 0};
+    rc.where_of.erase("file");  // the config's file: is not the one recorded into
   }
   if (!o.record_select.empty()) {
     rc.select = o.record_select;
