@@ -23,7 +23,7 @@ const char* kMcapUsage =
     "                            with a column per element of a vector channel\n"
     "  recover IN OUT [--compression zstd|lz4|none]\n"
     "                            rebuild a complete, indexed file from one whose writer was killed\n"
-    "Exit codes: 0 success, 1 the file is damaged or cannot be read, 2 usage error.\n";
+    "Exit codes: 0 success, 1 the file is damaged or cannot be read, 2 usage error (also OUT naming IN).\n";
 
 std::string seconds(uint64_t ns) {
   char b[40];
