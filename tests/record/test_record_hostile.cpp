@@ -176,8 +176,9 @@ TEST(RecordHostile, RecordErrorsCarryTheLocationAndRequiredExitsFive) {
       EXPECT_NE(r.out.find(c.why), std::string::npos) << r.out;
     }
   }
-  // /proc/sys holds kernel settings: never opened for a recording, whoever runs the test
-  Result r = run_part(record_cfg(d, "{file: /proc/sys/kernel/hostname}", "sys.yaml"));
+  // /proc holds kernel interfaces, never recorded into, even where it is writable (the
+  // process's own name here: harmless should the refusal ever break)
+  Result r = run_part(record_cfg(d, "{file: /proc/self/comm}", "sys.yaml"));
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("/proc/sys/kernel/hostname"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot write '/proc/self/comm': it is in /proc or /sys"), std::string::npos) << r.out;
 }
