@@ -44,9 +44,14 @@ TEST(McapHostile, CsvNeverRecursesAndQuotesText) {
   TempDir d("csv");
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
   const std::string f = d / "deep.mcap";
-  write_file(f, plain_file(schema(1, "mca.t.so", vector_schema({"a", "b"})) + channel(1, 1, "/v") +
-                           message(1, 0, 0, "{\"a\":1,\"b\":\"x,\\\"y\\\"\\nz\"}") +
-                           message(1, 1, 1000, "{\"a\":" + deep + ",\"b\":2}")));
+  {  // indexed, as mcakit writes them
+    mcap::Writer w(f);
+    const uint16_t c = w.add_channel(w.add_schema("mca.t.so", "jsonschema", vector_schema({"a", "b"})), "/v", "json");
+    const std::string text = "{\"a\":1,\"b\":\"x,\\\"y\\\"\\nz\"}", nested = "{\"a\":" + deep + ",\"b\":2}";
+    w.write(c, 0, 0, 0, text.data(), text.size());
+    w.write(c, 1, 1000, 1000, nested.data(), nested.size());
+    w.finish();
+  }
   Result r = run_mca("mcap echo " + f + " /v --csv");
   EXPECT_EQ(r.code, 1) << r.out.substr(0, 2000);
   EXPECT_NE(r.out.find("message 1 of /v is not a JSON object (JSON nested deeper than 32 levels)"), std::string::npos)
@@ -126,6 +131,16 @@ TEST(McapHostile, DuplicateChannelIdsAreRefusedWithOffsets) {
   Result rec = run_mca("mcap recover " + f + " " + d / "out.mcap");
   EXPECT_EQ(rec.code, 0) << rec.out;
   EXPECT_NE(rec.out.find(want), std::string::npos) << rec.out;
+  // in the summary (where the second silently won, and echo said /first did not exist)
+  const std::string data = header() + s + c1 + message(1, 0, 0, "{\"a\":1}") + data_end();
+  write_file(f, data + s + c1 + c2 + footer(data.size()));
+  Result e = run_mca("mcap echo " + f + " /first");
+  EXPECT_EQ(e.code, 1) << e.out;
+  EXPECT_NE(e.out.find("at offset " + std::to_string(data.size() + s.size() + c1.size()) +
+                       ": channel id 1 is defined twice: topic '/first' at offset " +
+                       std::to_string(data.size() + s.size()) + " and topic '/second' here"),
+            std::string::npos)
+      << e.out;
   // the same definition twice (data section and summary both have it) is fine
   write_file(f, plain_file(s + c1 + c1 + message(1, 0, 0, "{\"a\":1}")));
   EXPECT_EQ(run_mca("mcap echo " + f + " /first").code, 0);
