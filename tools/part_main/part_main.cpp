@@ -194,6 +194,7 @@ std::unique_ptr<Recorder> attach_recorder(Part& part, const RunOptions& o) {
   if (!o.record_file.empty()) {
     rc.file = o.record_file;
     rc.where = SourceLocation{"--record " + o.record_file, 0, 0};
+    rc.where_of.erase("file");  // the config's file: is not the one recorded into
   }
   if (!o.record_select.empty()) {
     rc.select = o.record_select;
@@ -410,6 +411,9 @@ int part_main(int argc, char** argv, const std::string& program, const std::stri
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.message << "\n(see " << program << " --help)\n";
     return 2;
+  } catch (const RecordStartError& e) {  // 5 when the recording is required
+    std::cerr << e.what() << "\n";
+    return e.exit_code();
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 1;
