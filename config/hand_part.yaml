@@ -43,10 +43,12 @@ groups:
       - controller.co.measure -> matcher.si.measure
       - controller.co.hold -> matcher.si.hold
 
+# The DDS domain: --domain, else ROS_DOMAIN_ID, else 0. The plan's subscription has the default
+# QoS (a best-effort reader without deadline: any ROS 2 publisher matches); a plan older than
+# max_age is stale.
 remote:
-  domain: 0
   subscribe:
-    - {topic: grasp/plan, to: "hand.plan_in.si[0:1583]", name: plan, max_age: 200ms, qos: {deadline: 200ms}}
+    - {topic: grasp/plan, to: "hand.plan_in.si[0:1583]", name: plan, max_age: 200ms}
   publish:
     - {topic: grasp/controller, from: hand.controller.so}
     - {topic: grasp/plan_status, from: "hand.plan.so[plan_age_s, plan_alive, plan_received]"}

@@ -18,8 +18,8 @@ groups:
     modules:
       plan_out: {type: vision.PlanOut}
 
+# The DDS domain: --domain, else ROS_DOMAIN_ID, else 0.
 remote:
-  domain: 0
   publish:
     - {topic: grasp/plan, from: link.plan_out.so, qos: {deadline: 200ms}}
     - {topic: vision/matcher, from: vision.matcher.so}

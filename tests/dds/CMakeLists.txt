@@ -51,3 +51,33 @@ target_link_libraries(launch_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dd
 target_compile_definitions(launch_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(launch_tests mca)
 gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)
+
+# QoS and domain as a ROS 2 user meets them (bare Cyclone writers and readers with ROS 2's profiles).
+add_executable(dds_qos_tests test_dds_qos.cpp)
+target_link_libraries(dds_qos_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+mca_link_modules(dds_qos_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+gtest_discover_tests(dds_qos_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Staleness and liveness by the sample's source time; a publishing part stopped with SIGSTOP.
+add_executable(dds_staleness_tests test_dds_staleness.cpp)
+target_link_libraries(dds_staleness_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+mca_link_modules(dds_staleness_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+add_executable(dds_stop_publisher stop_publisher.cpp)
+target_link_libraries(dds_stop_publisher PRIVATE CycloneDDS::ddsc dds_test_ros_types)
+target_compile_definitions(dds_staleness_tests PRIVATE STOP_PUBLISHER="$<TARGET_FILE:dds_stop_publisher>")
+add_dependencies(dds_staleness_tests dds_stop_publisher)
+gtest_discover_tests(dds_staleness_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Images with padded rows and big-endian data from a bare Cyclone writer.
+add_executable(dds_image_tests test_dds_image.cpp)
+target_link_libraries(dds_image_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+mca_link_modules(dds_image_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
+gtest_discover_tests(dds_image_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# SHA-256 (FIPS vectors) and ROS 2 type hashes (its sources compiled in: they are private to mcakit::dds).
+add_executable(type_hash_tests test_type_hash.cpp ${PROJECT_SOURCE_DIR}/framework/dds/src/sha256.cpp
+  ${PROJECT_SOURCE_DIR}/framework/dds/src/type_hash.cpp)
+target_include_directories(type_hash_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/dds/src)
+target_link_libraries(type_hash_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc)
+mca_link_modules(type_hash_tests mcakit_tactile)
+gtest_discover_tests(type_hash_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -253,7 +253,7 @@ remote:
   EXPECT_EQ(in.received.load(), 5u);
   EXPECT_EQ(in.rejected.load(), 3u);
   EXPECT_EQ(*rejected, 3.0);
-  EXPECT_EQ(*received, 2.0);
+  EXPECT_EQ(*received, 5.0);  // every image that arrived, as the summary counts them
   EXPECT_EQ(board->sequence(), 2u) << "a rejected image was copied into the board";
   {
     auto r = board->read();

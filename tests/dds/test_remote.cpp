@@ -154,7 +154,9 @@ TEST(RemoteConfig, AnImageSubscriptionWritesItsBoard) {
   EXPECT_EQ(in.cols(), 8);
   EXPECT_TRUE(in.rgb());
   EXPECT_EQ(in.pixel_bytes(), 8u * 4u * 3u);
-  ASSERT_EQ(in.so().size(), 5u);
+  ASSERT_EQ(in.so().size(), 7u);
+  EXPECT_EQ(in.so().element(5).name, "left_incompatible");
+  EXPECT_EQ(in.so().element(6).name, "left_stale");
   EXPECT_EQ(in.so().element(0).name, "left_age_s");
   EXPECT_EQ(in.so().element(0).unit, "s");
   EXPECT_EQ(in.so().element(1).name, "left_alive");
@@ -280,6 +282,7 @@ TEST(RemoteBoardInput, TheImageIsInTheBoardInTheCycleItIsTaken) {
   for (size_t k = 0; k < in.pixel_bytes(); ++k) in.pixels()[k] = static_cast<unsigned char>(k);
   in.set_arrival(0);
   in.publish();
+  in.received.fetch_add(1);  // as the middleware counts each sample that arrives
   in.rejected.store(2);  // as the middleware counts them
   part->run_cycles(1);
   EXPECT_EQ(board->sequence(), 1u);
@@ -301,36 +304,6 @@ TEST(RemoteBoardInput, TheImageIsInTheBoardInTheCycleItIsTaken) {
   EXPECT_EQ(*alive, 0.0);
   EXPECT_EQ(board->sequence(), 1u);  // nothing new: no new version
   part->stop();
-}
-
-TEST(RemoteConfig, BadQosValues) {
-  std::string e = load_error(R"(remote:
-  subscribe:
-    - {topic: a, to: hand.pid.si, qos: {reliability: sometimes}}
-)");
-  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
-  EXPECT_NE(e.find("unknown reliability 'sometimes'"), std::string::npos) << e;
-  EXPECT_NE(e.find("reliable, best_effort"), std::string::npos) << e;
-  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {history: 0}}\n");
-  EXPECT_NE(e.find("qos.history '0': expected 'all' or a depth 1..10000"), std::string::npos) << e;
-  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {deadline: soon}}\n");
-  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
-  EXPECT_NE(e.find("qos.deadline"), std::string::npos) << e;
-  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {durability: forever}}\n");
-  EXPECT_NE(e.find("unknown durability 'forever'"), std::string::npos) << e;
-  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, qos: {ownership: exclusive}}\n");
-  EXPECT_NE(e.find("unknown key 'ownership'"), std::string::npos) << e;
-}
-
-TEST(RemoteConfig, BadRatesAndDurations) {
-  std::string e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.features.so, rate: ten}\n");
-  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
-  EXPECT_NE(e.find("rate 'ten': expected a rate like '10Hz'"), std::string::npos) << e;
-  e = load_error("remote:\n  publish:\n    - {topic: a, from: hand.features.so, rate: 1000Hz}\n");
-  EXPECT_NE(e.find("rate 1000 Hz is above the rate of loop 'fast' (5 ms period)"), std::string::npos) << e;
-  e = load_error("remote:\n  subscribe:\n    - {topic: a, to: hand.pid.si, max_age: -5ms}\n");
-  EXPECT_NE(e.find("part.yaml:12:"), std::string::npos) << e;
-  EXPECT_NE(e.find("max_age"), std::string::npos) << e;
 }
 
 TEST(RemoteConfig, EndpointsAndNames) {
@@ -362,7 +335,8 @@ TEST(RemoteInput, ValuesAgeAndAliveInTheCycleTheSampleIsTaken) {
   part->use_sim_clock(true);
   auto& in = dynamic_cast<RemoteInput&>(part->get("hand.plan"));
   ASSERT_EQ(in.size(), 3u);
-  EXPECT_EQ(in.so().size(), 8u);  // 3 values, plan_age_s, plan_alive, plan_received, plan_rejected, plan_foreign
+  // 3 values, plan_age_s, plan_alive, plan_received, plan_rejected, plan_foreign, plan_incompatible, plan_stale
+  EXPECT_EQ(in.so().size(), 10u);
   const double* age = part->element("hand.plan.so.plan_age_s");
   const double* alive = part->element("hand.plan.so.plan_alive");
   const DataVector& target = part->get("hand.features").si();
@@ -373,6 +347,7 @@ TEST(RemoteInput, ValuesAgeAndAliveInTheCycleTheSampleIsTaken) {
   double* w = in.mailbox().write_buffer();
   w[0] = 10, w[1] = 20, w[2] = 30, w[3] = 0;
   in.mailbox().publish();
+  in.received.fetch_add(1);  // as the middleware counts each sample that arrives
   part->run_cycles(1);
   EXPECT_EQ(target[0], 10.0);  // through the edge into the target, same cycle
   EXPECT_EQ(target[2], 30.0);
@@ -388,6 +363,7 @@ TEST(RemoteInput, ValuesAgeAndAliveInTheCycleTheSampleIsTaken) {
   w = in.mailbox().write_buffer();
   w[0] = 11, w[1] = 21, w[2] = 31, w[3] = 0;
   in.mailbox().publish();
+  in.received.fetch_add(1);  // as the middleware counts each sample that arrives
   in.writer_alive.store(false);  // liveliness lost: not alive however young the sample
   part->run_cycles(1);
   EXPECT_EQ(target[0], 11.0);
@@ -416,6 +392,7 @@ TEST(RemoteInput, IntoAControllerInputSameCycle) {
   double* w = in.mailbox().write_buffer();
   w[0] = 2.5, w[1] = 0;
   in.mailbox().publish();
+  in.received.fetch_add(1);  // as the middleware counts each sample that arrives
   part->run_cycles(1);
   EXPECT_EQ(part->get("hand.pid").ci()[0], 2.5);
   EXPECT_EQ(*part->element("hand.pid.co.output"), 2.5);  // kp 1, measured 0: in the cycle it arrived

@@ -221,7 +221,10 @@ std::unique_ptr<RemoteBridge> attach_remote(Part& part, const RunOptions& o) {
     if (o.domain >= 0) throw UsageError{"--domain needs a config with a remote: block"};
     return nullptr;
   }
-  if (o.domain >= 0) remote_config(part).domain = o.domain;
+  if (o.domain >= 0) {
+    remote_config(part).domain = o.domain;
+    remote_config(part).domain_from = "--domain";
+  }
   return std::make_unique<DdsBridge>(part);
 }
 #else

@@ -44,6 +44,7 @@ void DdsBridge::Impl::create_participant(int domain) {
     throw std::runtime_error(dds_error(("remote: cannot create a DDS participant on domain " + std::to_string(domain) +
                                         " (is CYCLONEDDS_URI a valid configuration?)").c_str(),
                                        participant));
+  dds_get_guid(participant, &own_guid);
 }
 
 dds_entity_t DdsBridge::Impl::create_topic(const std::string& name, RemoteType t) {
@@ -54,9 +55,10 @@ dds_entity_t DdsBridge::Impl::create_topic(const std::string& name, RemoteType t
 
 void DdsBridge::Impl::create_writer(Pub& pub) {
   pub.topic = create_topic(pub.config.topic, pub.config.type);
-  dds_qos_t* q = make_qos(pub.config.qos);
+  dds_qos_t* q = make_qos(pub.config.qos, pub.config.type);
   dds_listener_t* l = dds_create_listener(&pub);
   dds_lset_publication_matched(l, on_pub_matched);
+  dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
   pub.writer = dds_create_writer(participant, pub.topic, q, l);
   dds_delete_listener(l);
   dds_delete_qos(q);
@@ -109,12 +111,13 @@ void DdsBridge::Impl::prepare_image_sample(Sub& sub) {
 
 void DdsBridge::Impl::create_reader(Sub& sub) {
   sub.topic = create_topic(sub.config.topic, sub.config.type);
-  dds_qos_t* q = make_qos(sub.config.qos);
+  dds_qos_t* q = make_qos(sub.config.qos, sub.config.type);
   dds_listener_t* l = dds_create_listener(&sub);
   dds_lset_data_available(l, sub.board_input ? on_image : on_data);
   dds_lset_liveliness_changed(l, on_liveliness);
   dds_lset_requested_deadline_missed(l, on_deadline);
   dds_lset_subscription_matched(l, on_sub_matched);
+  dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
   sub.reader = dds_create_reader(participant, sub.topic, q, l);
   dds_delete_listener(l);
   dds_delete_qos(q);
@@ -161,11 +164,14 @@ void DdsBridge::Impl::watch_foreign_types() {
 
 DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   check_remote(part);
+  resolve_domain(remote_config(part));
   const RemoteConfig& rc = remote_config(static_cast<const Part&>(part));
+  impl_->say("DDS domain " + std::to_string(rc.domain) + " (from " + rc.domain_from + ")");
   impl_->create_participant(rc.domain);
   for (const RemotePublish& p : rc.publish) impl_->add_publication(p);
   for (const RemoteSubscribe& s : rc.subscribe) impl_->add_subscription(s);
   impl_->watch_foreign_types();
+  impl_->watch_participants();
 }
 
 DdsBridge::~DdsBridge() = default;
@@ -198,13 +204,14 @@ bool DdsBridge::all_matched() const {
 
 void DdsBridge::print_summary(std::ostream& out) const {
   const Impl& b = *impl_;
-  out << "remote (DDS domain " << remote_config(static_cast<const Part&>(b.part)).domain << "):\n";
+  const RemoteConfig& rc = remote_config(static_cast<const Part&>(b.part));
+  out << "remote (DDS domain " << rc.domain << ", from " << rc.domain_from << "):\n";
   for (const auto& p : b.pubs) {
     out << "  publish   rt/" << p->config.topic << " (" << ros_type_name(p->config.type) << ", ";
     if (p->board_outlet) out << "blackboard " << p->config.from_blackboard;
     else out << p->outlet->size() << " values from " << p->config.from;
     out << "): " << p->written.load() << " written, " << p->failed.load() << " failed, " << p->matched.load() << " subscriber(s), "
-        << p->foreign_type.load() << " subscriber(s) of another type\n";
+        << p->foreign_type.load() << " subscriber(s) of another type, " << p->incompatible.load() << " with incompatible QoS\n";
   }
   if (!b.pubs.empty())
     out << "  publishing thread: " << b.caught.load() << " hand-over(s) found while polling, " << b.woken.load()
@@ -214,7 +221,8 @@ void DdsBridge::print_summary(std::ostream& out) const {
       out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", into blackboard "
           << s->config.to_blackboard << ", " << bi->cols() << "x" << bi->rows() << " " << s->encoding << "): received "
           << bi->received.load() << ", rejected " << bi->rejected.load() << " not fitting the board, " << bi->foreign_type.load()
-          << " publisher(s) of another type, " << bi->lost_writers.load() << " publisher(s) lost, " << bi->deadline_missed.load()
+          << " publisher(s) of another type, " << bi->incompatible.load() << " with incompatible QoS, " << bi->lost_writers.load()
+          << " publisher(s) lost, " << bi->deadline_missed.load()
           << " deadline(s) missed\n";
       continue;
     }
@@ -222,7 +230,8 @@ void DdsBridge::print_summary(std::ostream& out) const {
     out << "  subscribe rt/" << s->config.topic << " (" << ros_type_name(s->config.type) << ", " << in.size() << " values into "
         << (s->config.to.empty() ? in.path() : s->config.to) << "): received " << in.received.load() << ", rejected "
         << in.rejected_size.load() << " of a wrong size and " << in.rejected_nan.load() << " with NaN/inf, "
-        << in.foreign_type.load() << " publisher(s) of another type, " << in.lost_writers.load() << " publisher(s) lost, "
+        << in.foreign_type.load() << " publisher(s) of another type, " << in.incompatible.load() << " with incompatible QoS, "
+        << in.lost_writers.load() << " publisher(s) lost, "
         << in.deadline_missed.load() << " deadline(s) missed\n";
   }
 }

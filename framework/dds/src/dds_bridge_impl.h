@@ -36,6 +36,7 @@ struct DdsBridge::Impl {
     std::atomic<uint64_t> failed{0};
     std::atomic<int> matched{0};
     std::atomic<uint64_t> foreign_type{0};  // readers of the topic name with another type
+    std::atomic<uint64_t> incompatible{0};  // offered-incompatible-QoS events
     Impl* impl = nullptr;
     // publishing thread: the recent capture times (ns), their number, the cadence (the median
     // distance of consecutive ones) and the phase (the median of them carried forward by
@@ -58,13 +59,33 @@ struct DdsBridge::Impl {
     sensor_msgs_msg_dds__Image_* image = nullptr;
     const char* encoding = nullptr;
     uint32_t pixel_size = 0;  // bytes of one pixel
+    // Listener thread: whether a writer (by publication handle) shares this host's clock, for
+    // the writers seen so far, and the writer of the newest sample used.
+    struct WriterClock {
+      dds_instance_handle_t writer;
+      bool same;
+    };
+    std::array<WriterClock, 16> clocks{};
+    size_t clocks_known = 0;
+    std::atomic<uint64_t> last_writer{0};
     ~Sub() {
       if (image) dds_sample_free(image, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_ALL);
     }
   };
 
+  // An endpoint of a bridged topic name seen on the built-in topics (any type): whose it is.
+  struct SeenEndpoint {
+    std::string topic, type, qos;  // qos: its reliability, durability, deadline, liveliness
+    dds_guid_t key, participant;
+  };
+
   Part& part;
   dds_entity_t participant = 0;
+  dds_guid_t own_guid{};
+  dds_entity_t builtin_participants = 0;  // for the publishers' hostnames
+  std::string hostname;
+  std::mutex seen_mutex;  // the listener threads'
+  std::vector<SeenEndpoint> seen_writers, seen_readers;
   dds_entity_t builtin_pubs = 0, builtin_subs = 0;
   std::vector<std::unique_ptr<Pub>> pubs;
   std::vector<std::unique_ptr<Sub>> subs;
@@ -104,10 +125,29 @@ struct DdsBridge::Impl {
   static void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg);
   static void on_builtin_pub(dds_entity_t reader, void* arg);
   static void on_builtin_sub(dds_entity_t reader, void* arg);
+  void note_endpoint(const dds_builtintopic_endpoint_t& e, bool writer);
+
+  // ---- source time (Cyclone's listener thread; dds_source_time.cpp) -------------------------
+  void watch_participants();
+  // The age (ns, >= 0) a sample had when it arrived at `wall_now` (CLOCK_REALTIME ns), from
+  // `stamp` (a header's, nullptr or zero: none) else the DDS source timestamp, when its writer
+  // shares this clock; 0 (the arrival) otherwise.
+  int64_t age_on_arrival(Sub& s, const dds_sample_info_t& info, const builtin_interfaces_msg_dds__Time_* stamp,
+                         int64_t wall_now);
+  bool same_clock(Sub& s, dds_instance_handle_t writer);
+  // True (counted, the first said) when a sample of that age is older than max_age.
+  bool stale(Sub& s, int64_t age);
+
+  // ---- incompatible QoS (Cyclone's listener thread; dds_qos_events.cpp) ------------------------
+  static void on_requested_incompatible(dds_entity_t reader, const dds_requested_incompatible_qos_status_t status, void* arg);
+  static void on_offered_incompatible(dds_entity_t writer, const dds_offered_incompatible_qos_status_t status, void* arg);
+  // "participant 0110abcd:..." of the endpoints of `topic` and `type` that the local `end` has
+  // not matched (the ones it refused), or a note that none was seen.
+  std::string unmatched_peers(dds_entity_t end, bool end_is_reader, const std::string& topic, const char* type);
 
   // ---- publications (the bridge's thread; dds_publishing.cpp) ---------------------------------
   bool publish_image(Pub& p);  // true when there was a new snapshot
-  void publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim);
+  void publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim, int64_t captured_at);
   void note_capture(Pub& p, int64_t at);
   int64_t next_due(int64_t now) const;
   void wait_for_samples(int seen);

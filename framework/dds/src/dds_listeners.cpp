@@ -5,7 +5,9 @@
 // with another type.
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <iostream>
+#include <type_traits>
 
 #include "dds_bridge_impl.h"
 #include "ros_samples.h"
@@ -31,8 +33,11 @@ void foreign_endpoints(DdsBridge::Impl& b, dds_entity_t reader, const std::vecto
     if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || infos[i].view_state != DDS_VST_NEW) continue;
     const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
     if (!e->topic_name || !e->type_name) continue;
+    bool noted = false;
     for (auto& end : ends) {
       if (("rt/" + end->config.topic) != e->topic_name) continue;
+      if (!noted) b.note_endpoint(*e, std::is_same<End, DdsBridge::Impl::Sub>::value);  // a writer of a subscribed topic
+      noted = true;
       if (std::strcmp(e->type_name, dds_type_name(end->config.type)) == 0) continue;
       if (counter(*end).fetch_add(1) == 0)
         b.say(std::string("rt/") + end->config.topic + ": a " + who + " of type " + e->type_name + ", not " +
@@ -63,14 +68,29 @@ bool accept_values(DdsBridge::Impl::Sub& s, const double* values, uint32_t lengt
   return true;
 }
 
-// The newest accepted values into the input's mailbox, stamped with their arrival.
-void deliver(RemoteInput& in, const double* values) {
+// The newest accepted values into the input's mailbox, stamped with the moment they were
+// sent (monotonic ns): their arrival less their age on arrival.
+void deliver(DdsBridge::Impl::Sub& s, const double* values, int64_t sent_at, dds_instance_handle_t writer) {
+  RemoteInput& in = *s.input;
   double* out = in.mailbox().write_buffer();
   std::memcpy(out, values, in.size() * sizeof(double));
-  out[in.size()] = double(monotonic_now().count());
+  out[in.size()] = double(sent_at);
   in.mailbox().publish();
+  s.last_writer.store(writer, std::memory_order_relaxed);
   in.writer_alive.store(true, std::memory_order_relaxed);
   if (in.notify) futex_wake(in.notify);
+}
+
+int64_t wall_now_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+// A JointState's header stamp (the other vector type has none).
+const builtin_interfaces_msg_dds__Time_* stamp_of(RemoteType t, const void* sample) {
+  if (t != RemoteType::kJointState) return nullptr;
+  return &static_cast<const sensor_msgs_msg_dds__JointState_*>(sample)->header.stamp;
 }
 
 }  // namespace
@@ -90,16 +110,24 @@ void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
     for (auto& p : samples) p = nullptr;  // loaned by Cyclone each time
     const int n = dds_take(reader, samples, infos, kMax, kMax);
     if (n <= 0) break;
+    const int64_t arrival = monotonic_now().count(), wall = wall_now_ns();
     const double* newest = nullptr;
+    int64_t newest_age = 0;
+    dds_instance_handle_t newest_writer = 0;
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
       const double* values = nullptr;
       uint32_t length = 0;
       const bool named = vector_values(s.config.type, samples[i], values, length);
       in.received.fetch_add(1, std::memory_order_relaxed);
-      if (accept_values(s, values, length, named)) newest = values;
+      if (!accept_values(s, values, length, named)) continue;
+      const int64_t age = s.impl->age_on_arrival(s, infos[i], stamp_of(s.config.type, samples[i]), wall);
+      if (s.impl->stale(s, age)) continue;
+      newest = values;
+      newest_age = age;
+      newest_writer = infos[i].publication_handle;
     }
-    if (newest) deliver(in, newest);
+    if (newest) deliver(s, newest, arrival - newest_age, newest_writer);
     dds_return_loan(reader, samples, n);
     if (n < kMax) break;
   }
@@ -128,18 +156,26 @@ void DdsBridge::Impl::on_image(dds_entity_t reader, void* arg) {
                     in.board + "): rejected (counted in the summary)");
       continue;
     }
-    std::memcpy(in.pixels(), m.data._buffer, in.pixel_bytes());
-    in.set_arrival(monotonic_now().count());
+    const int64_t age = s.impl->age_on_arrival(s, info, &m.header.stamp, wall_now_ns());
+    if (s.impl->stale(s, age)) continue;
+    dds_detail::copy_image(m, in.pixels(), s.pixel_size);
+    in.set_arrival(monotonic_now().count() - age);
     in.publish();
+    s.last_writer.store(info.publication_handle, std::memory_order_relaxed);
     in.writer_alive.store(true, std::memory_order_relaxed);
     if (in.notify) futex_wake(in.notify);
   }
 }
 
+// Liveliness only lowers `writer_alive` (an accepted sample raises it): when no writer is
+// alive, or when the one whose sample is shown is lost. A new writer is not alive to the
+// subscription before it sends a sample that is used.
 void DdsBridge::Impl::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
   Sub& s = *static_cast<Sub*>(arg);
-  s.status->writer_alive.store(status.alive_count > 0, std::memory_order_relaxed);
-  if (status.alive_count_change < 0) {
+  if (status.alive_count == 0) s.status->writer_alive.store(false, std::memory_order_relaxed);
+  if (status.alive_count_change < 0 || status.not_alive_count_change > 0) {
+    if (status.last_publication_handle == s.last_writer.load(std::memory_order_relaxed))
+      s.status->writer_alive.store(false, std::memory_order_relaxed);
     s.status->lost_writers.fetch_add(1);
     s.impl->say("rt/" + s.config.topic + ": publisher lost (" + std::to_string(status.alive_count) + " alive)");
   }

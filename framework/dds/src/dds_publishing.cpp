@@ -46,15 +46,19 @@ bool DdsBridge::Impl::publish_image(Pub& p) {
     if (p.failed.fetch_add(1) == 0) say("rt/" + p.config.topic + ": an image of OpenCV type " + std::to_string(type) + " has no sensor_msgs encoding");
     return true;
   }
-  const dds_return_t rc = dds_write(p.writer, &m);
+  const dds_time_t source = dds_detail::wall_of_monotonic(p.board_outlet->captured_at());
+  dds_detail::stamp_of_wall(source, m.header.stamp);
+  const dds_return_t rc = dds_write_ts(p.writer, &m, source);
   if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
   else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
   return true;
 }
 
-void DdsBridge::Impl::publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim) {
+void DdsBridge::Impl::publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim,
+                                     int64_t captured_at) {
   const uint32_t n = uint32_t(p.outlet->size());
-  const dds_return_t rc = dds_detail::write_vector(p.writer, p.config.type, v, n, p.names.data(), p.label.c_str(), dim);
+  const dds_return_t rc = dds_detail::write_vector(p.writer, p.config.type, v, n, p.names.data(), p.label.c_str(), dim,
+                                                   dds_detail::wall_of_monotonic(captured_at));
   if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
   else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
 }
@@ -123,8 +127,8 @@ void DdsBridge::Impl::publish_loop() {
       }
       const double* v = p.outlet->take();
       if (!v) continue;
-      const int64_t captured_at = p.outlet->captured_at();  // noted after the write, off the latency
-      publish_vector(p, v, dims[i]);
+      const int64_t captured_at = p.outlet->captured_at();
+      publish_vector(p, v, dims[i], captured_at);
       note_capture(p, captured_at);
     }
     wait_for_samples(seen);

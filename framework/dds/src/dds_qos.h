@@ -13,8 +13,16 @@ namespace dds_detail {
 
 // "what: the return code's name".
 std::string dds_error(const char* what, dds_return_t rc);
-// The QoS of one endpoint; the caller deletes it (dds_delete_qos).
-dds_qos_t* make_qos(const RemoteQos& q);
+// The QoS of one endpoint of `type` (its USER_DATA carries the type's RIHS01 hash); the
+// caller deletes it (dds_delete_qos).
+dds_qos_t* make_qos(const RemoteQos& q, RemoteType type);
+// "reliable, volatile, keep last 10, no deadline, no lease": what matching compares.
+std::string qos_text(const RemoteQos& q);
+std::string qos_text(const dds_qos_t* q);
+// A GUID's participant prefix as Cyclone prints it: "0110abcd:12345678:9abcdef0".
+std::string guid_prefix_text(const dds_guid_t& g);
+// "DEADLINE", "RELIABILITY", ... (DDS's policy names).
+const char* policy_name(uint32_t policy_id);
 // The participant's QoS (its USER_DATA); the caller deletes it.
 dds_qos_t* make_participant_qos();
 

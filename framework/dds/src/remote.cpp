@@ -117,13 +117,16 @@ void RemoteInput::configure() {
   for (const auto& e : names_) spec.push_back(ElementSpec{e, "", 0.0, "received on rt/" + topic});
   for (const auto& e : spec)
     if (e.name == name() + "_age_s" || e.name == name() + "_alive" || e.name == name() + "_received" ||
-        e.name == name() + "_rejected" || e.name == name() + "_foreign")
+        e.name == name() + "_rejected" || e.name == name() + "_foreign" || e.name == name() + "_incompatible" ||
+        e.name == name() + "_stale")
       throw ConfigError(where, "subscription '" + name() + "': target element '" + e.name + "' clashes with a status element");
   spec.push_back(ElementSpec{name() + "_age_s", "s", -1.0, "age of the newest sample (-1: none yet)"});
   spec.push_back(ElementSpec{name() + "_alive", "", 0.0, "1 while a sample younger than max_age is there and its publisher lives"});
-  spec.push_back(ElementSpec{name() + "_received", "", 0.0, "samples taken"});
+  spec.push_back(ElementSpec{name() + "_received", "", 0.0, "samples arrived (accepted, rejected or stale)"});
   spec.push_back(ElementSpec{name() + "_rejected", "", 0.0, "samples rejected: a wrong size, NaN or infinity"});
   spec.push_back(ElementSpec{name() + "_foreign", "", 0.0, "publishers of the topic name with another type (they cannot match)"});
+  spec.push_back(ElementSpec{name() + "_incompatible", "", 0.0, "publishers refused for incompatible QoS (events)"});
+  spec.push_back(ElementSpec{name() + "_stale", "", 0.0, "samples older than max_age on arrival (never used)"});
   declare(VectorKind::kSO, std::move(spec));
   mailbox_ = std::make_unique<Mailbox>(n_ + 1);
   if (!target.empty()) {
@@ -151,7 +154,6 @@ void RemoteInput::sense() {
     arrival_ = simulated_clock() ? now() : TimePoint(int64_t(in[n_]));
     have_ = true;
     ++taken_;
-    so().set(n_ + 2, double(taken_));
   }
   double age = -1;
   bool alive = false;
@@ -163,12 +165,16 @@ void RemoteInput::sense() {
   so().set(n_ + 1, alive ? 1.0 : 0.0);
   so().set(n_ + 3, double(rejected_size.load(std::memory_order_relaxed) + rejected_nan.load(std::memory_order_relaxed)));
   so().set(n_ + 4, double(foreign_type.load(std::memory_order_relaxed)));
+  so().set(n_ + 2, double(received.load(std::memory_order_relaxed)));
+  so().set(n_ + 5, double(incompatible.load(std::memory_order_relaxed)));
+  so().set(n_ + 6, double(stale.load(std::memory_order_relaxed)));
 }
 
 void RemoteInput::health(std::ostream& out) const {
   out << "rt/" << topic << ": received " << received.load() << ", rejected " << rejected_size.load()
       << " of a wrong size, " << rejected_nan.load() << " with NaN/inf; deadline missed " << deadline_missed.load()
-      << ", publishers lost " << lost_writers.load() << ", publishers of another type " << foreign_type.load();
+      << ", publishers lost " << lost_writers.load() << ", publishers of another type " << foreign_type.load()
+      << ", refused for incompatible QoS " << incompatible.load() << ", stale on arrival " << stale.load();
 }
 
 // ---- RemoteBoardInput -------------------------------------------------------------------
@@ -193,10 +199,12 @@ void RemoteBoardInput::configure() {
   std::vector<ElementSpec> spec;
   spec.push_back(ElementSpec{name() + "_age_s", "s", -1.0, "age of the newest image (-1: none yet)"});
   spec.push_back(ElementSpec{name() + "_alive", "", 0.0, "1 while an image younger than max_age is there and its publisher lives"});
-  spec.push_back(ElementSpec{name() + "_received", "", 0.0, "images taken into blackboard " + board});
+  spec.push_back(ElementSpec{name() + "_received", "", 0.0, "images arrived for blackboard " + board + " (accepted, rejected or stale)"});
   spec.push_back(ElementSpec{name() + "_rejected", "", 0.0,
                              "images rejected: width, height, encoding, step or data length not those of the board"});
   spec.push_back(ElementSpec{name() + "_foreign", "", 0.0, "publishers of the topic name with another type (they cannot match)"});
+  spec.push_back(ElementSpec{name() + "_incompatible", "", 0.0, "publishers refused for incompatible QoS (events)"});
+  spec.push_back(ElementSpec{name() + "_stale", "", 0.0, "samples older than max_age on arrival (never used)"});
   declare(VectorKind::kSO, std::move(spec));
   mailbox_ = std::make_unique<Mailbox>(1 + (kHeader + pixel_bytes_ + 7) / 8);
 }
@@ -216,7 +224,6 @@ void RemoteBoardInput::sense() {
       arrival_ = arrival;
       have_ = true;
       ++taken_;
-      so().set(2, double(taken_));
     } else {
       restore_failed.fetch_add(1, std::memory_order_relaxed);
     }
@@ -231,13 +238,16 @@ void RemoteBoardInput::sense() {
   so().set(1, alive ? 1.0 : 0.0);
   so().set(3, double(rejected.load(std::memory_order_relaxed) + restore_failed.load(std::memory_order_relaxed)));
   so().set(4, double(foreign_type.load(std::memory_order_relaxed)));
+  so().set(2, double(received.load(std::memory_order_relaxed)));
+  so().set(5, double(incompatible.load(std::memory_order_relaxed)));
+  so().set(6, double(stale.load(std::memory_order_relaxed)));
 }
 
 void RemoteBoardInput::health(std::ostream& out) const {
   out << "rt/" << topic << " into blackboard " << board << ": received " << received.load() << ", rejected "
       << rejected.load() << " not fitting the board (" << cols() << "x" << rows() << "); deadline missed "
       << deadline_missed.load() << ", publishers lost " << lost_writers.load() << ", publishers of another type "
-      << foreign_type.load();
+      << foreign_type.load() << ", refused for incompatible QoS " << incompatible.load() << ", stale on arrival " << stale.load();
   if (restore_failed.load()) out << ", " << restore_failed.load() << " the board refused";
 }
 

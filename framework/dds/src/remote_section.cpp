@@ -3,6 +3,7 @@
 // is read after the groups; everything else is checked against the built part
 // (check_remote).
 #include <cctype>
+#include <cstdlib>
 
 #include "mca/channel.h"
 #include "mca/config_section.h"
@@ -28,24 +29,50 @@ bool choice(const ConfigNode& v, const std::string& what, const char* yes, const
   throw ConfigError(v.where(), unknown_message(name, r, " in " + context, known));
 }
 
-RemoteQos qos_of(const ConfigNode& q, const std::string& what) {
-  RemoteQos c;
+int depth_of(const ConfigNode& v, const std::string& what) {
+  ParamValue pv;
+  const std::string t = v.scalar(what);
+  std::string err = parse_param_text(ParamKind::kInt, t, pv);
+  if (!err.empty() || pv.i < 1 || pv.i > 10000) throw ConfigError(v.where(), what + " '" + t + "': expected a depth 1..10000");
+  return int(pv.i);
+}
+
+// `history:` keep_last | keep_all, or (shorter) all | N, keep last N.
+void history_of(const ConfigNode& v, const std::string& what, RemoteQos& c) {
+  std::string h = v.scalar(what);
+  if (h == "all" || h == "keep_all") {
+    c.keep_all = true;
+  } else if (h == "keep_last") {
+    c.keep_all = false;
+  } else {
+    ParamValue pv;
+    std::string err = parse_param_text(ParamKind::kInt, h, pv);
+    if (!err.empty() || pv.i < 1 || pv.i > 10000)
+      throw ConfigError(v.where(), what + " '" + h + "': expected 'all' or a depth 1..10000 (keep last N), or keep_last / keep_all");
+    c.keep_all = false;
+    c.depth = int(pv.i);
+  }
+}
+
+// `qos:` a ROS 2 profile name (default, sensor_data) or a map of policies over `base` (the
+// entry's default: a publication's is ROS 2's default profile, a subscription's a best-effort
+// reader that matches every common writer).
+RemoteQos qos_of(const ConfigNode& q, const std::string& what, RemoteQos base) {
+  if (q.is_scalar()) {
+    const std::string p = q.scalar(what);
+    if (p == "default") return RemoteQos();
+    if (p == "sensor_data") return RemoteQos::sensor_data();
+    throw ConfigError(q.where(), unknown_message("QoS profile", p, " in " + what,
+                                                 "default, sensor_data, or a map {reliability, durability, history, depth, "
+                                                 "deadline, liveliness}"));
+  }
+  RemoteQos c = base;
   q.expect_map(what);
-  q.check_keys({"reliability", "history", "durability", "deadline", "liveliness"}, what);
+  q.check_keys({"reliability", "history", "depth", "durability", "deadline", "liveliness"}, what);
   if (ConfigNode v = q["reliability"])
     c.reliable = choice(v, what + ".reliability", "reliable", "best_effort", "reliability", what, "reliable, best_effort");
-  if (ConfigNode v = q["history"]) {
-    std::string h = v.scalar(what + ".history");
-    if (h == "all") {
-      c.keep_all = true;
-    } else {
-      ParamValue pv;
-      std::string err = parse_param_text(ParamKind::kInt, h, pv);
-      if (!err.empty() || pv.i < 1 || pv.i > 10000)
-        throw ConfigError(v.where(), what + ".history '" + h + "': expected 'all' or a depth 1..10000 (keep last N)");
-      c.depth = int(pv.i);
-    }
-  }
+  if (ConfigNode v = q["history"]) history_of(v, what + ".history", c);
+  if (ConfigNode v = q["depth"]) c.depth = depth_of(v, what + ".depth");
   if (ConfigNode v = q["durability"])
     c.transient_local = choice(v, what + ".durability", "transient_local", "volatile", "durability", what,
                                "volatile, transient_local");
@@ -108,7 +135,7 @@ RemotePublish publish_of(const ConfigNode& e, const RemoteConfig& c) {
   }
   p.type = type_of(e, kPublish);
   if (ConfigNode v = e["rate"]) p.rate_hz = rate_of(v, kPublish);
-  if (ConfigNode q = e["qos"]) p.qos = qos_of(q, kPublish + " qos");
+  if (ConfigNode q = e["qos"]) p.qos = qos_of(q, kPublish + " qos", RemoteQos());
   for (const auto& o : c.publish)
     if (o.topic == p.topic) throw ConfigError(p.where, "rt/" + p.topic + " is published twice (first at " + o.where.str() + ")");
   return p;
@@ -227,14 +254,15 @@ void subscribe_vector(Part& part, const ConfigNode& e, RemoteSubscribe& s) {
 RemoteSubscribe subscribe_of(Part& part, const ConfigNode& e) {
   RemoteSubscribe s;
   e.expect_map(kSubscribe);
-  e.check_keys({"topic", "type", "to", "to_blackboard", "name", "group", "size", "max_age", "qos"}, kSubscribe);
+  e.check_keys({"topic", "type", "to", "to_blackboard", "name", "group", "size", "max_age", "clock_tolerance", "qos"}, kSubscribe);
   s.where = e.where();
   for (const auto& kv : e.entries()) s.where_of[kv.key] = kv.value.where();
   s.topic = topic_of(e, kSubscribe);
   s.type = type_of(e, kSubscribe);
-  if (ConfigNode v = e["qos"]) s.qos = qos_of(v, kSubscribe + " qos");
+  if (ConfigNode v = e["qos"]) s.qos = qos_of(v, kSubscribe + " qos", RemoteQos::reader_default());
   s.max_age = s.qos.deadline;
   if (ConfigNode v = e["max_age"]) s.max_age = duration_of(v, kSubscribe + ".max_age");
+  if (ConfigNode v = e["clock_tolerance"]) s.clock_tolerance = duration_of(v, kSubscribe + ".clock_tolerance");
   if (e["to_blackboard"]) subscribe_image(part, e, s);
   else subscribe_vector(part, e, s);
   return s;
@@ -255,7 +283,10 @@ void parse_remote(Part& part, const ConfigNode& r) {
   c.where = r.where();
   r.expect_map("'remote'");
   r.check_keys({"domain", "publish", "subscribe"}, "'remote'");
-  if (ConfigNode v = r["domain"]) c.domain = int(v.integer("remote.domain", 0, 232));
+  if (ConfigNode v = r["domain"]) {
+    c.domain = int(v.integer("remote.domain", 0, 232));
+    c.domain_from = "remote.domain at " + v.where().str();
+  }
   for (const ConfigNode& e : entries_of(r, "publish")) c.publish.push_back(publish_of(e, c));
   for (const ConfigNode& e : entries_of(r, "subscribe")) c.subscribe.push_back(subscribe_of(part, e));
 }
@@ -271,6 +302,26 @@ ConfigSection remote_section() {
 }
 
 }  // namespace
+
+void resolve_domain(RemoteConfig& c) {
+  if (c.domain >= 0) {
+    if (c.domain_from.empty()) c.domain_from = "set by the program";
+    return;
+  }
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (env && *env) {
+    ParamValue pv;
+    std::string err = parse_param_text(ParamKind::kInt, env, pv);
+    if (!err.empty() || pv.i < 0 || pv.i > 232)
+      throw ConfigError(c.where, std::string("ROS_DOMAIN_ID '") + env + "' is not a DDS domain id (0..232); unset it or give "
+                                                                         "--domain or remote.domain");
+    c.domain = int(pv.i);
+    c.domain_from = "ROS_DOMAIN_ID";
+    return;
+  }
+  c.domain = 0;
+  c.domain_from = "the default (no --domain, remote.domain or ROS_DOMAIN_ID)";
+}
 
 const RemoteConfig& remote_config(const Part& part) {
   static const RemoteConfig none;

@@ -34,17 +34,31 @@ void stamp_now(builtin_interfaces_msg_dds__Time_& t) {
   t.nanosec = uint32_t(ts.tv_nsec);
 }
 
+dds_time_t wall_of_monotonic(int64_t mono_ns) {
+  timespec wall, mono;
+  clock_gettime(CLOCK_REALTIME, &wall);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  const int64_t mono_now = int64_t(mono.tv_sec) * 1000000000 + mono.tv_nsec;
+  const int64_t wall_now = int64_t(wall.tv_sec) * 1000000000 + wall.tv_nsec;
+  return mono_ns > 0 && mono_ns <= mono_now ? wall_now - (mono_now - mono_ns) : wall_now;
+}
+
+void stamp_of_wall(dds_time_t wall, builtin_interfaces_msg_dds__Time_& t) {
+  t.sec = int32_t(wall / 1000000000);
+  t.nanosec = uint32_t(wall % 1000000000);
+}
+
 dds_return_t write_vector(dds_entity_t writer, RemoteType type, const double* v, uint32_t n, char** names, const char* label,
-                          std_msgs_msg_dds__MultiArrayDimension_& dim) {
+                          std_msgs_msg_dds__MultiArrayDimension_& dim, dds_time_t source) {
   if (type == RemoteType::kJointState) {
     sensor_msgs_msg_dds__JointState_ m{};
-    stamp_now(m.header.stamp);
+    stamp_of_wall(source, m.header.stamp);
     m.header.frame_id = const_cast<char*>("");
     m.name._length = m.name._maximum = n;
     m.name._buffer = names;
     m.position._length = m.position._maximum = n;
     m.position._buffer = const_cast<double*>(v);
-    return dds_write(writer, &m);
+    return dds_write_ts(writer, &m, source);
   }
   std_msgs_msg_dds__Float64MultiArray_ m{};
   dim.label = const_cast<char*>(label);
@@ -55,7 +69,7 @@ dds_return_t write_vector(dds_entity_t writer, RemoteType type, const double* v,
   m.layout.data_offset = 0;
   m.data._length = m.data._maximum = n;
   m.data._buffer = const_cast<double*>(v);
-  return dds_write(writer, &m);
+  return dds_write_ts(writer, &m, source);
 }
 
 bool vector_values(RemoteType type, const void* sample, const double*& values, uint32_t& length) {
@@ -92,13 +106,32 @@ bool image_from_snapshot(const unsigned char* raw, size_t n, const char* frame_i
 
 const char* image_mismatch(const sensor_msgs_msg_dds__Image_& m, int cols, int rows, const char* encoding, uint32_t pixel_size,
                            size_t pixel_bytes) {
-  const uint32_t step = uint32_t(cols) * pixel_size;
+  const uint32_t row = uint32_t(cols) * pixel_size;
   if (m.width != uint32_t(cols) || m.height != uint32_t(rows)) return "its size is not the board's";
   if (!m.encoding || std::strcmp(m.encoding, encoding) != 0) return "its encoding is not the board's";
-  if (m.is_bigendian && (pixel_size == 2 || pixel_size == 4)) return "it is big-endian";
-  if (m.step != step) return "its step is not the board's row length";
-  if (size_t(m.data._length) != pixel_bytes || size_t(step) * m.height != pixel_bytes) return "its data length is not step x height";
+  if (m.is_bigendian > 1) return "its is_bigendian is neither 0 nor 1";
+  if (m.step < row) return "its step is shorter than a row of the board";
+  if (size_t(m.data._length) != size_t(m.step) * m.height || size_t(row) * m.height != pixel_bytes)
+    return "its data length is not step x height";
   return nullptr;
+}
+
+void copy_image(const sensor_msgs_msg_dds__Image_& m, unsigned char* out, uint32_t pixel_size) {
+  const size_t row = size_t(m.width) * pixel_size;
+  const unsigned char* in = m.data._buffer;
+  const bool swap = m.is_bigendian == 1 && (pixel_size == 2 || pixel_size == 4);
+  if (!swap && m.step == row) {
+    std::memcpy(out, in, row * m.height);
+    return;
+  }
+  for (uint32_t y = 0; y < m.height; ++y, in += m.step, out += row) {
+    if (!swap) {
+      std::memcpy(out, in, row);
+      continue;
+    }
+    for (size_t k = 0; k < row; k += pixel_size)  // one channel per pixel: its bytes reversed
+      for (uint32_t b = 0; b < pixel_size; ++b) out[k + b] = in[k + pixel_size - 1 - b];
+  }
 }
 
 sensor_msgs_msg_dds__Image_* new_image_sample(size_t pixel_bytes) {

@@ -25,11 +25,16 @@ const char* image_encoding(int cv_type, bool rgb, int& bytes);
 
 // The wall-clock time, as ROS 2 stamps a header.
 void stamp_now(builtin_interfaces_msg_dds__Time_& t);
+// The wall-clock time (ns) of a monotonic moment `mono_ns` (a capture), and as a stamp.
+dds_time_t wall_of_monotonic(int64_t mono_ns);
+void stamp_of_wall(dds_time_t wall, builtin_interfaces_msg_dds__Time_& t);
 
 // Writes `n` values as a Float64MultiArray (its one dimension labelled `label`, described in
-// `dim`, which must outlive the call) or a JointState (positions named by `names`).
+// `dim`, which must outlive the call) or a JointState (positions named by `names`), with the
+// DDS source timestamp (and a JointState's header stamp) `source`: the wall-clock time of the
+// capture, so that a subscriber ages the values from when they were taken.
 dds_return_t write_vector(dds_entity_t writer, RemoteType type, const double* v, uint32_t n, char** names, const char* label,
-                          std_msgs_msg_dds__MultiArrayDimension_& dim);
+                          std_msgs_msg_dds__MultiArrayDimension_& dim, dds_time_t source);
 
 // The values of a received vector sample: a Float64MultiArray's data, a JointState's
 // positions. False when a JointState has names but not one per position.
@@ -42,9 +47,16 @@ bool image_from_snapshot(const unsigned char* raw, size_t n, const char* frame_i
                          int& cv_type);
 
 // Why a received image does not fit a board of `cols` x `rows` pixels of `pixel_size` bytes
-// in `encoding` (`pixel_bytes` in all), or nullptr when it fits.
+// in `encoding` (`pixel_bytes` in all), or nullptr when it fits: the same size and encoding,
+// a step of at least a row (longer: padded rows) and step x height bytes of data, either byte
+// order.
 const char* image_mismatch(const sensor_msgs_msg_dds__Image_& m, int cols, int rows, const char* encoding, uint32_t pixel_size,
                            size_t pixel_bytes);
+
+// An image that image_mismatch accepted into `out` (width x pixel_size bytes a row, no padding):
+// padded rows (step > width x pixel_size) copied row by row, big-endian 16- and 32-bit pixels
+// (mono16, 32FC1: one channel each) turned little-endian.
+void copy_image(const sensor_msgs_msg_dds__Image_& m, unsigned char* out, uint32_t pixel_size);
 
 // An Image sample for Cyclone to deserialise into, its pixel buffer preallocated for
 // `pixel_bytes`; freed with dds_sample_free(..., DDS_FREE_ALL).

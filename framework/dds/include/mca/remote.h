@@ -6,8 +6,11 @@
 //    of its target) whose SO holds the newest accepted sample followed by status elements
 //    `<name>_age_s` (seconds since the sample arrived; -1 before the first), `<name>_alive`
 //    (1 while a sample younger than max_age is there and the publisher is alive),
-//    `<name>_received`, `<name>_rejected` (wrong size, NaN/inf) and `<name>_foreign`
-//    (publishers of the topic name with another type). An edge from its SO to the target (`to:`) is added when the part is
+//    `<name>_received`, `<name>_rejected` (wrong size, NaN/inf), `<name>_foreign`
+//    (publishers of the topic name with another type) and `<name>_incompatible` (publishers
+//    refused for incompatible QoS), `<name>_stale` (samples already older than max_age when
+//    they arrived, by their source time: never used). `<name>_received` counts every sample
+//    that arrived, as the summary does. An edge from its SO to the target (`to:`) is added when the part is
 //    built, so the sample reaches the target in the cycle it is taken, like a cross-loop edge:
 //    the middleware's thread writes into a lock-free latest-value mailbox, the module takes the
 //    newest sample at the start of its sense phase.
@@ -55,6 +58,8 @@ struct RemoteInputStatus {
   std::atomic<bool> writer_alive{true};  // false while the publisher is lost (liveliness, deadline)
   std::atomic<uint64_t> received{0}, deadline_missed{0}, foreign_type{0};
   std::atomic<uint64_t> lost_writers{0};
+  std::atomic<uint64_t> incompatible{0};  // requested-incompatible-QoS events (a writer refused)
+  std::atomic<uint64_t> stale{0};         // samples older than max_age on arrival: never used
   // Optional (benchmarks, tools): a futex word the middleware wakes after each published sample.
   std::atomic<int>* notify = nullptr;
 };

@@ -11,14 +11,32 @@
 
 namespace mca {
 
-// QoS of one endpoint; the defaults are ROS 2's (rmw_qos_profile_default).
+// QoS of one endpoint. The defaults are ROS 2's default profile (rmw_qos_profile_default:
+// reliable, volatile, keep last 10, no deadline), what a publication offers so that every ROS 2
+// subscriber matches it; a subscription starts from reader_default() instead.
 struct RemoteQos {
   bool reliable = true;          // reliability: reliable | best_effort
-  bool keep_all = false;         // history: all | N (keep last N)
+  bool keep_all = false;         // history: keep_all | keep_last (depth)
   int depth = 10;
   bool transient_local = false;  // durability: volatile | transient_local
   Duration deadline{0};          // 0 = none (infinite)
   Duration lease{0};             // liveliness lease (automatic); 0 = infinite
+
+  // A reader that matches every common ROS 2 writer (the default and the sensor-data profiles):
+  // best effort, volatile, keep last 10, no deadline, no lease. Staleness is judged by the
+  // subscription's max_age on each sample's own time, not by a deadline.
+  static RemoteQos reader_default() {
+    RemoteQos q;
+    q.reliable = false;
+    return q;
+  }
+  // ROS 2's sensor-data profile (rmw_qos_profile_sensor_data): best effort, volatile, keep last 5.
+  static RemoteQos sensor_data() {
+    RemoteQos q;
+    q.reliable = false;
+    q.depth = 5;
+    return q;
+  }
 };
 
 // The ROS 2 types a remote edge may carry.
@@ -48,19 +66,33 @@ struct RemoteSubscribe {
   std::string to;     // "hand.controller.si[plan_ok, width]"; "" = only the module's SO
   std::string to_blackboard;  // ... or an image blackboard it writes (type sensor_msgs/msg/Image)
   int size = 0;       // elements expected when there is no target (0 = from the target)
-  Duration max_age{0};  // a sample older than this is stale (0 = never); default: the deadline
-  RemoteQos qos;
+  // A sample older than this is stale (0 = never; default: the deadline), its age counted from
+  // its source time (the header stamp, else the DDS source timestamp) when the publisher shares
+  // this host's clock (Cyclone's participant hostname) or clock_tolerance is given, else from
+  // its arrival. A stale sample is counted and never used.
+  Duration max_age{0};
+  // > 0: the publishers' clocks agree with this one within this much (synchronised hosts), so
+  // the source time counts for every publisher; a source time further in the future than this
+  // falls back to the arrival.
+  Duration clock_tolerance{0};
+  RemoteQos qos = RemoteQos::reader_default();
   SourceLocation where;
   std::map<std::string, SourceLocation> where_of;
 };
 
 struct RemoteConfig : PartExtension {
   bool enabled = false;
-  int domain = 0;
+  int domain = -1;          // the DDS domain; -1: not given (resolve_domain picks one)
+  std::string domain_from;  // why that domain: "--domain", "remote.domain at file:line", ...
   std::vector<RemotePublish> publish;
   std::vector<RemoteSubscribe> subscribe;
   SourceLocation where;
 };
+
+// The domain a part joins: `--domain` (domain_from says so), else the config's `remote.domain`,
+// else the environment's ROS_DOMAIN_ID (0..232), else 0. Sets domain and domain_from; throws
+// ConfigError for a ROS_DOMAIN_ID that is not a domain id.
+void resolve_domain(RemoteConfig& c);
 
 // The part's remote edges, read by the `remote:` config section of mcakit::dds (made empty,
 // enabled false, on first use).
