@@ -14,7 +14,7 @@ enable_language(C)
 find_package(CycloneDDS REQUIRED)
 # The ROS 2 message types as IDL; final extensibility = XCDR1, what ROS 2 (rmw_cyclonedds) sends.
 idlc_generate(TARGET mcakit_ros_types FILES idl/ros_types.idl DEFAULT_EXTENSIBILITY final)
-add_library(mcakit_dds SHARED src/dds_bridge.cpp src/dds_listeners.cpp src/dds_publishing.cpp src/dds_qos.cpp src/dds_qos_events.cpp src/dds_source_time.cpp src/sha256.cpp src/type_hash.cpp
+add_library(mcakit_dds SHARED src/dds_bridge.cpp src/dds_listeners.cpp src/dds_publishing.cpp src/dds_qos.cpp src/dds_qos_events.cpp src/dds_source_time.cpp src/sha256.cpp src/type_hash.cpp src/dds_node.cpp
   src/ros_samples.cpp src/remote.cpp src/remote_section.cpp)
 add_library(mcakit::dds ALIAS mcakit_dds)
 set_target_properties(mcakit_dds PROPERTIES OUTPUT_NAME mcakit_dds EXPORT_NAME dds

@@ -7,14 +7,16 @@ find_package(CycloneDDS REQUIRED)
 # a ROS 2 install): independent of framework/dds.
 idlc_generate(TARGET dds_test_ros_types
   FILES idl/MultiArrayDimension.idl idl/MultiArrayLayout.idl idl/Float64MultiArray.idl idl/Time.idl idl/Header.idl
-        idl/JointState.idl idl/Image.idl
+        idl/JointState.idl idl/Image.idl idl/ParticipantEntitiesInfo.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl DEFAULT_EXTENSIBILITY final)
 # Their type descriptors under names of their own: a test that links them beside mcakit::dds
 # (which exports descriptors of the same ROS 2 types) then has one definition of each symbol,
 # not two (an ODR violation to ASan). The DDS type names inside are unchanged.
 foreach(desc std_msgs_msg_dds__Float64MultiArray__desc std_msgs_msg_dds__Header__desc sensor_msgs_msg_dds__Image__desc
              sensor_msgs_msg_dds__JointState__desc std_msgs_msg_dds__MultiArrayDimension__desc
-             std_msgs_msg_dds__MultiArrayLayout__desc builtin_interfaces_msg_dds__Time__desc)
+             std_msgs_msg_dds__MultiArrayLayout__desc builtin_interfaces_msg_dds__Time__desc
+             rmw_dds_common_msg_dds__Gid__desc rmw_dds_common_msg_dds__NodeEntitiesInfo__desc
+             rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc)
   target_compile_definitions(dds_test_ros_types INTERFACE ${desc}=wire_${desc})
 endforeach()
 add_executable(dds_wire_tests test_dds_wire.cpp)
@@ -81,3 +83,9 @@ target_include_directories(type_hash_tests PRIVATE ${PROJECT_SOURCE_DIR}/framewo
 target_link_libraries(type_hash_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc)
 mca_link_modules(type_hash_tests mcakit_tactile)
 gtest_discover_tests(type_hash_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The part as a ROS 2 node on ros_discovery_info, read with this test's own IDL.
+add_executable(dds_node_tests test_dds_node.cpp)
+target_link_libraries(dds_node_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+mca_link_modules(dds_node_tests mcakit_tactile)
+gtest_discover_tests(dds_node_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

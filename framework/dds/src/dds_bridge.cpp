@@ -172,6 +172,7 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   for (const RemoteSubscribe& s : rc.subscribe) impl_->add_subscription(s);
   impl_->watch_foreign_types();
   impl_->watch_participants();
+  impl_->announce_node();
 }
 
 DdsBridge::~DdsBridge() = default;

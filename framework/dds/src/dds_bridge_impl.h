@@ -22,6 +22,10 @@
 
 namespace mca {
 
+// The ROS 2 node name of a part: remote.node_name, else the part's name with every character
+// that a node name cannot have made '_' (dds_node.cpp).
+std::string ros_node_name(const RemoteConfig& c, const std::string& part_name);
+
 struct DdsBridge::Impl {
   struct Pub {
     RemotePublish config;
@@ -83,6 +87,8 @@ struct DdsBridge::Impl {
   dds_entity_t participant = 0;
   dds_guid_t own_guid{};
   dds_entity_t builtin_participants = 0;  // for the publishers' hostnames
+  dds_entity_t discovery_writer = 0;      // ros_discovery_info
+  std::string node_name, node_namespace;
   std::string hostname;
   std::mutex seen_mutex;  // the listener threads'
   std::vector<SeenEndpoint> seen_writers, seen_readers;
@@ -126,6 +132,9 @@ struct DdsBridge::Impl {
   static void on_builtin_pub(dds_entity_t reader, void* arg);
   static void on_builtin_sub(dds_entity_t reader, void* arg);
   void note_endpoint(const dds_builtintopic_endpoint_t& e, bool writer);
+
+  // ---- the ROS 2 node (dds_node.cpp) -------------------------------------------------------
+  void announce_node();
 
   // ---- source time (Cyclone's listener thread; dds_source_time.cpp) -------------------------
   void watch_participants();

@@ -268,6 +268,31 @@ RemoteSubscribe subscribe_of(Part& part, const ConfigNode& e) {
   return s;
 }
 
+// A ROS 2 node name (letters, digits, '_', not starting with a digit) or namespace ("/" or
+// "/a/b": such words after each '/').
+std::string ros_name_of(const ConfigNode& v, const std::string& what, bool is_namespace) {
+  const std::string t = v.scalar(what);
+  bool ok = !t.empty() && (!is_namespace || t[0] == '/') && (is_namespace || t.size() <= 255);
+  size_t word = 0;  // letters of the current word
+  for (size_t i = is_namespace ? 1 : 0; ok && i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '/' && is_namespace) {
+      ok = word > 0;
+      word = 0;
+      continue;
+    }
+    ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    ok = ok && !(word == 0 && std::isdigit(static_cast<unsigned char>(c)));
+    ++word;
+  }
+  ok = ok && (word > 0 || (is_namespace && t == "/"));
+  if (!ok)
+    throw ConfigError(v.where(), what + " '" + t + "' is not a ROS 2 " + (is_namespace ? "namespace" : "node name") +
+                                     (is_namespace ? " ('/' or '/words/...' of letters, digits, '_')"
+                                                   : " (letters, digits, '_', not starting with a digit)"));
+  return t;
+}
+
 std::vector<ConfigNode> entries_of(const ConfigNode& r, const char* key) {
   ConfigNode l = r[key];
   if (!l) return {};
@@ -282,7 +307,9 @@ void parse_remote(Part& part, const ConfigNode& r) {
   c.enabled = true;
   c.where = r.where();
   r.expect_map("'remote'");
-  r.check_keys({"domain", "publish", "subscribe"}, "'remote'");
+  r.check_keys({"domain", "node_name", "node_namespace", "publish", "subscribe"}, "'remote'");
+  if (ConfigNode v = r["node_name"]) c.node_name = ros_name_of(v, "remote.node_name", false);
+  if (ConfigNode v = r["node_namespace"]) c.node_namespace = ros_name_of(v, "remote.node_namespace", true);
   if (ConfigNode v = r["domain"]) {
     c.domain = int(v.integer("remote.domain", 0, 232));
     c.domain_from = "remote.domain at " + v.where().str();

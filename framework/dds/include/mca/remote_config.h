@@ -84,6 +84,10 @@ struct RemoteConfig : PartExtension {
   bool enabled = false;
   int domain = -1;          // the DDS domain; -1: not given (resolve_domain picks one)
   std::string domain_from;  // why that domain: "--domain", "remote.domain at file:line", ...
+  // The ROS 2 node the part announces on ros_discovery_info: its name ("" = the part's name,
+  // made a valid node name) and namespace ("/" default).
+  std::string node_name;
+  std::string node_namespace = "/";
   std::vector<RemotePublish> publish;
   std::vector<RemoteSubscribe> subscribe;
   SourceLocation where;
