@@ -25,10 +25,7 @@ namespace fs = std::filesystem;
 using namespace mca;
 using namespace std::chrono_literals;
 
-TEST(RemoteImage, PaddedRowsAndBigEndianDataLandInTheBoard) {
-  setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
-  const fs::path f = fs::temp_directory_path() / ("mca_dds_image_" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(f) << R"(part: padded
+const char kConfig[] = R"(part: padded
 loops:
   cam: {period: 10ms}
 blackboards:
@@ -45,6 +42,11 @@ remote:
     - {topic: mcakit_test/padded, to_blackboard: rgb, type: sensor_msgs/msg/Image, name: c}
     - {topic: mcakit_test/depth, to_blackboard: depth, type: sensor_msgs/msg/Image, name: d}
 )";
+
+TEST(RemoteImage, PaddedRowsAndBigEndianDataLandInTheBoard) {
+  setenv("CYCLONEDDS_URI", ("file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml").c_str(), 1);
+  const fs::path f = fs::temp_directory_path() / ("mca_dds_image_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(f) << kConfig;
   auto part = load_part(f.string());
   fs::remove(f);
   part->use_sim_clock(true);
