@@ -455,7 +455,7 @@ TEST(DdsWire, ImageBoardIsASensorMsgsImage) {
   Peer peer(66);
   dds_entity_t r = peer.reader("rt/mcakit_test/left", &sensor_msgs_msg_dds__Image__desc);
   ASSERT_TRUE(peer.wait_status(r, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
-  std::vector<std::chrono::steady_clock::time_point> arrivals;
+  std::vector<double> arrivals;  // the samples' header stamps, in seconds
   for (int tries = 0; tries < 200 && arrivals.size() < 6; ++tries) {
     if (!peer.wait_status(r, DDS_DATA_AVAILABLE_STATUS, DDS_MSECS(200))) continue;
     void* s[4] = {nullptr};
@@ -463,8 +463,8 @@ TEST(DdsWire, ImageBoardIsASensorMsgsImage) {
     int n = dds_take(r, s, si, 4, 4);
     for (int i = 0; i < n; ++i) {
       if (!si[i].valid_data) continue;
-      arrivals.push_back(std::chrono::steady_clock::now());
       auto* m = static_cast<sensor_msgs_msg_dds__Image_*>(s[i]);
+      arrivals.push_back(m->header.stamp.sec + 1e-9 * m->header.stamp.nanosec);
       EXPECT_EQ(m->height, 480u);
       EXPECT_EQ(m->width, 640u);
       EXPECT_STREQ(m->encoding, "mono8");
@@ -481,8 +481,10 @@ TEST(DdsWire, ImageBoardIsASensorMsgsImage) {
     if (n > 0) dds_return_loan(r, s, n);
   }
   ASSERT_EQ(arrivals.size(), 6u) << part.err();
-  // 5 intervals at 10 Hz: 0.5 s (the loop's 30 Hz would be 0.17 s); a loaded machine only adds
-  EXPECT_GT(std::chrono::duration<double>(arrivals.back() - arrivals.front()).count(), 0.35);
+  // 5 intervals at 10 Hz: 0.5 s of capture time (the loop's 30 Hz would be 0.17 s). The stamps
+  // are the publisher's: a reader that a loaded machine delays takes several samples at once,
+  // but their capture times keep the rate's spacing.
+  EXPECT_GT(arrivals.back() - arrivals.front(), 0.35);
   part.kill_group(SIGINT);
   EXPECT_EQ(part.wait(), 0) << part.err();
   EXPECT_NE(part.out().find("publish   rt/mcakit_test/left (sensor_msgs/msg/Image, blackboard left_image)"), std::string::npos)
