@@ -1,14 +1,14 @@
 find_package(nlohmann_json 3 REQUIRED)
 
 # The protocol layer alone (framework/live/src's private headers), without sockets.
-add_executable(live_protocol_tests test_live_protocol.cpp)
+add_executable(live_protocol_tests test_live_protocol.cpp test_live_parameters.cpp)
 target_include_directories(live_protocol_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/live/src)
 target_link_libraries(live_protocol_tests PRIVATE mcakit::framework mcakit::live nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(live_protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The live server and its client, in process on loopback (protocol, parameters, limits, the
 # hostile-input campaign).
-add_executable(live_tests test_live.cpp test_live_hostile.cpp test_live_grasp.cpp)
+add_executable(live_tests test_live.cpp test_live_rate.cpp test_live_hostile.cpp test_live_grasp.cpp)
 target_link_libraries(live_tests PRIVATE mcakit::framework mcakit::live nlohmann_json::nlohmann_json GTest::gtest_main opencv_core)
 mca_link_modules(live_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(live_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

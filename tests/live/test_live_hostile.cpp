@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <thread>
 
 #include "live_support.h"
@@ -279,4 +280,42 @@ TEST(LiveHostile, ClientsVanishingWhileSubscribedToEverything) {
     // destroyed without a close handshake: the socket just goes
   }
   s.still_serves();
+}
+
+// Fifty clients at once against max_clients 16: each one gets a working session (serverInfo
+// and advertise came) or an HTTP 503 before the upgrade; none is upgraded and then closed, none
+// goes unanswered.
+TEST(LiveHostile, FiftyClientsAtOnceGetA503OrAWorkingSession) {
+  Server s;
+  constexpr int kClients = 50;
+  std::vector<std::unique_ptr<LiveClient>> kept(kClients);
+  std::vector<std::string> errors(kClients);
+  std::atomic<int> ready{0};
+  std::vector<std::thread> ts;
+  for (int i = 0; i < kClients; ++i)
+    ts.emplace_back([&, i] {
+      ready.fetch_add(1);
+      while (ready.load() < kClients) std::this_thread::yield();  // all at once
+      try {
+        kept[i] = std::make_unique<LiveClient>(s.server->url(), milliseconds(20000));
+      } catch (const LiveError& e) {
+        errors[i] = e.what();
+      }
+    });
+  for (auto& t : ts) t.join();
+  int served = 0, refused = 0;
+  for (int i = 0; i < kClients; ++i) {
+    if (kept[i]) {
+      EXPECT_TRUE(kept[i]->open()) << "client " << i;
+      served += kept[i]->open();
+    } else if (errors[i].find("HTTP 503") != std::string::npos) {
+      ++refused;
+    } else {
+      ADD_FAILURE() << "client " << i << ": neither served nor refused with 503: " << errors[i];
+    }
+  }
+  EXPECT_EQ(served + refused, kClients);
+  EXPECT_GE(served, 1);
+  EXPECT_LE(served, 16);
+  EXPECT_EQ(s.server->clients(), size_t(served));
 }

@@ -7,55 +7,18 @@
 #include "client_protocol.h"
 #include "live_limits.h"
 #include "live_support.h"
+#include "protocol_support.h"
 #include "mca/channels.h"
 
 using namespace mca;
 using namespace mca::live;
 using mca::test::LiveProbe;
 using mca::test::probe_part;
+using mca::test::Server;
+using mca::test::has;
+using mca::test::is_error;
 
 namespace {
-
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-bool is_error(const json& j) {
-  return j.value("op", "") == "status" && j.value("level", -1) == int(StatusLevel::kError);
-}
-
-// The probe part (built, not started: the part takes sets at once) and the protocol's view of
-// it, with the sets and values that reached the part.
-struct Server {
-  std::unique_ptr<Part> part = probe_part();
-  std::vector<Channel> channels = part_channels(*part);
-  ParamTable params;
-  ProtocolContext ctx;
-  std::vector<std::pair<std::string, std::string>> sets;
-  std::vector<std::pair<std::string, double>> values;
-
-  explicit Server(bool writes) {
-    params.add_part(*part);
-    ctx.channels = &channels;
-    for (size_t i = 0; i < channels.size(); ++i) ctx.channel_by_id[channels[i].id] = i;
-    ctx.params = &params;
-    ctx.allow_writes = writes;
-    ctx.set_parameter = [this](const std::string& n, const std::string& t) {
-      sets.emplace_back(n, t);
-      return part->set_parameter(n, t);
-    };
-    ctx.set_value = [this](const std::string& p, double v) {
-      values.emplace_back(p, v);
-      return part->set_value(p, v);
-    };
-  }
-  size_t index(const std::string& topic) const {
-    for (size_t i = 0; i < channels.size(); ++i)
-      if (channels[i].topic == topic) return i;
-    ADD_FAILURE() << "no channel " << topic;
-    return 0;
-  }
-  uint32_t id(const std::string& topic) const { return channels[index(topic)].id; }
-  LiveProbe& probe() { return static_cast<LiveProbe&>(part->get("g.m")); }
-};
 
 std::string frame(uint32_t channel, const std::string& payload) {
   std::string b(kClientMessageDataHeaderBytes, '\0');
@@ -172,10 +135,12 @@ TEST(LiveProtocol, SubscribeCountsEachGoodSubscriptionAndRefusesTheRest) {
                                                             {{"channelId", so}}})}}                 // no id
                             .dump());
   EXPECT_EQ(o.subscribed, (std::vector<size_t>{s.index("/g/m/so"), s.index("/g/m/so"), s.index("/g/m/si")}));
-  ASSERT_EQ(o.replies.size(), 6u);
-  for (const json& r : o.replies) EXPECT_TRUE(is_error(r)) << r.dump();
-  EXPECT_TRUE(has(o.replies[0]["message"], "subscription id 1 is already in use"));
-  EXPECT_TRUE(has(o.replies[1]["message"], "unknown channel id 999"));
+  ASSERT_EQ(o.replies.size(), 1u);  // one status for the request, every problem counted
+  EXPECT_TRUE(is_error(o.replies[0])) << o.replies[0].dump();
+  const std::string m = o.replies[0]["message"];
+  EXPECT_TRUE(has(m, "6 problems")) << m;
+  EXPECT_TRUE(has(m, "subscription id 1 is already in use; subscribe: unknown channel id 999")) << m;
+  EXPECT_TRUE(has(m, "and 1 more")) << m;
   EXPECT_EQ(c.subscriptions().at(s.index("/g/m/so")), (std::vector<uint32_t>{1, 2}));
   // unsubscribe: one good, one unknown
   o = c.on_text(R"({"op":"unsubscribe","subscriptionIds":[2,77]})");
@@ -225,42 +190,6 @@ TEST(LiveProtocol, GetParametersAnswersWithTheRequestsId) {
   EXPECT_FALSE(o.replies[1].contains("id"));
 }
 
-TEST(LiveProtocol, SetParametersChangesRuntimeOnesAndRefusesTheRestWithTheId) {
-  Server s(true);
-  ClientProtocol c(s.ctx);
-  Outcome o = c.on_text(R"({"op":"setParameters","id":7,"parameters":[
-      {"name":"g.m.gain","value":2.5}, {"name":"g.m.size","value":5}, {"name":"g.m.count","value":2.5},
-      {"name":"g.m.count","value":4.0}, {"name":"g.m.flag","value":1}, {"name":"g.m.gain","value":null},
-      {"name":"g.m.gain","value":11}, {"value":1}, {"name":"g.m.label","value":"x"}]})");
-  ASSERT_EQ(o.replies.size(), 7u);  // six refusals, then the answer
-  for (size_t i = 0; i < 6; ++i) {
-    EXPECT_TRUE(is_error(o.replies[i])) << o.replies[i].dump();
-    EXPECT_EQ(o.replies[i]["id"], 7);
-  }
-  EXPECT_TRUE(has(o.replies[0]["message"], "static"));
-  EXPECT_TRUE(has(o.replies[1]["message"], "give a whole number, not a number"));
-  EXPECT_TRUE(has(o.replies[2]["message"], "give true or false, not a number"));
-  EXPECT_TRUE(has(o.replies[3]["message"], "cannot be unset"));
-  EXPECT_TRUE(has(o.replies[4]["message"], "10"));  // the part's range check
-  EXPECT_TRUE(has(o.replies[5]["message"], "needs a \"name\" string"));
-  const json& answer = o.replies[6];
-  EXPECT_EQ(answer["op"], "parameterValues");
-  EXPECT_EQ(answer["id"], 7);
-  EXPECT_EQ(answer["parameters"], json::array({{{"name", "g.m.gain"}, {"value", 2.5}, {"type", "float64"}},
-                                               {{"name", "g.m.count"}, {"value", 4}},
-                                               {{"name", "g.m.label"}, {"value", "x"}}}));
-  EXPECT_EQ(o.changed.size(), 3u);
-  EXPECT_DOUBLE_EQ(s.probe().gain(), 2.5);
-  EXPECT_EQ(s.probe().count(), 4);
-  EXPECT_EQ(s.probe().label(), "x");
-  // what reached the part: the text of each accepted value (and the range-checked one)
-  EXPECT_EQ(s.sets, (std::vector<std::pair<std::string, std::string>>{
-                        {"g.m.gain", "2.5"}, {"g.m.count", "4"}, {"g.m.gain", "11"}, {"g.m.label", "x"}}));
-  // the answer's values are the server's own copies from now on
-  o = c.on_text(R"({"op":"getParameters","parameterNames":["g.m.gain"]})");
-  EXPECT_EQ(o.replies.at(0)["parameters"][0]["value"], 2.5);
-}
-
 TEST(LiveProtocol, WritesOffRefusesSetsAndPublishing) {
   Server s(false);
   ClientProtocol c(s.ctx);
@@ -305,10 +234,12 @@ TEST(LiveProtocol, ClientPublishingReachesOnlyInputElements) {
   Outcome o = c.on_text(R"({"op":"advertise","channels":[
       {"id":1,"topic":"/g/m/ci","encoding":"json"}, {"id":2,"topic":"/g/m/so"}, {"id":3,"topic":"/nowhere"},
       {"id":4,"topic":"/g/m/si","encoding":"cdr"}, {"id":5,"topic":"/g/m/si"}]})");
-  ASSERT_EQ(o.replies.size(), 3u);
-  EXPECT_TRUE(has(o.replies[0]["message"], "inputs of a module only"));
-  EXPECT_TRUE(has(o.replies[1]["message"], "not '/nowhere'"));
-  EXPECT_TRUE(has(o.replies[2]["message"], "only the \"json\" encoding"));
+  ASSERT_EQ(o.replies.size(), 1u);  // one status for the request's three problems
+  const std::string m = o.replies[0]["message"];
+  EXPECT_TRUE(has(m, "3 problems")) << m;
+  EXPECT_TRUE(has(m, "inputs of a module only")) << m;
+  EXPECT_TRUE(has(m, "not '/nowhere'")) << m;
+  EXPECT_TRUE(has(m, "only the \"json\" encoding")) << m;
   EXPECT_EQ(c.client_channels().size(), 2u);
   o = c.on_binary(frame(1, R"({"offset":5})"));
   EXPECT_TRUE(o.replies.empty()) << o.replies[0].dump();

@@ -16,6 +16,7 @@ Outcome ClientProtocol::on_text(const std::string& text) {
   } catch (const std::exception& e) {  // a bug of ours, not the client's: said, not fatal
     out.error(std::string("internal error handling the request: ") + e.what());
   }
+  out.finish();
   return out;
 }
 
@@ -26,6 +27,7 @@ Outcome ClientProtocol::on_binary(const std::string& frame) {
   } catch (const std::exception& e) {
     out.error(std::string("internal error handling the request: ") + e.what());
   }
+  out.finish();
   return out;
 }
 

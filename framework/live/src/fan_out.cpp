@@ -13,24 +13,25 @@ namespace mca {
 
 using SteadyClock = std::chrono::steady_clock;
 
-// When channel ch's next message is due, in steady-clock ns (the taps' interest): a period
-// after the last one's cycle on the real clock (the part's monotonic clock is the steady
-// clock), a period after its send under the simulated one.
+// When channel ch's next message is due, in steady-clock ns (the taps' interest): its gate's
+// opening on the cycle times under the real clock (the part's monotonic clock is the steady
+// clock), on the server's clock under the simulated one.
 int64_t LiveServer::Impl::due_from(size_t ch) const {
-  return part.sim_clock() ? (last_sent[ch] + period).time_since_epoch().count() : last_sent_cycle_ns[ch] + period_ns;
+  return part.sim_clock() ? server_gate[ch].open_from(period_ns) : cycle_gate[ch].open_from(period_ns);
 }
 
 // Whether a message of channel ch from the cycle at cycle_ns goes out now (and if so, noted).
 bool LiveServer::Impl::due(size_t ch, int64_t cycle_ns, SteadyTime now) {
   if (subscribers[ch] <= 0) return false;
   if (!part.sim_clock()) {
-    // the real clock: a period apart in cycle time, however late the server drains
-    if (cycle_ns - last_sent_cycle_ns[ch] < period_ns) return false;
-  } else if (now - last_sent[ch] < period && (last_sent[ch] != now || cycle_ns - last_sent_cycle_ns[ch] < period_ns)) {
-    // the simulated clock: a period apart on the server's clock (a simulation may run faster
-    // than real time), and in the drain that sent one, the cycles that waited with it as far
-    // as they lie a period apart in cycle time
-    return false;
+    // the real clock: the rate in cycle time, however late the server drains
+    if (!cycle_gate[ch].pass(cycle_ns, period_ns)) return false;
+  } else {
+    // the simulated clock: the rate on the server's clock (a simulation may run faster than
+    // real time), and in the drain that sent one, the cycles that waited with it as far as
+    // they lie a period apart in cycle time
+    const bool same_drain = last_sent[ch] == now && cycle_ns - last_sent_cycle_ns[ch] >= period_ns;
+    if (!same_drain && !server_gate[ch].pass(now.time_since_epoch().count(), period_ns)) return false;
   }
   last_sent[ch] = now;
   last_sent_cycle_ns[ch] = cycle_ns;

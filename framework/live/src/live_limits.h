@@ -14,6 +14,7 @@ namespace mca::live {
 inline constexpr int kMaxJsonDepth = 32;              // deeper JSON is refused before parsing
 inline constexpr size_t kMaxSubscriptions = 1024;     // per client
 inline constexpr size_t kMaxClientChannels = 1024;    // advertised by one client
+inline constexpr size_t kMaxSetParameters = 256;      // in one setParameters (a loop's command queue holds 1024)
 inline constexpr size_t kMaxHandshaking = 32;         // connections before their handshake; the oldest goes
 // A status quotes at most this much of what the client sent.
 inline constexpr size_t kEchoName = 128;              // a parameter name or a topic

@@ -1,6 +1,9 @@
 // The `live:` config section: {port, bind, allow_writes, rate_hz, queue_mib, max_clients,
 // enabled}, or `live: PORT`, or `live: true|false`. Checked here; the part runner starts the
 // server (mca/live_server.h).
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include "mca/config_section.h"
 #include "mca/live_config.h"
 #include "mca/parameter.h"
@@ -32,8 +35,12 @@ void parse_live(Part& part, const ConfigNode& r) {
   if (ConfigNode v = r["max_clients"]) c.max_clients = int(v.integer("live.max_clients", 1, 16));
   if (ConfigNode v = r["bind"]) {
     c.bind = v.scalar("live.bind");
-    if (c.bind.empty() || c.bind.find_first_not_of("0123456789abcdefABCDEF.:") != std::string::npos)
-      throw ConfigError(v.where(), "live.bind '" + c.bind + "' must be a numeric IPv4 or IPv6 address, like 127.0.0.1 or 0.0.0.0");
+    unsigned char addr[sizeof(in6_addr)];
+    if (inet_pton(AF_INET, c.bind.c_str(), addr) != 1 && inet_pton(AF_INET6, c.bind.c_str(), addr) != 1) {
+      const bool with_port = c.bind.find('.') != std::string::npos && c.bind.find(':') != std::string::npos;
+      throw ConfigError(v.where(), "live.bind '" + c.bind + "' must be a numeric IPv4 or IPv6 address, like 127.0.0.1, 0.0.0.0 or ::1" +
+                                       (with_port ? " (without a port: give the port as live.port)" : ""));
+    }
   }
   if (ConfigNode v = r["rate_hz"]) c.rate_hz = v.number("live.rate_hz", 0.1, 1000);
   if (ConfigNode v = r["queue_mib"]) c.queue_mib = v.number("live.queue_mib", 0.0625, 1024);

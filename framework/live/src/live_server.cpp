@@ -47,6 +47,8 @@ void attach_channels(LiveServer::Impl& s) {
   for (size_t i = 0; i < s.channels.size(); ++i) s.protocol.channel_by_id[s.channels[i].id] = i;
   s.last_sent.assign(s.channels.size(), std::chrono::steady_clock::time_point{});
   s.last_sent_cycle_ns.assign(s.channels.size(), 0);
+  s.cycle_gate.assign(s.channels.size(), live::RateGate());
+  s.server_gate.assign(s.channels.size(), live::RateGate());
   s.subscribers.assign(s.channels.size(), 0);
   s.params.add_part(s.part);
   s.protocol.channels = &s.channels;
@@ -69,8 +71,11 @@ void listen(LiveServer::Impl& s) {
   if (!ec) s.acceptor.set_option(net::socket_base::reuse_address(true), ec);
   if (!ec) s.acceptor.bind(ep, ec);
   if (!ec) s.acceptor.listen(net::socket_base::max_listen_connections, ec);
+  auto at = config.where_of.find(config.port ? "port" : "bind");
+  const std::string where = at != config.where_of.end() && !at->second.file.empty() ? at->second.str() + ": " : "";
   if (ec)
-    throw std::runtime_error("live: cannot listen on " + config.bind + ":" + std::to_string(config.port) + ": " +
+    throw std::runtime_error(where + "live: cannot listen on " + (addr.is_v6() ? "[" + config.bind + "]" : config.bind) + ":" +
+                             std::to_string(config.port) + ": " +
                              ec.message() + (config.port ? " (another part on that port? --live 0 picks a free one)" : ""));
   s.bound_port = s.acceptor.local_endpoint().port();
 }
@@ -92,7 +97,7 @@ void LiveServer::Impl::do_accept() {
       if (n >= live::kMaxHandshaking)
         if (auto oldest = handshaking.front().lock()) {
           handshaking.pop_front();
-          oldest->close("too many connections in their handshake");
+          oldest->refuse_busy("too many connections in their handshake");
         }
       auto session = std::make_shared<live::Session>(*this, std::move(socket));
       handshaking.push_back(session);
@@ -133,7 +138,8 @@ void LiveServer::Impl::schedule_pump() {
 LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_unique<Impl>(part, config)) {
   if (!part.built()) throw std::logic_error("LiveServer: build the part first");
   Impl& s = *impl_;
-  s.period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / config.rate_hz));
+  const double rate = config.rate_hz * (1 + live::kRateTolerance);  // a loop at the rate is not thinned
+  s.period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
   s.period_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(s.period).count();
   s.queue_limit = std::max<size_t>(live::kMinSendQueueBytes, size_t(config.queue_mib * 1048576.0));
   // The rings only bridge the 2 ms between two drains (and a busy moment of the server's

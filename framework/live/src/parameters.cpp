@@ -59,23 +59,30 @@ bool names_of(const json& j, const char* op, const ParamTable& table, std::vecto
     out.error(not_strings);
     return false;
   }
+  size_t unknown = 0;
+  std::string quoted;
   for (const json& v : *n) {
     if (!v.is_string()) {
       out.error(not_strings);
       return false;
     }
     auto it = table.by_name.find(v.get<std::string>());
-    if (it == table.by_name.end()) {
-      out.error(std::string(op) + ": unknown parameter '" + clip(v.get<std::string>(), kEchoName) + "'");
-      continue;
+    if (it != table.by_name.end()) {
+      which.push_back(it->second);
+    } else if (++unknown <= Outcome::kQuotedErrors) {
+      quoted += std::string(unknown > 1 ? ", '" : "'") + clip(v.get<std::string>(), kEchoName) + "'";
     }
-    which.push_back(it->second);
   }
+  if (unknown == 1) out.error(std::string(op) + ": unknown parameter " + quoted);
+  if (unknown > 1)
+    out.error(std::string(op) + ": " + std::to_string(unknown) + " unknown parameters: " + quoted +
+              (unknown > Outcome::kQuotedErrors ? " and " + std::to_string(unknown - Outcome::kQuotedErrors) + " more" : ""));
   return true;
 }
 
-// One {name, value} of a setParameters: "" when set (e.value updated), else the refusal.
-std::string set_one(const json& p, const ProtocolContext& ctx, size_t& index) {
+// One {name, value} of a setParameters checked: "" when it can be set (its index and the text
+// for Part::set_parameter filled in), else the refusal.
+std::string check_one(const json& p, const ProtocolContext& ctx, size_t& index, std::string& text) {
   if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
     return "setParameters: each parameter needs a \"name\" string";
   const std::string name = p["name"];
@@ -87,9 +94,19 @@ std::string set_one(const json& p, const ProtocolContext& ctx, size_t& index) {
   if (!e.p->is_runtime())
     return "setParameters: parameter '" + name + "' is static: set it in the config or with --set before the part starts";
   std::string why;
-  const std::string text = param_text(e, p["value"], why);
+  text = param_text(e, p["value"], why);
   if (!why.empty()) return "setParameters: " + why;
-  std::string err = ctx.set_parameter(name, text);
+  ParamValue pv;
+  why = e.p->parse(text, pv);
+  if (!why.empty()) return "setParameters: parameter '" + name + "': " + why;
+  index = it->second;
+  return "";
+}
+
+// Sets a checked parameter: "" when queued (e.value updated), else the part's refusal.
+std::string apply_one(const ProtocolContext& ctx, size_t index, const std::string& text) {
+  ParamEntry& e = ctx.params->params[index];
+  std::string err = ctx.set_parameter(e.name, text);
   if (!err.empty()) return "setParameters: " + err;
   ParamValue pv;
   e.p->parse(text, pv);
@@ -99,7 +116,6 @@ std::string set_one(const json& p, const ProtocolContext& ctx, size_t& index) {
     case ParamKind::kBool: e.value = pv.b; break;
     default: e.value = text;
   }
-  index = it->second;
   return "";
 }
 
@@ -141,6 +157,7 @@ void get_parameters(const json& request, const ParamTable& table, Outcome& out) 
   out.replies.push_back(parameter_values(table, which, request.contains("id") ? request["id"] : json()));
 }
 
+// A batch is checked whole before any of it is set: one refusal refuses it all.
 void set_parameters(const json& request, const ProtocolContext& ctx, Outcome& out) {
   const json id = request.contains("id") ? request["id"] : json();
   auto ps = request.find("parameters");
@@ -148,11 +165,19 @@ void set_parameters(const json& request, const ProtocolContext& ctx, Outcome& ou
     out.error("setParameters: writes are off on this server (live.allow_writes: true turns them on)", id);
   } else if (ps == request.end() || !ps->is_array()) {
     out.error("setParameters: needs \"parameters\": [{name, value}, ...]", id);
+  } else if (ps->size() > kMaxSetParameters) {
+    out.error("setParameters: " + std::to_string(ps->size()) + " parameters in one request; at most " +
+                  std::to_string(kMaxSetParameters) + " (nothing was set)", id);
   } else {
-    for (const json& p : *ps) {
-      size_t index = 0;
-      std::string refused = set_one(p, ctx, index);
-      if (refused.empty()) out.changed.push_back(index);
+    std::vector<std::pair<size_t, std::string>> batch(ps->size());
+    for (size_t i = 0; i < ps->size(); ++i) {
+      std::string refused = check_one((*ps)[i], ctx, batch[i].first, batch[i].second);
+      if (!refused.empty()) out.error(refused, id);
+    }
+    if (out.errors() > 0 && batch.size() > 1) out.conclude("a batch is set whole or not at all: nothing was set");
+    for (size_t i = 0; out.errors() == 0 && i < batch.size(); ++i) {
+      std::string refused = apply_one(ctx, batch[i].first, batch[i].second);
+      if (refused.empty()) out.changed.push_back(batch[i].first);
       else out.error(refused, id);
     }
   }

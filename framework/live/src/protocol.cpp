@@ -33,6 +33,12 @@ Request parse_request(const std::string& text) {
   r.body = json::parse(text, nullptr, false);
   if (r.body.is_discarded()) {
     r.error = "invalid request: not JSON";
+    try {  // valid syntax the parser cannot hold (1e999) is said as such
+      (void)json::parse(text);
+    } catch (const json::out_of_range&) {
+      r.error = "invalid request: number out of range (beyond a 64-bit floating-point number)";
+    } catch (const std::exception&) {
+    }
   } else if (!r.body.is_object()) {
     r.error = "invalid request: expected a JSON object with an \"op\"";
   } else if (auto op = r.body.find("op"); op == r.body.end() || !op->is_string()) {
@@ -45,6 +51,23 @@ Request parse_request(const std::string& text) {
     r.op = known->second;
   }
   return r;
+}
+
+void Outcome::error(const std::string& message, const json& id) {
+  if (errors_ == 0) error_id_ = id;
+  if (quoted_.size() < kQuotedErrors) quoted_.push_back(message);
+  ++errors_;
+}
+
+void Outcome::finish() {
+  if (errors_ == 0) return;
+  std::string m = errors_ == 1 ? quoted_[0] : std::to_string(errors_) + " problems in this request: ";
+  for (size_t i = 0; errors_ > 1 && i < quoted_.size(); ++i) m += (i ? "; " : "") + quoted_[i];
+  if (errors_ > quoted_.size()) m += "; and " + std::to_string(errors_ - quoted_.size()) + " more";
+  if (!conclusion_.empty()) m += " (" + conclusion_ + ")";
+  replies.insert(replies.begin(), status_message(StatusLevel::kError, m, error_id_));
+  errors_ = 0;
+  quoted_.clear();
 }
 
 json status_message(StatusLevel level, const std::string& message, const json& id) {

@@ -42,15 +42,27 @@ Request parse_request(const std::string& text);
 // {"op":"status","level":..,"message":..} (and "id" unless null).
 json status_message(StatusLevel level, const std::string& message, const json& id = nullptr);
 
-// What one request did: the messages for its client (statuses and answers, in order), one
+// What one request did: the messages for its client (its one status, then its answers), one
 // channel index per subscription added or removed, and the parameters it changed (by index).
+// However many problems a request has, its client gets one status: the first few quoted, the
+// rest counted (a request of 50,000 bad names is one message, not 50,000).
 struct Outcome {
+  static constexpr size_t kQuotedErrors = 5;
   std::vector<json> replies;
   std::vector<size_t> subscribed, unsubscribed;
   std::vector<size_t> changed;
-  void error(const std::string& message, const json& id = nullptr) {
-    replies.push_back(status_message(StatusLevel::kError, message, id));
-  }
+  void error(const std::string& message, const json& id = nullptr);
+  // Said at the end of the status, after the errors (what became of the request).
+  void conclude(const std::string& what) { conclusion_ = what; }
+  // Puts the status of every error() so far before the answers (ClientProtocol calls it).
+  void finish();
+  size_t errors() const { return errors_; }
+
+ private:
+  size_t errors_ = 0;
+  std::vector<std::string> quoted_;
+  std::string conclusion_;
+  json error_id_;
 };
 
 struct ParamTable;  // parameters.h

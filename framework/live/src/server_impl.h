@@ -16,6 +16,7 @@
 #include "mca/channels.h"
 #include "mca/live_server.h"
 #include "parameters.h"
+#include "rate_gate.h"
 #include "stats_channel.h"
 
 namespace mca {
@@ -39,13 +40,16 @@ struct LiveServer::Impl {
   std::vector<Channel> channels;  // == taps->channels(), by index, then the statistics
   live::ParamTable params;
   live::ProtocolContext protocol;  // what the sessions' protocol sees of all this
-  // The per-channel rate limit: when the last message of a channel was sent (the server's
-  // clock) and the cycle time it carried (the part's clock).
+  // The per-channel rate limit (rate_gate.h), on the cycle times (the real clock) or on the
+  // server's clock (a simulated one); when the last message of a channel was sent (the
+  // server's clock) and the cycle time it carried (the part's clock).
+  std::vector<live::RateGate> cycle_gate, server_gate;
   std::vector<SteadyTime> last_sent;
   std::vector<int64_t> last_sent_cycle_ns;
   std::vector<int> subscribers;  // per channel, over every session
   std::vector<std::shared_ptr<live::Session>> sessions;  // connected (after the handshake)
-  std::deque<std::weak_ptr<live::Session>> handshaking;  // connections before their handshake, oldest first
+  std::deque<std::weak_ptr<live::Session>> handshaking;
+  size_t upgrading = 0;  // clients admitted under max_clients whose WebSocket upgrade is under way  // connections before their handshake, oldest first
   std::string session_id;
   int64_t offset_ns = 0;
   int64_t latest_ns = 0;  // newest cycle time seen, on the part's clock

@@ -81,7 +81,7 @@ bool Session::choose_subprotocol(std::string& chosen) {
 
 void Session::on_request(beast::error_code ec) {
   in_handshake = false;
-  if (ec) return;  // gone, timed out or not HTTP: nothing to answer
+  if (ec || refused_) return;  // gone, timed out, not HTTP or already refused: nothing to answer
   if (!websocket::is_upgrade(req_))
     return reject(http::status::bad_request,
                   "this is a Foxglove WebSocket server (mcakit): connect with a WebSocket client\n");
@@ -89,10 +89,21 @@ void Session::on_request(beast::error_code ec) {
   if (!choose_subprotocol(chosen))
     return reject(http::status::bad_request, std::string("no supported subprotocol offered; this server speaks ") +
                                                  kSdkSubprotocol + " and " + kWebSocketSubprotocol + "\n");
-  if (srv_.sessions.size() >= size_t(srv_.config.max_clients))
+  // The upgrades under way hold their places: a client is refused here, with 503, or served.
+  if (srv_.sessions.size() + srv_.upgrading >= size_t(srv_.config.max_clients))
     return reject(http::status::service_unavailable,
                   "too many clients: at most " + std::to_string(srv_.config.max_clients) + " at a time\n");
+  ++srv_.upgrading;
+  holds_place_ = true;
   accept(chosen);
+}
+
+// A connection still before its upgrade request that makes way for newer ones is told so.
+void Session::refuse_busy(const std::string& why) {
+  if (refused_ || closed_) return;
+  refused_ = true;
+  in_handshake = false;
+  reject(http::status::service_unavailable, why + "; try again\n");
 }
 
 void Session::accept(const std::string& chosen) {
@@ -126,12 +137,8 @@ void Session::reject(http::status st, const std::string& text) {
 }
 
 void Session::on_accept(beast::error_code ec) {
+  if (holds_place_) --srv_.upgrading, holds_place_ = false;
   if (ec) return;
-  if (srv_.sessions.size() >= size_t(srv_.config.max_clients)) {  // others won the race
-    ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, "too many clients"),
-                    [self = shared_from_this()](beast::error_code) {});
-    return;
-  }
   srv_.sessions.push_back(shared_from_this());
   srv_.n_clients.store(srv_.sessions.size());
   srv_.served.fetch_add(1);

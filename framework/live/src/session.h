@@ -39,6 +39,8 @@ class Session : public std::enable_shared_from_this<Session> {
   void send_text(const json& j, bool droppable = false);
   void status(StatusLevel level, const std::string& message, const json& id = nullptr);
   void close(const std::string& why);
+  // Answers 503 with `why` before the upgrade request was read, and closes.
+  void refuse_busy(const std::string& why);
 
   ClientProtocol& protocol() { return protocol_; }
   uint64_t dropped_ = 0, dropped_said_ = 0;  // data messages dropped; of them, reported
@@ -62,6 +64,8 @@ class Session : public std::enable_shared_from_this<Session> {
   std::deque<Outgoing> queue_;
   size_t queued_ = 0, control_queued_ = 0;  // bytes waiting; of them answers and statuses
   bool writing_ = false, closed_ = false;
+  bool refused_ = false;      // answered before its request was read
+  bool holds_place_ = false;  // counted in the server's upgrades under way
   ClientProtocol protocol_;
 };
 
