@@ -1,5 +1,5 @@
 add_subdirectory(part_main)
-add_executable(mca mca/main.cpp mca/graph.cpp mca/modules_list.cpp mca/render_scene.cpp mca/stereo_match_cmd.cpp mca/calibrate_cmd.cpp mca/calibrate_capture.cpp mca/stereo_options.cpp mca/stereo_files.cpp mca/cli.cpp mca/mcap_cmd.cpp mca/live_cmd.cpp mca/launch_cmd.cpp mca/launch_file.cpp mca/launch_supervisor.cpp)
+add_executable(mca mca/main.cpp mca/graph.cpp mca/modules_list.cpp mca/render_scene.cpp mca/stereo_match_cmd.cpp mca/calibrate_cmd.cpp mca/calibrate_capture.cpp mca/stereo_options.cpp mca/stereo_files.cpp mca/cli.cpp mca/mcap_cmd.cpp mca/live_cmd.cpp mca/launch_cmd.cpp mca/launch_file.cpp mca/launch_supervisor.cpp mca/process_tree.cpp mca/launch_guard.cpp)
 target_include_directories(mca PRIVATE mca)
 target_link_libraries(mca PRIVATE mcakit::framework mcakit::channels mcakit::record mcakit::live mcakit::dds mcakit::part_main Boost::program_options yaml-cpp)
 mca_link_modules(mca mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim mcakit_replay mcakit_gripper)

@@ -35,7 +35,7 @@ std::string read_config_text(const std::string& file, const SourceLocation& from
 // `text` (the contents of `file`) as one YAML document, after a first pass over the parser's
 // events: duplicate keys, keys that are not single values, nesting depth, the size with
 // aliases expanded, a second document. Throws ConfigError at the place.
-YAML::Node parse_config_text(const std::string& file, const std::string& text);
+YAML::Node parse_config_text(const std::string& file, const std::string& text, const std::string& what = "a config file");
 
 struct Doc {
   std::string file;

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "config_loader.h"
+#include "mca/yaml_document.h"
 
 namespace fs = std::filesystem;
 
@@ -161,7 +162,7 @@ class Checker : public YAML::EventHandler {
 }  // namespace
 
 // Parses `text` (the contents of `file`) into one YAML document, after the Checker's pass.
-YAML::Node parse_config_text(const std::string& file, const std::string& text) {
+YAML::Node parse_config_text(const std::string& file, const std::string& text, const std::string& what) {
   auto loc = [&](const YAML::Mark& m) { return SourceLocation{file, m.line + 1, m.column + 1}; };
   try {
     std::istringstream in(text);
@@ -185,7 +186,7 @@ YAML::Node parse_config_text(const std::string& file, const std::string& text) {
       void OnMapEnd() override {}
     } second;
     if (parser.HandleNextDocument(second))
-      throw ConfigError(loc(second.mark), "a second YAML document ('---'); a config file holds one");
+      throw ConfigError(loc(second.mark), "a second YAML document ('---'); " + what + " holds one");
     return YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw ConfigError(loc(e.mark), "lists and mappings are nested deeper than the YAML parser allows (" +
@@ -196,3 +197,11 @@ YAML::Node parse_config_text(const std::string& file, const std::string& text) {
 }
 
 }  // namespace mca::config_detail
+
+namespace mca {
+
+YAML::Node parse_yaml_document(const std::string& file, const std::string& text, const std::string& what) {
+  return config_detail::parse_config_text(file, text, what);
+}
+
+}  // namespace mca

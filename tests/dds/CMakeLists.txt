@@ -46,7 +46,7 @@ gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIM
 
 # mca launch: launch-file diagnostics, the supervisor with small parts and shell commands, and
 # config/grasp_distributed.yaml for real on DDS domain 71 (about a minute: the vision part's start).
-add_executable(launch_tests test_launch.cpp)
+add_executable(launch_tests test_launch.cpp test_launch_hostile.cpp)
 target_link_libraries(launch_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(launch_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(launch_tests mca)

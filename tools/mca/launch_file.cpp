@@ -12,6 +12,7 @@
 
 #include "mca/error.h"
 #include "mca/paths.h"
+#include "mca/yaml_document.h"
 
 namespace fs = std::filesystem;
 
@@ -50,8 +51,8 @@ class LaunchLoader {
     }
     YAML::Node ps = l["parts"];
     if (!ps) throw ConfigError(at(l), "'launch' needs 'parts:', a list of {name, config | exec, ...}");
-    if (!ps.IsSequence() || ps.size() == 0)
-      throw ConfigError(at(ps), "'parts' must be a list of {name, config | exec, ...}, got " + kind(ps));
+    if (!ps.IsSequence()) throw ConfigError(at(ps), "'parts' must be a list of {name, config | exec, ...}, got " + kind(ps));
+    if (ps.size() == 0) throw ConfigError(at(ps), "'parts' is empty; list at least one {name, config | exec, ...}");
     if (ps.size() > kMaxParts) throw ConfigError(at(ps), "more than " + std::to_string(kMaxParts) + " parts");
     std::map<std::string, std::pair<size_t, int>> names;  // name -> index, line
     for (const auto& p : ps) lf.parts.push_back(part(p, names));
@@ -83,9 +84,10 @@ class LaunchLoader {
     if (!in) throw ConfigError(here, "cannot read launch file '" + file_ + "'");
     return text.str();
   }
+  // Under the part loader's limits (depth, aliases expanded, one document).
   YAML::Node parse(const std::string& text) const {
     try {
-      return YAML::Load(text);
+      return parse_yaml_document(file_, text, "a launch file");
     } catch (const YAML::Exception& e) {
       throw ConfigError(SourceLocation{file_, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
     }

@@ -1,6 +1,9 @@
 // The supervisor of `mca launch` (launch_supervisor.h).
 #include "launch_supervisor.h"
 
+#include "launch_guard.h"
+#include "process_tree.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -12,6 +15,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 
 namespace mca::tool {
@@ -26,6 +30,11 @@ const char* signal_text(int sig) {
     case SIGTERM: return "SIGTERM";
     case SIGKILL: return "SIGKILL";
     case SIGHUP: return "SIGHUP";
+    case SIGQUIT: return "SIGQUIT";
+    case SIGUSR1: return "SIGUSR1";
+    case SIGUSR2: return "SIGUSR2";
+    case SIGTSTP: return "SIGTSTP";
+    case SIGCONT: return "SIGCONT";
     default: return strsignal(sig);
   }
 }
@@ -74,6 +83,7 @@ class Supervisor {
         ::kill(-c.pid, SIGKILL);
         waitpid(c.pid, nullptr, 0);
       }
+    for (const auto& p : descendants(getpid(), guard_ ? guard_->pid() : 0)) ::kill(p.pid, SIGKILL);
     if (sfd_ >= 0) close(sfd_);
   }
   Supervisor(const Supervisor&) = delete;
@@ -82,10 +92,14 @@ class Supervisor {
   int run() {
     sigset_t set;
     sigemptyset(&set);
-    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGCHLD}) sigaddset(&set, s);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGTSTP, SIGCONT, SIGCHLD}) sigaddset(&set, s);
     sigprocmask(SIG_BLOCK, &set, nullptr);
     sfd_ = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
     if (sfd_ < 0) throw std::runtime_error(std::string("signalfd: ") + strerror(errno));
+    // A process a part leaves behind outside its group (a daemon, a double fork) is
+    // re-parented to the launcher, not to init: found and ended when the launcher ends.
+    prctl(PR_SET_CHILD_SUBREAPER, 1);
+    guard_ = std::make_unique<LaunchGuard>();  // ends the parts' groups should the launcher be killed
     signal(SIGPIPE, SIG_IGN);  // a closed stdout of ours must not kill the supervisor (children get SIG_DFL back)
     start_ready();
     while (!finished()) {
@@ -104,9 +118,19 @@ class Supervisor {
       if (r > 0 && fds[0].revents) signals();
       timers();
     }
-    say(first_failure_ ? "exit code " + std::to_string(first_failure_) + ", of the first part that failed: " + failed_name_
-                       : std::string("every part ended; exit code 0"));
-    return first_failure_;
+    guard_->done();
+    sweep();
+    if (first_failure_) {
+      say("exit code " + std::to_string(first_failure_) + ", of the first part that failed: " + failed_name_);
+      return first_failure_;
+    }
+    if (!ended_name_.empty()) {
+      say("exit code " + std::to_string(ended_code_) + ", of the required part that ended: " + ended_name_ +
+          (children_.size() > 1 ? "; the others were stopped" : ""));
+      return ended_code_;
+    }
+    say("every part ended; exit code 0");
+    return 0;
   }
 
  private:
@@ -182,6 +206,7 @@ class Supervisor {
       _exit(127);
     }
     setpgid(pid, pid);  // also here: no race with a first signal
+    guard_->started(pid);
     close(out[1]);
     close(err[1]);
     fcntl(out[0], F_SETFL, O_NONBLOCK);
@@ -254,6 +279,8 @@ class Supervisor {
       const int sig = int(si.ssi_signo);
       if (sig == SIGCHLD) {
         reap();
+      } else if (sig == SIGTSTP || sig == SIGCONT) {
+        forward(sig);
       } else if (stage_ == 0) {
         say(std::string(signal_text(sig)) + ": stopping every part");
         stop_all();
@@ -271,6 +298,7 @@ class Supervisor {
       auto it = std::find_if(children_.begin(), children_.end(), [&](const Child& c) { return c.pid == pid && c.state == Child::State::kRunning; });
       if (it == children_.end()) continue;
       Child& c = *it;
+      end_group(c);
       finish(c);  // what it wrote before it ended is in the pipes now
       c.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
       c.pid = -1;
@@ -287,7 +315,11 @@ class Supervisor {
         continue;
       }
       c.state = Child::State::kDone;
-      if (c.code != 0 && first_failure_ == 0) {
+      if (stage_ == 0 && c.spec->required && first_failure_ == 0) {
+        ended_name_ = c.spec->name + " (" + how + ")";  // the cause of the stop; what the stop ends is no failure
+        ended_code_ = c.code;
+      }
+      if (c.code != 0 && first_failure_ == 0 && (stage_ == 0 || ended_name_.empty())) {
         first_failure_ = c.code;
         failed_name_ = c.spec->name + " (" + how + ")";
       }
@@ -310,6 +342,41 @@ class Supervisor {
       say(c.spec->name + " not started: " + ended.spec->name + " ended before it was ready");
       never_started(c);
     }
+  }
+
+  // What a part left behind in its process group when it ended is ended with it.
+  void end_group(const Child& c) {
+    const auto left = group_members(c.pid);
+    if (!left.empty()) ::kill(-c.pid, SIGKILL);
+    guard_->ended(c.pid);
+    if (left.empty()) return;
+    say("killed what " + c.spec->name + " left behind in its process group: " + describe(left));
+  }
+  // At the end: every process still below the launcher (escaped from its part's group).
+  void sweep() {
+    const auto left = descendants(getpid(), guard_ ? guard_->pid() : 0);
+    if (left.empty()) return;
+    for (const auto& p : left) ::kill(p.pid, SIGKILL);
+    say("killed " + std::to_string(left.size()) + " process" + (left.size() == 1 ? "" : "es") +
+        " the parts left behind outside their groups: " + describe(left));
+    const TimePoint end = monotonic_now() + std::chrono::seconds(5);  // an unkillable one is not waited for
+    while (monotonic_now() < end) {
+      const pid_t r = waitpid(-1, nullptr, WNOHANG);
+      if (r < 0) break;  // no child left
+      if (r == 0) {
+        pollfd p{sfd_, POLLIN, 0};  // SIGCHLD
+        poll(&p, 1, 50);
+        signalfd_siginfo si;
+        while (read(sfd_, &si, sizeof si) == ssize_t(sizeof si)) {
+        }
+      }
+    }
+  }
+  // Ctrl-Z: the parts stop with the launcher; fg/bg: they go on with it.
+  void forward(int sig) {
+    for (auto& c : children_)
+      if (c.state == Child::State::kRunning) ::kill(-c.pid, sig);
+    if (sig == SIGTSTP) raise(SIGSTOP);
   }
 
   void stop_all() {
@@ -349,11 +416,14 @@ class Supervisor {
   std::vector<std::string> extra_;
   Duration grace_;
   std::vector<Child> children_;
+  std::unique_ptr<LaunchGuard> guard_;
   int sfd_ = -1;
   int stage_ = 0;  // 0 running, 1 SIGINT sent, 2 SIGTERM sent, 3 SIGKILL sent
   TimePoint escalate_at_{0};
   int first_failure_ = 0;
   std::string failed_name_;
+  std::string ended_name_;  // the required part whose end stopped the others, and its code
+  int ended_code_ = 0;
 };
 
 }  // namespace
