@@ -274,6 +274,22 @@ TEST(LiveCli, LiveConfigBlockErrorsNameFileAndLine) {
   check("live: {allow_writes: maybe}", "live.allow_writes");
   check("live: {max_clients: 17}", "live.max_clients 17 is out of range (1..16)");
   check("live: [1, 2]", "'live'");
+  check("live: {bind: abc}", "live.bind 'abc' must be a numeric IPv4 or IPv6 address");
+  check("live: {bind: 999.999.999.999}", "live.bind '999.999.999.999' must be a numeric IPv4 or IPv6 address");
+  check("live: {bind: '127.0.0.1:80'}", "(without a port: give the port as live.port)");
+}
+
+// An IPv6 address that passes the check but cannot be bound (a link-local one without its
+// interface) is said as [addr]:port, at the config's place.
+TEST(LiveCli, AnIpv6BindThatFailsIsSaidInBracketsWithItsPlace) {
+  std::string f = temp_path("v6_live.yaml");
+  std::ofstream(f) << "include: " << MCA_SOURCE_DIR << "/config/axis_part.yaml\nlive: {bind: 'fe80::1', port: 0}\n";
+  Result r = run(kMca + " run " + f + " --duration 1s");
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "[fe80::1]:0")) << r.out;
+  EXPECT_TRUE(has(r.out, f + ":2:")) << r.out;
+  EXPECT_FALSE(has(r.out, "fe80::1:0")) << r.out;
+  std::remove(f.c_str());
 }
 
 TEST(LiveCli, FoxgloveClientLibraryAgainstGraspPart) {
