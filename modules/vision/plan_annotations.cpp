@@ -25,49 +25,6 @@ namespace {
 
 static_assert(std::is_trivially_copyable_v<GraspPlan>, "a raw snapshot is a memcpy");
 
-// The JSON schema, with the fields (and required lists) of Foxglove's published
-// foxglove.ImageAnnotations schema.
-std::string annotations_schema() {
-  const std::string time =
-      R"({"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}},"description":"Timestamp of annotation"})";
-  auto color = [](const char* what) {
-    return std::string(R"({"title":"foxglove.Color","description":")") + what +
-           R"(","type":"object","properties":{"r":{"type":"number","description":"Red value between 0 and 1"},"g":{"type":"number","description":"Green value between 0 and 1"},"b":{"type":"number","description":"Blue value between 0 and 1"},"a":{"type":"number","description":"Alpha value between 0 and 1"}},"required":["r","g","b","a"]})";
-  };
-  auto point2 = [](const char* what) {
-    return std::string(R"({"title":"foxglove.Point2","description":")") + what +
-           R"(","type":"object","properties":{"x":{"type":"number","description":"x coordinate position"},"y":{"type":"number","description":"y coordinate position"}},"required":["x","y"]})";
-  };
-  const std::string metadata =
-      R"({"type":"array","items":{"title":"foxglove.KeyValuePair","description":"A key with its associated value","type":"object","properties":{"key":{"type":"string","description":"Key"},"value":{"type":"string","description":"Value"}},"required":["key","value"]},"description":"Additional user-provided metadata associated with the annotation. Keys must be unique."})";
-  const std::string circle =
-      R"({"title":"foxglove.CircleAnnotation","description":"A circle annotation on a 2D image","type":"object","properties":{"timestamp":)" +
-      time + R"(,"position":)" + point2("Center of the circle in 2D image coordinates (pixels).") +
-      R"(,"diameter":{"type":"number","description":"Circle diameter in pixels"},"thickness":{"type":"number","description":"Line thickness in pixels"},"fill_color":)" +
-      color("Fill color") + R"(,"outline_color":)" + color("Outline color") + R"(,"metadata":)" + metadata +
-      R"(},"required":["timestamp","position","diameter","thickness","fill_color","outline_color","metadata"]})";
-  const std::string points =
-      R"({"title":"foxglove.PointsAnnotation","description":"An array of points on a 2D image","type":"object","properties":{"timestamp":)" +
-      time +
-      R"(,"type":{"title":"foxglove.PointsAnnotationType","description":"Type of points annotation to draw","oneOf":[{"title":"UNKNOWN","const":0},{"title":"POINTS","const":1},{"title":"LINE_LOOP","const":2},{"title":"LINE_STRIP","const":3},{"title":"LINE_LIST","const":4}]},"points":{"type":"array","items":)" +
-      point2("A point representing a position in 2D space") +
-      R"(,"description":"Points in 2D image coordinates (pixels)."},"outline_color":)" + color("Outline color") +
-      R"(,"outline_colors":{"type":"array","items":)" + color("A color in RGBA format") +
-      R"(,"description":"Per-point colors, if `type` is `POINTS`, or per-segment stroke colors, if `type` is `LINE_LIST`, `LINE_STRIP` or `LINE_LOOP`."},"fill_color":)" +
-      color("Fill color") + R"(,"thickness":{"type":"number","description":"Stroke thickness in pixels"},"metadata":)" + metadata +
-      R"(},"required":["timestamp","type","points","outline_color","outline_colors","fill_color","thickness","metadata"]})";
-  const std::string text =
-      R"({"title":"foxglove.TextAnnotation","description":"A text label on a 2D image","type":"object","properties":{"timestamp":)" +
-      time + R"(,"position":)" + point2("Bottom-left origin of the text label in 2D image coordinates (pixels).") +
-      R"(,"text":{"type":"string","description":"Text to display"},"font_size":{"type":"number","description":"Font size in pixels"},"text_color":)" +
-      color("Text color") + R"(,"background_color":)" + color("Background fill color") + R"(,"metadata":)" + metadata +
-      R"(},"required":["timestamp","position","text","font_size","text_color","background_color","metadata"]})";
-  return R"({"title":"foxglove.ImageAnnotations","description":"Array of annotations for a 2D image","type":"object","properties":{"circles":{"type":"array","items":)" +
-         circle + R"(,"description":"Circle annotations"},"points":{"type":"array","items":)" + points +
-         R"(,"description":"Points annotations"},"texts":{"type":"array","items":)" + text +
-         R"(,"description":"Text annotations"}},"required":["circles","points","texts"]})";
-}
-
 struct Rgba {
   double r, g, b, a;
 };
@@ -301,8 +258,8 @@ std::shared_ptr<const BoardCodec> plan_codec(const char* suffix, const char* sch
 const detail::BlackboardRegistrar plan_reg(BlackboardType{
     "grasp_plan", "vision::GraspPlan: the plan record the hand uses, one frame as one unit",
     std::type_index(typeid(GraspPlan)), &detail::make_plain_board<GraspPlan>,
-    plan_codec("", "foxglove.ImageAnnotations", annotations_schema(), &plan_encode),
-    {plan_codec("right", "foxglove.ImageAnnotations", annotations_schema(), &right_encode),
+    plan_codec("", "foxglove.ImageAnnotations", foxglove_schema("foxglove.ImageAnnotations"), &plan_encode),
+    {plan_codec("right", "foxglove.ImageAnnotations", foxglove_schema("foxglove.ImageAnnotations"), &right_encode),
      plan_codec("scene", "foxglove.SceneUpdate", foxglove_schema("foxglove.SceneUpdate"), &scene_encode)}});
 
 }  // namespace

@@ -307,7 +307,8 @@ TEST(Live, GraspPlanBoardIsImageAnnotationsOfTheLeftImage) {
   json schema = json::parse(t->codec->schema);
   EXPECT_EQ(schema["required"], json::array({"circles", "points", "texts"}));
   EXPECT_EQ(schema["properties"]["points"]["items"]["required"],
-            json::array({"timestamp", "type", "points", "outline_color", "outline_colors", "fill_color", "thickness", "metadata"}));
+            json::array({"timestamp", "type", "points", "outline_color", "outline_colors", "fill_color", "thickness"}));
+  EXPECT_EQ(schema, json::parse(foxglove_schema("foxglove.ImageAnnotations")));  // the published one (tests/node compares it)
   auto board = make_board("grasp_plan", "plan");
   auto& b = typed_board<vision::GraspPlan>(board);
   vision::GraspPlan& p = b.begin_write();

@@ -3,10 +3,17 @@
 //   node check_live.mjs ws://127.0.0.1:PORT
 // Checks serverInfo, the advertised schemas, a vector, an image and the time messages
 // (increasing timestamps, sane values), reads every parameter, sets a runtime one and sees
-// the part's behaviour change, and sees a static one refused. Prints what it checked; exit 0
-// when everything holds, 1 otherwise; gives up after 60 s.
+// the part's behaviour change, and sees a static one refused. Every advertised foxglove.*
+// schema must equal the one @foxglove/schemas publishes (pinned in package-lock.json), and
+// every message received is validated (ajv) against its channel's schema. Prints what it
+// checked; exit 0 when everything holds, 1 otherwise; gives up after 60 s.
 import wsProtocol from "@foxglove/ws-protocol";
+import Ajv from "ajv";
+import { createRequire } from "module";
+import { isDeepStrictEqual } from "util";
 import WebSocket from "ws";
+
+const published = createRequire(import.meta.url)("@foxglove/schemas/jsonschema");
 
 const { FoxgloveClient } = wsProtocol;
 
@@ -31,6 +38,34 @@ function next(event, pred = () => true, ms = 20000) {
     client.on(event, on);
   });
 }
+// Where two JSON values first differ, as a path (for the report).
+function firstDifference(a, b, path = "") {
+  if (typeof a !== "object" || typeof b !== "object" || a === null || b === null) return isDeepStrictEqual(a, b) ? null : path || "/";
+  for (const k of new Set([...Object.keys(a), ...Object.keys(b)])) {
+    if (!(k in a)) return path + "/" + k + " (missing)";
+    if (!(k in b)) return path + "/" + k + " (not published)";
+    const d = firstDifference(a[k], b[k], path + "/" + k);
+    if (d) return d;
+  }
+  return null;
+}
+// Every message of every subscription, validated against its channel's schema.
+const ajv = new Ajv({ strict: false, allErrors: true });
+const validators = new Map();  // channel id -> {topic, validate, seen}
+const channelOfSub = new Map();
+const subscribe = (channelId) => {
+  const sub = client.subscribe(channelId);
+  channelOfSub.set(sub, channelId);
+  return sub;
+};
+client.on("message", (m) => {
+  const v = validators.get(channelOfSub.get(m.subscriptionId));
+  if (!v) return;
+  let msg = null;
+  try { msg = JSON.parse(decoder.decode(m.data)); } catch { problems.push(v.topic + ": a message is not JSON"); return; }
+  ++v.seen;
+  if (!v.validate(msg)) problems.push(v.topic + ": a message does not follow its schema: " + ajv.errorsText(v.validate.errors).slice(0, 300));
+});
 const statuses = [];
 client.on("status", (s) => statuses.push(s));
 client.on("error", (e) => problems.push("client error: " + (e && e.message)));
@@ -61,9 +96,21 @@ try {
     for (const f of ["timestamp", "frame_id", "data", "format"]) check(schema.properties[f], "CompressedImage schema field " + f);
   }
   for (const c of channels) {
-    let ok = true;
-    try { JSON.parse(c.schema); } catch { ok = false; }
-    check(ok, "schema of " + c.topic + " is JSON");
+    let schema = null;
+    try { schema = JSON.parse(c.schema); } catch { /* said below */ }
+    check(schema !== null, "schema of " + c.topic + " is JSON");
+    if (schema === null) continue;
+    if (c.schemaName.startsWith("foxglove.")) {
+      const pub = published[c.schemaName.slice("foxglove.".length)];
+      check(pub, c.topic + ": " + c.schemaName + " is one of @foxglove/schemas");
+      if (pub && !isDeepStrictEqual(schema, pub)) problems.push(c.topic + ": the advertised " + c.schemaName + " differs from @foxglove/schemas' at " + firstDifference(schema, pub));
+      if (pub) schema = pub;
+    }
+    try {
+      validators.set(c.id, { topic: c.topic, validate: ajv.compile(schema), seen: 0 });
+    } catch (e) {
+      problems.push("schema of " + c.topic + " is not a JSON schema ajv compiles: " + e.message);
+    }
   }
 
   // time messages: increasing
@@ -72,15 +119,15 @@ try {
   client.on("time", timeOn);
 
   // a vector: increasing timestamps, sane values
-  const ctlSub = client.subscribe(ctl.id);
-  const padSub = client.subscribe(pad.id);
+  const ctlSub = subscribe(ctl.id);
+  const padSub = subscribe(pad.id);
   const ctlMsgs = [];
   const padValues = [];
   client.on("message", (m) => {
     if (m.subscriptionId === ctlSub) ctlMsgs.push([m.timestamp, JSON.parse(decoder.decode(m.data))]);
     if (m.subscriptionId === padSub) padValues.push(JSON.parse(decoder.decode(m.data)));
   });
-  const imgSub = client.subscribe(img.id);
+  const imgSub = subscribe(img.id);
   const image = await next("message", (m) => m.subscriptionId === imgSub);
   const imgJson = JSON.parse(decoder.decode(image.data));
   check(imgJson.format === "png" || imgJson.format === "jpeg", "image format " + imgJson.format);
@@ -101,8 +148,8 @@ try {
   check(plan && plan.schemaName === "foxglove.ImageAnnotations", "plan channel foxglove.ImageAnnotations");
   check(stats && stats.schemaName === "mcakit.Stats", "statistics channel /mcakit/stats");
   if (plan && stats) {
-    const planSub = client.subscribe(plan.id);
-    const statsSub = client.subscribe(stats.id);
+    const planSub = subscribe(plan.id);
+    const statsSub = subscribe(stats.id);
     const ann = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === planSub)).data));
     check(Array.isArray(ann.circles) && Array.isArray(ann.points) && Array.isArray(ann.texts), "annotations: circles, points, texts");
     check(ann.circles.length === 2 && ann.circles.every((c) => c.position.x > 0 && c.position.y > 0), "two grasp points on the image: " + JSON.stringify(ann.circles.map((c) => c.position)));
@@ -120,8 +167,8 @@ try {
   check(scene && scene.schemaName === "foxglove.SceneUpdate" && JSON.parse(scene.schema).title === "foxglove.SceneUpdate", "scene channel foxglove.SceneUpdate with its schema");
   check(head && head.schemaName === "foxglove.FrameTransform" && JSON.parse(head.schema).required.includes("child_frame_id"), "frame channel foxglove.FrameTransform with its schema");
   if (scene && head) {
-    const sceneSub = client.subscribe(scene.id);
-    const headSub = client.subscribe(head.id);
+    const sceneSub = subscribe(scene.id);
+    const headSub = subscribe(head.id);
     const su = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === sceneSub)).data));
     check(Array.isArray(su.deletions) && su.entities.length === 1 && su.entities[0].frame_id === "HCS", "scene: one entity in HCS");
     check(su.entities[0].spheres.length === 2 && su.entities[0].spheres.every((s) => s.pose.position.z > 0.1), "scene: two grasp points in front of the head: " + JSON.stringify(su.entities[0].spheres.map((s) => s.pose.position)));
@@ -134,6 +181,8 @@ try {
   }
 
   await new Promise((r) => setTimeout(r, 1000));
+  for (const t of ["/hand/controller/so", "/blackboards/left_image", "/blackboards/plan", "/blackboards/plan/scene", "/blackboards/frames", "/mcakit/stats"])
+    check([...validators.values()].some((v) => v.topic === t && v.seen > 0), "messages of " + t + " validated against its schema");
   check(ctlMsgs.length >= 10, "controller messages: " + ctlMsgs.length);
   if (ctlMsgs.length >= 2) {  // at most rate_hz (30) per second, by their own timestamps
     const span = Number(ctlMsgs[ctlMsgs.length - 1][0] - ctlMsgs[0][0]) / 1e9;

@@ -40,8 +40,9 @@ std::string base64_encode(const unsigned char* data, size_t n);
 bool base64_decode(std::string_view text, std::string& out);
 // The foxglove.CompressedImage JSON schema (fields as Foxglove publishes them).
 const std::string& compressed_image_schema();
-// Foxglove's published JSON schema of "foxglove.RawImage", "foxglove.SceneUpdate" or
-// "foxglove.FrameTransform" (std::invalid_argument for another name).
+// Foxglove's published JSON schema of "foxglove.CompressedImage", "foxglove.RawImage",
+// "foxglove.ImageAnnotations", "foxglove.SceneUpdate" or "foxglove.FrameTransform"
+// (std::invalid_argument for another name).
 const std::string& foxglove_schema(const std::string& name);
 
 // A message a tap delivers: its channel (index into ChannelTaps::channels()), the cycle time
