@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 root=$PWD
 seconds="${1:-60}"
 shift || true
-all=(config scene frames calibration dsacon points image_list mcap)
+all=(config scene frames calibration dsacon points image_list mcap live launch)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build_dir="${FUZZ_BUILD_DIR:-build-fuzz}"

@@ -1,0 +1,3 @@
+launch:
+  parts:
+    - {name: a, config: /dev/null, args: [--duration, 1s]}
