@@ -17,6 +17,7 @@ add_library(mcakit_framework SHARED
   src/loop.cpp
   src/module.cpp
   src/observer.cpp
+  src/output_files.cpp
   src/parameter.cpp
   src/part.cpp
   src/part_commands.cpp

@@ -9,6 +9,7 @@
 // in the PNGs (twice the 12-bit count, clamped).
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <iostream>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -16,6 +17,7 @@
 
 #include "mca/channels.h"
 #include "mca/config.h"
+#include "mca/output_files.h"
 #include "mca/registry.h"
 #include "tactile/patch.h"
 
@@ -82,6 +84,8 @@ class HeatMap : public Module {
 
   Parameter<std::string> output_dir{this, "output_dir", "out/tactile", ParamInfo().describe("folder for the PNGs (created)")};
   Parameter<int> every_n{this, "every_n", 0, ParamInfo().min(0).describe("simulated clock: every n-th cycle; 0 = the last only").runtime()};
+  Parameter<int> keep_files{this, "keep_files", 100,
+                            ParamInfo().min(1).describe("the newest this many tactile_*.png stay in output_dir; older ones are removed")};
   Parameter<int> pads{this, "pads", 2, ParamInfo().range(1, 8).describe("pads side by side")};
   Parameter<int> rows{this, "rows", 7, ParamInfo().range(1, 64)};
   Parameter<int> cols{this, "cols", 8, ParamInfo().range(1, 64)};
@@ -99,6 +103,7 @@ class HeatMap : public Module {
     std::error_code ec;
     fs::create_directories(output_dir(), ec);
     if (ec || !fs::is_directory(output_dir())) throw ConfigError("cannot create the heat map folder '" + output_dir() + "'");
+    files_ = std::make_unique<OutputFiles>(output_dir(), "tactile_", size_t(keep_files()));
   }
   void sense() override {
     if (image.connected() && cycle() % uint64_t(image_every_n()) == 0) {
@@ -111,7 +116,10 @@ class HeatMap : public Module {
     const int n = every_n();
     if (simulated_clock() && n > 0 && cycle() % uint64_t(n) == 0) write("tactile_" + std::to_string(cycle()) + ".png");
   }
-  void stop() override { write("tactile_last.png"); }
+  void stop() override {
+    write("tactile_last.png");
+    if (files_) std::cerr << "mca: " << path() << ": " << files_->summary() << "\n";
+  }
   void health(std::ostream& os) const override {
     os << "png writes " << writes_ << ", failed " << failures_;
     if (failures_) os << " (first: " << first_failure_ << ")";
@@ -145,13 +153,17 @@ class HeatMap : public Module {
       why = e.what();
     }
     ++writes_;
-    if (ok) return;
+    if (ok) {
+      if (files_) files_->wrote(file);
+      return;
+    }
     if (++failures_ == 1) {
       first_failure_ = "cannot write '" + fs::absolute(file).string() + "': " + why;
       std::cerr << "mca: " << path() << " (tactile.HeatMap): " << first_failure_
                 << " (further failures are counted in the summary)\n";
     }
   }
+  std::unique_ptr<OutputFiles> files_;  // the newest keep_files heat maps
   uint64_t writes_ = 0, failures_ = 0;
   std::string first_failure_;
 };

@@ -7,12 +7,14 @@
 #include <atomic>
 #include <condition_variable>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "mca/config.h"
+#include "mca/output_files.h"
 #include "mca/registry.h"
 #include "vision/opencv_threads.h"
 #include "mca/thread.h"
@@ -32,6 +34,8 @@ class Overlay : public Module {
   BlackboardReader<StereoMatches> matches{this, "matches", "", false};
   Parameter<std::string> output_dir{this, "output_dir", "out/overlays", ParamInfo().describe("folder for the PNGs (created)")};
   Parameter<int> every_n{this, "every_n", 30, ParamInfo().min(0).describe("write every n-th matched frame; 0 = only the last").runtime()};
+  Parameter<int> keep_files{this, "keep_files", 100,
+                            ParamInfo().min(1).describe("the newest this many overlay_*.png stay in output_dir; older ones are removed")};
   Parameter<std::string> calibration{this, "calibration", "", ParamInfo().file().describe("for the epipolar lines; empty = none")};
 
   SoElement written{this, "written", "", 0, "PNG files written"};
@@ -44,6 +48,7 @@ class Overlay : public Module {
     std::error_code ec;
     fs::create_directories(dir_, ec);
     if (ec || !fs::is_directory(dir_)) throw ConfigError("cannot create the overlay folder '" + dir_ + "': " + ec.message());
+    files_ = std::make_unique<OutputFiles>(dir_, "overlay_", size_t(keep_files()));
     if (!calibration().empty()) {
       rig_ = load_calibration(calibration(), calibration.base_dir());
       has_rig_ = true;
@@ -94,6 +99,7 @@ class Overlay : public Module {
       if (!last.empty()) save(last, (fs::path(dir_) / "overlay_last.png").string());
     }
     write_failures.set(double(failures_.load(std::memory_order_relaxed)));
+    if (files_) std::fprintf(stderr, "%s: %s\n", this->path().c_str(), files_->summary().c_str());
   }
 
  private:
@@ -127,7 +133,10 @@ class Overlay : public Module {
     } catch (const cv::Exception& e) {
       why = e.what();
     }
-    if (ok) return true;
+    if (ok) {
+      if (files_) files_->wrote(path);
+      return true;
+    }
     failures_.fetch_add(1, std::memory_order_relaxed);
     if (!warned_.exchange(true))
       std::fprintf(stderr, "%s: cannot write the overlay '%s'%s%s (further failures are counted in write_failures)\n",
@@ -186,6 +195,7 @@ class Overlay : public Module {
   }
 
   std::string dir_;
+  std::unique_ptr<OutputFiles> files_;  // the newest keep_files overlays
   StereoRig rig_;
   bool has_rig_ = false;
   cv::Mat canvas_[2];

@@ -1,4 +1,4 @@
-add_executable(tactile_tests test_moments.cpp test_dsacon.cpp)
+add_executable(tactile_tests test_moments.cpp test_dsacon.cpp test_heatmap_output.cpp)
 target_link_libraries(tactile_tests PRIVATE mcakit::framework GTest::gtest_main)
 mca_link_modules(tactile_tests mcakit_tactile)
 target_compile_definitions(tactile_tests PRIVATE MCA_DSACON_SIM="$<TARGET_FILE:dsacon32_sim>")
