@@ -4,6 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
-tools/build.sh > build.log 2>&1 || { tail -50 build.log; exit 1; }
+tools/build.sh  # a line every ten percent; the compiler's output in build.build.log
 if [ $# -eq 0 ]; then set -- --duration 5s; fi
 exec build/parts/grasp_part config/grasp_part.yaml "$@"

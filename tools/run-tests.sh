@@ -4,7 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
-echo "building (log in build.log) ..."
-tools/build.sh > build.log 2>&1 || { tail -80 build.log; exit 1; }
+tools/build.sh  # a line every ten percent; the compiler's output in build.build.log
 cd build
 ctest --output-on-failure -j "$(nproc)" --timeout 600

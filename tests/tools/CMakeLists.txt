@@ -67,3 +67,6 @@ target_link_libraries(calibrate_capture_tests PRIVATE GTest::gtest_main opencv_c
 target_compile_definitions(calibrate_capture_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(calibrate_capture_tests mca)
 gtest_discover_tests(calibrate_capture_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# tools/build.sh's progress lines (tools/build-progress.sh).
+add_test(NAME BuildProgress.ALineEveryTenPercent COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_build_progress.sh ${PROJECT_SOURCE_DIR})
