@@ -293,8 +293,9 @@ TEST(LiveCli, AnIpv6BindThatFailsIsSaidInBracketsWithItsPlace) {
 }
 
 TEST(LiveCli, FoxgloveClientLibraryAgainstGraspPart) {
-  if (access((kNodeDir + "/node_modules/@foxglove/ws-protocol").c_str(), F_OK) != 0)
-    FAIL() << "tests/node/node_modules/@foxglove/ws-protocol is missing: run tools/setup.sh (npm ci in tests/node)";
+  for (const char* pkg : {"@foxglove/ws-protocol", "@foxglove/schemas", "ajv"})
+    if (access((kNodeDir + "/node_modules/" + pkg).c_str(), F_OK) != 0)
+      FAIL() << "tests/node/node_modules/" << pkg << " is missing: run tools/setup.sh (npm ci in tests/node)";
   const std::string cfg = writable_config();
   Child part(std::string(MCA_GRASP_PART) + " " + cfg + " --duration 120s" + kQuietOutputs);
   ASSERT_TRUE(part.wait_ready()) << part.err_text;

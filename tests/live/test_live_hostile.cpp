@@ -319,3 +319,53 @@ TEST(LiveHostile, FiftyClientsAtOnceGetA503OrAWorkingSession) {
   EXPECT_LE(served, 16);
   EXPECT_EQ(s.server->clients(), size_t(served));
 }
+
+// The same with raw connections, all connected first and then all sending their upgrade
+// requests at once, so that the server reads many requests before any upgrade is done: each
+// is answered 101 with the serverInfo next, or 503; none is upgraded and then closed (1013),
+// none goes without an answer (also those beyond the 32 connections in their handshake).
+TEST(LiveHostile, FiftyRawUpgradesAtOnceGetA503OrAWorkingSession) {
+  Server s;
+  constexpr int kClients = 50;
+  std::vector<int> fds;
+  for (int i = 0; i < kClients; ++i) {
+    fds.push_back(raw_connect(s.server->port()));
+    ASSERT_GE(fds.back(), 0);
+  }
+  const std::string req =
+      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+      "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+  for (int fd : fds) ASSERT_EQ(write(fd, req.data(), req.size()), ssize_t(req.size()));
+  int served = 0, refused = 0;
+  for (int i = 0; i < kClients; ++i) {
+    std::string got;
+    read_until_text(fds[size_t(i)], "\r\n\r\n", got);
+    const size_t head = got.find("\r\n\r\n");
+    if (got.rfind("HTTP/1.1 503", 0) == 0) {
+      ++refused;
+    } else if (got.rfind("HTTP/1.1 101", 0) == 0 && head != std::string::npos) {
+      const auto end = Clock::now() + std::chrono::seconds(10);  // the first frame after the headers
+      char buf[4096];
+      while (got.size() < head + 5 && Clock::now() < end) {
+        pollfd p{fds[size_t(i)], POLLIN, 0};
+        if (poll(&p, 1, 100) <= 0) continue;
+        ssize_t n = read(fds[size_t(i)], buf, sizeof buf);
+        if (n <= 0) break;
+        got.append(buf, size_t(n));
+      }
+      const int opcode = got.size() > head + 4 ? got[head + 4] & 0x0F : -1;
+      if (opcode == 0x1) ++served;  // a text frame: the serverInfo
+      else ADD_FAILURE() << "client " << i << ": upgraded, then frame opcode " << opcode << " (8: closed)";
+    } else {
+      ADD_FAILURE() << "client " << i << ": neither 101 nor 503: '" << got.substr(0, 80) << "'";
+    }
+  }
+  EXPECT_EQ(served + refused, kClients);
+  EXPECT_GE(served, 1);
+  EXPECT_LE(served, 16);
+  for (int fd : fds) close(fd);
+  const auto end = Clock::now() + std::chrono::seconds(10);  // the server notices the closed ones
+  while (s.server->clients() > 0 && Clock::now() < end) std::this_thread::yield();
+  s.still_serves();
+}
