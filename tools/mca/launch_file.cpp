@@ -1,6 +1,8 @@
 // Reading and checking a launch file (launch_file.h).
 #include "launch_file.h"
 
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -20,6 +22,37 @@ namespace mca::tool {
 namespace {
 
 constexpr size_t kMaxParts = 64;
+
+// Listens to nothing: a pass over the parser's events only, to find a syntax error.
+struct NoEvents : YAML::EventHandler {
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// The YAML syntax error of `text`, if it has one (the parser's own depth guard included).
+bool syntax_error(const std::string& text, YAML::Mark& mark, std::string& msg) {
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    NoEvents none;
+    while (parser.HandleNextDocument(none)) {
+    }
+  } catch (const YAML::DeepRecursion&) {
+    return false;  // nesting, not syntax: the checker's message says it better
+  } catch (const YAML::Exception& e) {
+    mark = e.mark;
+    msg = e.msg;
+    return true;
+  }
+  return false;
+}
 constexpr std::uintmax_t kMaxLaunchFileBytes = 1u << 20;
 
 // Reads and checks a launch file; every error a ConfigError at file:line:column.
@@ -88,6 +121,11 @@ class LaunchLoader {
   YAML::Node parse(const std::string& text) const {
     try {
       return parse_yaml_document(file_, text, "a launch file");
+    } catch (const ConfigError&) {
+      YAML::Mark m;
+      std::string msg;  // a broken file is said as such first, whatever its events showed before the break
+      if (syntax_error(text, m, msg)) throw ConfigError(SourceLocation{file_, m.line + 1, m.column + 1}, "YAML syntax error: " + msg);
+      throw;
     } catch (const YAML::Exception& e) {
       throw ConfigError(SourceLocation{file_, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
     }
