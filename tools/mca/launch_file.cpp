@@ -42,8 +42,8 @@ bool syntax_error(const std::string& text, YAML::Mark& mark, std::string& msg) {
     std::istringstream in(text);
     YAML::Parser parser(in);
     NoEvents none;
-    while (parser.HandleNextDocument(none)) {
-    }
+    if (parser.HandleNextDocument(none)) parser.HandleNextDocument(none);  // the document and what follows (bounded:
+                                                                           // some broken input never ends the stream)
   } catch (const YAML::DeepRecursion&) {
     return false;  // nesting, not syntax: the checker's message says it better
   } catch (const YAML::Exception& e) {
