@@ -1,6 +1,8 @@
 // Reading and checking a launch file (launch_file.h).
 #include "launch_file.h"
 
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -12,6 +14,7 @@
 
 #include "mca/error.h"
 #include "mca/paths.h"
+#include "mca/yaml_document.h"
 
 namespace fs = std::filesystem;
 
@@ -19,6 +22,37 @@ namespace mca::tool {
 namespace {
 
 constexpr size_t kMaxParts = 64;
+
+// Listens to nothing: a pass over the parser's events only, to find a syntax error.
+struct NoEvents : YAML::EventHandler {
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// The YAML syntax error of `text`, if it has one (the parser's own depth guard included).
+bool syntax_error(const std::string& text, YAML::Mark& mark, std::string& msg) {
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    NoEvents none;
+    if (parser.HandleNextDocument(none)) parser.HandleNextDocument(none);  // the document and what follows (bounded:
+                                                                           // some broken input never ends the stream)
+  } catch (const YAML::DeepRecursion&) {
+    return false;  // nesting, not syntax: the checker's message says it better
+  } catch (const YAML::Exception& e) {
+    mark = e.mark;
+    msg = e.msg;
+    return true;
+  }
+  return false;
+}
 constexpr std::uintmax_t kMaxLaunchFileBytes = 1u << 20;
 
 // Reads and checks a launch file; every error a ConfigError at file:line:column.
@@ -50,8 +84,8 @@ class LaunchLoader {
     }
     YAML::Node ps = l["parts"];
     if (!ps) throw ConfigError(at(l), "'launch' needs 'parts:', a list of {name, config | exec, ...}");
-    if (!ps.IsSequence() || ps.size() == 0)
-      throw ConfigError(at(ps), "'parts' must be a list of {name, config | exec, ...}, got " + kind(ps));
+    if (!ps.IsSequence()) throw ConfigError(at(ps), "'parts' must be a list of {name, config | exec, ...}, got " + kind(ps));
+    if (ps.size() == 0) throw ConfigError(at(ps), "'parts' is empty; list at least one {name, config | exec, ...}");
     if (ps.size() > kMaxParts) throw ConfigError(at(ps), "more than " + std::to_string(kMaxParts) + " parts");
     std::map<std::string, std::pair<size_t, int>> names;  // name -> index, line
     for (const auto& p : ps) lf.parts.push_back(part(p, names));
@@ -83,9 +117,15 @@ class LaunchLoader {
     if (!in) throw ConfigError(here, "cannot read launch file '" + file_ + "'");
     return text.str();
   }
+  // Under the part loader's limits (depth, aliases expanded, one document).
   YAML::Node parse(const std::string& text) const {
     try {
-      return YAML::Load(text);
+      return parse_yaml_document(file_, text, "a launch file");
+    } catch (const ConfigError&) {
+      YAML::Mark m;
+      std::string msg;  // a broken file is said as such first, whatever its events showed before the break
+      if (syntax_error(text, m, msg)) throw ConfigError(SourceLocation{file_, m.line + 1, m.column + 1}, "YAML syntax error: " + msg);
+      throw;
     } catch (const YAML::Exception& e) {
       throw ConfigError(SourceLocation{file_, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
     }
