@@ -53,6 +53,7 @@ endif()
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 include(GNUInstallDirs)
+include(${PROJECT_SOURCE_DIR}/cmake/McakitLibrary.cmake)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 # Where the config data is installed, and the same path relative to the executables
 # (installed parts find their default config through it: no absolute path is built in).
@@ -77,29 +78,6 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 # and is loaded. mca_link_modules(target libs...) links module libraries to an executable.
 function(mca_link_modules target)
   target_link_libraries(${target} PRIVATE ${ARGN})
-endfunction()
-
-# mca_module_library(NAME SOURCES...): the shared module library mcakit_NAME (mcakit::NAME),
-# its headers installed under include/mcakit/NAME/ and its targets in the export set
-# mcakit_NAMETargets (a find_package component).
-function(mca_module_library name)
-  set(lib mcakit_${name})
-  add_library(${lib} SHARED ${ARGN})
-  add_library(mcakit::${name} ALIAS ${lib})
-  set_target_properties(${lib} PROPERTIES EXPORT_NAME ${name}
-    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-  target_include_directories(${lib} PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modules>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mcakit>)
-  target_link_options(${lib} INTERFACE "LINKER:--no-as-needed")
-  install(TARGETS ${lib} EXPORT ${lib}Targets
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mcakit/${name}
-    FILES_MATCHING PATTERN "*.h")
-  install(EXPORT ${lib}Targets NAMESPACE mcakit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcakit)
-  export(EXPORT ${lib}Targets NAMESPACE mcakit:: FILE ${PROJECT_BINARY_DIR}/${lib}Targets.cmake)
 endfunction()
 
 add_subdirectory(framework)

@@ -1,6 +1,6 @@
 # The framework library every module and part links. Shared, so that plugins loaded with
 # dlopen and the executable see one registry.
-add_library(mcakit_framework SHARED
+mca_framework_library(framework OUTPUT_NAME mcakit SOURCES
   src/blackboard.cpp
   src/builtin_boards.cpp
   src/channel.cpp
@@ -32,12 +32,6 @@ add_library(mcakit_framework SHARED
   src/thread.cpp
   src/time.cpp
 )
-add_library(mcakit::framework ALIAS mcakit_framework)
-set_target_properties(mcakit_framework PROPERTIES OUTPUT_NAME mcakit EXPORT_NAME framework
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_include_directories(mcakit_framework PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # direct (not PLT) calls inside the library
 target_compile_options(mcakit_framework PRIVATE -fno-semantic-interposition)
 # Public: only threads. yaml-cpp is an implementation detail (no framework header names it);
@@ -46,11 +40,6 @@ target_link_libraries(mcakit_framework
   PUBLIC Threads::Threads
   PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 
-install(TARGETS mcakit_framework EXPORT mcakitTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/mca DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # yaml-cpp 0.7 headers trip GCC 12
 set_source_files_properties(src/config.cpp src/config_graph.cpp src/config_node.cpp src/config_text.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")

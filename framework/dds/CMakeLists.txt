@@ -14,18 +14,7 @@ enable_language(C)
 find_package(CycloneDDS REQUIRED)
 # The ROS 2 message types as IDL; final extensibility = XCDR1, what ROS 2 (rmw_cyclonedds) sends.
 idlc_generate(TARGET mcakit_ros_types FILES idl/ros_types.idl DEFAULT_EXTENSIBILITY final)
-add_library(mcakit_dds SHARED src/dds_bridge.cpp src/dds_listeners.cpp src/dds_publishing.cpp src/dds_qos.cpp
+mca_framework_library(dds SOURCES src/dds_bridge.cpp src/dds_listeners.cpp src/dds_publishing.cpp src/dds_qos.cpp
   src/ros_samples.cpp src/remote.cpp src/remote_section.cpp)
-add_library(mcakit::dds ALIAS mcakit_dds)
-set_target_properties(mcakit_dds PROPERTIES OUTPUT_NAME mcakit_dds EXPORT_NAME dds
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_include_directories(mcakit_dds PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mcakit_dds PUBLIC mcakit_framework mcakit_channels PRIVATE CycloneDDS::ddsc $<BUILD_INTERFACE:mcakit_ros_types>)
 target_compile_definitions(mcakit_dds PUBLIC MCA_HAVE_DDS=1)
-install(TARGETS mcakit_dds EXPORT mcakitTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/mca DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
