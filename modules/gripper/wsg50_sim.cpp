@@ -1,10 +1,7 @@
 // The WSG 50 simulator (see wsg50_sim.h).
 #include "gripper/wsg50_sim.h"
 
-#include <arpa/inet.h>
 #include <fcntl.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -16,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/loopback_tcp.h"
 #include "gripper/wsg50_protocol.h"
 #include "mca/thread.h"
 
@@ -61,22 +59,9 @@ Wsg50Simulator::Wsg50Simulator(Wsg50SimConfig c) : cfg_(c), width_(c.max_width),
 Wsg50Simulator::~Wsg50Simulator() { stop(); }
 
 void Wsg50Simulator::start() {
-  listen_fd_ = socket(AF_INET, SOCK_STREAM, 0);
-  if (listen_fd_ < 0) throw std::runtime_error("wsg50_sim: socket() failed");
-  int one = 1;
-  setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(uint16_t(cfg_.port));
-  if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(listen_fd_, 4) != 0) {
-    close(listen_fd_);
-    listen_fd_ = -1;
-    throw std::runtime_error("wsg50_sim: cannot listen on 127.0.0.1:" + std::to_string(cfg_.port) + ": " + std::strerror(errno));
-  }
-  socklen_t len = sizeof a;
-  getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-  port_ = ntohs(a.sin_port);
+  const device::LoopbackListener l = device::listen_loopback(cfg_.port, 4, "wsg50_sim: ");
+  listen_fd_ = l.fd;
+  port_ = l.port;
   stop_ = false;
   thread_ = start_named_thread("mca:wsg50-sim", [this] { run(); });
 }
@@ -110,12 +95,8 @@ Wsg50Simulator::Snapshot Wsg50Simulator::snapshot() const {
 
 void Wsg50Simulator::run() {
   while (!stop_) {
-    pollfd p{listen_fd_, POLLIN, 0};
-    if (poll(&p, 1, 20) <= 0) continue;
-    int fd = accept(listen_fd_, nullptr, nullptr);
+    const int fd = device::accept_client(listen_fd_, 20);
     if (fd < 0) continue;
-    int one = 1;
-    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     {
       std::lock_guard<std::mutex> l(m_);
       ++connections_;

@@ -27,6 +27,7 @@
 #include <string>
 #include <thread>
 
+#include "common/write_all.h"
 #include "mca/edge.h"
 #include "mca/registry.h"
 #include "mca/thread.h"
@@ -140,13 +141,7 @@ class Dsacon32Driver : public Module {
   bool send(int fd, uint8_t id, const std::vector<uint8_t>& body) {
     tx_.clear();
     dsa::encode_packet(id, body.data(), body.size(), tx_);
-    size_t off = 0;
-    while (off < tx_.size()) {
-      ssize_t n = write(fd, tx_.data() + off, tx_.size() - off);
-      if (n <= 0) return false;
-      off += size_t(n);
-    }
-    return true;
+    return device::write_all(fd, tx_.data(), tx_.size());
   }
 
   // Reads until a packet `id` arrives (skipping pushed frames); false on timeout or EOF.

@@ -1,9 +1,6 @@
 #include "tactile/dsacon_sim.h"
 
-#include <arpa/inet.h>
 #include <fcntl.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <poll.h>
 #include <pty.h>
 #include <sys/socket.h>
@@ -17,6 +14,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/loopback_tcp.h"
+#include "common/write_all.h"
 #include "mca/thread.h"
 #include "tactile/dsacon_protocol.h"
 
@@ -103,18 +102,9 @@ void Dsacon32Simulator::start() {
     close(slave);  // the driver opens it by name
     pty_name_ = name;
   } else {
-    listen_fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    int one = 1;
-    setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(uint16_t(cfg_.port));
-    if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(listen_fd_, 1) != 0)
-      throw std::runtime_error("cannot listen on 127.0.0.1:" + std::to_string(cfg_.port) + ": " + std::strerror(errno));
-    socklen_t len = sizeof a;
-    getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
+    const device::LoopbackListener l = device::listen_loopback(cfg_.port, 1);
+    listen_fd_ = l.fd;
+    port_ = l.port;
   }
   stop_ = false;
   thread_ = start_named_thread("mca:dsacon-sim", [this] { run(); });
@@ -134,12 +124,8 @@ void Dsacon32Simulator::run() {
       serve(pty_master_);
       continue;
     }
-    pollfd p{listen_fd_, POLLIN, 0};
-    if (poll(&p, 1, 50) <= 0) continue;
-    int fd = accept(listen_fd_, nullptr, nullptr);
+    const int fd = device::accept_client(listen_fd_, 50);
     if (fd < 0) continue;
-    int one = 1;
-    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     ++connections_;
     serve(fd);
     close(fd);
@@ -153,15 +139,7 @@ struct Dsacon32Simulator::Session {
   Session(int fd_, const SimulatorConfig& c)
       : fd(fd_), streaming(c.stream_on_connect), rate(c.stream_on_connect ? c.stream_rate : 0) {}
   // Writes all of `b`; false when the connection is gone.
-  bool send_all(const std::vector<uint8_t>& b) const {
-    size_t off = 0;
-    while (off < b.size()) {
-      ssize_t n = write(fd, b.data() + off, b.size() - off);
-      if (n <= 0) return false;
-      off += size_t(n);
-    }
-    return true;
-  }
+  bool send_all(const std::vector<uint8_t>& b) const { return device::write_all(fd, b.data(), b.size()); }
   bool reply(uint8_t id, const std::vector<uint8_t>& body) {
     out.clear();
     dsa::encode_packet(id, body.data(), body.size(), out);
