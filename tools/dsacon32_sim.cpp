@@ -1,12 +1,9 @@
 // dsacon32_sim: a DSACON32 tactile controller simulator on TCP or a pseudo-terminal, for
 // running the hand loop against the real driver without hardware.
-#include <signal.h>
-
-#include <boost/program_options.hpp>
-#include <chrono>
+#include <algorithm>
 #include <iostream>
-#include <thread>
 
+#include "common/sim_tool.h"
 #include "tactile/dsacon_sim.h"
 
 namespace po = boost::program_options;
@@ -23,19 +20,12 @@ int main(int argc, char** argv) {
       "fault-every", po::value(&every), "frames between injected faults (default 10)")(
       "seconds", po::value(&seconds), "stop after this long (default: until Ctrl-C)");
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, opts), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "dsacon32_sim: " << e.what() << "\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << "Usage: dsacon32_sim [--port N | --pty] [--force N] [--u MM] [--v MM] [--fault KIND --fault-every N]\n"
-                 "Simulates a DSACON32 controller with four 4x7 matrices (two per finger) showing one contact.\n\n"
-              << opts;
-    return 0;
-  }
+  int rc = 0;
+  if (!mca::tools::parse_command_line("dsacon32_sim", argc, argv, opts,
+                                      "Usage: dsacon32_sim [--port N | --pty] [--force N] [--u MM] [--v MM] [--fault KIND --fault-every N]\n"
+                                      "Simulates a DSACON32 controller with four 4x7 matrices (two per finger) showing one contact.\n",
+                                      vm, rc))
+    return rc;
   mca::tactile::SimulatorConfig c;
   c.use_pty = vm.count("pty") > 0;
   c.port = port;
@@ -47,25 +37,11 @@ int main(int argc, char** argv) {
     std::cerr << "dsacon32_sim: unknown fault '" << fault << "'; known: none, crc, truncate, garbage, length, silence, disconnect\n";
     return 2;
   }
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  const sigset_t set = mca::tools::block_stop_signals();
   mca::tactile::Dsacon32Simulator sim(c);
-  try {
-    sim.start();
-  } catch (const std::exception& e) {
-    std::cerr << "dsacon32_sim: " << e.what() << "\n";
-    return 1;
-  }
+  if (!mca::tools::report_failure("dsacon32_sim", [&] { sim.start(); })) return 1;
   std::cout << "dsacon32_sim: serving on " << sim.address() << std::endl;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(int64_t(seconds * 1000));
-  for (;;) {
-    timespec ts{0, 100000000};
-    if (sigtimedwait(&set, nullptr, &ts) > 0) break;
-    if (seconds > 0 && std::chrono::steady_clock::now() >= end) break;
-  }
+  mca::tools::run_until_stopped(set, seconds, 100);
   sim.stop();
   std::cout << "dsacon32_sim: " << sim.frames_sent() << " frames, " << sim.connections() << " connection(s), "
             << sim.faults_injected() << " fault(s) injected" << std::endl;

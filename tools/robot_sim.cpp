@@ -8,7 +8,6 @@
 // protocol (the dsacon simulator library) showing the contact patch that the gripper's force
 // presses into both pads. At the end it prints the ground truth: the true contact error.
 #include <fcntl.h>
-#include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -22,6 +21,8 @@
 #include <sstream>
 #include <thread>
 
+#include "common/loopback_tcp.h"
+#include "common/sim_tool.h"
 #include "gripper/wsg50_sim.h"
 #include "mca/config.h"
 #include "sim/robot_grasp.h"
@@ -39,19 +40,9 @@ namespace {
 class StreamServer {
  public:
   explicit StreamServer(int port) {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    if (fd_ < 0) throw std::runtime_error("socket: " + std::string(strerror(errno)));
-    int one = 1;
-    setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(uint16_t(port));
-    if (bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(fd_, 4) != 0)
-      throw std::runtime_error("cannot listen on 127.0.0.1:" + std::to_string(port) + ": " + strerror(errno));
-    socklen_t n = sizeof a;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n);
-    port_ = ntohs(a.sin_port);
+    const mca::device::LoopbackListener l = mca::device::listen_loopback(port, 4);
+    fd_ = l.fd;
+    port_ = l.port;
     fcntl(fd_, F_SETFL, fcntl(fd_, F_GETFL) | O_NONBLOCK);
   }
   ~StreamServer() {
@@ -109,25 +100,17 @@ bool parse(int argc, char** argv, Options& o, int& rc) {
       "stiffness", po::value(&o.stiffness_n_per_m), "contact stiffness per finger, N/m (default 1500, as sim.Gripper)")(
       "seconds", po::value(&o.seconds), "stop after this long (default: until SIGINT or SIGTERM)");
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, opts), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "robot_sim: " << e.what() << " (see --help)\n";
-    return rc = 2, false;
-  }
-  if (vm.count("help")) {
-    std::cout << "Usage: robot_sim [--scene FILE] [--left-port N --right-port N --wsg-port N --dsacon-port N] [--error-u MM] [--seconds S]\n"
-                 "Simulates the grasping robot at its protocols, from one scene, on 127.0.0.1: two cameras (raw gray8\n"
-                 "streams over TCP; it prints the vision.Camera pipeline of each), a WSG 50 gripper and a DSACON32\n"
-                 "tactile controller whose frames show the fingers' contact with the scene's object. The arm has no\n"
-                 "driver: it holds the gripper at fixed grasp points (--grasp), else across an object (--object,\n"
-                 "--closing-deg), with a "
-                 "positioning error (--error-u, --error-v). Ends on SIGINT/SIGTERM or --seconds and prints the\n"
-                 "ground truth (true contact error). docs/hardware.md.\n\n"
-              << opts;
-    return rc = 0, false;
-  }
+  if (!mca::tools::parse_command_line("robot_sim", argc, argv, opts,
+                                      "Usage: robot_sim [--scene FILE] [--left-port N --right-port N --wsg-port N --dsacon-port N] [--error-u MM] [--seconds S]\n"
+                                      "Simulates the grasping robot at its protocols, from one scene, on 127.0.0.1: two cameras (raw gray8\n"
+                                      "streams over TCP; it prints the vision.Camera pipeline of each), a WSG 50 gripper and a DSACON32\n"
+                                      "tactile controller whose frames show the fingers' contact with the scene's object. The arm has no\n"
+                                      "driver: it holds the gripper at fixed grasp points (--grasp), else across an object (--object,\n"
+                                      "--closing-deg), with a "
+                                      "positioning error (--error-u, --error-v). Ends on SIGINT/SIGTERM or --seconds and prints the\n"
+                                      "ground truth (true contact error). docs/hardware.md.\n",
+                                      vm, rc))
+    return false;
   for (int p : {o.left_port, o.right_port, o.wsg_port, o.dsacon_port})
     if (p < 0 || p > 65535) return std::cerr << "robot_sim: port " << p << " out of range 0..65535\n", rc = 2, false;
   if (!o.points.empty()) {
@@ -193,11 +176,7 @@ struct Truth {
 Truth run_world(const mca::sim::RobotGrasp& grasp, const mca::gripper::Wsg50Simulator& wsg, mca::tactile::Dsacon32Simulator& dsacon,
                 const sigset_t& set, double seconds) {
   Truth truth;
-  const auto t0 = Clock::now();
-  for (;;) {
-    timespec ts{0, 2000000};
-    if (sigtimedwait(&set, nullptr, &ts) > 0) break;
-    if (seconds > 0 && Clock::now() - t0 >= std::chrono::duration<double>(seconds)) break;
+  mca::tools::run_until_stopped(set, seconds, 2, [&](double) {
     const double force = wsg.snapshot().force;
     dsacon.set_contacts(force, grasp.cu_mm, grasp.cv_mm);
     if (force > 0) {
@@ -206,7 +185,7 @@ Truth run_world(const mca::sim::RobotGrasp& grasp, const mca::gripper::Wsg50Simu
       truth.max_force = std::max(truth.max_force, force);
       ++truth.contact_samples;
     }
-  }
+  });
   return truth;
 }
 
@@ -216,11 +195,7 @@ int main(int argc, char** argv) {
   Options o;
   int rc = 0;
   if (!parse(argc, argv, o, rc)) return rc;
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);  // every thread started below inherits it
+  const sigset_t set = mca::tools::block_stop_signals();  // every thread started below inherits it
   std::unique_ptr<mca::sim::StereoScene> scene;
   mca::sim::RobotGrasp grasp;
   try {

@@ -1,12 +1,8 @@
 // wsg50_sim: a Weiss Robotics WSG 50 gripper at its TCP protocol on 127.0.0.1, with a finger
 // model and injectable faults, for running gripper.Wsg50 without hardware.
-#include <signal.h>
-
-#include <boost/program_options.hpp>
-#include <chrono>
 #include <iostream>
-#include <thread>
 
+#include "common/sim_tool.h"
 #include "gripper/wsg50_protocol.h"
 #include "gripper/wsg50_sim.h"
 
@@ -36,20 +32,13 @@ int main(int argc, char** argv) {
       "error-code", po::value(&error), "status of 'error', a name or number (default E_CMD_FAILED)")(
       "seconds", po::value(&seconds), "stop after this long (default: until Ctrl-C)");
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, opts), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "wsg50_sim: " << e.what() << "\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << "Usage: wsg50_sim [--port N] [--part-width MM] [--fault KIND [--fault-n N] [--fault-after S]] [--seconds S]\n"
-                 "Simulates a WSG 50 gripper: homing, pre-position, grasp, release, stop, fast stop, force limit,\n"
-                 "state values with automatic updates (docs/wsg50-protocol.md).\n\n"
-              << opts;
-    return 0;
-  }
+  int rc = 0;
+  if (!mca::tools::parse_command_line("wsg50_sim", argc, argv, opts,
+                                      "Usage: wsg50_sim [--port N] [--part-width MM] [--fault KIND [--fault-n N] [--fault-after S]] [--seconds S]\n"
+                                      "Simulates a WSG 50 gripper: homing, pre-position, grasp, release, stop, fast stop, force limit,\n"
+                                      "state values with automatic updates (docs/wsg50-protocol.md).\n",
+                                      vm, rc))
+    return rc;
   Wsg50SimConfig c;
   c.port = port;
   c.part_width = part;
@@ -64,28 +53,14 @@ int main(int argc, char** argv) {
     std::cerr << "wsg50_sim: unknown status '" << error << "'; expected E_SUCCESS .. E_FILE_EXISTS or 0..30\n";
     return 2;
   }
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  const sigset_t set = mca::tools::block_stop_signals();
   Wsg50Simulator sim(c);
-  try {
-    sim.start();
-  } catch (const std::exception& e) {
-    std::cerr << "wsg50_sim: " << e.what() << "\n";
-    return 1;
-  }
+  if (!mca::tools::report_failure("wsg50_sim", [&] { sim.start(); })) return 1;
   std::cout << "wsg50_sim: serving on " << sim.address() << std::endl;
-  const auto t0 = std::chrono::steady_clock::now();
   bool injected = false;
-  for (;;) {
-    timespec ts{0, 20000000};
-    if (sigtimedwait(&set, nullptr, &ts) > 0) break;
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  mca::tools::run_until_stopped(set, seconds, 20, [&](double t) {
     if (!injected && t >= after) sim.set_fault(f, n), injected = true;
-    if (seconds > 0 && t >= seconds) break;
-  }
+  });
   sim.stop();
   const auto s = sim.snapshot();
   std::cout << "wsg50_sim: " << s.commands << " commands, " << s.connections << " connection(s), " << s.faults_injected
