@@ -3,20 +3,10 @@
 
 #include <algorithm>
 
+#include "common/weiss_framing.h"
+
 namespace mca::gripper::wsg {
 namespace {
-
-struct CrcTable {
-  uint16_t t[256];
-  constexpr CrcTable() : t{} {
-    for (int i = 0; i < 256; ++i) {
-      uint16_t c = uint16_t(i << 8);
-      for (int b = 0; b < 8; ++b) c = uint16_t((c & 0x8000) ? (c << 1) ^ 0x1021 : c << 1);
-      t[i] = c;
-    }
-  }
-};
-constexpr CrcTable kTable;
 
 constexpr const char* kStatusNames[] = {
     "E_SUCCESS", "E_NOT_AVAILABLE", "E_NO_SENSOR", "E_NOT_INITIALIZED", "E_ALREADY_RUNNING",
@@ -29,10 +19,7 @@ constexpr const char* kStatusNames[] = {
 
 }  // namespace
 
-uint16_t crc16(const uint8_t* data, size_t n, uint16_t crc) {
-  for (size_t i = 0; i < n; ++i) crc = uint16_t(kTable.t[(crc ^ data[i]) & 0xFF] ^ (crc >> 8));
-  return crc;
-}
+uint16_t crc16(const uint8_t* data, size_t n, uint16_t crc) { return device::crc16(data, n, crc); }
 
 const char* status_name(uint16_t s) { return s < sizeof kStatusNames / sizeof *kStatusNames ? kStatusNames[s] : "E_UNKNOWN"; }
 
@@ -101,12 +88,7 @@ Parse parse(const uint8_t* buf, size_t n, Packet& out, size_t& consumed) {
 
 void Decoder::reset() { begin_ = end_ = 0; }
 
-void Decoder::compact() {
-  if (begin_ == 0) return;
-  std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
-  end_ -= begin_;
-  begin_ = 0;
-}
+void Decoder::compact() { device::compact_buffer(buf_.data(), begin_, end_); }
 
 void Decoder::push(const uint8_t* data, size_t n) {
   if (end_ + n > buf_.size()) compact();

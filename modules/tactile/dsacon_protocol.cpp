@@ -2,26 +2,11 @@
 
 #include <cstring>
 
+#include "common/weiss_framing.h"
+
 namespace mca::tactile::dsa {
 
-namespace {
-struct Table {
-  uint16_t t[256];
-  Table() {
-    for (int i = 0; i < 256; ++i) {
-      uint16_t c = uint16_t(i << 8);
-      for (int k = 0; k < 8; ++k) c = (c & 0x8000) ? uint16_t((c << 1) ^ 0x1021) : uint16_t(c << 1);
-      t[i] = c;
-    }
-  }
-};
-const Table kTable;
-}  // namespace
-
-uint16_t crc16(const uint8_t* data, size_t n, uint16_t crc) {
-  for (size_t i = 0; i < n; ++i) crc = uint16_t((crc >> 8) ^ kTable.t[(crc ^ data[i]) & 0xFF]);
-  return crc;
-}
+uint16_t crc16(const uint8_t* data, size_t n, uint16_t crc) { return device::crc16(data, n, crc); }
 
 void encode_packet(uint8_t id, const uint8_t* payload, size_t n, std::vector<uint8_t>& out) {
   const size_t start = out.size();
@@ -92,12 +77,7 @@ void Decoder::reset() {
   begin_ = end_ = 0;
 }
 
-void Decoder::compact() {
-  if (begin_ == 0) return;
-  std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
-  end_ -= begin_;
-  begin_ = 0;
-}
+void Decoder::compact() { device::compact_buffer(buf_.data(), begin_, end_); }
 
 void Decoder::push(const uint8_t* data, size_t n) {
   while (n) {
