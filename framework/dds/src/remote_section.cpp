@@ -261,21 +261,14 @@ void parse_remote(Part& part, const ConfigNode& r) {
 }
 
 ConfigSection remote_section() {
-  ConfigSection s;
-  s.key = "remote";
-  s.library = "mcakit::dds";
-  s.stage = ConfigSection::Stage::kAfterGroups;
-  s.parse = &parse_remote;
-  s.check = [](Part& part) { check_remote(part); };
-  return s;
+  return {"remote", "mcakit::dds", ConfigSection::Stage::kAfterGroups, &parse_remote, [](Part& part) { check_remote(part); }};
 }
 
 }  // namespace
 
 const RemoteConfig& remote_config(const Part& part) {
   static const RemoteConfig none;
-  const RemoteConfig* c = part.find_extension<RemoteConfig>();
-  return c ? *c : none;
+  return part.extension_or(none);
 }
 
 MCA_REGISTER_CONFIG_SECTION(remote_section())

@@ -76,6 +76,12 @@ class Part {
   // The slot of type T, or nullptr when nobody made it.
   template <class T>
   const T* find_extension() const;
+  // The slot of type T, or `fallback` when nobody made it.
+  template <class T>
+  const T& extension_or(const T& fallback) const {
+    const T* e = find_extension<T>();
+    return e ? *e : fallback;
+  }
   void use_sim_clock(bool on) { sim_clock_ = on; }
   bool sim_clock() const { return sim_clock_; }
 

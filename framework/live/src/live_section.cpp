@@ -40,19 +40,14 @@ void parse_live(Part& part, const ConfigNode& r) {
 }
 
 ConfigSection live_section() {
-  ConfigSection s;
-  s.key = "live";
-  s.library = "mcakit::live";
-  s.parse = &parse_live;
-  return s;
+  return {"live", "mcakit::live", ConfigSection::Stage::kBeforeGroups, &parse_live, nullptr};
 }
 
 }  // namespace
 
 const LiveConfig& live_config(const Part& part) {
   static const LiveConfig none;
-  const LiveConfig* c = part.find_extension<LiveConfig>();
-  return c ? *c : none;
+  return part.extension_or(none);
 }
 
 MCA_REGISTER_CONFIG_SECTION(live_section())

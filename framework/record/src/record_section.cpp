@@ -53,20 +53,14 @@ void check_record(Part& part) {
 }
 
 ConfigSection record_section() {
-  ConfigSection s;
-  s.key = "record";
-  s.library = "mcakit::record";
-  s.parse = &parse_record;
-  s.check = &check_record;
-  return s;
+  return {"record", "mcakit::record", ConfigSection::Stage::kBeforeGroups, &parse_record, &check_record};
 }
 
 }  // namespace
 
 const RecordConfig& record_config(const Part& part) {
   static const RecordConfig none;
-  const RecordConfig* c = part.find_extension<RecordConfig>();
-  return c ? *c : none;
+  return part.extension_or(none);
 }
 
 void check_record_select(const std::vector<Channel>& all, const RecordConfig& config) {
