@@ -83,6 +83,12 @@ TimePoint monotonic_now() {
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return TimePoint(int64_t(ts.tv_sec) * 1000000000LL + ts.tv_nsec);
 }
+int64_t realtime_minus_monotonic_ns() {
+  timespec rt, mono;
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (int64_t(rt.tv_sec) - int64_t(mono.tv_sec)) * 1000000000LL + (rt.tv_nsec - mono.tv_nsec);
+}
 
 Duration parse_duration(const std::string& text) {
   size_t i = 0;

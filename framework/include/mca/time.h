@@ -12,6 +12,9 @@ using TimePoint = std::chrono::nanoseconds;  // since the clock's epoch (CLOCK_M
 
 // Current CLOCK_MONOTONIC time.
 TimePoint monotonic_now();
+// CLOCK_REALTIME minus CLOCK_MONOTONIC now, in ns: what turns a monotonic time stamp into
+// wall-clock time (the log times of recordings and of the live view).
+int64_t realtime_minus_monotonic_ns();
 
 // The clock that times module hooks: as cheap as the machine allows, since a timed cycle reads
 // it once per hook. The time-stamp counter where the CPU has an invariant one (x86 with

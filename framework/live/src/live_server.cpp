@@ -9,6 +9,7 @@
 #include "mca/live_server.h"
 
 #include "mca/thread.h"
+#include "mca/time.h"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -27,13 +28,6 @@ namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
 namespace {
-
-int64_t realtime_minus_monotonic() {
-  timespec rt, mono;
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  return (int64_t(rt.tv_sec) - int64_t(mono.tv_sec)) * 1000000000LL + (rt.tv_nsec - mono.tv_nsec);
-}
 
 // The taps, the statistics channel, the per-channel state and the protocol's view of them.
 void attach_channels(LiveServer::Impl& s) {
@@ -139,7 +133,7 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   // The rings only bridge the 2 ms between two drains (and a busy moment of the server's
   // thread): kTapRingBytes for all of them (an image board gets at least 2 slots).
   attach_channels(s);
-  s.offset_ns = part.sim_clock() ? 0 : realtime_minus_monotonic();
+  s.offset_ns = part.sim_clock() ? 0 : realtime_minus_monotonic_ns();
   s.taps->set_stamp_offset(s.offset_ns);  // boards' inner timestamps on the log time line
   s.session_id = std::to_string(getpid()) + "-" + std::to_string(monotonic_now().count());
   listen(s);

@@ -1,5 +1,6 @@
 #include "mca/recorder.h"
 #include "mca/thread.h"
+#include "mca/time.h"
 
 #include <signal.h>
 #include <sys/resource.h>
@@ -13,15 +14,6 @@
 #include <map>
 
 namespace mca {
-
-namespace {
-int64_t realtime_minus_monotonic() {
-  timespec rt, mono;
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  return (int64_t(rt.tv_sec) - int64_t(mono.tv_sec)) * 1000000000LL + (rt.tv_nsec - mono.tv_nsec);
-}
-}  // namespace
 
 Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config_(config) {
   if (!part.built()) throw std::logic_error("Recorder: build the part first");
@@ -56,7 +48,7 @@ Recorder::Recorder(Part& part, const RecordConfig& config) : part_(part), config
   } catch (const mcap::Error& e) {
     throw std::runtime_error(std::string("recording: ") + e.what());
   }
-  offset_ns_ = part.sim_clock() ? 0 : realtime_minus_monotonic();
+  offset_ns_ = part.sim_clock() ? 0 : realtime_minus_monotonic_ns();
   taps_->set_stamp_offset(offset_ns_);  // boards' inner timestamps on the log time line
   if (part.sim_clock()) part.add_sim_consumer([this] {
       if (started_.load() && !stopped_.load()) pump();
