@@ -7,6 +7,21 @@
 #include "sim/world.h"
 
 namespace mca::sim {
+namespace {
+
+// The scene of a module's `scene` and `rig` parameters (sim.StereoScene's and sim.World's).
+std::shared_ptr<StereoScene> load_scene(const Parameter<std::string>& scene, const Parameter<std::string>& rig) {
+  vision::run_opencv_on_calling_thread();
+  if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
+  SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
+  if (!rig().empty()) {
+    spec.rig = vision::StereoRig::load(rig.resolve_path(rig()));
+    spec.use_rig = true;
+  }
+  return std::make_shared<StereoScene>(std::move(spec));
+}
+
+}  // namespace
 
 class StereoSceneModule : public Module {
  public:
@@ -21,14 +36,7 @@ class StereoSceneModule : public Module {
   SoElement objects{this, "objects", "", 0, "objects in the scene"};
 
   void configure() override {
-    vision::run_opencv_on_calling_thread();
-    if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
-    SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
-    if (!rig().empty()) {
-      spec.rig = vision::StereoRig::load(rig.resolve_path(rig()));
-      spec.use_rig = true;
-    }
-    scene_ = std::make_shared<StereoScene>(std::move(spec));
+    scene_ = load_scene(scene, rig);
     if (world.connected()) world.for_each_buffer([this](World& w) { w.scene = scene_; });
     file_noise_ = scene_->spec().noise_sigma;
     const cv::Size s = scene_->spec().head.size;
@@ -67,14 +75,7 @@ class WorldModule : public Module {
   SoElement objects{this, "objects", "", 0, "objects in the scene"};
 
   void configure() override {
-    vision::run_opencv_on_calling_thread();
-    if (scene().empty()) throw ConfigError("parameter 'scene' is required (a scene file, e.g. config/scenes/two_objects.yaml)");
-    SceneSpec spec = SceneSpec::load(scene.resolve_path(scene()));
-    if (!rig().empty()) {
-      spec.rig = vision::StereoRig::load(rig.resolve_path(rig()));
-      spec.use_rig = true;
-    }
-    scene_ = std::make_shared<StereoScene>(std::move(spec));
+    scene_ = load_scene(scene, rig);
     world.for_each_buffer([this](World& w) { w.scene = scene_; });
   }
   void start() override { published_ = false; }
