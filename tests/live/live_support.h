@@ -3,6 +3,7 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -31,9 +32,13 @@ class LiveProbe : public Module {
   Parameter<bool> flag{this, "flag", false, ParamInfo().runtime()};
   Parameter<std::string> label{this, "label", "probe", ParamInfo().runtime()};
   Parameter<int> size{this, "size", 4, ParamInfo()};  // static
+  // Cycles sensed, for a test thread to watch while the loop runs (LoopStats is the loop's
+  // own, read after the run).
+  std::atomic<uint64_t> sensed{0};
   void sense() override {
     value.set(gain() * x() + offset());
     cycles.set(double(cycle()));
+    sensed.fetch_add(1, std::memory_order_relaxed);
   }
   void control() override { out.set(offset()); }
 };

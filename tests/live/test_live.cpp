@@ -157,10 +157,10 @@ TEST(Live, SubscribedVectorArrivesRateLimitedWithIncreasingTimestamps) {
 TEST(LiveWake, ALoopNobodyWatchesNeverWakesTheServer) {
   Running r;
   LiveClient c(r.url());  // connected, subscribed to nothing
-  Loop& fast = *r.part->loop("fast");
+  const auto& sensed = static_cast<LiveProbe&>(r.part->get("g.m")).sensed;
   const auto end = Clock::now() + milliseconds(5000);
-  while (fast.stats().cycles < 150 && Clock::now() < end) read_until(c, milliseconds(20), [](const LiveMessage&) { return false; });
-  ASSERT_GE(fast.stats().cycles, 150u) << "the 2 ms loop did not run";
+  while (sensed.load() < 150 && Clock::now() < end) read_until(c, milliseconds(20), [](const LiveMessage&) { return false; });
+  ASSERT_GE(sensed.load(), 150u) << "the 2 ms loop did not run";
   EXPECT_EQ(r.server->wakeups(), 0u);
   EXPECT_EQ(r.server->tap_dropped(), 0u);
 }
@@ -206,10 +206,11 @@ TEST(LiveWake, ASubscribedVectorWakesTheServerPerMessageNotPerCycle) {
   cfg.rate_hz = 20;
   Running r(cfg);
   LiveClient c(r.url());
-  const uint64_t cycles0 = r.part->loop("fast")->stats().cycles;
+  const auto& sensed = static_cast<LiveProbe&>(r.part->get("g.m")).sensed;
+  const uint64_t cycles0 = sensed.load();
   uint32_t sub = c.subscribe(c.find("/g/m/so")->id);
   auto got = collect(c, sub, milliseconds(1000));
-  const uint64_t cycles = r.part->loop("fast")->stats().cycles - cycles0;
+  const uint64_t cycles = sensed.load() - cycles0;
   ASSERT_GE(got.size(), 8u);
   EXPECT_GE(r.server->wakeups(), 1u);
   // ~20 due messages in ~500 cycles; a few extra wake-ups when a push races the server's sleep
