@@ -3,6 +3,20 @@ include(GoogleTest)
 # Tests find the tree's configs and data through support/source_path.h.
 add_compile_definitions(MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+# Sanitizers slow the code under test down (ThreadSanitizer most) and enlarge its memory:
+# ctest's time bounds (MCA_TIMEOUT_<seconds>), the tests' own deadlines and the memory limits
+# of children scale by this factor (support/slowdown.h); what the tests assert does not.
+if(MCA_SANITIZE STREQUAL "thread")
+  set(MCA_SANITIZER_SLOWDOWN 6)
+elseif(NOT MCA_SANITIZE STREQUAL "")
+  set(MCA_SANITIZER_SLOWDOWN 2)
+else()
+  set(MCA_SANITIZER_SLOWDOWN 1)
+endif()
+add_compile_definitions(MCA_SANITIZER_SLOWDOWN=${MCA_SANITIZER_SLOWDOWN})
+foreach(seconds 60 120 180 240 300 600 900)
+  math(EXPR MCA_TIMEOUT_${seconds} "${seconds} * ${MCA_SANITIZER_SLOWDOWN}")
+endforeach()
 add_subdirectory(support)
 add_subdirectory(framework)
 if(MCAKIT_FRAMEWORK_ONLY)
@@ -31,7 +45,7 @@ endif()
 # install; no installed file names the source or build tree (tests/sdk/run_sdk_test.sh).
 add_test(NAME sdk.OutOfTreePluginBuildsAndRuns
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${MCA_SANITIZE}")
-set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT 300)
+set_tests_properties(sdk.OutOfTreePluginBuildsAndRuns PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})
 
 # The generated module reference is checked in and must be current.
 add_test(NAME docs.ModuleReferenceIsCurrent
@@ -59,7 +73,7 @@ foreach(page ${PROJECT_SOURCE_DIR}/README.md ${doc_pages})
   add_test(NAME docs.runnable.${name}
            COMMAND ${CMAKE_COMMAND} -DDOC=${page} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
                    -DTIMEOUT=120 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_blocks.cmake)
-  set_tests_properties(docs.runnable.${name} PROPERTIES TIMEOUT 900)
+  set_tests_properties(docs.runnable.${name} PROPERTIES TIMEOUT ${MCA_TIMEOUT_900})
 endforeach()
 # The checker can fail: a page whose block does not print what the page shows.
 add_test(NAME docs.runnable.CheckerCatchesWrongOutput

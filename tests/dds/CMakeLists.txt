@@ -21,20 +21,20 @@ add_executable(dds_wire_tests test_dds_wire.cpp)
 target_link_libraries(dds_wire_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(dds_wire_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(dds_wire_tests mca)
-gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
 
 # The core side (no DDS): config diagnostics, the subscription module under the simulated clock.
 add_executable(remote_tests test_remote.cpp)
 target_link_libraries(remote_tests PRIVATE mcakit::framework mcakit::dds GTest::gtest_main)
 mca_link_modules(remote_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
 
 # mcakit::dds in one process, with the allocation counter (its own binary: it replaces operator new).
 add_executable(dds_bridge_tests test_dds_bridge.cpp)
 # Its bare Cyclone writer uses the wire tests' own types (the same ROS 2 messages as the bridge's).
 target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
 
 # The grasp system as a vision part and a hand part (config/vision_part.yaml, hand_part.yaml),
 # against the one-process grasp part; about 25 s, most of it the vision part's start-up.
@@ -42,7 +42,7 @@ add_executable(grasp_distributed_tests test_grasp_distributed.cpp)
 target_link_libraries(grasp_distributed_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(grasp_distributed_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_GRASP_PART="$<TARGET_FILE:grasp_part>")
 add_dependencies(grasp_distributed_tests mca grasp_part)
-gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180})
 
 # mca launch: launch-file diagnostics, the supervisor with small parts and shell commands, and
 # config/grasp_distributed.yaml for real on DDS domain 71 (about a minute: the vision part's start).
@@ -50,4 +50,4 @@ add_executable(launch_tests test_launch.cpp)
 target_link_libraries(launch_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(launch_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(launch_tests mca)
-gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)
+gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_240})

@@ -21,7 +21,7 @@ function(mca_fuzz_target name)
     add_executable(${exe} fuzz_${name}.cpp replay_main.cpp ${F_SOURCES})
     add_test(NAME fuzz.replay.${name}
              COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_SOURCE_DIR}/crashes/${name})
-    set_tests_properties(fuzz.replay.${name} PROPERTIES TIMEOUT 300)
+    set_tests_properties(fuzz.replay.${name} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})
   endif()
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/mca)
   target_link_libraries(${exe} PRIVATE mcakit::framework ${F_LIBS})

@@ -14,7 +14,7 @@ target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA
                                                MCA_PLUGIN_THROWING="$<TARGET_FILE:mca_test_plugin_throwing>")
 add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plugin_dup_a mca_test_plugin_dup_b
                  mca_test_plugin_throwing)
-gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
 
 # tools/robot_sim against the robot part config/grasp_robot.yaml (two real-time runs of 10-15 s).
 add_executable(robot_sim_tests test_robot_sim.cpp)
@@ -22,7 +22,7 @@ target_link_libraries(robot_sim_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(robot_sim_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_ROBOT_SIM="$<TARGET_FILE:robot_sim>"
                                                    MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(robot_sim_tests mca robot_sim)
-gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
 # The hostile-input campaign: a few hundred `mca` children (each mostly dynamic linking,
 # about 0.35 s of CPU), about 45 s on two idle cores; its own binary for its own timeout.
@@ -30,7 +30,7 @@ add_executable(hostile_config_tests test_hostile_config.cpp)
 target_link_libraries(hostile_config_tests PRIVATE GTest::gtest_main Threads::Threads)
 target_compile_definitions(hostile_config_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(hostile_config_tests mca)
-gtest_discover_tests(hostile_config_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(hostile_config_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
 # `mca stereo-match` on opencv-doc's real chessboard pairs, ground truth from chessboard
 # detection (OpenCV in the test, independent of the matcher).
@@ -38,19 +38,19 @@ add_executable(stereo_real_tests test_stereo_real.cpp)
 target_link_libraries(stereo_real_tests PRIVATE GTest::gtest_main opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_compile_definitions(stereo_real_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(stereo_real_tests mca)
-gtest_discover_tests(stereo_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(stereo_real_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
 # The structure checker (file and function length limits) on its own fixtures.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME tools.check_structure
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_check_structure.py)
-  set_tests_properties(tools.check_structure PROPERTIES TIMEOUT 300)
+  set_tests_properties(tools.check_structure PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})
   # The whole tree within the limits: fails, listing file:line, for any .cpp over 450 lines
   # or function over 80 lines under framework, modules, tools and parts.
   add_test(NAME tools.TreeWithinStructureLimits
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check-structure.py --root ${PROJECT_SOURCE_DIR})
-  set_tests_properties(tools.TreeWithinStructureLimits PROPERTIES TIMEOUT 300)
+  set_tests_properties(tools.TreeWithinStructureLimits PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})
 endif()
 
 # The names of a running grasp part's threads (real clock, live server and recording on).
@@ -59,11 +59,11 @@ target_link_libraries(thread_names_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(thread_names_tests PRIVATE MCA_GRASP_PART="$<TARGET_FILE:grasp_part>"
                                                       MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(thread_names_tests grasp_part)
-gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180} RUN_SERIAL TRUE)
 
 # `mca calibrate --capture` on GStreamer pipelines that play opencv-doc's chessboard pairs.
 add_executable(calibrate_capture_tests test_calibrate_capture.cpp)
 target_link_libraries(calibrate_capture_tests PRIVATE GTest::gtest_main opencv_core)
 target_compile_definitions(calibrate_capture_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(calibrate_capture_tests mca)
-gtest_discover_tests(calibrate_capture_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(calibrate_capture_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})

@@ -3,7 +3,10 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
+
+#include "support/slowdown.h"
 
 namespace mca::test {
 
@@ -25,10 +28,19 @@ inline Result run(const std::string& cmd) {
 }
 
 // A shell prefix that bounds a child's memory to `kb` KiB: `ulimit -v` normally; under
-// AddressSanitizer, which reserves terabytes of address space, ASan's own RSS limit.
+// AddressSanitizer, which reserves terabytes of address space, ASan's own RSS limit. Under
+// ThreadSanitizer, which has no hard RSS limit and reserves its shadow memory (tens of TiB of
+// address space) at start: the address space this process, built the same way, holds, plus
+// `kb` times the slowdown (the shadow of what the child allocates).
 inline std::string memory_limit(size_t kb) {
 #if defined(__SANITIZE_ADDRESS__)
   return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=" + std::to_string(kb / 1024) + " ";
+#elif defined(__SANITIZE_THREAD__)
+  std::ifstream status("/proc/self/status");
+  size_t reserved_kb = 0;
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmSize:", 0) == 0) reserved_kb = std::stoull(line.substr(7));
+  return "ulimit -v " + std::to_string(reserved_kb + kb * size_t(kSlowdown)) + "; ";
 #else
   return "ulimit -v " + std::to_string(kb) + "; ";
 #endif

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kMca = MCA_TOOL;
-constexpr int kTimeoutSeconds = 20;
+constexpr int kTimeoutSeconds = 20 * mca::test::kSlowdown;
 constexpr long kMemoryKiB = 3L << 20;  // 3 GiB of address space (OpenCV and TBB reserve some)
 
 struct Case {

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string kMca = MCA_TOOL;
 constexpr int kMemoryKb = 1536 * 1024;  // address space of each child
-constexpr int kTimeoutS = 20;
+constexpr int kTimeoutS = 20 * mca::test::kSlowdown;
 
 struct Case {
   std::string args;      // after "mca"
