@@ -13,6 +13,7 @@
 #include "mca/live_server.h"
 #include "mca/part.h"
 #include "mca/registry.h"
+#include "support/slowdown.h"
 
 namespace mca::test {
 

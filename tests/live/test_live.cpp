@@ -404,10 +404,10 @@ TEST(Live, SlowClientLosesMessagesCountedNotTheLoop) {
     c.subscribe(img->id);
   }
   // not reading: the socket buffers fill, then the send queue
-  const auto end = Clock::now() + std::chrono::seconds(10);
+  const auto end = Clock::now() + scaled(std::chrono::seconds(10));
   while (r.server->dropped() == 0 && Clock::now() < end) std::this_thread::sleep_for(milliseconds(20));
   EXPECT_GT(r.server->dropped(), 0u);
-  json s = next_status(c, milliseconds(5000));
+  json s = next_status(c, scaled(milliseconds(5000)));
   EXPECT_NE(s.value("message", "").find("messages dropped: the send queue"), std::string::npos) << s.dump();
   std::ostringstream out;
   r.server->print_summary(out);

@@ -20,6 +20,7 @@
 
 using mca::test::Result;
 using mca::test::run;
+using mca::test::scaled;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -67,7 +68,7 @@ struct Child {
     fcntl(err, F_SETFL, O_NONBLOCK);
   }
   // Reads stderr until `pattern` appears (true) or the child ends / `timeout` passes.
-  bool wait_for(const std::string& pattern, std::chrono::seconds timeout = std::chrono::seconds(60)) {
+  bool wait_for(const std::string& pattern, std::chrono::seconds timeout = scaled(std::chrono::seconds(60))) {
     const auto end = Clock::now() + timeout;
     char buf[4096];
     while (err_text.find(pattern) == std::string::npos && Clock::now() < end) {
@@ -91,7 +92,7 @@ struct Child {
     if (pid <= 0) return -1;
     kill(-pid, SIGTERM);
     int status = 0;
-    const auto end = Clock::now() + std::chrono::seconds(20);
+    const auto end = Clock::now() + scaled(std::chrono::seconds(20));
     while (waitpid(pid, &status, WNOHANG) == 0) {
       if (Clock::now() > end) {
         kill(-pid, SIGKILL);
@@ -139,7 +140,7 @@ const char* kQuietOutputs = " --set hand.heatmap.every_n=0 --set vision.overlay.
 
 TEST(LiveCli, ListEchoGetSetAgainstARunningGraspPart) {
   const std::string cfg = writable_config();
-  Child part(kMca + " run " + cfg + " --duration 120s" + kQuietOutputs);
+  Child part(kMca + " run " + cfg + " --duration " + std::to_string(scaled(120L)) + "s" + kQuietOutputs);
   ASSERT_TRUE(part.wait_ready()) << part.err_text;
   const std::string u = " " + part.url + " ";
 
@@ -215,7 +216,7 @@ TEST(LiveCli, ListEchoGetSetAgainstARunningGraspPart) {
 
 TEST(LiveCli, PartExecutableServesWithLivePortAndIsReadOnlyByDefault) {
   const int port = free_port();
-  Child part(std::string(MCA_GRASP_PART) + " --live " + std::to_string(port) + " --duration 120s" + kQuietOutputs);
+  Child part(std::string(MCA_GRASP_PART) + " --live " + std::to_string(port) + " --duration " + std::to_string(scaled(120L)) + "s" + kQuietOutputs);
   ASSERT_TRUE(part.wait_ready()) << part.err_text;
   EXPECT_EQ(part.url, "ws://127.0.0.1:" + std::to_string(port));
   Result r = run(kMca + " live list " + part.url);
@@ -280,7 +281,7 @@ TEST(LiveCli, FoxgloveClientLibraryAgainstGraspPart) {
   if (access((kNodeDir + "/node_modules/@foxglove/ws-protocol").c_str(), F_OK) != 0)
     FAIL() << "tests/node/node_modules/@foxglove/ws-protocol is missing: run tools/setup.sh (npm ci in tests/node)";
   const std::string cfg = writable_config();
-  Child part(std::string(MCA_GRASP_PART) + " " + cfg + " --duration 120s" + kQuietOutputs);
+  Child part(std::string(MCA_GRASP_PART) + " " + cfg + " --duration " + std::to_string(scaled(120L)) + "s" + kQuietOutputs);
   ASSERT_TRUE(part.wait_ready()) << part.err_text;
   Result n = run("node " + kNodeDir + "/check_live.mjs " + part.url);
   EXPECT_EQ(n.code, 0) << n.out;
