@@ -3,6 +3,7 @@
 // A slot handed back to the producer before the consumer is done with it shows up as a torn
 // snapshot (words of two versions) here, and as a data race under ThreadSanitizer.
 #include <gtest/gtest.h>
+#include <poll.h>
 
 #include <atomic>
 #include <chrono>
@@ -103,4 +104,50 @@ TEST(TapRingStress, OneProducerOneConsumerOnTheSmallestRingsNeverTearASnapshot) 
   // every cycle is either delivered or counted as dropped
   EXPECT_EQ(got[vec] + rings.dropped(vec), uint64_t(kCycles));
   EXPECT_EQ(got[board] + rings.dropped(board), uint64_t(kCycles));
+}
+
+// The same on the real clock, the way the live server consumes: the loop's own thread pushes
+// and wakes the consumer through a TapWake; this thread sleeps on it, drains, and says from
+// when on it wants pushes (set_interest), as the server does.
+TEST(TapRingStress, ALoopThreadAndAWokenConsumerNeverTearASnapshot) {
+  Part part("stress_rt");
+  part.add_loop("fast", LoopConfig{milliseconds(1)});
+  part.add_group("g", "fast").add<WordWriter>("w");
+  BlackboardOptions bo;
+  part.add_blackboard(Registry::instance().find_blackboard("test_tap_words")->make("words", bo));
+  part.build();
+  TapRings rings(part, select_channels(describe_channels(part), {"/g/w/so", "/blackboards/words"}), 1);
+  const size_t board = rings.channels()[0].kind == ChannelKind::kVector ? 1 : 0;
+  TapWake wake;
+  rings.set_wake(&wake);
+  for (size_t t = 0; t < rings.tap_count(); ++t) rings.set_interest(t, 1);  // from the start
+  part.start();
+  uint64_t got = 0, last = 0, torn = 0, disordered = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (std::chrono::steady_clock::now() < end) {
+    wake.sleep();
+    bool due = false;
+    for (size_t t = 0; t < rings.tap_count(); ++t) due = due || rings.pending(t);
+    if (!due) {
+      pollfd pf{wake.fd(), POLLIN, 0};
+      poll(&pf, 1, 50);
+      wake.consume();
+    }
+    wake.awake();
+    rings.drain([&](const RawTapMessage& m) {
+      if (m.channel != board) return;
+      Words w;
+      std::memcpy(&w, m.bytes, sizeof w);
+      for (uint64_t x : w.v) torn += x != w.v[0];
+      disordered += w.v[0] <= last;
+      last = w.v[0];
+      ++got;
+    });
+    for (size_t t = 0; t < rings.tap_count(); ++t)
+      rings.set_interest(t, std::chrono::steady_clock::now().time_since_epoch().count() + 500000);
+  }
+  part.stop();
+  EXPECT_EQ(torn, 0u) << "words of two versions in one message";
+  EXPECT_EQ(disordered, 0u);
+  EXPECT_GT(got, 10u);
 }
