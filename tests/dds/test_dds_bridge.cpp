@@ -23,6 +23,7 @@
 #include "mca/part.h"
 #include "mca/remote.h"
 #include "support/alloc_counter.h"
+#include "support/slowdown.h"
 #include "Image.h"  // the wire tests' own idlc types (tests/dds/idl), for a bare Cyclone writer
 
 namespace fs = std::filesystem;
@@ -293,10 +294,10 @@ TEST(DdsBridge, PollingGivesTheCpuToTheLoopSharingIt) {
       << "this test needs SCHED_FIFO (root or CAP_SYS_NICE): " << std::strerror(errno);
   part->start();
   bridge.start();  // the publishing thread inherits the CPU and the priority
-  const auto end = std::chrono::steady_clock::now() + 20s;
+  const auto end = std::chrono::steady_clock::now() + test::scaled(20s);
   timespec next;
-  auto one_cycle = [&] {  // a 1 kHz loop on the real clock, as a deployed part's
-    next.tv_nsec += 1000000;
+  auto one_cycle = [&] {  // a 1 kHz loop on the real clock, as a deployed part's (slower under a sanitizer)
+    next.tv_nsec += 1000000 * test::kSlowdown;
     if (next.tv_nsec >= 1000000000) next.tv_nsec -= 1000000000, ++next.tv_sec;
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
     }
