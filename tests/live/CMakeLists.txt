@@ -8,7 +8,7 @@ gtest_discover_tests(live_protocol_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PRO
 
 # The live server and its client, in process on loopback (protocol, parameters, limits, the
 # hostile-input campaign).
-add_executable(live_tests test_live.cpp test_live_hostile.cpp test_live_grasp.cpp)
+add_executable(live_tests test_live.cpp test_live_wake.cpp test_live_hostile.cpp test_live_grasp.cpp)
 target_link_libraries(live_tests PRIVATE mcakit::framework mcakit::live nlohmann_json::nlohmann_json GTest::gtest_main opencv_core)
 mca_link_modules(live_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(live_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})

@@ -102,4 +102,31 @@ inline json next_status(LiveClient& c, milliseconds timeout = milliseconds(3000)
   return out;
 }
 
+// A part (by default probe_part()) with a started live server, both stopped at the end.
+struct Running {
+  std::unique_ptr<Part> part;
+  std::unique_ptr<LiveServer> server;
+  explicit Running(LiveConfig c = loopback(), std::unique_ptr<Part> p = probe_part()) : part(std::move(p)) {
+    server = std::make_unique<LiveServer>(*part, c);
+    part->start();
+    server->start();
+  }
+  ~Running() {
+    server->stop();
+    part->stop();
+  }
+  std::string url() const { return server->url(); }
+};
+
+// Collects the data messages of subscription `sub` for `d`.
+inline std::vector<std::pair<uint64_t, json>> collect(LiveClient& c, uint32_t sub, milliseconds d) {
+  std::vector<std::pair<uint64_t, json>> out;
+  read_until(c, d, [&](const LiveMessage& m) {
+    LiveData x;
+    if (parse_data(m, x) && x.subscription == sub) out.emplace_back(x.timestamp_ns, json::parse(x.payload, nullptr, false));
+    return false;
+  });
+  return out;
+}
+
 }  // namespace mca::test
