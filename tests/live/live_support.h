@@ -3,6 +3,7 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "mca/live_server.h"
 #include "mca/part.h"
 #include "mca/registry.h"
+#include "support/slowdown.h"
 
 namespace mca::test {
 
@@ -31,9 +33,13 @@ class LiveProbe : public Module {
   Parameter<bool> flag{this, "flag", false, ParamInfo().runtime()};
   Parameter<std::string> label{this, "label", "probe", ParamInfo().runtime()};
   Parameter<int> size{this, "size", 4, ParamInfo()};  // static
+  // Cycles sensed, for a test thread to watch while the loop runs (LoopStats is the loop's
+  // own, read after the run).
+  std::atomic<uint64_t> sensed{0};
   void sense() override {
     value.set(gain() * x() + offset());
     cycles.set(double(cycle()));
+    sensed.fetch_add(1, std::memory_order_relaxed);
   }
   void control() override { out.set(offset()); }
 };
@@ -96,7 +102,7 @@ inline json next_status(LiveClient& c, milliseconds timeout = milliseconds(3000)
   return out;
 }
 
-// A running part with its live server (stopped in that order's reverse).
+// A part (by default probe_part()) with a started live server, both stopped at the end.
 struct Running {
   std::unique_ptr<Part> part;
   std::unique_ptr<LiveServer> server;

@@ -120,7 +120,12 @@ TEST(Live, ImageBoardIsACompressedImage) {
   ASSERT_NE(ch, nullptr);
   EXPECT_EQ(ch->schema_name, "foxglove.CompressedImage");
   uint32_t sub = c.subscribe(ch->id);
-  auto got = collect(c, sub, milliseconds(600));
+  std::vector<std::pair<uint64_t, json>> got;
+  read_until(c, scaled(milliseconds(20000)), [&](const LiveMessage& m) {
+    LiveData x;
+    if (parse_data(m, x) && x.subscription == sub) got.emplace_back(x.timestamp_ns, json::parse(x.payload, nullptr, false));
+    return got.size() >= 2;
+  });
   ASSERT_GE(got.size(), 2u);
   const json& img = got.back().second;
   EXPECT_EQ(img["format"], "png");
@@ -269,10 +274,10 @@ TEST(Live, SlowClientLosesMessagesCountedNotTheLoop) {
     c.subscribe(img->id);
   }
   // not reading: the socket buffers fill, then the send queue
-  const auto end = Clock::now() + std::chrono::seconds(10);
+  const auto end = Clock::now() + scaled(std::chrono::seconds(10));
   while (r.server->dropped() == 0 && Clock::now() < end) std::this_thread::sleep_for(milliseconds(20));
   EXPECT_GT(r.server->dropped(), 0u);
-  json s = next_status(c, milliseconds(5000));
+  json s = next_status(c, scaled(milliseconds(5000)));
   EXPECT_NE(s.value("message", "").find("messages dropped: the send queue"), std::string::npos) << s.dump();
   std::ostringstream out;
   r.server->print_summary(out);

@@ -25,14 +25,12 @@ bool subscribe_all(LiveClient& c, Part& part) {
   return false;
 }
 
-size_t data_messages(LiveClient& c, milliseconds wait) {
-  size_t n = 0;
-  read_until(c, wait, [&](const LiveMessage& m) {
+// Whether a data message reaches `c` within `wait` (it returns at the first).
+bool got_data(LiveClient& c, milliseconds wait) {
+  return read_until(c, wait, [&](const LiveMessage& m) {
     LiveData d;
-    n += parse_data(m, d);
-    return false;
+    return parse_data(m, d);
   });
-  return n;
 }
 }  // namespace
 
@@ -55,8 +53,8 @@ TEST(LiveAllocation, GraspLoopsWithTwoClientsSubscribedToEverythingAllocateNothi
   start_counting_allocations();
   for (int k = 0; k < 600; ++k) hand.run_cycle(t + milliseconds(5 * k));
   EXPECT_EQ(stop_counting_allocations(), 0u) << "allocations in 600 hand cycles with two live clients";
-  EXPECT_GT(data_messages(a, milliseconds(300)), 0u);
-  EXPECT_GT(data_messages(b, milliseconds(300)), 0u);
+  EXPECT_TRUE(got_data(a, scaled(milliseconds(20000))));
+  EXPECT_TRUE(got_data(b, scaled(milliseconds(20000))));
   server.stop();
   part->stop();
 }
