@@ -31,11 +31,13 @@ namespace {
 class Slow : public Module {
  public:
   Parameter<double> busy_ms{this, "busy_ms", 3.0, ParamInfo().runtime()};
+  std::atomic<uint64_t> senses{0};  // read by the test while the loop runs
   void sense() override {
     // burn CPU rather than sleep: a slow computation, not a blocked one
     TimePoint end = monotonic_now() + Duration(int64_t(busy_ms() * 1e6));
     while (monotonic_now() < end) {
     }
+    senses.fetch_add(1, std::memory_order_relaxed);
   }
 };
 }  // namespace
@@ -43,16 +45,20 @@ class Slow : public Module {
 TEST(RealClock, OverrunsAreCountedWithLatenessAndMissedPeriodsSkipped) {
   Part part("t");
   part.add_loop("l", LoopConfig{milliseconds(1)});
-  part.add_group("g", "l").add<Slow>("slow");
+  Slow& slow = part.add_group("g", "l").add<Slow>("slow");
+  const auto t0 = std::chrono::steady_clock::now();
   part.start();
+  // at least 200 ms and 12 cycles (a loaded machine gives the loop less of a CPU)
   part.run_for(milliseconds(200));
+  while (slow.senses.load() < 12 && std::chrono::steady_clock::now() < t0 + std::chrono::seconds(30)) part.run_for(milliseconds(50));
   part.stop();
+  const double elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const LoopStats& s = part.loop("l")->stats();
   ASSERT_GT(s.cycles, 10u);
   EXPECT_GE(s.overruns, s.cycles - 2) << "a 3 ms cycle in a 1 ms loop overruns every time";
   EXPECT_GE(s.max_lateness_ns, 1500000) << "each overrun ends about 2 ms after the next period began";
   EXPECT_GE(s.missed_periods, 2 * s.overruns - 2) << "missed periods are skipped, not caught up";
-  EXPECT_LE(s.cycles, 80u) << "no burst catch-up: about 200 ms / 3 ms cycles";
+  EXPECT_LE(double(s.cycles), elapsed_ms / 3 + 2) << "no burst catch-up: at most one 3 ms cycle per 3 ms";
   EXPECT_FALSE(part.any_loop_faulted());
 }
 
