@@ -61,7 +61,8 @@ TEST(MovingAverage, StepRisesOverTheWindowInVirtualTime) {
   FilterPart t;
   t.sensor->shape = MockSensor::Shape::kStep;
   t.sensor->step_at = milliseconds(50);
-  ASSERT_EQ(t.part.set_parameter("g.filter.window", "4"), "");  // before start: applied at once
+  mca::Status set = t.part.set_parameter("g.filter.window", "4");  // before start: applied at once
+  ASSERT_TRUE(set.ok()) << set.message();
   mca::Observer& obs = t.part.observe("fast", {"g.sensor.so.value", "g.filter.so.out"});
   t.part.start();
   t.part.run_for(milliseconds(100));
@@ -85,7 +86,8 @@ TEST(MovingAverage, WindowChangeWhileRunningLandsOnTheNextCycle) {
   t.part.start();
   t.part.run_for(milliseconds(100));  // cycles 0..19 with the default window of 10
   // While running, a change is queued and applied by the loop between two cycles.
-  ASSERT_EQ(t.part.set_parameter("g.filter.window", "4"), "");
+  mca::Status set = t.part.set_parameter("g.filter.window", "4");
+  ASSERT_TRUE(set.ok()) << set.message();
   EXPECT_EQ(t.filter->window(), 10) << "not yet: the next cycle boundary applies it";
   t.part.run_for(milliseconds(20));  // cycles 20..23
   t.part.stop();
@@ -101,7 +103,12 @@ TEST(MovingAverage, WindowChangeWhileRunningLandsOnTheNextCycle) {
 
 TEST(MovingAverage, WindowOutsideItsBoundsIsRefused) {
   FilterPart t;
-  EXPECT_NE(t.part.set_parameter("g.filter.window", "0"), "");
-  EXPECT_NE(t.part.set_parameter("g.filter.window", "101"), "");
-  EXPECT_EQ(t.part.set_parameter("g.filter.window", "100"), "");
+  mca::Status low = t.part.set_parameter("g.filter.window", "0");
+  EXPECT_FALSE(low.ok());
+  EXPECT_NE(low.message().find("below the minimum 1"), std::string::npos) << low.message();
+  mca::Status high = t.part.set_parameter("g.filter.window", "101");
+  EXPECT_FALSE(high.ok());
+  EXPECT_NE(high.message().find("above the maximum 100"), std::string::npos) << high.message();
+  mca::Status top = t.part.set_parameter("g.filter.window", "100");
+  EXPECT_TRUE(top.ok()) << top.message();
 }

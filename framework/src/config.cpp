@@ -89,10 +89,9 @@ struct Loader : GraphReader {
   static void realtime(Part& part, const Doc& d) {
     YAML::Node r = d.root["realtime"];
     if (!r) return;
-    ParamValue pv;
-    std::string err = parse_param_text(ParamKind::kBool, scalar(d.file, r, "realtime"), pv);
-    if (!err.empty()) throw ConfigError(at(d.file, r), "realtime: " + err);
-    part.request_realtime(pv.b);
+    Result<ParamValue> pv = parse_param_text(ParamKind::kBool, scalar(d.file, r, "realtime"));
+    if (!pv) throw ConfigError(at(d.file, r), "realtime: " + pv.message());
+    part.request_realtime(pv->b);
   }
 
   // The registered sections (mca/config_section.h) of `stage` in one document.

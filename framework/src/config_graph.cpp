@@ -26,14 +26,13 @@ LoopConfig GraphReader::loop_config(const std::string& file, const YAML::Node& n
   // Integers are range-checked before they become an int: 4294967306 is too large, not 10.
   auto integer = [&](const char* key, int& out, long long lo, long long hi, const char* meaning) {
     if (YAML::Node v = n[key]) {
-      ParamValue pv;
-      std::string err = parse_param_text(ParamKind::kInt, scalar(file, v, key), pv);
-      if (!err.empty()) throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + ": " + err);
-      if (pv.i < lo || pv.i > hi)
-        throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + " " + std::to_string(pv.i) + " is too " +
-                                           (pv.i < lo ? "small" : "large") + " (" + std::to_string(lo) + ".." +
+      Result<ParamValue> pv = parse_param_text(ParamKind::kInt, scalar(file, v, key));
+      if (!pv) throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + ": " + pv.message());
+      if (pv->i < lo || pv->i > hi)
+        throw ConfigError(at(file, v), std::string("loop '") + name + "' " + key + " " + std::to_string(pv->i) + " is too " +
+                                           (pv->i < lo ? "small" : "large") + " (" + std::to_string(lo) + ".." +
                                            std::to_string(hi) + meaning + ")");
-      out = int(pv.i);
+      out = int(pv->i);
     }
   };
   integer("priority", c.priority, 0, 99, ": 0 = normal scheduling, 1..99 = SCHED_FIFO");
@@ -68,10 +67,9 @@ std::vector<ElementSpec> GraphReader::interface(const std::string& file, const Y
       if (e["unit"]) s.unit = scalar(file, e["unit"], "unit");
       if (e["description"]) s.description = scalar(file, e["description"], "description");
       if (e["default"]) {
-        ParamValue pv;
-        std::string err = parse_param_text(ParamKind::kDouble, scalar(file, e["default"], "default"), pv);
-        if (!err.empty()) throw ConfigError(at(file, e["default"]), "default of '" + s.name + "': " + err);
-        s.default_value = pv.d;
+        Result<ParamValue> pv = parse_param_text(ParamKind::kDouble, scalar(file, e["default"], "default"));
+        if (!pv) throw ConfigError(at(file, e["default"]), "default of '" + s.name + "': " + pv.message());
+        s.default_value = pv->d;
       }
     } else {
       throw ConfigError(at(file, e), "an element of " + what + " must be a name or {name: ..., unit: ...}");
@@ -164,8 +162,8 @@ void GraphReader::group_body(Part& part, const std::string& file, const YAML::No
         expect_map(file, params, "'params' of module '" + name + "'");
         for (auto p = params.begin(); p != params.end(); ++p) {
           const std::string pname = p->first.Scalar();
-          std::string why;
-          if (!detail::lookup_parameter(mod, pname, why)) throw ConfigError(at(file, p->first), why);
+          if (Result<ParameterBase*> found = detail::lookup_parameter(mod, pname); !found)
+            throw ConfigError(at(file, p->first), found.message());
           detail::set_parameter_text(mod, pname, scalar(file, p->second, "parameter '" + pname + "'"),
                                      at(file, p->second), directory_of(file));
         }

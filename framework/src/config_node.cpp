@@ -93,31 +93,28 @@ std::string ConfigNode::scalar(const std::string& what) const {
 }
 
 bool ConfigNode::boolean(const std::string& what) const {
-  ParamValue pv;
-  std::string err = parse_param_text(ParamKind::kBool, scalar(what), pv);
-  if (!err.empty()) throw ConfigError(where(), what + ": " + err);
-  return pv.b;
+  Result<ParamValue> pv = parse_param_text(ParamKind::kBool, scalar(what));
+  if (!pv) throw ConfigError(where(), what + ": " + pv.message());
+  return pv->b;
 }
 
 double ConfigNode::number(const std::string& what, double lo, double hi) const {
-  ParamValue pv;
-  std::string err = parse_param_text(ParamKind::kDouble, scalar(what), pv);
-  if (!err.empty()) throw ConfigError(where(), what + ": " + err);
-  if (!(pv.d >= lo && pv.d <= hi))
-    throw ConfigError(where(), what + " " + format_param(pv.d) + " is out of range (" + format_param(lo) + ".." +
+  Result<ParamValue> pv = parse_param_text(ParamKind::kDouble, scalar(what));
+  if (!pv) throw ConfigError(where(), what + ": " + pv.message());
+  if (!(pv->d >= lo && pv->d <= hi))
+    throw ConfigError(where(), what + " " + format_param(pv->d) + " is out of range (" + format_param(lo) + ".." +
                                    format_param(hi) + ")");
-  return pv.d;
+  return pv->d;
 }
 
 // Range-checked before it becomes a narrower integer: 4294967306 is too large, not 10.
 long long ConfigNode::integer(const std::string& what, long long lo, long long hi) const {
-  ParamValue pv;
-  std::string err = parse_param_text(ParamKind::kInt, scalar(what), pv);
-  if (!err.empty()) throw ConfigError(where(), what + ": " + err);
-  if (pv.i < lo || pv.i > hi)
-    throw ConfigError(where(), what + " " + std::to_string(pv.i) + " is out of range (" + std::to_string(lo) + ".." +
+  Result<ParamValue> pv = parse_param_text(ParamKind::kInt, scalar(what));
+  if (!pv) throw ConfigError(where(), what + ": " + pv.message());
+  if (pv->i < lo || pv->i > hi)
+    throw ConfigError(where(), what + " " + std::to_string(pv->i) + " is out of range (" + std::to_string(lo) + ".." +
                                    std::to_string(hi) + ")");
-  return pv.i;
+  return pv->i;
 }
 
 Duration ConfigNode::duration(const std::string& what, Duration lo, Duration hi, const std::string& range) const {

@@ -254,7 +254,7 @@ static timespec to_timespec(TimePoint t) {
   return ts;
 }
 
-void Loop::start_thread(bool realtime, std::string* rt_warning) {
+Status Loop::start_thread(bool realtime) {
   stop_.store(false);
   wake_.store(0);
   ThreadOptions o;
@@ -262,7 +262,10 @@ void Loop::start_thread(bool realtime, std::string* rt_warning) {
   o.priority = realtime ? config_.priority : 0;
   o.cpu = config_.cpu;
   o.what = "loop '" + name_ + "'";
-  thread_ = start_named_thread(o, [this] { thread_main(); }, rt_warning);
+  std::string problem;
+  thread_ = start_named_thread(o, [this] { thread_main(); }, &problem);
+  if (!problem.empty()) return Status::error(problem);
+  return {};
 }
 
 // The wait for the next period: FUTEX_WAIT_BITSET with an absolute CLOCK_MONOTONIC timeout

@@ -43,69 +43,69 @@ std::string ParameterBase::constraint_text() const {
   return s + "]";
 }
 
-std::string ParameterBase::check_bounds(double v) const {
+Status ParameterBase::check_bounds(double v) const {
   if (info_.min_ && v < *info_.min_)
-    return "value " + format_param(v) + " is below the minimum " + format_param(*info_.min_) +
-           (info_.unit_.empty() ? "" : " " + info_.unit_);
+    return Status::error("value " + format_param(v) + " is below the minimum " + format_param(*info_.min_) +
+                         (info_.unit_.empty() ? "" : " " + info_.unit_));
   if (info_.max_ && v > *info_.max_)
-    return "value " + format_param(v) + " is above the maximum " + format_param(*info_.max_) +
-           (info_.unit_.empty() ? "" : " " + info_.unit_);
-  return "";
+    return Status::error("value " + format_param(v) + " is above the maximum " + format_param(*info_.max_) +
+                         (info_.unit_.empty() ? "" : " " + info_.unit_));
+  return {};
 }
 
 std::string ParameterBase::resolve_path(const std::string& path) const { return resolve_relative(path, base_dir_); }
 
-std::string ParameterBase::set_text(const std::string& text) {
-  ParamValue v;
-  std::string err = parse(text, v);
-  if (!err.empty()) return err;
-  apply(v);
-  return "";
+Status ParameterBase::set_text(const std::string& text) {
+  Result<ParamValue> v = parse(text);
+  if (!v) return v.status();
+  apply(*v);
+  return {};
 }
 
-std::string parse_param_text(ParamKind kind, const std::string& text, ParamValue& out) {
+Result<ParamValue> parse_param_text(ParamKind kind, const std::string& text) {
+  ParamValue out;
   switch (kind) {
     case ParamKind::kDouble: {
       const char* s = text.c_str();
       char* end = nullptr;
       errno = 0;
       double v = std::strtod(s, &end);
-      if (text.empty() || *end != '\0') return "expects a finite number (double), got '" + text + "'";
-      if (std::isnan(v)) return "expects a finite number (double), got '" + text + "': not a number";
+      if (text.empty() || *end != '\0') return Status::error("expects a finite number (double), got '" + text + "'");
+      if (std::isnan(v)) return Status::error("expects a finite number (double), got '" + text + "': not a number");
       if (std::isinf(v) || (errno == ERANGE && std::fabs(v) > 1.0))
-        return "expects a finite number (double), got '" + text + "': too large";
-      if (errno == ERANGE) return "expects a finite number (double), got '" + text + "': too close to 0 to represent";
+        return Status::error("expects a finite number (double), got '" + text + "': too large");
+      if (errno == ERANGE) return Status::error("expects a finite number (double), got '" + text + "': too close to 0 to represent");
       out.d = v;
-      return "";
+      return out;
     }
     case ParamKind::kInt: {
       const char* s = text.c_str();
       char* end = nullptr;
       errno = 0;
       long long v = std::strtoll(s, &end, 10);
-      if (text.empty() || *end != '\0') return "expects an integer (int), got '" + text + "'";
-      if (errno == ERANGE) return "expects an integer (int), got '" + text + "': too large";
+      if (text.empty() || *end != '\0') return Status::error("expects an integer (int), got '" + text + "'");
+      if (errno == ERANGE) return Status::error("expects an integer (int), got '" + text + "': too large");
       out.i = v;
-      return "";
+      return out;
     }
     case ParamKind::kBool: {
       if (text == "true" || text == "yes" || text == "on" || text == "1" || text == "True") {
         out.b = true;
-        return "";
+        return out;
       }
       if (text == "false" || text == "no" || text == "off" || text == "0" || text == "False") {
         out.b = false;
-        return "";
+        return out;
       }
-      return "expects a boolean (true/false), got '" + text + "'";
+      return Status::error("expects a boolean (true/false), got '" + text + "'");
     }
     case ParamKind::kString:
       out.s = text;
-      return "";
+      return out;
     case ParamKind::kEnum:
-      return "internal: enum parsed by its parameter";
+      return Status::error("internal: enum parsed by its parameter");
   }
-  return "unknown parameter kind";
+  return Status::error("unknown parameter kind");
 }
 
 EnumParameterBase::EnumParameterBase(Module* owner, std::string name, int default_value,
@@ -134,13 +134,14 @@ std::string EnumParameterBase::constraint_text() const {
   return s;
 }
 
-std::string EnumParameterBase::parse(const std::string& text, ParamValue& out) const {
+Result<ParamValue> EnumParameterBase::parse(const std::string& text) const {
   for (const auto& c : choices_)
     if (c.first == text) {
+      ParamValue out;
       out.i = c.second;
-      return "";
+      return out;
     }
-  return "expects " + constraint_text() + "; got '" + text + "'";
+  return Status::error("expects " + constraint_text() + "; got '" + text + "'");
 }
 
 void EnumParameterBase::apply(ParamValue& v) {

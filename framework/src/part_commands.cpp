@@ -18,48 +18,53 @@ const double* Part::element(const std::string& element_path) const {
   return v.data() + idx[0];
 }
 
-std::string Part::set_parameter(const std::string& path, const std::string& value) {
+Status Part::set_parameter(const std::string& path, const std::string& value) {
   std::vector<std::string> tok = detail::split_path(path);
-  if (tok.size() < 2 || tok.front().empty()) return "parameter path '" + path + "' must look like 'group.module.parameter'";
+  if (tok.size() < 2 || tok.front().empty())
+    return Status::error("parameter path '" + path + "' must look like 'group.module.parameter'");
   const std::string pname = tok.back();
   tok.pop_back();
   Module* m = nullptr;
   try {
     m = &detail::walk(root_, tok, {}, path);
   } catch (const ConfigError& e) {
-    return e.message();
+    return Status::error(e.message());
   }
-  if (m == &root_) return "parameter path '" + path + "': the part has no parameters of its own; name a module";
-  std::string why;
-  ParameterBase* p = detail::lookup_parameter(*m, pname, why);
-  if (!p) return why;
+  if (m == &root_)
+    return Status::error("parameter path '" + path + "': the part has no parameters of its own; name a module");
+  Result<ParameterBase*> found = detail::lookup_parameter(*m, pname);
+  if (!found) return found.status();
+  ParameterBase* p = *found;
+  Result<ParamValue> parsed = p->parse(value);
+  if (!parsed) return Status::error("parameter '" + p->name() + "' of " + describe(*m) + ": " + parsed.message());
   Command c;
   c.kind = Command::kParam;
   c.param = p;
-  std::string err = p->parse(value, c.value);
-  if (!err.empty()) return "parameter '" + p->name() + "' of " + describe(*m) + ": " + err;
+  c.value = std::move(*parsed);
   if (!running_) {
     p->apply(c.value);
-    return "";
+    return {};
   }
   if (!p->is_runtime())
-    return "parameter '" + p->name() + "' of " + describe(*m) +
-           " is static: set it in the config or with --set before the part starts";
+    return Status::error("parameter '" + p->name() + "' of " + describe(*m) +
+                         " is static: set it in the config or with --set before the part starts");
   Loop* l = loop_of(*m);
-  if (!l || !l->commands().push(std::move(c))) return "the command queue of the module's loop is full; try again";
-  return "";
+  if (!l || !l->commands().push(std::move(c)))
+    return Status::error("the command queue of the module's loop is full; try again");
+  return {};
 }
 
-std::string Part::set_value(const std::string& element_path, double value) {
+Status Part::set_value(const std::string& element_path, double value) {
   try {
     Endpoint ep = parse_endpoint(element_path, {});
     Module& m = detail::walk(root_, ep.path, {}, element_path);
     DataVector& v = m.vec(ep.kind);
     auto idx = detail::select_elements(v, ep, m.path() + "." + to_string(ep.kind), {});
-    if (!ep.has_selection || idx.size() != 1) return "'" + element_path + "' must name exactly one element";
+    if (!ep.has_selection || idx.size() != 1)
+      return Status::error("'" + element_path + "' must name exactly one element");
     if (!running_) {
       v.set(idx[0], value);
-      return "";
+      return {};
     }
     Command c;
     c.kind = Command::kValue;
@@ -67,10 +72,11 @@ std::string Part::set_value(const std::string& element_path, double value) {
     c.index = idx[0];
     c.number = value;
     Loop* l = loop_of(m);
-    if (!l || !l->commands().push(std::move(c))) return "the command queue of the module's loop is full; try again";
-    return "";
+    if (!l || !l->commands().push(std::move(c)))
+      return Status::error("the command queue of the module's loop is full; try again");
+    return {};
   } catch (const ConfigError& e) {
-    return e.message();
+    return Status::error(e.message());
   }
 }
 

@@ -29,8 +29,8 @@ std::string describe(const Module& m);
 // Calls fn on m and, depth first in declaration order, on everything inside it.
 void visit(Module& m, const std::function<void(Module&)>& fn);
 
-// The parameter `name` of `m`, or nullptr with `why` set to the "unknown ...; known" message.
-ParameterBase* lookup_parameter(const Module& m, const std::string& name, std::string& why);
+// The parameter `name` of `m`, or the "unknown ...; known" message.
+Result<ParameterBase*> lookup_parameter(const Module& m, const std::string& name);
 // Sets a parameter from text at configuration time - the one routine for config files,
 // part-level `params:` and --set - and records `base_dir` (the setting file's directory,
 // "" = the current directory) for relative paths in the value. Throws ConfigError at

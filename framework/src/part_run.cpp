@@ -78,11 +78,8 @@ void Part::start() {
   }
   if (realtime_ && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     rt_warning_ += std::string("mlockall not permitted (") + std::strerror(errno) + "); memory may be paged. ";
-  for (auto& l : loops_) {
-    std::string w;
-    l->start_thread(realtime_, &w);
-    rt_warning_ += w;
-  }
+  for (auto& l : loops_)
+    if (Status started = l->start_thread(realtime_); !started) rt_warning_ += started.message();
 }
 
 std::string Part::keep_thread_off_loop_cpus() const {

@@ -125,20 +125,18 @@ void visit(Module& m, const std::function<void(Module&)>& fn) {
     for (const auto& c : g->children()) visit(*c, fn);
 }
 
-ParameterBase* lookup_parameter(const Module& m, const std::string& name, std::string& why) {
-  ParameterBase* p = m.find_parameter(name);
-  if (!p) why = unknown_message("parameter", name, " of " + describe(m), m.parameter_names());
-  return p;
+Result<ParameterBase*> lookup_parameter(const Module& m, const std::string& name) {
+  if (ParameterBase* p = m.find_parameter(name)) return p;
+  return Status::error(unknown_message("parameter", name, " of " + describe(m), m.parameter_names()));
 }
 
 void set_parameter_text(Module& m, const std::string& name, const std::string& text, const SourceLocation& where,
                         const std::string& base_dir) {
-  std::string why;
-  ParameterBase* p = lookup_parameter(m, name, why);
-  if (!p) throw ConfigError(where, why);
-  std::string err = p->set_text(text);
-  if (!err.empty()) throw ConfigError(where, "parameter '" + name + "' of " + describe(m) + ": " + err);
-  p->set_base_dir(base_dir);
+  Result<ParameterBase*> p = lookup_parameter(m, name);
+  if (!p) throw ConfigError(where, p.message());
+  Status set = (*p)->set_text(text);
+  if (!set) throw ConfigError(where, "parameter '" + name + "' of " + describe(m) + ": " + set.message());
+  (*p)->set_base_dir(base_dir);
 }
 
 }  // namespace mca::detail

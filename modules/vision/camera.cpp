@@ -28,16 +28,17 @@ class ControlParameter : public Parameter<double> {
   ControlParameter(Module* m, std::string name, const std::shared_ptr<CaptureState>* state, CaptureControl CaptureState::*which,
                    ParamInfo info)
       : Parameter<double>(m, std::move(name), -1.0, std::move(info)), state_(state), which_(which) {}
-  std::string parse(const std::string& text, ParamValue& out) const override {
-    std::string err = Parameter<double>::parse(text, out);
-    if (!err.empty() || out.d < 0 || !*state_) return err;
+  Result<ParamValue> parse(const std::string& text) const override {
+    Result<ParamValue> r = Parameter<double>::parse(text);
+    if (!r || r->d < 0 || !*state_) return r;
     const CaptureState& s = **state_;
-    if ((s.*which_).supported.load() >= 0) return "";
-    return "the camera's backend has no " + name() + " control (OpenCV's " +
-           (s.cfg.gstreamer ? std::string("GStreamer backend sets no device properties; set it on the pipeline's source element, "
-                                          "e.g. v4l2src extra-controls=\"c,exposure_absolute=100\"")
-                            : std::string("V4L2 backend was refused by the driver; see v4l2-ctl --list-ctrls")) +
-           ")";
+    if ((s.*which_).supported.load() >= 0) return r;
+    return Status::error(
+        "the camera's backend has no " + name() + " control (OpenCV's " +
+        (s.cfg.gstreamer ? std::string("GStreamer backend sets no device properties; set it on the pipeline's source element, "
+                                       "e.g. v4l2src extra-controls=\"c,exposure_absolute=100\"")
+                         : std::string("V4L2 backend was refused by the driver; see v4l2-ctl --list-ctrls")) +
+        ")");
   }
 
  private:

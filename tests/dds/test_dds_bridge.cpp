@@ -5,6 +5,8 @@
 // runs the loop on this one), and never calls DDS.
 #include <dds/dds.h>
 #include <gtest/gtest.h>
+
+#include "support/status_assert.h"
 #include <opencv2/core.hpp>
 
 #include <cerrno>
@@ -71,12 +73,12 @@ TEST(DdsBridge, LoopbackRemoteEdgeCyclesWithoutHeapAllocation) {
   part->start();
   bridge.start();
   // warm-up: until the value came back through DDS (a signal, bounded in wall time)
-  ASSERT_EQ(part->set_value("hand.features.si." + first, 5.0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.features.si." + first, 5.0)));
   const auto end = std::chrono::steady_clock::now() + 20s;
   while (!(si[8] == 5.0) && std::chrono::steady_clock::now() < end) part->run_cycles(1);
   ASSERT_EQ(si[8], 5.0) << "nothing came back through DDS";
   EXPECT_EQ(*alive, 1.0);
-  ASSERT_EQ(part->set_value("hand.features.si." + first, 6.0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.features.si." + first, 6.0)));
   part->run_cycles(10);
   const auto& in = dynamic_cast<const RemoteInput&>(part->get("hand.back"));
   const uint64_t before = in.received.load();

@@ -4,6 +4,8 @@
 // age and alive are right in that same cycle, a stale sample is not alive.
 #include <gtest/gtest.h>
 
+#include "support/status_assert.h"
+
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -453,12 +455,12 @@ groups:
   part->use_sim_clock(true);
   const double* state = part->element("hand.controller.so.state");
   part->start();
-  ASSERT_EQ(part->set_value("hand.controller.si.plan_ok", 2), "");
-  ASSERT_EQ(part->set_value("hand.controller.si.width", 0.05), "");
-  ASSERT_EQ(part->set_value("hand.controller.si.plan_alive", 0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.plan_ok", 2)));
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.width", 0.05)));
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.plan_alive", 0)));
   part->run_cycles(20);
   EXPECT_EQ(*state, 0.0) << "left wait-plan on a stale plan";
-  ASSERT_EQ(part->set_value("hand.controller.si.plan_alive", 1), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.plan_alive", 1)));
   part->run_cycles(3);
   EXPECT_EQ(*state, 1.0) << "a live plan starts the approach";
   part->stop();

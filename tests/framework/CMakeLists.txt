@@ -1,5 +1,5 @@
 # The core's own tests: nothing but the framework (they build with MCAKIT_FRAMEWORK_ONLY too).
-add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp)
+add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp test_status.cpp)
 target_link_libraries(framework_core_tests PRIVATE mcakit::framework GTest::gtest_main)
 gtest_discover_tests(framework_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

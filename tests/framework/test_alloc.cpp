@@ -2,6 +2,8 @@
 // on the loop's thread (the simulated clock runs it on this one) is counted.
 #include <gtest/gtest.h>
 
+#include "support/status_assert.h"
+
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -98,8 +100,8 @@ TEST(Allocation, FiftyModuleGraphCyclesWithoutHeapAllocation) {
   part.start();
   part.run_for(milliseconds(100));  // warm-up
   // a runtime parameter change queued before the measured window is applied inside it
-  ASSERT_EQ(part.set_parameter("b.r1.gain", "2.0"), "");
-  ASSERT_EQ(part.set_value("a.pid.ci.setpoint_rate", 0.5), "");
+  ASSERT_TRUE(mca::test::is_ok(part.set_parameter("b.r1.gain", "2.0")));
+  ASSERT_TRUE(mca::test::is_ok(part.set_value("a.pid.ci.setpoint_rate", 0.5)));
   test::start_counting_allocations();
   part.run_for(milliseconds(1000));  // 1000 cycles of loop a, 250 of loop b
   uint64_t during = test::stop_counting_allocations();

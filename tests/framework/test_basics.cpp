@@ -1,6 +1,8 @@
 // DataVector, Parameter<T>, EnumParameter, durations, the latency histogram, endpoints.
 #include <gtest/gtest.h>
 
+#include "support/status_assert.h"
+
 #include <algorithm>
 #include <random>
 
@@ -53,27 +55,27 @@ TEST(Parameter, ParsesValidatesAndApplies) {
   EXPECT_EQ(m.gain(), 2.0);
   EXPECT_TRUE(m.gain.is_runtime());
   EXPECT_FALSE(m.count.is_runtime());
-  EXPECT_EQ(m.gain.set_text("4.25"), "");
+  EXPECT_TRUE(mca::test::is_ok(m.gain.set_text("4.25")));
   EXPECT_EQ(m.gain(), 4.25);
   EXPECT_EQ(m.gain.version(), 1u);
-  EXPECT_NE(m.gain.set_text("11").find("above the maximum 10 1/s"), std::string::npos);
-  EXPECT_NE(m.gain.set_text("-1").find("below the minimum 0"), std::string::npos);
-  EXPECT_NE(m.gain.set_text("fast").find("expects a finite number"), std::string::npos);
-  EXPECT_NE(m.gain.set_text("inf").find("expects a finite number"), std::string::npos);
+  EXPECT_NE(m.gain.set_text("11").message().find("above the maximum 10 1/s"), std::string::npos);
+  EXPECT_NE(m.gain.set_text("-1").message().find("below the minimum 0"), std::string::npos);
+  EXPECT_NE(m.gain.set_text("fast").message().find("expects a finite number"), std::string::npos);
+  EXPECT_NE(m.gain.set_text("inf").message().find("expects a finite number"), std::string::npos);
   EXPECT_EQ(m.gain(), 4.25) << "rejected values leave the parameter alone";
-  EXPECT_NE(m.count.set_text("2.5").find("expects an integer"), std::string::npos);
-  EXPECT_NE(m.count.set_text("0").find("below the minimum 1"), std::string::npos);
-  EXPECT_EQ(m.count.set_text("12"), "");
+  EXPECT_NE(m.count.set_text("2.5").message().find("expects an integer"), std::string::npos);
+  EXPECT_NE(m.count.set_text("0").message().find("below the minimum 1"), std::string::npos);
+  EXPECT_TRUE(mca::test::is_ok(m.count.set_text("12")));
   EXPECT_EQ(m.count(), 12);
-  EXPECT_EQ(m.flag.set_text("yes"), "");
+  EXPECT_TRUE(mca::test::is_ok(m.flag.set_text("yes")));
   EXPECT_TRUE(m.flag());
-  EXPECT_NE(m.flag.set_text("maybe").find("expects a boolean"), std::string::npos);
-  EXPECT_EQ(m.label.set_text("hello world"), "");
+  EXPECT_NE(m.flag.set_text("maybe").message().find("expects a boolean"), std::string::npos);
+  EXPECT_TRUE(mca::test::is_ok(m.label.set_text("hello world")));
   EXPECT_EQ(m.label(), "hello world");
-  EXPECT_EQ(m.mode.set_text("b"), "");
+  EXPECT_TRUE(mca::test::is_ok(m.mode.set_text("b")));
   EXPECT_EQ(m.mode(), WithParams::Mode::kB);
   EXPECT_EQ(m.mode.value_text(), "b");
-  EXPECT_NE(m.mode.set_text("c").find("one of: a, b"), std::string::npos);
+  EXPECT_NE(m.mode.set_text("c").message().find("one of: a, b"), std::string::npos);
   EXPECT_EQ(m.gain.constraint_text(), "[0, 10]");
   EXPECT_EQ(m.gain.default_text(), "2");
 }

@@ -64,7 +64,7 @@ TEST(Elements, DeferredBlockFollowsInConfigureAndLayoutFreezesAtBuild) {
   part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
   auto& g = part.add_group("g", "l");
   auto& h = g.add<Handles>("h");
-  h.n_late.set_text("2");
+  ASSERT_TRUE(h.n_late.set_text("2").ok());
   part.build();
   EXPECT_EQ(h.late.index(), 9u);
   EXPECT_EQ(h.late.size(), 2u);

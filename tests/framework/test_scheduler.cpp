@@ -3,6 +3,8 @@
 // blackboards across loops, fault isolation and deterministic repeats.
 #include <gtest/gtest.h>
 
+#include "support/status_assert.h"
+
 #include "support/source_path.h"
 #include "mca/part.h"
 #include "mocks.h"
@@ -274,7 +276,7 @@ class Gain : public Module {
     seen.push_back(gain());
     if (cycle() == 2 && part) {
       // a tool writing in the middle of a cycle: must not take effect before the next one
-      EXPECT_EQ(part->set_parameter("g.m.gain", "5"), "");
+      EXPECT_TRUE(mca::test::is_ok(part->set_parameter("g.m.gain", "5")));
     }
     so().set(0, gain());
   }
@@ -297,10 +299,10 @@ TEST(Scheduler, RuntimeParameterChangesLandOnCycleBoundaries) {
   t.part.run_for(milliseconds(50));
   EXPECT_EQ(m.seen, (std::vector<double>{1, 1, 1, 5, 5}));
   EXPECT_EQ(r.seen, (std::vector<double>{1, 1, 1, 5, 5})) << "later modules of the same cycle still see the old value";
-  EXPECT_NE(t.part.set_parameter("g.m.size", "2").find("is static"), std::string::npos);
-  EXPECT_NE(t.part.set_parameter("g.m.gain", "x").find("expects a finite number"), std::string::npos);
-  EXPECT_NE(t.part.set_parameter("g.m.nope", "1").find("known: gain, size"), std::string::npos);
-  EXPECT_EQ(t.part.set_value("g.m.so.y", 42.0), "");
+  EXPECT_NE(t.part.set_parameter("g.m.size", "2").message().find("is static"), std::string::npos);
+  EXPECT_NE(t.part.set_parameter("g.m.gain", "x").message().find("expects a finite number"), std::string::npos);
+  EXPECT_NE(t.part.set_parameter("g.m.nope", "1").message().find("known: gain, size"), std::string::npos);
+  EXPECT_TRUE(mca::test::is_ok(t.part.set_value("g.m.so.y", 42.0)));
   t.part.run_for(milliseconds(10));
   EXPECT_EQ(m.seen.back(), 5.0);
 }

@@ -3,6 +3,8 @@
 // fails without crashing; the output a person reads.
 #include <gtest/gtest.h>
 
+#include "support/status_assert.h"
+
 #include <filesystem>
 #include <sstream>
 
@@ -90,7 +92,7 @@ TEST(GraspPart, ObjectRemovedWhileHoldingFails) {
   part->start();
   part->run_for(std::chrono::seconds(2));
   ASSERT_EQ(so(*part, "hand.controller", "state"), 5.0);
-  ASSERT_EQ(part->set_parameter("hand.gripper.object_present", "false"), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_parameter("hand.gripper.object_present", "false")));
   part->run_for(std::chrono::milliseconds(200));
   EXPECT_EQ(so(*part, "hand.controller", "state"), 6.0);
   part->stop();
@@ -129,7 +131,7 @@ TEST(GraspPart, InvalidTactileDataWhileHoldingKeepsTheGripAndResumes) {
   const Module& c = part->get("hand.controller");
   auto co = [&](const char* e) { return c.co()[*c.co().find(e)]; };
   const double opening = co("opening"), pu = co("pos_u"), pv = co("pos_v"), measure = co("measure");
-  ASSERT_EQ(part->set_value("hand.controller.si.tactile_valid", 0.0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.tactile_valid", 0.0)));
   part->run_for(std::chrono::milliseconds(500));
   EXPECT_EQ(so(*part, "hand.controller", "state"), 7.0) << "sensor_lost";
   EXPECT_EQ(co("opening"), opening) << "the grip is kept, not opened";
@@ -137,7 +139,7 @@ TEST(GraspPart, InvalidTactileDataWhileHoldingKeepsTheGripAndResumes) {
   EXPECT_EQ(co("pos_v"), pv);
   EXPECT_EQ(co("measure"), measure) << "no measurement, no correction";
   EXPECT_EQ(so(*part, "hand.controller", "sensor_losses"), 1.0);
-  ASSERT_EQ(part->set_value("hand.controller.si.tactile_valid", 1.0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.tactile_valid", 1.0)));
   part->run_for(std::chrono::milliseconds(200));
   EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "holding again";
   part->stop();
@@ -154,13 +156,13 @@ TEST(GraspPart, InvalidGripperWhileHoldingSendsNoNewMotionAndResumes) {
   const Module& c = part->get("hand.controller");
   auto co = [&](const char* e) { return c.co()[*c.co().find(e)]; };
   const double opening = co("opening"), measure = co("measure");
-  ASSERT_EQ(part->set_value("hand.controller.si.gripper_valid", 0.0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.gripper_valid", 0.0)));
   part->run_for(std::chrono::milliseconds(500));
   EXPECT_EQ(so(*part, "hand.controller", "state"), 7.0) << "sensor_lost";
   EXPECT_EQ(co("opening"), opening) << "no new motion";
   EXPECT_EQ(co("measure"), measure);
   EXPECT_EQ(so(*part, "hand.controller", "sensor_losses"), 1.0);
-  ASSERT_EQ(part->set_value("hand.controller.si.gripper_valid", 1.0), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_value("hand.controller.si.gripper_valid", 1.0)));
   part->run_for(std::chrono::milliseconds(200));
   EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "holding again";
   part->stop();
@@ -239,8 +241,8 @@ void sensor_loss_and_return(mca::tactile::Fault fault) {
   DsaconGrasp rig(sim.address());
   rig.part.start();
   // a plan (as the vision loop would send it): the controller approaches and finds contact
-  ASSERT_EQ(rig.part.set_value("hand.controller.si.plan_ok", 2), "");
-  ASSERT_EQ(rig.part.set_value("hand.controller.si.width", 0.05), "");
+  ASSERT_TRUE(mca::test::is_ok(rig.part.set_value("hand.controller.si.plan_ok", 2)));
+  ASSERT_TRUE(mca::test::is_ok(rig.part.set_value("hand.controller.si.width", 0.05)));
   ASSERT_TRUE(rig.run_until([&] { return rig.so(rig.controller, "state") == 3; }))
       << "verify expected; state " << rig.so(rig.controller, "state") << ", valid " << rig.so(rig.driver, "valid");
   sim.set_fault(fault, 1);

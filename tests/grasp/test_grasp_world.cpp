@@ -4,6 +4,8 @@
 // corrects. Simulated clock, deterministic. Each experiment perturbs only what the vision
 // uses (its calibration); the world (scene and true cameras) stays true.
 #include <gtest/gtest.h>
+
+#include "support/status_assert.h"
 #include <unistd.h>
 
 #include <array>
@@ -186,11 +188,11 @@ TEST(GraspWorld, EveryPlanTheHandSeesIsOneFramesPlanOnTheRealClock) {
   };
   // first no point is accepted (t = 0 px): the controller waits and the hand follows every
   // plan; then t = 2 px: a grasp starts on one plan and keeps it
-  ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "0"), "");
+  ASSERT_TRUE(mca::test::is_ok(part->set_parameter("vision.matcher.max_deviation_px", "0")));
   part->start();
   for (int i = 0; i < 40; ++i) {  // 2 s, draining as it runs (the rings are bounded)
     if (i == 20) {
-      ASSERT_EQ(part->set_parameter("vision.matcher.max_deviation_px", "2"), "");
+      ASSERT_TRUE(mca::test::is_ok(part->set_parameter("vision.matcher.max_deviation_px", "2")));
     }
     part->run_for(std::chrono::milliseconds(50));
     drain();

@@ -3,6 +3,8 @@
 // rate limit, time, parameters, client publishing, limits.
 #include <gtest/gtest.h>
 
+#include "support/status_assert.h"
+
 #include <cstring>
 #include <filesystem>
 #include <sched.h>
@@ -286,11 +288,11 @@ TEST(Live, GetParametersListsEveryParameterWithItsValue) {
 
 TEST(Live, SetRuntimeParameterChangesBehaviourAndIsBroadcast) {
   Running r(loopback(true));
-  ASSERT_TRUE(r.part->set_value("g.m.si.x", 2.0).empty());
+  ASSERT_TRUE(mca::test::is_ok(r.part->set_value("g.m.si.x", 2.0)));
   LiveClient watcher(r.url());
   watcher.send_text(R"({"op":"subscribeParameterUpdates","parameterNames":["g.m.gain"]})");
   LiveClient c(r.url());
-  EXPECT_EQ(c.set_parameter("g.m.gain", 3.5), "");
+  EXPECT_TRUE(mca::test::is_ok(c.set_parameter("g.m.gain", 3.5)));
   json update;
   ASSERT_TRUE(read_until(watcher, milliseconds(3000), [&](const LiveMessage& m) {
     json j = as_json(m);
@@ -307,9 +309,9 @@ TEST(Live, SetRuntimeParameterChangesBehaviourAndIsBroadcast) {
   });
   EXPECT_TRUE(seen) << "so.value never became 3.5 * 2";
   EXPECT_EQ(c.get_parameters({"g.m.gain"})[0].value, LiveValue(3.5));
-  EXPECT_EQ(c.set_parameter("g.m.count", 7), "");
-  EXPECT_EQ(c.set_parameter("g.m.flag", true), "");
-  EXPECT_EQ(c.set_parameter("g.m.label", "hello"), "");
+  EXPECT_TRUE(mca::test::is_ok(c.set_parameter("g.m.count", 7)));
+  EXPECT_TRUE(mca::test::is_ok(c.set_parameter("g.m.flag", true)));
+  EXPECT_TRUE(mca::test::is_ok(c.set_parameter("g.m.label", "hello")));
   std::vector<LiveParameter> all = c.get_parameters({"g.m.count", "g.m.flag", "g.m.label"});
   ASSERT_EQ(all.size(), 3u);
   EXPECT_EQ(all[0].value, LiveValue(7));
@@ -321,17 +323,17 @@ TEST(Live, RefusedParameterChangesSayWhyAndChangeNothing) {
   Running r(loopback(true));
   LiveClient c(r.url());
   auto has = [](const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; };
-  std::string e = c.set_parameter("g.m.size", 5);
+  std::string e = c.set_parameter("g.m.size", 5).message();
   EXPECT_TRUE(has(e, "static")) << e;
-  e = c.set_parameter("g.m.nope", 1);
+  e = c.set_parameter("g.m.nope", 1).message();
   EXPECT_TRUE(has(e, "unknown parameter 'g.m.nope'")) << e;
-  e = c.set_parameter("g.m.gain", "fast");
+  e = c.set_parameter("g.m.gain", "fast").message();
   EXPECT_TRUE(has(e, "give a number, not a string")) << e;
-  e = c.set_parameter("g.m.gain", 11);
+  e = c.set_parameter("g.m.gain", 11).message();
   EXPECT_TRUE(has(e, "10")) << e;  // the bound
-  e = c.set_parameter("g.m.count", 2.5);
+  e = c.set_parameter("g.m.count", 2.5).message();
   EXPECT_TRUE(has(e, "whole number")) << e;
-  e = c.set_parameter("g.m.flag", 1);
+  e = c.set_parameter("g.m.flag", 1).message();
   EXPECT_TRUE(has(e, "true or false")) << e;
   std::vector<LiveParameter> ps = c.get_parameters({"g.m.size", "g.m.gain", "g.m.count", "g.m.flag"});
   ASSERT_EQ(ps.size(), 4u);
@@ -345,7 +347,7 @@ TEST(Live, RefusedParameterChangesSayWhyAndChangeNothing) {
 TEST(Live, WritesAreOffUnlessAllowed) {
   Running r;  // allow_writes false
   LiveClient c(r.url());
-  std::string e = c.set_parameter("g.m.gain", 2);
+  std::string e = c.set_parameter("g.m.gain", 2).message();
   EXPECT_NE(e.find("allow_writes"), std::string::npos) << e;
   c.advertise("/g/m/ci");
   json s = next_status(c);

@@ -5,6 +5,8 @@
 // thread, stepped while the capture threads run in real time; every wait is for a condition,
 // with a bound.
 #include <gtest/gtest.h>
+
+#include "support/status_assert.h"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -233,14 +235,14 @@ TEST(Camera, SaysEachStateChangeOnceOnStderr) {
 TEST(Camera, ControlsTheBackendLacksAreRefusedWithAReason) {
   auto part = camera_part("ctl", "videotestsrc ! video/x-raw,format=GRAY8,width=32,height=24 ! appsink", 32, 24, "gray8",
                           "          gain: 2\n");
-  EXPECT_EQ(part->set_parameter("vision.cam.exposure", "-1"), "");
+  EXPECT_TRUE(mca::test::is_ok(part->set_parameter("vision.cam.exposure", "-1")));
   ASSERT_TRUE(run_until(*part, [&] { return so(*part, kCam, "valid") == 1; }));
   EXPECT_EQ(so(*part, kCam, "gain_applied"), -1) << "the configured gain: refused by the backend";
   EXPECT_EQ(so(*part, kCam, "exposure_applied"), 0) << "no exposure asked";
-  const std::string why = part->set_parameter("vision.cam.exposure", "20");
+  const std::string why = part->set_parameter("vision.cam.exposure", "20").message();
   EXPECT_NE(why.find("no exposure control"), std::string::npos) << why;
-  EXPECT_NE(part->set_parameter("vision.cam.gain", "3").find("no gain control"), std::string::npos);
-  EXPECT_EQ(part->set_parameter("vision.cam.gain", "-1"), "") << "leaving it as it is is always possible";
+  EXPECT_NE(part->set_parameter("vision.cam.gain", "3").message().find("no gain control"), std::string::npos);
+  EXPECT_TRUE(mca::test::is_ok(part->set_parameter("vision.cam.gain", "-1"))) << "leaving it as it is is always possible";
   part->stop();
 }
 

@@ -173,9 +173,9 @@ int get(const std::string& url, const std::string& pattern) {
 
 int set(const std::string& url, const std::string& name, const std::string& value) {
   LiveClient c(url, std::chrono::milliseconds(5000), {"foxglove.sdk.v1", "foxglove.websocket.v1"}, false);
-  std::string err = c.set_parameter(name, value_of(value));
-  if (!err.empty()) {
-    std::cerr << "mca live set: " << err << "\n";
+  Status set = c.set_parameter(name, value_of(value));
+  if (!set) {
+    std::cerr << "mca live set: " << set.message() << "\n";
     return 1;
   }
   for (const auto& p : c.get_parameters({name})) std::cout << p.name << " = " << value_text(p.value) << "\n";

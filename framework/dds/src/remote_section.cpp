@@ -39,11 +39,10 @@ RemoteQos qos_of(const ConfigNode& q, const std::string& what) {
     if (h == "all") {
       c.keep_all = true;
     } else {
-      ParamValue pv;
-      std::string err = parse_param_text(ParamKind::kInt, h, pv);
-      if (!err.empty() || pv.i < 1 || pv.i > 10000)
+      Result<ParamValue> pv = parse_param_text(ParamKind::kInt, h);
+      if (!pv || pv->i < 1 || pv->i > 10000)
         throw ConfigError(v.where(), what + ".history '" + h + "': expected 'all' or a depth 1..10000 (keep last N)");
-      c.depth = int(pv.i);
+      c.depth = int(pv->i);
     }
   }
   if (ConfigNode v = q["durability"])
@@ -81,11 +80,10 @@ double rate_of(const ConfigNode& v, const std::string& what) {
   std::string t = v.scalar(what + ".rate");
   std::string num = t;
   if (num.size() > 2 && num.compare(num.size() - 2, 2, "Hz") == 0) num = num.substr(0, num.size() - 2);
-  ParamValue pv;
-  std::string err = parse_param_text(ParamKind::kDouble, num, pv);
-  if (!err.empty() || !(pv.d > 0) || pv.d > 100000)
+  Result<ParamValue> pv = parse_param_text(ParamKind::kDouble, num);
+  if (!pv || !(pv->d > 0) || pv->d > 100000)
     throw ConfigError(v.where(), what + ".rate '" + t + "': expected a rate like '10Hz' (0 < rate <= 100 kHz)");
-  return pv.d;
+  return pv->d;
 }
 
 RemotePublish publish_of(const ConfigNode& e, const RemoteConfig& c) {
@@ -194,11 +192,10 @@ void subscribe_image(Part& part, const ConfigNode& e, RemoteSubscribe& s) {
 void subscribe_vector(Part& part, const ConfigNode& e, RemoteSubscribe& s) {
   if (ConfigNode v = e["to"]) s.to = v.scalar(kSubscribe + ".to");
   if (ConfigNode v = e["size"]) {
-    ParamValue pv;
-    std::string err = parse_param_text(ParamKind::kInt, v.scalar(kSubscribe + ".size"), pv);
-    if (!err.empty() || pv.i < 1 || pv.i > 1000000)
+    Result<ParamValue> pv = parse_param_text(ParamKind::kInt, v.scalar(kSubscribe + ".size"));
+    if (!pv || pv->i < 1 || pv->i > 1000000)
       throw ConfigError(v.where(), kSubscribe + ".size: expected a number of elements 1..1000000");
-    s.size = int(pv.i);
+    s.size = int(pv->i);
   }
   if (s.to.empty() == (s.size == 0))
     throw ConfigError(s.where, kSubscribe + " rt/" + s.topic +

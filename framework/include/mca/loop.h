@@ -21,6 +21,7 @@
 #include "mca/module.h"
 #include "mca/observer.h"
 #include "mca/stats.h"
+#include "mca/status.h"
 #include "mca/time.h"
 
 namespace mca {
@@ -93,9 +94,9 @@ class Loop {
   // One full cycle at scheduled time `t` (real-time safe).
   void run_cycle(TimePoint t);
 
-  // Real clock. start_thread() returns once the thread runs; rt_warning receives one line
-  // if SCHED_FIFO / affinity were requested but not permitted.
-  void start_thread(bool realtime, std::string* rt_warning);
+  // Real clock. start_thread() returns once the thread runs; the thread runs either way, and
+  // an error says what was requested but not permitted (SCHED_FIFO, the CPU), in one line.
+  Status start_thread(bool realtime);
   // Any thread; the loop ends after its current cycle, or at once while it waits for the next
   // period (however long the period is).
   void request_stop();

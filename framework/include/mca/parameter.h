@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "mca/status.h"
+
 namespace mca {
 
 class Module;
@@ -64,12 +66,12 @@ class ParameterBase {
   virtual std::string default_text() const = 0;  // the default as config text
   virtual std::string constraint_text() const;  // "[0, 10]", "one of: a, b", or ""
 
-  // Parses and validates text for this parameter. Returns "" on success, else the reason.
-  virtual std::string parse(const std::string& text, ParamValue& out) const = 0;
+  // Parses and validates text for this parameter: the value, or the reason it is refused.
+  virtual Result<ParamValue> parse(const std::string& text) const = 0;
   // Takes a parsed value, swapping it in (real-time safe: no allocation, nothing freed).
   virtual void apply(ParamValue& v) = 0;
-  // parse + apply in one step (configuration time). Returns "" or the reason.
-  std::string set_text(const std::string& text);
+  // parse + apply in one step (configuration time); an error says why nothing was applied.
+  Status set_text(const std::string& text);
 
   // Directory that relative paths in the value are taken against: that of the config file
   // which set the value, "" (the current directory) for defaults, --set and code.
@@ -80,7 +82,7 @@ class ParameterBase {
   std::string resolve_path(const std::string& path) const;
 
  protected:
-  std::string check_bounds(double v) const;
+  Status check_bounds(double v) const;
   void bump() { ++version_; }
 
  private:
@@ -99,7 +101,8 @@ template <> struct ParamTraits<int> { static constexpr ParamKind kind = ParamKin
 template <> struct ParamTraits<bool> { static constexpr ParamKind kind = ParamKind::kBool; };
 template <> struct ParamTraits<std::string> { static constexpr ParamKind kind = ParamKind::kString; };
 
-std::string parse_param_text(ParamKind kind, const std::string& text, ParamValue& out);
+// Config text as a value of `kind` (not kEnum: an enum is parsed by its parameter).
+Result<ParamValue> parse_param_text(ParamKind kind, const std::string& text);
 std::string format_param(double v);
 
 // A typed parameter, declared as a member of the module:
@@ -123,15 +126,19 @@ class Parameter : public ParameterBase {
   std::string value_text() const override { return text_of(value_); }
   std::string default_text() const override { return text_of(default_); }
 
-  std::string parse(const std::string& text, ParamValue& out) const override {
-    std::string err = parse_param_text(kind(), text, out);
-    if (!err.empty()) return err;
-    if constexpr (std::is_same_v<T, double>) return check_bounds(out.d);
+  Result<ParamValue> parse(const std::string& text) const override {
+    Result<ParamValue> r = parse_param_text(kind(), text);
+    if (!r) return r;
+    Status bounds;
+    if constexpr (std::is_same_v<T, double>) bounds = check_bounds(r->d);
     if constexpr (std::is_same_v<T, int>) {
-      if (out.i < -2147483647LL - 1 || out.i > 2147483647LL) return "value " + text + (out.i < 0 ? " is too small" : " is too large") + ": it does not fit an int";
-      return check_bounds(double(out.i));
+      const long long i = r->i;
+      if (i < -2147483647LL - 1 || i > 2147483647LL)
+        return Status::error("value " + text + (i < 0 ? " is too small" : " is too large") + ": it does not fit an int");
+      bounds = check_bounds(double(i));
     }
-    return "";
+    if (!bounds) return bounds;
+    return r;
   }
 
   void apply(ParamValue& v) override {
@@ -164,7 +171,7 @@ class EnumParameterBase : public ParameterBase {
   std::string value_text() const override { return value_name(); }
   std::string default_text() const override;
   std::string constraint_text() const override;
-  std::string parse(const std::string& text, ParamValue& out) const override;
+  Result<ParamValue> parse(const std::string& text) const override;
   void apply(ParamValue& v) override;
   const std::vector<std::pair<std::string, int>>& choices() const { return choices_; }
 

@@ -31,6 +31,7 @@
 #include "mca/group.h"
 #include "mca/loop.h"
 #include "mca/observer.h"
+#include "mca/status.h"
 
 namespace mca {
 
@@ -105,10 +106,11 @@ class Part {
 
   // ---- interaction (any thread) --------------------------------------------------------
   // Parameter change: before start applied at once; while running queued to the module's
-  // loop and applied at its next cycle boundary. Returns "" or the reason it was refused.
-  std::string set_parameter(const std::string& path, const std::string& value);
-  // Writes an input element ("g.m.ci.target") at the next cycle boundary.
-  std::string set_value(const std::string& element_path, double value);
+  // loop and applied at its next cycle boundary. An error says why it was refused.
+  Status set_parameter(const std::string& path, const std::string& value);
+  // Writes an input element ("g.m.ci.target") at the next cycle boundary (before start: at
+  // once). An error says why it was refused.
+  Status set_value(const std::string& element_path, double value);
   // Snapshots of the named elements after every cycle of `loop`.
   Observer& observe(const std::string& loop, const std::vector<std::string>& elements,
                     size_t capacity = 4096);

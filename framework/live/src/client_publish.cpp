@@ -31,8 +31,8 @@ void set_element(const Channel& c, const std::string& key, const json& value, co
     return out.error(where + "no element '" + clip(key, kEchoKey) + "'; elements: " + names);
   }
   if (!value.is_number()) return out.error(where + "element '" + key + "' needs a number, not " + json_type(value));
-  std::string err = ctx.set_value(c.module->path() + "." + to_string(c.vector) + "." + key, value.get<double>());
-  if (!err.empty()) out.error(where + err);
+  Status set = ctx.set_value(c.module->path() + "." + to_string(c.vector) + "." + key, value.get<double>());
+  if (!set) out.error(where + set.message());
 }
 
 }  // namespace

@@ -380,12 +380,12 @@ std::vector<LiveParameter> LiveClient::get_parameters(const std::vector<std::str
   }
 }
 
-std::string LiveClient::set_parameter(const std::string& name, const LiveValue& value, ms timeout) {
+Status LiveClient::set_parameter(const std::string& name, const LiveValue& value, ms timeout) {
   const std::string id = "set-" + std::to_string(next_request_++);
   send_text(json{{"op", "setParameters"}, {"parameters", json::array({{{"name", name}, {"value", to_json(value)}}})}, {"id", id}}
                 .dump());
   const auto deadline = Clock::now() + timeout;
-  std::string error;
+  std::optional<std::string> error;  // the first error status of this request
   for (;;) {
     LiveMessage m;
     auto left = std::chrono::duration_cast<ms>(deadline - Clock::now());
@@ -395,9 +395,10 @@ std::string LiveClient::set_parameter(const std::string& name, const LiveValue& 
     if (!j.is_object()) continue;
     const std::string op = j.value("op", "");
     if (op == "status" && j.value("id", "") == id && j.value("level", 0) == int(live::StatusLevel::kError)) {
-      if (error.empty()) error = j.value("message", "refused");
+      if (!error) error = j.value("message", "refused");
     } else if (op == "parameterValues" && j.value("id", "") == id) {
-      return error;  // the answer comes after the statuses of the same request
+      // the answer comes after the statuses of the same request
+      return error ? Status::error(*error) : Status();
     }
   }
 }

@@ -13,9 +13,8 @@ void parse_live(Part& part, const ConfigNode& r) {
   if (c.where.known()) throw ConfigError(r.where(), "'live' is given twice (first at " + c.where.str() + "); give it once");
   c.where = r.where();
   if (r.is_scalar()) {
-    ParamValue pv;
-    if (parse_param_text(ParamKind::kBool, r.scalar("live"), pv).empty()) {
-      c.enabled = pv.b;
+    if (Result<ParamValue> pv = parse_param_text(ParamKind::kBool, r.scalar("live"))) {
+      c.enabled = pv->b;
       return;
     }
     c.enabled = true;

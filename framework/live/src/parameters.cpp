@@ -17,13 +17,12 @@ json current_value(ParameterBase& p) {
   return p.value_text();  // string, enum
 }
 
-// The text Part::set_parameter takes for a JSON value, or "" with `why` set.
-std::string param_text(const ParamEntry& e, const json& v, std::string& why) {
+// The text Part::set_parameter takes for a JSON value, or why the value does not fit.
+Result<std::string> param_text(const ParamEntry& e, const json& v) {
   const ParamKind k = e.p->kind();
   auto wrong = [&](const char* want) {
-    why = "parameter '" + e.name + "' is " + (k == ParamKind::kInt ? "an " : "a ") + to_string(k) + ": give " + want +
-          ", not " + json_type(v);
-    return std::string();
+    return Status::error("parameter '" + e.name + "' is " + (k == ParamKind::kInt ? "an " : "a ") + to_string(k) +
+                         ": give " + want + ", not " + json_type(v));
   };
   switch (k) {
     case ParamKind::kDouble:
@@ -38,7 +37,7 @@ std::string param_text(const ParamEntry& e, const json& v, std::string& why) {
       return wrong("a whole number");
     case ParamKind::kBool:
       if (!v.is_boolean()) return wrong("true or false");
-      return v.get<bool>() ? "true" : "false";
+      return std::string(v.get<bool>() ? "true" : "false");
     case ParamKind::kString:
     case ParamKind::kEnum:
       if (!v.is_string()) return wrong("a string");
@@ -74,33 +73,34 @@ bool names_of(const json& j, const char* op, const ParamTable& table, std::vecto
   return true;
 }
 
-// One {name, value} of a setParameters: "" when set (e.value updated), else the refusal.
-std::string set_one(const json& p, const ProtocolContext& ctx, size_t& index) {
+// One {name, value} of a setParameters: the index of the entry set (e.value updated), or
+// the refusal.
+Result<size_t> set_one(const json& p, const ProtocolContext& ctx) {
   if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
-    return "setParameters: each parameter needs a \"name\" string";
+    return Status::error("setParameters: each parameter needs a \"name\" string");
   const std::string name = p["name"];
   auto it = ctx.params->by_name.find(name);
-  if (it == ctx.params->by_name.end()) return "setParameters: unknown parameter '" + clip(name, kEchoName) + "'";
+  if (it == ctx.params->by_name.end())
+    return Status::error("setParameters: unknown parameter '" + clip(name, kEchoName) + "'");
   ParamEntry& e = ctx.params->params[it->second];
   if (!p.contains("value") || p["value"].is_null())
-    return "setParameters: parameter '" + name + "' cannot be unset; give a value";
+    return Status::error("setParameters: parameter '" + name + "' cannot be unset; give a value");
   if (!e.p->is_runtime())
-    return "setParameters: parameter '" + name + "' is static: set it in the config or with --set before the part starts";
-  std::string why;
-  const std::string text = param_text(e, p["value"], why);
-  if (!why.empty()) return "setParameters: " + why;
-  std::string err = ctx.set_parameter(name, text);
-  if (!err.empty()) return "setParameters: " + err;
-  ParamValue pv;
-  e.p->parse(text, pv);
+    return Status::error("setParameters: parameter '" + name +
+                         "' is static: set it in the config or with --set before the part starts");
+  Result<std::string> text = param_text(e, p["value"]);
+  if (!text) return Status::error("setParameters: " + text.message());
+  Status set = ctx.set_parameter(name, *text);
+  if (!set) return Status::error("setParameters: " + set.message());
+  Result<ParamValue> pv = e.p->parse(*text);  // accepted just now, so it parses
+  if (!pv) return Status::error("setParameters: " + pv.message());
   switch (e.p->kind()) {
-    case ParamKind::kDouble: e.value = pv.d; break;
-    case ParamKind::kInt: e.value = pv.i; break;
-    case ParamKind::kBool: e.value = pv.b; break;
-    default: e.value = text;
+    case ParamKind::kDouble: e.value = pv->d; break;
+    case ParamKind::kInt: e.value = pv->i; break;
+    case ParamKind::kBool: e.value = pv->b; break;
+    default: e.value = *text;
   }
-  index = it->second;
-  return "";
+  return it->second;
 }
 
 }  // namespace
@@ -150,10 +150,9 @@ void set_parameters(const json& request, const ProtocolContext& ctx, Outcome& ou
     out.error("setParameters: needs \"parameters\": [{name, value}, ...]", id);
   } else {
     for (const json& p : *ps) {
-      size_t index = 0;
-      std::string refused = set_one(p, ctx, index);
-      if (refused.empty()) out.changed.push_back(index);
-      else out.error(refused, id);
+      Result<size_t> index = set_one(p, ctx);
+      if (index) out.changed.push_back(*index);
+      else out.error(index.message(), id);
     }
   }
   if (!id.is_null()) out.replies.push_back(parameter_values(*ctx.params, out.changed, id));

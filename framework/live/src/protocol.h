@@ -13,6 +13,7 @@
 #include "mca/channels.h"
 #include "mca/live_config.h"
 #include "mca/live_protocol.h"
+#include "mca/status.h"
 
 namespace mca::live {
 
@@ -56,14 +57,14 @@ struct Outcome {
 struct ParamTable;  // parameters.h
 
 // What the protocol sees of the server: the channels, the parameters, whether writes are on,
-// and the part's two ways in (Part::set_parameter and Part::set_value: "" or why not).
+// and the part's two ways in (Part::set_parameter and Part::set_value: ok or why not).
 struct ProtocolContext {
   const std::vector<Channel>* channels = nullptr;
   std::map<uint32_t, size_t> channel_by_id;  // channel id -> index in *channels
   ParamTable* params = nullptr;
   bool allow_writes = false;
-  std::function<std::string(const std::string& name, const std::string& text)> set_parameter;
-  std::function<std::string(const std::string& path, double value)> set_value;
+  std::function<Status(const std::string& name, const std::string& text)> set_parameter;
+  std::function<Status(const std::string& path, double value)> set_value;
 };
 
 // The first two messages of a connection.

@@ -5,7 +5,7 @@
 //   uint32_t sub = c.subscribe(c.find("/hand/controller/so")->id);
 //   mca::LiveMessage m;
 //   while (c.next(m, std::chrono::seconds(1))) { mca::LiveData d; if (parse_data(m, d)) ... }
-//   std::string err = c.set_parameter("hand.gripper.error_u_mm", 4.0);  // "" or the server's reason
+//   mca::Status s = c.set_parameter("hand.gripper.error_u_mm", 4.0);  // !s: s.message() is the server's reason
 //
 // The header names only the standard library (the client reads JSON with nlohmann-json and
 // speaks WebSocket with Boost.Beast, both private to mcakit::live): messages come as their
@@ -23,6 +23,8 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "mca/status.h"
 
 namespace mca {
 
@@ -141,8 +143,8 @@ class LiveClient {
   void unsubscribe(uint32_t subscription);
   // parameterValues' "parameters" for these names (all when empty); throws LiveError on timeout.
   std::vector<LiveParameter> get_parameters(const std::vector<std::string>& names, ms timeout = ms(5000));
-  // Sets one parameter and waits for the answer: "" or the server's status message.
-  std::string set_parameter(const std::string& name, const LiveValue& value, ms timeout = ms(5000));
+  // Sets one parameter and waits for the answer: ok, or the server's status message.
+  Status set_parameter(const std::string& name, const LiveValue& value, ms timeout = ms(5000));
   // Client publishing: advertises a channel for `topic` (json); returns its id.
   uint32_t advertise(const std::string& topic);
   void publish(uint32_t channel, const std::string& json_payload);
