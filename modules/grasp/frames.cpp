@@ -26,8 +26,9 @@ static Eigen::Isometry3d pose(const YAML::Node& n, const std::string& file, cons
         throw ConfigError(at(x), "frame '" + key + "': '" + what + "' expects numbers");
       }
       // NaN, inf or 1e300 would make every pose computed from the frame NaN
-      std::string why = vision::check_number(v, -1e6, 1e6);
-      if (!why.empty()) throw ConfigError(at(x), "frame '" + key + "': '" + what + "': " + x.Scalar() + " " + why);
+      Status in_range = vision::check_number(v, -1e6, 1e6);
+      if (!in_range)
+        throw ConfigError(at(x), "frame '" + key + "': '" + what + "': " + x.Scalar() + " " + in_range.message());
       out.push_back(v);
     }
     return out;
@@ -56,7 +57,8 @@ static Eigen::Isometry3d pose(const YAML::Node& n, const std::string& file, cons
 Frames Frames::load(const std::string& path) {
   YAML::Node root;
   // a FIFO or device would block the YAML reader, a huge file would be read whole
-  if (std::string why = vision::check_input_file(path, vision::limits::kMaxTextFileBytes, "frames file"); !why.empty()) {
+  if (Status file = vision::check_input_file(path, vision::limits::kMaxTextFileBytes, "frames file"); !file) {
+    const std::string& why = file.message();
     if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read frames file (it does not exist)");
     throw ConfigError(SourceLocation{path, 0, 0}, "cannot read frames file: " + why);
   }

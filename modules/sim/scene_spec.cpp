@@ -21,7 +21,8 @@ class SceneReader {
 
   YAML::Node root() const {
     // a FIFO or device would block the YAML reader, a huge file would be read whole
-    if (std::string why = vision::check_input_file(path_, vision::limits::kMaxTextFileBytes, "scene file"); !why.empty()) {
+    if (Status file = vision::check_input_file(path_, vision::limits::kMaxTextFileBytes, "scene file"); !file) {
+      const std::string& why = file.message();
       if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path_, 0, 0}, "cannot read scene file (it does not exist)");
       throw ConfigError(SourceLocation{path_, 0, 0}, "cannot read scene file: " + why);
     }
@@ -43,8 +44,8 @@ class SceneReader {
     } catch (const YAML::Exception&) {
       throw ConfigError(at(n), std::string(what) + " expects a number");
     }
-    std::string why = vision::check_number(v, lo, hi);
-    if (!why.empty()) throw ConfigError(at(n), std::string(what) + " " + why);
+    Status in_range = vision::check_number(v, lo, hi);
+    if (!in_range) throw ConfigError(at(n), std::string(what) + " " + in_range.message());
     return v;
   }
   void get(const YAML::Node& m, const char* key, double& out, double lo = -1e6, double hi = 1e6) const {
@@ -102,15 +103,17 @@ class SceneReader {
 
 }  // namespace
 
-std::string SceneSpec::check_size(cv::Size size, int supersampling) {
+Status SceneSpec::check_size(cv::Size size, int supersampling) {
   const std::string text = std::to_string(size.width) + "x" + std::to_string(size.height);
   if (size.width < 16 || size.height < 16 || size.width > kMaxSide || size.height > kMaxSide)
-    return "head size " + text + " must be at least 16x16 and at most " + std::to_string(kMaxSide) + " px a side";
-  if (supersampling < 1 || supersampling > 8) return "supersampling must be in 1..8, got " + std::to_string(supersampling);
+    return Status::error("head size " + text + " must be at least 16x16 and at most " + std::to_string(kMaxSide) +
+                         " px a side");
+  if (supersampling < 1 || supersampling > 8)
+    return Status::error("supersampling must be in 1..8, got " + std::to_string(supersampling));
   if (double(size.width) * size.height * supersampling * supersampling > kMaxRays)
-    return "head size " + text + " with supersampling " + std::to_string(supersampling) + " needs more than " +
-           std::to_string(int(kMaxRays / 1e6)) + " M rays per image; lower one of them";
-  return "";
+    return Status::error("head size " + text + " with supersampling " + std::to_string(supersampling) +
+                         " needs more than " + std::to_string(int(kMaxRays / 1e6)) + " M rays per image; lower one of them");
+  return {};
 }
 
 SceneSpec SceneSpec::load(const std::string& path) {
@@ -140,7 +143,7 @@ SceneSpec SceneSpec::load(const std::string& path) {
   if (objs.size() > kMaxObjects)
     throw ConfigError(in.at(objs), "a scene holds at most " + std::to_string(kMaxObjects) + " objects, got " + std::to_string(objs.size()));
   for (const auto& o : objs) s.objects.push_back(in.object(o));
-  if (std::string why = check_size(s.head.size, s.supersampling); !why.empty()) throw ConfigError(in.top(), why);
+  if (Status size = check_size(s.head.size, s.supersampling); !size) throw ConfigError(in.top(), size.message());
   return s;
 }
 

@@ -53,7 +53,7 @@ double signed_area(const std::vector<cv::Point2d>& p) {
 
 StereoScene::StereoScene(SceneSpec spec) : spec_(std::move(spec)) {
   const HeadSpec& h = spec_.head;
-  if (std::string why = SceneSpec::check_size(h.size, spec_.supersampling); !why.empty()) throw std::invalid_argument(why);
+  if (Status size = SceneSpec::check_size(h.size, spec_.supersampling); !size) throw std::invalid_argument(size.message());
   const double f = h.focal_mm * 1e-3 / (h.pixel_um * 1e-6);
   const cv::Point2d c((h.size.width - 1) / 2.0, (h.size.height - 1) / 2.0);
   if (spec_.use_rig) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mca/status.h"
 #include "vision/stereo_rig.h"
 
 namespace mca::sim {
@@ -63,8 +64,8 @@ struct SceneSpec {
   static constexpr int kMaxSide = 4096;
   static constexpr double kMaxRays = 64e6;
   static constexpr size_t kMaxObjects = 100, kMaxPolygonPoints = 1000;
-  // "" when a head of this size can be rendered, else why not.
-  static std::string check_size(cv::Size size, int supersampling);
+  // Ok when a head of this size can be rendered, else why not.
+  static Status check_size(cv::Size size, int supersampling);
 };
 
 class StereoScene {

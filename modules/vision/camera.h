@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <string>
 
+#include "mca/status.h"
+
 namespace mca::vision {
 
 // What a backend delivered, as far as the bytes tell: 1 channel is grey (or, in one row
@@ -20,8 +22,8 @@ const char* to_string(Delivered d);
 // Converts `in` into `out`, which keeps its size and type (a board's gray8 / bgr8 / rgb8
 // buffer: CV_8UC1 or CV_8UC3; `rgb` for rgb8); a frame of another size is resized. `scratch`
 // holds intermediate results (it grows once, then conversions of the same input reuse it).
-// Returns "" or why the frame could not be converted.
-std::string convert_frame(const cv::Mat& in, cv::Mat& out, bool rgb, cv::Mat& scratch, cv::Mat& scratch2);
+// An error says why the frame could not be converted.
+Status convert_frame(const cv::Mat& in, cv::Mat& out, bool rgb, cv::Mat& scratch, cv::Mat& scratch2);
 
 // Capture times on the steady clock from backend stamps (ms on the backend's own time line,
 // e.g. a GStreamer buffer's PTS or a V4L2 buffer's timestamp): a frame was captured at

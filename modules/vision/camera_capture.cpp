@@ -108,15 +108,15 @@ void read_frames(CaptureState& s, uint64_t gen, cv::VideoCapture& cap) {
     std::lock_guard<std::mutex> writer(s.write_m);  // an abandoned thread that returns late never writes
     if (!s.live(gen)) return;
     FrameMailbox::Slot& slot = s.mailbox.write_slot();
-    std::string why;
+    Status converted;
     try {
-      why = convert_frame(raw, slot.image, s.cfg.rgb, scratch, scratch2);
+      converted = convert_frame(raw, slot.image, s.cfg.rgb, scratch, scratch2);
     } catch (const cv::Exception& e) {  // e.g. YUYV of an odd width
-      why = std::string("a ") + to_string(classify_frame(raw)) + " frame: " + e.what();
+      converted = Status::error(std::string("a ") + to_string(classify_frame(raw)) + " frame: " + e.what());
     }
-    if (!why.empty()) {
+    if (!converted) {
       ++s.convert_failures;
-      s.say(kSaidLost, s.cfg.label + ": cannot convert " + why);
+      s.say(kSaidLost, s.cfg.label + ": cannot convert " + converted.message());
       continue;
     }
     slot.arrival_ns = arrival;

@@ -48,32 +48,32 @@ int conversion_code(int channels, int out_channels, bool rgb) {
 }
 }  // namespace
 
-std::string convert_frame(const cv::Mat& in, cv::Mat& out, bool rgb, cv::Mat& scratch, cv::Mat& scratch2) {
+Status convert_frame(const cv::Mat& in, cv::Mat& out, bool rgb, cv::Mat& scratch, cv::Mat& scratch2) {
   const Delivered kind = classify_frame(in);
   if (kind == Delivered::kUnknown)
-    return "a frame of type " + cv::typeToString(in.type()) + " (expected 8-bit grey, YUYV, BGR, BGRA or JPEG)";
+    return Status::error("a frame of type " + cv::typeToString(in.type()) + " (expected 8-bit grey, YUYV, BGR, BGRA or JPEG)");
   if (out.depth() != CV_8U || (out.channels() != 1 && out.channels() != 3))
-    return "the board's format is not gray8, bgr8 or rgb8";
+    return Status::error("the board's format is not gray8, bgr8 or rgb8");
   cv::Mat src = in;
   if (kind == Delivered::kJpeg) {
     scratch2 = cv::imdecode(in, out.channels() == 1 ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
-    if (scratch2.empty()) return "a JPEG frame that does not decode";
+    if (scratch2.empty()) return Status::error("a JPEG frame that does not decode");
     src = scratch2;
   }
   const int code = conversion_code(src.channels(), out.channels(), rgb);
   const bool same_size = src.rows == out.rows && src.cols == out.cols;
   if (code < 0 && same_size) {
     src.copyTo(out);
-    return "";
+    return {};
   }
   cv::Mat converted = src;
   if (code >= 0) {
     cv::cvtColor(src, same_size ? out : scratch, code);
-    if (same_size) return "";
+    if (same_size) return {};
     converted = scratch;
   }
   cv::resize(converted, out, out.size(), 0, 0, cv::INTER_AREA);
-  return "";
+  return {};
 }
 
 int64_t CaptureClock::capture_ns(double stamp_ms, int64_t arrival_ns) {

@@ -369,8 +369,9 @@ StorageNode parse_storage(const std::string& text, const std::string& file) {
 }
 
 StorageNode read_storage(const std::string& path, const std::string& what) {
-  std::string why = check_text_file(path, limits::kMaxTextFileBytes, what);
-  if (!why.empty()) {
+  Status text = check_text_file(path, limits::kMaxTextFileBytes, what);
+  const std::string& why = text.message();
+  if (!text) {
     if (why.find("does not exist") != std::string::npos) throw ConfigError(SourceLocation{path, 0, 0}, "cannot read " + what + " (it does not exist)");
     throw ConfigError(SourceLocation{path, 0, 0}, "cannot read " + what + ": " + why);
   }

@@ -58,9 +58,8 @@ class ImageSource : public Module {
     else if (k == Kind::kVideo) open_video(src);
     else open_camera(src);
     if (!files_.empty()) {  // the first file must decode: catch unreadable files now
-      std::string why;
-      cv::Mat m = read_image(files_[0], cv::IMREAD_UNCHANGED, why, "image file");
-      if (m.empty()) throw ConfigError(why);
+      if (Result<cv::Mat> m = read_image(files_[0], cv::IMREAD_UNCHANGED, "image file"); !m)
+        throw ConfigError(m.message());
     }
   }
 
@@ -79,16 +78,16 @@ class ImageSource : public Module {
       if (index_ >= files_.size()) {
         if (!at_end()) return;
       }
-      std::string why;
-      frame = read_image(files_[index_], grayscale() ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR, why);
-      if (frame.empty()) throw std::runtime_error(why);
+      Result<cv::Mat> read = read_image(files_[index_], grayscale() ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
+      if (!read) throw std::runtime_error(read.message());
+      frame = std::move(*read);
     } else {
       if (!cap_.read(frame) || frame.empty()) {
         if (!at_end()) return;
         if (!cap_.read(frame) || frame.empty()) throw std::runtime_error("the video gives no frame after rewinding");
       }
-      std::string why = check_image_size(frame.size(), "a frame of '" + source() + "'");
-      if (!why.empty()) throw std::runtime_error(why);
+      Status size = check_image_size(frame.size(), "a frame of '" + source() + "'");
+      if (!size) throw std::runtime_error(size.message());
       if (grayscale() && frame.channels() == 3) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
     }
     index.set(double(index_));
@@ -114,8 +113,9 @@ class ImageSource : public Module {
     if (src[0] == '@') {
       std::string list = source.resolve_path(src.substr(1));
       // a FIFO, a device (/dev/zero) or a huge file would block or never end: check first
-      std::string why = check_input_file(list, limits::kMaxTextFileBytes, "file list");
-      if (!why.empty()) throw ConfigError(why.find("does not exist") != std::string::npos ? "cannot read the file list '" + list + "': it does not exist" : why);
+      Status file = check_input_file(list, limits::kMaxTextFileBytes, "file list");
+      const std::string& why = file.message();
+      if (!file) throw ConfigError(why.find("does not exist") != std::string::npos ? "cannot read the file list '" + list + "': it does not exist" : why);
       std::ifstream in(list);
       if (!in) throw ConfigError("cannot read the file list '" + list + "'");
       std::string line;
@@ -140,8 +140,8 @@ class ImageSource : public Module {
     }
     if (files_.empty()) throw ConfigError("the file list '" + src + "' names no file");
     for (const auto& f : files_) {
-      std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
-      if (!why.empty()) throw ConfigError(why);
+      if (Status file = check_input_file(f, limits::kMaxImageFileBytes, "image file"); !file)
+        throw ConfigError(file.message());
     }
   }
   // pattern: the files of a printf pattern from index 'first' on, up to the first missing one.
@@ -155,8 +155,8 @@ class ImageSource : public Module {
       if (!fs::exists(f)) break;
       if (files_.size() >= most || i == std::numeric_limits<int>::max())
         throw ConfigError("pattern '" + src + "' matches more than max_files = " + std::to_string(most) + " files");
-      std::string why = check_input_file(f, limits::kMaxImageFileBytes, "image file");
-      if (!why.empty()) throw ConfigError(why);
+      if (Status file = check_input_file(f, limits::kMaxImageFileBytes, "image file"); !file)
+        throw ConfigError(file.message());
       files_.push_back(f);
     }
     if (files_.empty())
@@ -165,8 +165,8 @@ class ImageSource : public Module {
   void open_video(const std::string& src) {
     std::string f = source.resolve_path(src);
     if (!fs::exists(f)) throw ConfigError("video file '" + f + "' does not exist");
-    std::string why = check_input_file(f, UINTMAX_MAX, "video file");  // a FIFO would block the decoder
-    if (!why.empty()) throw ConfigError(why);
+    Status file = check_input_file(f, UINTMAX_MAX, "video file");  // a FIFO would block the decoder
+    if (!file) throw ConfigError(file.message());
     if (!cap_.open(f)) throw ConfigError("cannot open video '" + f + "' (no decoder for it?)");
   }
   void open_camera(const std::string& src) {

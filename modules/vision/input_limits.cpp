@@ -14,50 +14,49 @@ namespace fs = std::filesystem;
 
 namespace mca::vision {
 
-std::string check_input_file(const std::string& path, uintmax_t max_bytes, const std::string& what) {
+Status check_input_file(const std::string& path, uintmax_t max_bytes, const std::string& what) {
   std::error_code ec;
   fs::file_status st = fs::status(path, ec);  // follows symlinks; does not open the file
-  if (ec || !fs::exists(st)) return what + " '" + path + "' does not exist";
+  if (ec || !fs::exists(st)) return Status::error(what + " '" + path + "' does not exist");
   switch (st.type()) {
     case fs::file_type::regular: break;
-    case fs::file_type::directory: return what + " '" + path + "' is a directory, not a file";
-    case fs::file_type::fifo: return what + " '" + path + "' is a FIFO (named pipe), not a regular file";
+    case fs::file_type::directory: return Status::error(what + " '" + path + "' is a directory, not a file");
+    case fs::file_type::fifo: return Status::error(what + " '" + path + "' is a FIFO (named pipe), not a regular file");
     case fs::file_type::character:
-    case fs::file_type::block: return what + " '" + path + "' is a device, not a regular file";
-    case fs::file_type::socket: return what + " '" + path + "' is a socket, not a regular file";
-    default: return what + " '" + path + "' is not a regular file";
+    case fs::file_type::block: return Status::error(what + " '" + path + "' is a device, not a regular file");
+    case fs::file_type::socket: return Status::error(what + " '" + path + "' is a socket, not a regular file");
+    default: return Status::error(what + " '" + path + "' is not a regular file");
   }
   uintmax_t size = fs::file_size(path, ec);
-  if (ec) return "cannot read " + what + " '" + path + "': " + ec.message();
+  if (ec) return Status::error("cannot read " + what + " '" + path + "': " + ec.message());
   if (size > max_bytes)
-    return what + " '" + path + "' is " + std::to_string(size) + " bytes, more than the limit of " + std::to_string(max_bytes);
-  return "";
+    return Status::error(what + " '" + path + "' is " + std::to_string(size) + " bytes, more than the limit of " + std::to_string(max_bytes));
+  return {};
 }
 
-std::string check_text_file(const std::string& path, uintmax_t max_bytes, const std::string& what) {
-  std::string why = check_input_file(path, max_bytes, what);
-  if (!why.empty()) return why;
+Status check_text_file(const std::string& path, uintmax_t max_bytes, const std::string& what) {
+  if (Status file = check_input_file(path, max_bytes, what); !file) return file;
   std::ifstream in(path, std::ios::binary);
-  if (!in) return "cannot read " + what + " '" + path + "'";
+  if (!in) return Status::error("cannot read " + what + " '" + path + "'");
   char buf[65536];
   uintmax_t offset = 0;
   while (in.read(buf, sizeof buf) || in.gcount() > 0) {
     const std::streamsize n = in.gcount();
     for (std::streamsize i = 0; i < n; ++i)
       if (buf[i] == '\0')
-        return what + " '" + path + "' is not a text file (a NUL byte at offset " + std::to_string(offset + uintmax_t(i)) + ")";
+        return Status::error(what + " '" + path + "' is not a text file (a NUL byte at offset " + std::to_string(offset + uintmax_t(i)) + ")");
     offset += uintmax_t(n);
   }
-  return "";
+  return {};
 }
 
-std::string check_output_file(const std::string& path, const std::string& what) {
+Status check_output_file(const std::string& path, const std::string& what) {
   std::error_code ec;
   fs::file_status st = fs::status(path, ec);
-  if (!fs::exists(st) || st.type() == fs::file_type::regular) return "";
-  if (st.type() == fs::file_type::directory) return "cannot write " + what + " '" + path + "': it is a directory";
-  if (st.type() == fs::file_type::fifo) return "cannot write " + what + " '" + path + "': it is a FIFO (named pipe), not a regular file";
-  return "cannot write " + what + " '" + path + "': it is not a regular file";
+  if (!fs::exists(st) || st.type() == fs::file_type::regular) return {};
+  if (st.type() == fs::file_type::directory) return Status::error("cannot write " + what + " '" + path + "': it is a directory");
+  if (st.type() == fs::file_type::fifo) return Status::error("cannot write " + what + " '" + path + "': it is a FIFO (named pipe), not a regular file");
+  return Status::error("cannot write " + what + " '" + path + "': it is not a regular file");
 }
 
 namespace {
@@ -144,48 +143,40 @@ bool image_header_size(const std::string& path, cv::Size& size) {
   return false;
 }
 
-std::string check_image_size(cv::Size s, const std::string& what) {
-  if (s.width <= 0 || s.height <= 0) return what + " has no pixels (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ")";
+Status check_image_size(cv::Size s, const std::string& what) {
+  if (s.width <= 0 || s.height <= 0) return Status::error(what + " has no pixels (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ")");
   if (s.width > limits::kMaxImageSide || s.height > limits::kMaxImageSide ||
       double(s.width) * double(s.height) > limits::kMaxImagePixels)
-    return what + " is " + std::to_string(s.width) + "x" + std::to_string(s.height) + " pixels, larger than the limit of " +
-           std::to_string(limits::kMaxImageSide) + " px a side and " + std::to_string(int(limits::kMaxImagePixels / 1e6)) + " Mpx";
-  return "";
+    return Status::error(what + " is " + std::to_string(s.width) + "x" + std::to_string(s.height) + " pixels, larger than the limit of " +
+                         std::to_string(limits::kMaxImageSide) + " px a side and " + std::to_string(int(limits::kMaxImagePixels / 1e6)) + " Mpx");
+  return {};
 }
 
-cv::Mat read_image(const std::string& path, int flags, std::string& error, const std::string& what) {
-  error = check_input_file(path, limits::kMaxImageFileBytes, what);
-  if (!error.empty()) return {};
+Result<cv::Mat> read_image(const std::string& path, int flags, const std::string& what) {
+  if (Status file = check_input_file(path, limits::kMaxImageFileBytes, what); !file) return file;
   cv::Size header;
-  if (image_header_size(path, header)) {
-    error = check_image_size(header, what + " '" + path + "'");
-    if (!error.empty()) return {};
-  }
+  if (image_header_size(path, header))
+    if (Status size = check_image_size(header, what + " '" + path + "'"); !size) return size;
   cv::Mat m;
   try {
     m = cv::imread(path, flags);
   } catch (const cv::Exception& e) {
-    error = what + " '" + path + "' cannot be decoded: " + e.what();
-    return {};
+    return Status::error(what + " '" + path + "' cannot be decoded: " + e.what());
   }
-  if (m.empty()) {
-    error = what + " '" + path + "' cannot be read as an image";
-    return {};
-  }
-  error = check_image_size(m.size(), what + " '" + path + "'");
-  if (!error.empty()) return {};
+  if (m.empty()) return Status::error(what + " '" + path + "' cannot be read as an image");
+  if (Status size = check_image_size(m.size(), what + " '" + path + "'"); !size) return size;
   return m;
 }
 
-std::string check_number(double v, double lo, double hi) {
-  if (std::isnan(v)) return "is not a number";
-  if (std::isinf(v) || std::abs(v) > 1e15) return "is too large";
+Status check_number(double v, double lo, double hi) {
+  if (std::isnan(v)) return Status::error("is not a number");
+  if (std::isinf(v) || std::abs(v) > 1e15) return Status::error("is too large");
   if (v < lo || v > hi) {
     std::ostringstream s;
     s << "must be in [" << lo << ", " << hi << "]";
-    return s.str();
+    return Status::error(s.str());
   }
-  return "";
+  return {};
 }
 
 }  // namespace mca::vision

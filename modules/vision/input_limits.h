@@ -1,10 +1,12 @@
 // Bounds on what the vision layer reads, so that no input file or value makes a part or a
 // tool crash, block or allocate without limit (README, "Input limits"). The checks return
-// an error text ("" = fine) for the caller to wrap into its own error type.
+// a Status whose message the caller wraps into its own error type.
 #pragma once
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+
+#include "mca/status.h"
 
 namespace mca::vision {
 
@@ -20,29 +22,29 @@ constexpr int kMaxWindowPx = 51;                          // NCC window
 
 // `path` must exist, be a regular file (not a FIFO, device or directory: those could block
 // or never end) and hold at most `max_bytes`. `what` names it in the message ("image",
-// "file list", ...). Returns "" when fine.
-std::string check_input_file(const std::string& path, uintmax_t max_bytes, const std::string& what);
+// "file list", ...).
+Status check_input_file(const std::string& path, uintmax_t max_bytes, const std::string& what);
 // check_input_file, and the file must be text: no NUL bytes. For every text file that a
 // parser reads whole (calibration files, image lists: vision/file_storage.h).
-std::string check_text_file(const std::string& path, uintmax_t max_bytes, const std::string& what);
+Status check_text_file(const std::string& path, uintmax_t max_bytes, const std::string& what);
 
-// A file to write: "" when `path` does not exist or is a regular file; a FIFO would block
+// A file to write: ok when `path` does not exist or is a regular file; a FIFO would block
 // the writer until someone reads, a directory or device cannot take the output.
-std::string check_output_file(const std::string& path, const std::string& what);
+Status check_output_file(const std::string& path, const std::string& what);
 
 // Width and height from the file header (PNG, JPEG, BMP, PNM, GIF, WebP, TIFF), without
 // decoding; false when the format is not one of these or the header is unreadable.
 bool image_header_size(const std::string& path, cv::Size& size);
 
-// "" when `size` is within kMaxImageSide and kMaxImagePixels, else why not.
-std::string check_image_size(cv::Size size, const std::string& what);
+// Ok when `size` is within kMaxImageSide and kMaxImagePixels, else why not.
+Status check_image_size(cv::Size size, const std::string& what);
 
 // Reads an image with the checks above: the file first, then the header's size before
-// decoding, then the decoded size. Returns an empty Mat and sets `error` on failure.
-cv::Mat read_image(const std::string& path, int flags, std::string& error, const std::string& what = "image");
+// decoding, then the decoded size. The image (never empty), or why there is none.
+Result<cv::Mat> read_image(const std::string& path, int flags, const std::string& what = "image");
 
-// A number given by a user: "" when finite and in [lo, hi], else "is not a number" /
+// A number given by a user: ok when finite and in [lo, hi], else "is not a number" /
 // "is too large" / "must be in [lo, hi]".
-std::string check_number(double v, double lo, double hi);
+Status check_number(double v, double lo, double hi);
 
 }  // namespace mca::vision

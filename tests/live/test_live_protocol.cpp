@@ -368,7 +368,7 @@ TEST(LiveProtocol, ClientChannelsStopAtTheLimit) {
 
 TEST(LiveProtocol, AnExceptionInTheServerIsSaidAndKeepsWhatWasDone) {
   Server s(true);
-  s.ctx.set_parameter = [](const std::string&, const std::string&) -> std::string { throw std::runtime_error("boom"); };
+  s.ctx.set_parameter = [](const std::string&, const std::string&) -> Status { throw std::runtime_error("boom"); };
   ClientProtocol c(s.ctx);
   Outcome o = c.on_text(R"({"op":"setParameters","id":1,"parameters":[{"name":"g.m.gain","value":2}]})");
   ASSERT_EQ(o.replies.size(), 1u);

@@ -93,7 +93,7 @@ size_t complete_chunks(const std::string& path) {
   try {
     mca::mcap::Reader r(path, true);
     size_t n = 0;
-    r.scan([&](uint8_t op, std::string_view, uint64_t) { n += op == mca::mcap::kChunk; });
+    (void)r.scan([&](uint8_t op, std::string_view, uint64_t) { n += op == mca::mcap::kChunk; });  // torn or not
     return n;
   } catch (const mca::mcap::Error&) {
     return 0;
@@ -270,7 +270,7 @@ TEST(RecordCli, KillNineThenRecover) {
   {
     mca::mcap::Reader torn(f, true);
     std::string records;
-    torn.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+    mca::Status complete = torn.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
       if (op != mca::mcap::kChunk) return;
       torn.chunk_records(content, offset, records);
       std::string_view rs(records);
@@ -281,6 +281,7 @@ TEST(RecordCli, KillNineThenRecover) {
         pos += 9 + len;
       }
     });
+    EXPECT_FALSE(complete.ok()) << "a killed writer leaves no Footer";
   }
   mca::mcap::Reader r(out);
   ASSERT_TRUE(r.statistics);

@@ -39,9 +39,9 @@ TEST(CameraFrame, ConvertsYuyvBgrJpegAndSizes) {
   cv::Mat bgr(48, 64, CV_8UC3), gray, out1(48, 64, CV_8UC1), out3(48, 64, CV_8UC3), small(24, 32, CV_8UC1), s1, s2;
   cv::randu(bgr, 0, 255);
   cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-  ASSERT_EQ(vision::convert_frame(bgr, out1, false, s1, s2), "");
+  ASSERT_TRUE(mca::test::is_ok(vision::convert_frame(bgr, out1, false, s1, s2)));
   EXPECT_EQ(cv::norm(out1, gray, cv::NORM_INF), 0.0);
-  ASSERT_EQ(vision::convert_frame(bgr, out3, true, s1, s2), "");  // rgb8 board
+  ASSERT_TRUE(mca::test::is_ok(vision::convert_frame(bgr, out3, true, s1, s2)));  // rgb8 board
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   EXPECT_EQ(cv::norm(out3, rgb, cv::NORM_INF), 0.0);
@@ -50,9 +50,9 @@ TEST(CameraFrame, ConvertsYuyvBgrJpegAndSizes) {
   for (int y = 0; y < 48; ++y)
     for (int x = 0; x < 64; ++x) yuyv.at<cv::Vec2b>(y, x) = cv::Vec2b(uchar((x * 3 + y) & 0xFF), 128);
   EXPECT_EQ(vision::classify_frame(yuyv), vision::Delivered::kYuyv);
-  ASSERT_EQ(vision::convert_frame(yuyv, out1, false, s1, s2), "");
+  ASSERT_TRUE(mca::test::is_ok(vision::convert_frame(yuyv, out1, false, s1, s2)));
   EXPECT_EQ(out1.at<uchar>(5, 7), uchar(7 * 3 + 5));
-  ASSERT_EQ(vision::convert_frame(yuyv, out3, false, s1, s2), "");  // neutral chroma: grey BGR
+  ASSERT_TRUE(mca::test::is_ok(vision::convert_frame(yuyv, out3, false, s1, s2)));  // neutral chroma: grey BGR
   EXPECT_NEAR(out3.at<cv::Vec3b>(5, 7)[0], out3.at<cv::Vec3b>(5, 7)[2], 2);
   // JPEG in one row, as GStreamer's image/jpeg arrives
   cv::Mat grad(48, 64, CV_8UC1);
@@ -62,14 +62,14 @@ TEST(CameraFrame, ConvertsYuyvBgrJpegAndSizes) {
   cv::imencode(".jpg", grad, jpg, {cv::IMWRITE_JPEG_QUALITY, 95});
   cv::Mat row(1, int(jpg.size()), CV_8UC1, jpg.data());
   EXPECT_EQ(vision::classify_frame(row), vision::Delivered::kJpeg);
-  ASSERT_EQ(vision::convert_frame(row, out1, false, s1, s2), "");
+  ASSERT_TRUE(mca::test::is_ok(vision::convert_frame(row, out1, false, s1, s2)));
   EXPECT_LT(cv::norm(out1, grad, cv::NORM_L1) / double(grad.total()), 3.0);
   // another size: resized into the board
-  ASSERT_EQ(vision::convert_frame(grad, small, false, s1, s2), "");
+  ASSERT_TRUE(mca::test::is_ok(vision::convert_frame(grad, small, false, s1, s2)));
   EXPECT_EQ(small.size(), cv::Size(32, 24));
   EXPECT_NEAR(small.at<uchar>(10, 20), 20 * 8 + 2, 3);
   cv::Mat f32(4, 4, CV_32FC1);
-  EXPECT_NE(vision::convert_frame(f32, out1, false, s1, s2), "");
+  EXPECT_NE(vision::convert_frame(f32, out1, false, s1, s2).message().find("expected 8-bit grey"), std::string::npos);
 }
 
 TEST(CameraFrame, CaptureClockKeepsStampSpacingAnchoredAtTheLeastDelay) {

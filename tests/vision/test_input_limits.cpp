@@ -146,9 +146,9 @@ TEST(InputLimits, HugeImagesAreRejectedFromTheHeaderBeforeDecoding) {
   cap_memory(size_t(1) << 30);  // 20000 x 20000 x 3 would be 1.2 GB
   std::string m = source_error(t / "huge.png");
   EXPECT_NE(m.find("is 20000x20000 pixels, larger than the limit of 16384 px a side"), std::string::npos) << m;
-  std::string why;
-  EXPECT_TRUE(vision::read_image(t / "huge.png", cv::IMREAD_COLOR, why).empty());
-  EXPECT_NE(why.find("20000x20000"), std::string::npos) << why;
+  Result<cv::Mat> read = vision::read_image(t / "huge.png", cv::IMREAD_COLOR);
+  EXPECT_FALSE(read.ok());
+  EXPECT_NE(read.message().find("20000x20000"), std::string::npos) << read.message();
   // the header readers agree with OpenCV on real files
   cv::Mat img(37, 53, CV_8UC3, cv::Scalar(1, 2, 3));
   for (const char* ext : {".png", ".jpg", ".bmp", ".pgm", ".ppm", ".webp"}) {

@@ -96,15 +96,16 @@ BoardViews find_boards(const std::vector<std::pair<std::string, std::string>>& p
     std::vector<cv::Point2f> c[2];
     for (int s = 0; s < 2 && why.empty(); ++s) {
       const std::string& f = s ? pairs[k].second : pairs[k].first;
-      cv::Mat img;
-      std::string error;
-      if (!fs::exists(f)) why = std::string(s ? "right" : "left") + " image does not exist";
-      else if ((img = vision::read_image(f, cv::IMREAD_GRAYSCALE, error)).empty()) why = std::string(s ? "right" : "left") + ": " + error;
-      else if (!v.size.empty() && img.size() != v.size) why = "image size differs from the first pair's";
-      else if (!find_corners(img, board, c[s], false))
-        why = std::string(s ? "right" : "left") + ": no " + board_text + " chessboard found";
-      else if (v.size.empty())
-        v.size = img.size();
+      const std::string side = s ? "right" : "left";
+      if (!fs::exists(f)) {
+        why = side + " image does not exist";
+        continue;
+      }
+      Result<cv::Mat> img = vision::read_image(f, cv::IMREAD_GRAYSCALE);
+      if (!img) why = side + ": " + img.message();
+      else if (!v.size.empty() && img->size() != v.size) why = "image size differs from the first pair's";
+      else if (!find_corners(*img, board, c[s], false)) why = side + ": no " + board_text + " chessboard found";
+      else if (v.size.empty()) v.size = img->size();
     }
     if (!why.empty()) {
       std::cerr << "rejected (" << why << ")\n";

@@ -32,7 +32,7 @@ int write_pairs(sim::StereoScene& s, const std::string& out, int frames) {
     std::snprintf(b, sizeof b, "right_%02d.png", i + 1);
     for (const auto& [name, img] : {std::pair<const char*, const cv::Mat*>{a, &l}, {b, &r}}) {
       const std::string path = (fs::path(out) / name).string();
-      bool ok = vision::check_output_file(path, "").empty();
+      bool ok = vision::check_output_file(path, "").ok();
       try {
         ok = ok && cv::imwrite(path, *img);
       } catch (const cv::Exception&) {
@@ -77,9 +77,9 @@ int render_scene(int argc, char** argv) {
     return 2;
   }
   if (vm.count("noise")) {
-    std::string why = vision::check_number(noise, 0, 255);
-    if (!why.empty()) {
-      std::cerr << "mca render-scene: --noise " << noise << " " << why << " (grey levels)\n";
+    Status in_range = vision::check_number(noise, 0, 255);
+    if (!in_range) {
+      std::cerr << "mca render-scene: --noise " << noise << " " << in_range.message() << " (grey levels)\n";
       return 2;
     }
   }
@@ -91,8 +91,8 @@ int render_scene(int argc, char** argv) {
     }
     if (vm.count("noise")) spec.noise_sigma = noise;
     if (!write_rig.empty()) {
-      std::string why = vision::check_output_file(write_rig, "the calibration");
-      if (!why.empty()) throw std::runtime_error(why);
+      Status writable = vision::check_output_file(write_rig, "the calibration");
+      if (!writable) throw std::runtime_error(writable.message());
     }
     std::cerr << "rendering " << spec.head.size.width << "x" << spec.head.size.height << " x2 with "
               << spec.supersampling * spec.supersampling << " rays per pixel ...\n";

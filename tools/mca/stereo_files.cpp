@@ -17,8 +17,8 @@ namespace mca::tool {
 
 std::vector<cv::Point2d> read_points(const std::string& points, cv::Size image) {
   std::vector<cv::Point2d> pts;
-  std::string why = vision::check_input_file(points, vision::limits::kMaxTextFileBytes, "points file");
-  if (!why.empty()) throw std::runtime_error(why);
+  Status file = vision::check_input_file(points, vision::limits::kMaxTextFileBytes, "points file");
+  if (!file) throw std::runtime_error(file.message());
   std::ifstream in(points);
   if (!in) throw std::runtime_error("cannot read points file '" + points + "'");
   std::string line;
@@ -47,8 +47,8 @@ std::vector<std::pair<std::string, std::string>> read_list(const std::string& fi
   std::vector<std::pair<std::string, std::string>> pairs;
   fs::path base = fs::path(file).parent_path();
   auto full = [&](const std::string& n) { return fs::path(n).is_absolute() ? n : (base / n).string(); };
-  std::string why = vision::check_text_file(file, vision::limits::kMaxTextFileBytes, "image list");
-  if (!why.empty()) throw std::runtime_error(why);
+  Status text = vision::check_text_file(file, vision::limits::kMaxTextFileBytes, "image list");
+  if (!text) throw std::runtime_error(text.message());
   auto bound = [&](size_t n) {
     if (n > vision::limits::kMaxListEntries)
       throw std::runtime_error(file + ": more than " + std::to_string(vision::limits::kMaxListEntries) + " images");

@@ -11,22 +11,20 @@
 namespace mca::tool {
 
 cv::Mat read_gray(const std::string& path) {
-  std::string why;
-  cv::Mat m = vision::read_image(path, cv::IMREAD_GRAYSCALE, why);
-  if (m.empty()) throw std::runtime_error(why);
-  return m;
+  Result<cv::Mat> m = vision::read_image(path, cv::IMREAD_GRAYSCALE);
+  if (!m) throw std::runtime_error(m.message());
+  return std::move(*m);
 }
 
 bool check_option(const char* cmd, const char* name, double v, double lo, double hi) {
-  std::string why = vision::check_number(v, lo, hi);
-  if (why.empty()) return true;
-  std::cerr << cmd << ": --" << name << " " << v << " " << why << "\n";
+  Status in_range = vision::check_number(v, lo, hi);
+  if (in_range) return true;
+  std::cerr << cmd << ": --" << name << " " << v << " " << in_range.message() << "\n";
   return false;
 }
 
 void check_output(const std::string& path, const std::string& what) {
-  std::string why = vision::check_output_file(path, what);
-  if (!why.empty()) throw std::runtime_error(why);
+  if (Status writable = vision::check_output_file(path, what); !writable) throw std::runtime_error(writable.message());
 }
 
 double quantile(std::vector<double> v, double q) {

@@ -330,7 +330,7 @@ void Reader::read_messages(const std::function<bool(const Message&)>& fn) {
     }
     return;
   }
-  std::string stop = scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+  Status stop = scan([&](uint8_t op, std::string_view content, uint64_t offset) {
     if (!go_on) return;
     if (op == kChunk) {
       chunk_records(content, offset, records);
@@ -348,7 +348,7 @@ void Reader::read_messages(const std::function<bool(const Message&)>& fn) {
       channels[ch.id] = ch;
     }
   });
-  if (!stop.empty() && go_on) fail(size_, stop);
+  if (!stop && go_on) fail(size_, stop.message());
 }
 
 std::vector<Metadata> Reader::metadata() {
@@ -368,22 +368,22 @@ std::vector<Metadata> Reader::metadata() {
   return out;
 }
 
-std::string Reader::scan(const std::function<void(uint8_t, std::string_view, uint64_t)>& fn) {
+Status Reader::scan(const std::function<void(uint8_t, std::string_view, uint64_t)>& fn) {
   std::string hdr = read_at(8, 9, "Header");
   Cursor hc(hdr, "Header");
   hc.u8();
   uint64_t pos = 17 + hc.u64();
   for (;;) {
-    if (pos == size_) return "the data ends at offset " + std::to_string(pos) + " without DataEnd or Footer";
-    if (size_ - pos < 9) return "a record header at offset " + std::to_string(pos) + " is cut short";
+    if (pos == size_) return Status::error("the data ends at offset " + std::to_string(pos) + " without DataEnd or Footer");
+    if (size_ - pos < 9) return Status::error("a record header at offset " + std::to_string(pos) + " is cut short");
     std::string h = read_at(pos, 9, "record");
     Cursor c(h, "record");
     uint8_t op = c.u8();
     uint64_t len = c.u64();
     if (len > size_ - pos - 9)
-      return "record " + hex_op(op) + " at offset " + std::to_string(pos) + " claims " + std::to_string(len) +
-             " bytes, only " + std::to_string(size_ - pos - 9) + " are left (cut short)";
-    if (op == kDataEnd || op == kFooter) return "";
+      return Status::error("record " + hex_op(op) + " at offset " + std::to_string(pos) + " claims " +
+                           std::to_string(len) + " bytes, only " + std::to_string(size_ - pos - 9) + " are left (cut short)");
+    if (op == kDataEnd || op == kFooter) return {};
     std::string content = read_at(pos + 9, len, "record");
     try {
       fn(op, content, pos);

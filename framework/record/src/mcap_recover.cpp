@@ -85,7 +85,7 @@ RecoverReport recover(const std::string& in, const std::string& out, Compression
   Copier copier(w, rep);
   bool bad = false;
   std::string records;
-  std::string stopped = r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+  Status scanned = r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
     if (bad) return;
     try {
       if (op != kChunk) {
@@ -101,7 +101,7 @@ RecoverReport recover(const std::string& in, const std::string& out, Compression
       rep.stopped = e.what();
     }
   });
-  if (rep.stopped.empty()) rep.stopped = stopped;
+  if (rep.stopped.empty()) rep.stopped = scanned.message();
   w.add_metadata("mcakit.recovered", {{"from", in}, {"stopped", rep.stopped.empty() ? "complete" : rep.stopped}});
   w.finish();
   return rep;

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "mca/status.h"
+
 namespace mca::mcap {
 
 class Error : public std::runtime_error {
@@ -181,9 +183,10 @@ class Reader {
   // The Metadata records named in the summary (or met in a linear scan).
   std::vector<Metadata> metadata();
   // The data section record by record from the start, for files without a summary.
-  // Returns "" when it reached DataEnd or the Footer, else where and why it stopped (a
-  // truncated record: what a killed writer leaves); complete chunks before it are delivered.
-  std::string scan(const std::function<void(uint8_t op, std::string_view content, uint64_t offset)>& fn);
+  // Ok when it reached DataEnd or the Footer, else an error that says where and why it
+  // stopped (a truncated record: what a killed writer leaves); complete chunks before it are
+  // delivered either way.
+  Status scan(const std::function<void(uint8_t op, std::string_view content, uint64_t offset)>& fn);
   // Decompresses (and checks) the chunk record whose content is `content`; `records` gets
   // its records. Throws Error.
   void chunk_records(std::string_view content, uint64_t offset, std::string& records);
