@@ -8,6 +8,7 @@
 
 #include "access.h"
 #include "mca/error.h"
+#include "mca/status.h"
 #include "part_handle.h"
 #include "py_module.h"
 
@@ -19,9 +20,9 @@ namespace {
 
 struct ParameterErrorTag {};  // names the Python exception type ParameterError
 
-void raise_refusal(const std::string& why) {
-  if (why.empty()) return;
-  PyErr_SetString(mca::py::exceptions().parameter_error.ptr(), why.c_str());
+void raise_refusal(const mca::Status& refused) {
+  if (refused.ok()) return;
+  PyErr_SetString(mca::py::exceptions().parameter_error.ptr(), refused.message().c_str());
   throw pyb::error_already_set();
 }
 
