@@ -17,13 +17,12 @@ json current_value(ParameterBase& p) {
   return p.value_text();  // string, enum
 }
 
-// The text Part::set_parameter takes for a JSON value, or "" with `why` set.
-std::string param_text(const ParamEntry& e, const json& v, std::string& why) {
+// The text Part::set_parameter takes for a JSON value, or why the value does not fit.
+Result<std::string> param_text(const ParamEntry& e, const json& v) {
   const ParamKind k = e.p->kind();
   auto wrong = [&](const char* want) {
-    why = "parameter '" + e.name + "' is " + (k == ParamKind::kInt ? "an " : "a ") + to_string(k) + ": give " + want +
-          ", not " + json_type(v);
-    return std::string();
+    return Status::error("parameter '" + e.name + "' is " + (k == ParamKind::kInt ? "an " : "a ") + to_string(k) +
+                         ": give " + want + ", not " + json_type(v));
   };
   switch (k) {
     case ParamKind::kDouble:
@@ -38,7 +37,7 @@ std::string param_text(const ParamEntry& e, const json& v, std::string& why) {
       return wrong("a whole number");
     case ParamKind::kBool:
       if (!v.is_boolean()) return wrong("true or false");
-      return v.get<bool>() ? "true" : "false";
+      return std::string(v.get<bool>() ? "true" : "false");
     case ParamKind::kString:
     case ParamKind::kEnum:
       if (!v.is_string()) return wrong("a string");
@@ -80,43 +79,48 @@ bool names_of(const json& j, const char* op, const ParamTable& table, std::vecto
   return true;
 }
 
-// One {name, value} of a setParameters checked: "" when it can be set (its index and the text
-// for Part::set_parameter filled in), else the refusal.
-std::string check_one(const json& p, const ProtocolContext& ctx, size_t& index, std::string& text) {
+// A checked {name, value} of a setParameters: its entry and the text for Part::set_parameter.
+struct Checked {
+  size_t index = 0;
+  std::string text;
+};
+
+// One {name, value} of a setParameters checked (nothing set yet), or the refusal.
+Result<Checked> check_one(const json& p, const ProtocolContext& ctx) {
   if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
-    return "setParameters: each parameter needs a \"name\" string";
+    return Status::error("setParameters: each parameter needs a \"name\" string");
   const std::string name = p["name"];
   auto it = ctx.params->by_name.find(name);
-  if (it == ctx.params->by_name.end()) return "setParameters: unknown parameter '" + clip(name, kEchoName) + "'";
+  if (it == ctx.params->by_name.end())
+    return Status::error("setParameters: unknown parameter '" + clip(name, kEchoName) + "'");
   ParamEntry& e = ctx.params->params[it->second];
   if (!p.contains("value") || p["value"].is_null())
-    return "setParameters: parameter '" + name + "' cannot be unset; give a value";
+    return Status::error("setParameters: parameter '" + name + "' cannot be unset; give a value");
   if (!e.p->is_runtime())
-    return "setParameters: parameter '" + name + "' is static: set it in the config or with --set before the part starts";
-  std::string why;
-  text = param_text(e, p["value"], why);
-  if (!why.empty()) return "setParameters: " + why;
-  ParamValue pv;
-  why = e.p->parse(text, pv);
-  if (!why.empty()) return "setParameters: parameter '" + name + "': " + why;
-  index = it->second;
-  return "";
+    return Status::error("setParameters: parameter '" + name +
+                         "' is static: set it in the config or with --set before the part starts");
+  Result<std::string> text = param_text(e, p["value"]);
+  if (!text) return Status::error("setParameters: " + text.message());
+  Result<ParamValue> pv = e.p->parse(*text);
+  if (!pv) return Status::error("setParameters: parameter '" + name + "': " + pv.message());
+  return Checked{it->second, *text};
 }
 
-// Sets a checked parameter: "" when queued (e.value updated), else the part's refusal.
-std::string apply_one(const ProtocolContext& ctx, size_t index, const std::string& text) {
-  ParamEntry& e = ctx.params->params[index];
-  std::string err = ctx.set_parameter(e.name, text);
-  if (!err.empty()) return "setParameters: " + err;
-  ParamValue pv;
-  e.p->parse(text, pv);
+// Sets a checked parameter (e.value updated), or the part's refusal.
+Status apply_one(const ProtocolContext& ctx, const Checked& c) {
+  ParamEntry& e = ctx.params->params[c.index];
+  Status set = ctx.set_parameter(e.name, c.text);
+  if (!set) return Status::error("setParameters: " + set.message());
+  Result<ParamValue> pv = e.p->parse(c.text);  // accepted just now, so it parses
+  if (!pv) return Status::error("setParameters: " + pv.message());
+  const std::string* text = &c.text;
   switch (e.p->kind()) {
-    case ParamKind::kDouble: e.value = pv.d; break;
-    case ParamKind::kInt: e.value = pv.i; break;
-    case ParamKind::kBool: e.value = pv.b; break;
-    default: e.value = text;
+    case ParamKind::kDouble: e.value = pv->d; break;
+    case ParamKind::kInt: e.value = pv->i; break;
+    case ParamKind::kBool: e.value = pv->b; break;
+    default: e.value = *text;
   }
-  return "";
+  return {};
 }
 
 }  // namespace
@@ -169,16 +173,17 @@ void set_parameters(const json& request, const ProtocolContext& ctx, Outcome& ou
     out.error("setParameters: " + std::to_string(ps->size()) + " parameters in one request; at most " +
                   std::to_string(kMaxSetParameters) + " (nothing was set)", id);
   } else {
-    std::vector<std::pair<size_t, std::string>> batch(ps->size());
-    for (size_t i = 0; i < ps->size(); ++i) {
-      std::string refused = check_one((*ps)[i], ctx, batch[i].first, batch[i].second);
-      if (!refused.empty()) out.error(refused, id);
+    std::vector<Checked> batch;
+    for (const json& p : *ps) {
+      Result<Checked> c = check_one(p, ctx);
+      if (c) batch.push_back(*c);
+      else out.error(c.message(), id);
     }
-    if (out.errors() > 0 && batch.size() > 1) out.conclude("a batch is set whole or not at all: nothing was set");
+    if (out.errors() > 0 && ps->size() > 1) out.conclude("a batch is set whole or not at all: nothing was set");
     for (size_t i = 0; out.errors() == 0 && i < batch.size(); ++i) {
-      std::string refused = apply_one(ctx, batch[i].first, batch[i].second);
-      if (refused.empty()) out.changed.push_back(batch[i].first);
-      else out.error(refused, id);
+      Status set = apply_one(ctx, batch[i]);
+      if (set) out.changed.push_back(batch[i].index);
+      else out.error(set.message(), id);
     }
   }
   if (!id.is_null()) out.replies.push_back(parameter_values(*ctx.params, out.changed, id));

@@ -274,7 +274,7 @@ void Reader::read_messages(const std::function<bool(const Message&)>& fn) {
     }
     return;
   }
-  std::string stop = scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+  Status stop = scan([&](uint8_t op, std::string_view content, uint64_t offset) {
     if (!go_on) return;
     if (op == kChunk) {
       chunk_records(content, offset, records);
@@ -290,7 +290,7 @@ void Reader::read_messages(const std::function<bool(const Message&)>& fn) {
       define_channel(parse_channel(content), offset);
     }
   });
-  if (!stop.empty() && go_on) fail(size_, stop);
+  if (!stop && go_on) fail(size_, stop.message());
 }
 
 std::vector<Metadata> Reader::metadata() {
@@ -310,7 +310,7 @@ std::vector<Metadata> Reader::metadata() {
   return out;
 }
 
-std::string Reader::scan(const std::function<void(uint8_t, std::string_view, uint64_t)>& fn) {
+Status Reader::scan(const std::function<void(uint8_t, std::string_view, uint64_t)>& fn) {
   std::string hdr = read_at(8, 9, "Header");
   Cursor hc(hdr, "Header");
   hc.u8();
@@ -318,23 +318,23 @@ std::string Reader::scan(const std::function<void(uint8_t, std::string_view, uin
   int empty_run = 0;
   for (;;) {
     const std::string at = " at offset " + std::to_string(pos);
-    if (pos == size_) return "the data ends" + at + " without DataEnd or Footer";
-    if (size_ - pos < 9) return "a record header" + at + " is cut short";
+    if (pos == size_) return Status::error("the data ends" + at + " without DataEnd or Footer");
+    if (size_ - pos < 9) return Status::error("a record header" + at + " is cut short");
     Cursor c(view_at(pos, 9, "record"), "record");
     const uint8_t op = c.u8();
     const uint64_t len = c.u64();
     if (len > size_ - pos - 9)
-      return "record " + hex_op(op) + at + " claims " + std::to_string(len) + " bytes, only " +
-             std::to_string(size_ - pos - 9) + " are left (cut short)";
-    if (op == kDataEnd || op == kFooter) return "";
+      return Status::error("record " + hex_op(op) + at + " claims " + std::to_string(len) + " bytes, only " +
+                           std::to_string(size_ - pos - 9) + " are left (cut short)");
+    if (op == kDataEnd || op == kFooter) return {};
     empty_run = !detail::known_op(op) && len == 0 ? empty_run + 1 : 0;
     if (empty_run >= detail::kMaxEmptyRun)
-      return std::to_string(empty_run) + " zero-length records of unknown opcodes in a row up to offset " +
-             std::to_string(pos) + ": zeros (a hole or overwritten data), not records";
+      return Status::error(std::to_string(empty_run) + " zero-length records of unknown opcodes in a row up to offset " +
+                           std::to_string(pos) + ": zeros (a hole or overwritten data), not records");
     const bool wanted = op == kSchema || op == kChannel || op == kMessage || op == kChunk || op == kMetadata;
     if (wanted && len > kMaxRecordBytes)
-      return "record " + hex_op(op) + at + " claims " + std::to_string(len) +
-             " bytes, more than the 1 GiB this reader takes in one record";
+      return Status::error("record " + hex_op(op) + at + " claims " + std::to_string(len) +
+                           " bytes, more than the 1 GiB this reader takes in one record");
     try {
       fn(op, wanted ? view_at(pos + 9, len, "record") : std::string_view(), pos);
     } catch (const Error& e) {
