@@ -16,6 +16,7 @@ add_library(mcakit_framework SHARED
   src/group.cpp
   src/loop.cpp
   src/module.cpp
+  src/module_state.cpp
   src/observer.cpp
   src/parameter.cpp
   src/part.cpp
@@ -27,6 +28,7 @@ add_library(mcakit_framework SHARED
   src/paths.cpp
   src/registry.cpp
   src/resolve.cpp
+  src/schedule.cpp
   src/stats.cpp
   src/tap_rings.cpp
   src/thread.cpp

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "mca/module.h"
+#include "module_state.h"
 
 namespace mca {
 
@@ -16,7 +17,7 @@ BlackboardPortBase::BlackboardPortBase(Module* owner, std::string port, std::typ
       writer_(writer),
       required_(required),
       description_(std::move(description)) {
-  if (owner_) owner_->register_port(this);
+  if (owner_) detail::ModuleState::add_port(*owner_, this);
 }
 
 std::string BlackboardOptions::take(const std::string& key, const std::string& fallback) {

@@ -5,7 +5,22 @@
 #include <cctype>
 #include <cstdlib>
 
+#include "module_state.h"
+#include "schedule.h"
+
 namespace mca {
+
+Group::Group() = default;
+Group::~Group() = default;
+
+// Only an opaque group is called (a loop unfolds a plain one): its children's own schedule.
+void Group::sense() {
+  if (schedule_) schedule_->run(true);
+}
+
+void Group::control() {
+  if (schedule_) schedule_->run(false);
+}
 
 std::string demangle(const char* mangled) {
   int status = 0;
@@ -37,7 +52,7 @@ Module& Group::add(const std::string& name, std::unique_ptr<Module> m, const std
                                  (child_where_[i].known() ? " (first declared at " + child_where_[i].str() + ")" : ""));
   }
   std::string p = path().empty() ? name : path() + "." + name;
-  m->set_identity(name, p, type_name, this);
+  detail::ModuleState::set_identity(*m, name, p, type_name, this);
   index_.emplace(name, children_.size());
   children_.push_back(std::move(m));
   child_where_.push_back(where);

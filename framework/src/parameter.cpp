@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "mca/module.h"
+#include "module_state.h"
 
 namespace mca {
 
@@ -31,7 +32,7 @@ std::string format_param(double v) {
 
 ParameterBase::ParameterBase(Module* owner, std::string name, ParamKind kind, ParamInfo info)
     : owner_(owner), name_(std::move(name)), kind_(kind), info_(std::move(info)) {
-  if (owner_) owner_->register_parameter(this);
+  if (owner_) detail::ModuleState::add_parameter(*owner_, this);
 }
 
 std::string ParameterBase::constraint_text() const {

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "mca/registry.h"
+#include "module_state.h"
 #include "part_internal.h"
 
 namespace mca {
@@ -14,7 +15,9 @@ namespace mca {
 using detail::describe;
 using detail::visit;
 
-Part::Part(std::string name) : name_(std::move(name)) { root_.set_identity(name_, "", "part", nullptr); }
+Part::Part(std::string name) : name_(std::move(name)) {
+  detail::ModuleState::set_identity(root_, name_, "", "part", nullptr);
+}
 
 Part::~Part() {
   try {
@@ -127,23 +130,23 @@ void Part::build() {
     } catch (...) {
       throw ConfigError(detail::location_of(m), describe(m) + ": configure() threw an unknown exception");
     }
-    m.freeze_vectors();
+    detail::ModuleState::freeze_vectors(m);
   });
   // 4. loops and contexts
   for (const auto& c : root_.children()) {
     Loop* l = loop(group_loop_[c->name()]);
-    visit(*c, [&](Module& m) { m.set_context(&l->context()); });
+    visit(*c, [&](Module& m) { detail::ModuleState::set_context(m, &l->context()); });
   }
   // 5. edges and order
   resolve_edges(root_);
   order_groups();
-  root_.plan_phases();  // hooks a module does not override are not called; empty phases not run
+  detail::plan_phases(root_);  // hooks a module does not override are not called; empty phases not run
   for (auto& l : loops_) {
     std::vector<Group*> so, co;
     for (Module* g : root_.sense_order())
-      if (group_loop_[g->name()] == l->name() && (g->phases() & 1u)) so.push_back(static_cast<Group*>(g));
+      if (group_loop_[g->name()] == l->name() && (detail::phases(*g) & 1u)) so.push_back(static_cast<Group*>(g));
     for (Module* g : root_.control_order())
-      if (group_loop_[g->name()] == l->name() && (g->phases() & 2u)) co.push_back(static_cast<Group*>(g));
+      if (group_loop_[g->name()] == l->name() && (detail::phases(*g) & 2u)) co.push_back(static_cast<Group*>(g));
     l->compile(std::move(so), std::move(co));
   }
   built_ = true;

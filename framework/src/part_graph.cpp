@@ -5,6 +5,7 @@
 
 #include "mca/part.h"
 #include "mca/registry.h"
+#include "module_state.h"
 #include "part_internal.h"
 
 namespace mca {
@@ -196,7 +197,7 @@ void Part::resolve_edges(Group& g) {
       info.cross_loop = true;
       ld->add_incoming(copy.get());
     }
-    src.attach_edge(from.kind, copy.get());
+    detail::attach_edge(src, from.kind, copy.get());
     info.copy = copy.get();
     copies_.push_back(std::move(copy));
     edge_infos_.push_back(std::move(info));

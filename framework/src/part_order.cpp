@@ -7,6 +7,7 @@
 #include <set>
 
 #include "mca/part.h"
+#include "module_state.h"
 
 namespace mca {
 
@@ -133,7 +134,7 @@ void Part::order_groups() {
     std::string label = &g == &root_ ? "part '" + name_ + "'" : "group '" + g.path() + "'";
     auto so = order_children(g, cons[0][&g], "sense", label);
     auto co = order_children(g, cons[1][&g], "control", label);
-    g.set_order(std::move(so), std::move(co));
+    detail::ModuleState::set_order(g, std::move(so), std::move(co));
     for (const auto& c : g.children())
       if (auto* cg = dynamic_cast<Group*>(c.get())) order(*cg);
   };

@@ -11,6 +11,7 @@
 
 #include "mca/error.h"
 #include "mca/part.h"
+#include "module_state.h"
 #include "part_internal.h"
 
 namespace mca {
@@ -32,7 +33,7 @@ void Part::print_fault_reports() {
   for (const auto& l : loops_) gen += l->fault_reports();
   if (gen == fault_reports_seen_) return;
   fault_reports_seen_ = gen;
-  for (Module* m : modules_) m->print_fault_report();
+  for (Module* m : modules_) detail::print_fault_report(*m);
 }
 
 void Part::start() {
@@ -42,7 +43,11 @@ void Part::start() {
   modules_.clear();
   std::string io_modules;
   visit(root_, [&](Module& m) {
-    for (int k = 0; k < kVectorKinds; ++k) m.vec(VectorKind(k)).mark_changed();  // first cycle propagates all
+    // The first cycle propagates all. An empty vector receives nothing, ever: its flag stays
+    // clear, so a group without an input in a phase reads "nothing new" whether its loop
+    // unfolds it or it runs as one opaque step.
+    for (int k = 0; k < kVectorKinds; ++k)
+      if (!m.vec(VectorKind(k)).empty()) m.vec(VectorKind(k)).mark_changed();
     if (&m == &root_) return;
     modules_.push_back(&m);
     if (sim_clock_ && m.needs_real_time_io()) io_modules += (io_modules.empty() ? "" : ", ") + describe(m);

@@ -1,5 +1,5 @@
 # The core's own tests: nothing but the framework (they build with MCAKIT_FRAMEWORK_ONLY too).
-add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp)
+add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp test_runner.cpp)
 target_link_libraries(framework_core_tests PRIVATE mcakit::framework GTest::gtest_main)
 gtest_discover_tests(framework_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
@@ -21,6 +21,7 @@ endif()
 
 add_executable(framework_tests test_scheduler.cpp test_config.cpp test_config_limits.cpp test_module_types.cpp test_phases.cpp)
 target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
+target_include_directories(framework_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/src)  # internal headers
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mca/part.h"
+#include "module_state.h"  // the framework's side of a module: its planned phases
 
 using namespace mca;
 
@@ -56,17 +57,17 @@ TEST(Phases, OverriddenHooksAreKnownWithoutCallingThem) {
   Both b;
   Nothing n;
   SecondBase m;
-  EXPECT_TRUE(s.implements(true));
-  EXPECT_FALSE(s.implements(false));
-  EXPECT_FALSE(c.implements(true));
-  EXPECT_TRUE(c.implements(false));
-  EXPECT_TRUE(b.implements(true));
-  EXPECT_TRUE(b.implements(false));
-  EXPECT_FALSE(n.implements(true));
-  EXPECT_FALSE(n.implements(false));
+  EXPECT_TRUE(detail::implements(s, true));
+  EXPECT_FALSE(detail::implements(s, false));
+  EXPECT_FALSE(detail::implements(c, true));
+  EXPECT_TRUE(detail::implements(c, false));
+  EXPECT_TRUE(detail::implements(b, true));
+  EXPECT_TRUE(detail::implements(b, false));
+  EXPECT_FALSE(detail::implements(n, true));
+  EXPECT_FALSE(detail::implements(n, false));
   const Module& base = m;
-  EXPECT_FALSE(base.implements(true));
-  EXPECT_TRUE(base.implements(false));
+  EXPECT_FALSE(detail::implements(base, true));
+  EXPECT_TRUE(detail::implements(base, false));
 }
 
 TEST(Phases, HooksNotOverriddenAreNeitherCalledNorTimedAndValuesStillFlow) {
@@ -85,11 +86,11 @@ TEST(Phases, HooksNotOverriddenAreNeitherCalledNorTimedAndValuesStillFlow) {
   g.connect("c.so.seen", "n.si.in");  // an SO written in control() flows through the sense phase
   part.use_sim_clock(true);
   part.build();
-  EXPECT_EQ(a.phases(), 1u);
-  EXPECT_EQ(c.phases(), 3u) << "control(), and its SO edge in the sense phase";
-  EXPECT_EQ(n.phases(), 0u);
-  EXPECT_EQ(g.phases(), 3u);
-  EXPECT_EQ(quiet.phases(), 1u);
+  EXPECT_EQ(detail::phases(a), 1u);
+  EXPECT_EQ(detail::phases(c), 3u) << "control(), and its SO edge in the sense phase";
+  EXPECT_EQ(detail::phases(n), 0u);
+  EXPECT_EQ(detail::phases(g), 3u);
+  EXPECT_EQ(detail::phases(quiet), 1u);
   part.run_cycles(10);
   EXPECT_EQ(a.stats().sense.timed, 10u);
   EXPECT_EQ(a.stats().control.timed, 0u) << "no control(): not called, not timed";

@@ -15,9 +15,12 @@
 #include "mca/edge.h"  // EdgeSpec
 #include "mca/error.h"
 #include "mca/module.h"
-#include "mca/module_phase.h"  // the children's phases, their edge copies inlined
 
 namespace mca {
+
+namespace detail {
+class Schedule;  // the phase runner (internal to the library)
+}
 
 std::string demangle(const char* mangled);
 // Throws ConfigError unless `name` is an identifier and not a reserved word (si, so, ci, co, self).
@@ -25,7 +28,8 @@ void check_name(const std::string& name, const std::string& what, const SourceLo
 
 class Group : public Module {
  public:
-  Group() = default;
+  Group();
+  ~Group() override;
   bool is_group() const override { return true; }
 
   // ---- building (configuration time) -------------------------------------------------
@@ -58,47 +62,24 @@ class Group : public Module {
   // The order of the children per phase, computed once by Part::build().
   const std::vector<Module*>& sense_order() const { return sense_order_; }
   const std::vector<Module*>& control_order() const { return control_order_; }
-  // The children with work in each phase, in order (after plan_phases()).
-  const std::vector<Module*>& sense_run() const { return sense_run_; }
-  const std::vector<Module*>& control_run() const { return control_run_; }
-  void set_order(std::vector<Module*> sense, std::vector<Module*> control) {
-    sense_order_ = std::move(sense);
-    control_order_ = std::move(control);
-    sense_run_ = sense_order_;  // until plan_phases()
-    control_run_ = control_order_;
-  }
 
   // ---- hooks (configure/start/stop of the children are called by the Part, each with
   //      its own error context) ------------------------------------------------------------
-  void sense() override {
-    for (Module* m : sense_run_) m->run_sense();
-  }
-  void control() override {
-    for (Module* m : control_run_) m->run_control();
-  }
-  // The children with work in each phase, in order (see Module::plan_phases); the group
-  // runs a phase when one of them does.
-  unsigned plan_phases() override {
-    sense_run_.clear();
-    control_run_.clear();
-    unsigned any = 0;
-    for (Module* m : sense_order_)
-      if (m->plan_phases() & 1u) sense_run_.push_back(m);
-    for (Module* m : control_order_)
-      if (m->phases() & 2u) control_run_.push_back(m);
-    if (!sense_run_.empty()) any |= 1u;
-    if (!control_run_.empty()) any |= 2u;
-    set_phases(any);
-    return any;
-  }
+  // The children's sense phase (control(): their control phase), in order, with their edges.
+  // A loop runs a plain Group's children itself; a subclass that overrides a hook (to do
+  // something around its children) calls Group::sense() / Group::control() to run them.
+  void sense() override;
+  void control() override;
 
  private:
+  friend struct detail::ModuleState;  // the framework sets the order and compiles the schedule
+
   std::vector<std::unique_ptr<Module>> children_;
   std::vector<SourceLocation> child_where_;
   std::unordered_map<std::string, size_t> index_;  // name -> index: lookups and duplicate checks in O(1)
   std::vector<EdgeSpec> edges_;
   std::vector<Module*> sense_order_, control_order_;
-  std::vector<Module*> sense_run_, control_run_;  // the children with work in each phase
+  std::unique_ptr<detail::Schedule> schedule_;  // an opaque group's children, compiled
 };
 
 }  // namespace mca

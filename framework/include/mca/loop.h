@@ -27,6 +27,9 @@ namespace mca {
 
 class Group;
 class EdgeCopy;
+namespace detail {
+class Schedule;  // the phase runner (internal to the library)
+}
 
 // Measuring sense()/control() durations: never, every 16th cycle (default), every cycle.
 enum class HookTiming { kOff, kSampled, kAll };
@@ -73,11 +76,12 @@ class Loop {
   const std::vector<Group*>& groups() const { return sense_groups_; }  // in sense order
 
   // Configuration (by the Part, before start). compile() takes the loop's top-level groups
-  // in phase order (only those with work in the phase, after Module::plan_phases()) and
-  // builds the flat cycle schedule: every (module hook, edge copies) step of a phase, groups
-  // unfolded, in one contiguous array, the edge copies as (source, target, count) records in
-  // the order they run, and the values of every vector of the loop's modules moved into one
-  // arena laid out in execution order, so that a cycle walks memory forward.
+  // in phase order (only those with work in the phase) and builds the flat cycle schedule:
+  // every (module hook, edge copies) step of a phase, groups unfolded, in one contiguous
+  // array, the edge copies as (source, target, count) records in the order they run, and the
+  // values of every vector of the loop's modules moved into one arena laid out in execution
+  // order, so that a cycle walks memory forward. An opaque group (a Group subclass with a
+  // hook of its own) is one step; its children get a schedule of their own, run by its hook.
   void compile(std::vector<Group*> sense_order, std::vector<Group*> control_order);
   struct ScheduleInfo {
     size_t sense_steps = 0, control_steps = 0;  // steps per phase (hooks, group entries/exits)
@@ -106,47 +110,16 @@ class Loop {
   void thread_main();
   bool wait_until(TimePoint t);  // false: a stop was requested
 
-  // One step of a phase's schedule. kHook and kEdges: a module (kHook: its hook is called);
-  // kEnter / kExit: a group's start (its input flag, its self.si/self.ci edges) and end (its
-  // output edges) around its unfolded children.
-  enum StepKind : uint8_t { kHook, kEdges, kEnter, kExit };
-  struct Step {
-    Module* module;
-    uint32_t pre, post, end;  // copies_[pre, post) before the hook, [post, end) after it
-    StepKind kind;
-  };
-  // An edge copy in compiled form, 40 bytes: contiguous copies (the common case) need nothing
-  // else; mapped ones and cross-loop ones (which hand their values to the edge's mailbox) keep
-  // the rest in slow_[slow - 1].
-  struct Copy {
-    const bool* src_changed;
-    bool* dst_changed;
-    const double* src;  // contiguous: the first source value; mapped: the source vector
-    double* dst;
-    uint32_t n;
-    uint32_t slow;  // 0: contiguous
-  };
-  struct SlowCopy {
-    const uint32_t* src_idx;  // mapped copies
-    const uint32_t* dst_idx;
-    EdgeCopy* edge;           // cross-loop: its mailbox
-  };
   struct alignas(64) ArenaLine {
     double v[8];
   };
-  static void run_slow_copy(const Copy& c, const SlowCopy& x);
-  void unfold(Module* m, bool sense, std::vector<Step>& steps);
   void place(Module* m, bool sense, size_t& at, bool count_only);
-  template <bool kSense, bool kTimed>
-  void run_steps(const std::vector<Step>& steps);
 
   std::string name_;
   LoopConfig config_;
   CycleContext ctx_;
   LoopStats stats_;
-  std::vector<Step> sense_steps_, control_steps_;
-  std::vector<Copy> copies_;
-  std::vector<SlowCopy> slow_;
+  std::unique_ptr<detail::Schedule> schedule_;  // the phase runner's steps (schedule.h)
   std::unique_ptr<ArenaLine[]> arena_;
   size_t arena_doubles_ = 0;
   std::vector<Group*> sense_groups_, control_groups_;

@@ -34,7 +34,9 @@
 namespace mca {
 
 class Group;
-class EdgeCopy;
+namespace detail {
+struct ModuleState;  // the framework's side of a module (internal to the library)
+}
 
 // What a loop tells its modules about the current cycle.
 struct CycleContext {
@@ -84,16 +86,6 @@ struct ModuleStats {
   HookStats sense, control;  // durations of the timed sense()/control() calls
   uint64_t faults = 0;       // exceptions caught from sense()/control()
   FaultText last_fault;      // message of the most recent fault
-};
-
-// A fault waiting to be printed: the loop thread fills it (no allocation, no I/O) and a thread
-// that is not real time prints it (Part: the thread waiting in run_until_signal()/run_for(),
-// and stop()). One slot per module: a fault that finds it still full is counted, not printed.
-struct FaultReport {
-  std::atomic<int> full{0};
-  uint64_t number = 0;  // which fault this is (1st, 2nd, 4th, ...)
-  bool sense = true;
-  FaultText text;
 };
 
 class alignas(64) Module {
@@ -165,32 +157,7 @@ class alignas(64) Module {
   const std::vector<BlackboardPortBase*>& blackboard_ports() const { return ports_; }
   BlackboardPortBase* find_port(std::string_view name) const;               // nullptr if none
   // Hook times and faults; written by the module's loop, read them after the run or racily.
-  const ModuleStats& stats() const { return stats_; }
-
-  // ---- framework internals (used by Group, Part and the graph builder; not for modules) --
-  void register_parameter(ParameterBase* p);
-  void register_port(BlackboardPortBase* p);
-  void set_identity(std::string name, std::string path, std::string type_name, Group* parent);
-  void set_context(const CycleContext* ctx) { ctx_ = ctx; }
-  const CycleContext* context() const { return ctx_; }
-  void attach_edge(VectorKind source, EdgeCopy* e) { out_[int(source)].push_back(e); }
-  const std::vector<EdgeCopy*>& attached_edges(VectorKind source) const { return out_[int(source)]; }
-  // sense() with input flags, timing, fault isolation and edge propagation; control() likewise.
-  inline void run_sense();
-  inline void run_control();
-  // Build time, after the edges are attached (Part::build): which phases this module has
-  // work in. A hook the module's class does not override is never called (nor timed); a
-  // phase with no hook and no output edge that another phase's hook may feed is not run at
-  // all. Bit 0: sense, bit 1: control. Groups: what their children need.
-  virtual unsigned plan_phases();
-  unsigned phases() const { return runs_; }
-  void set_phases(unsigned runs) { hooks_ = 3, runs_ = static_cast<unsigned char>(runs); }  // groups: always "call" (runs children)
-  bool implements(bool sense_hook) const;  // the class overrides sense() (or control())
-  // Whether this module's sense() (or control()) is the very function `other`'s class has.
-  bool same_hook_as(const Module& other, bool sense_hook) const;
-  void freeze_vectors();
-  // Prints the pending fault report, if any, to stderr (not on the loop thread). True if it printed.
-  bool print_fault_report();
+  const ModuleStats& stats() const;
 
  protected:
   // Generic declaration of a whole vector (code whose layout is data, e.g. test mocks);
@@ -198,14 +165,9 @@ class alignas(64) Module {
   void declare(VectorKind k, std::vector<ElementSpec> elements) { vec(k).declare(std::move(elements)); }
 
  private:
-  template <bool kSense>
-  inline void run_phase();
-  bool invoke_timed(bool sense_phase);  // out of line: hook with timing (sampled cycles)
-  bool invoke_guarded(bool sense_phase);
-  void record_fault(bool sense_phase, const char* what);
-  void record_current_fault(bool sense_phase);
-
-  friend class Loop;  // its compiled schedule runs the hooks (loop.cpp)
+  // The framework's side of a module (its scheduler state and the routines that set it up)
+  // lives in the library, not in this header; that type is its only way in.
+  friend struct detail::ModuleState;
 
   // Hot in the loop, in the object's first cache lines (the object is 64-byte aligned): the
   // vtable pointer, the context, the input flags and the vectors' values pointers and changed
@@ -213,12 +175,8 @@ class alignas(64) Module {
   const CycleContext* ctx_ = nullptr;
   bool si_changed_ = false;
   bool ci_changed_ = false;
-  unsigned char hooks_ = 3;  // bit 0: call sense(), bit 1: call control() (plan_phases)
-  unsigned char runs_ = 3;   // bit 0: run the sense phase, bit 1: the control phase
   DataVector vec_[kVectorKinds];
-  std::vector<EdgeCopy*> out_[kVectorKinds];
-  ModuleStats stats_;
-  FaultReport report_;
+  std::unique_ptr<detail::ModuleState> state_;  // the scheduler's: edges, plan, stats, faults
   std::string name_, path_, type_name_;
   Group* parent_ = nullptr;
   std::vector<ParameterBase*> params_;
