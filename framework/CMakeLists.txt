@@ -16,6 +16,7 @@ mca_framework_library(framework OUTPUT_NAME mcakit SOURCES
   src/group.cpp
   src/loop.cpp
   src/module.cpp
+  src/module_state.cpp
   src/observer.cpp
   src/output_files.cpp
   src/parameter.cpp
@@ -28,6 +29,7 @@ mca_framework_library(framework OUTPUT_NAME mcakit SOURCES
   src/paths.cpp
   src/registry.cpp
   src/resolve.cpp
+  src/schedule.cpp
   src/stats.cpp
   src/tap_rings.cpp
   src/thread.cpp
