@@ -327,12 +327,11 @@ void resolve_domain(RemoteConfig& c) {
   }
   const char* env = std::getenv("ROS_DOMAIN_ID");
   if (env && *env) {
-    ParamValue pv;
-    std::string err = parse_param_text(ParamKind::kInt, env, pv);
-    if (!err.empty() || pv.i < 0 || pv.i > 232)
+    Result<ParamValue> pv = parse_param_text(ParamKind::kInt, env);
+    if (!pv || pv->i < 0 || pv->i > 232)
       throw ConfigError(c.where, std::string("ROS_DOMAIN_ID '") + env + "' is not a DDS domain id (0..232); unset it or give "
                                                                          "--domain or remote.domain");
-    c.domain = int(pv.i);
+    c.domain = int(pv->i);
     c.domain_from = "ROS_DOMAIN_ID";
     return;
   }
