@@ -36,7 +36,7 @@ class Group : public Module {
   // Adds a child (name unique in the group, an identifier); returns it.
   Module& add(const std::string& name, std::unique_ptr<Module> m, const std::string& type_name,
               const SourceLocation& where = {});
-  // Constructs a child of type M in place: g.add<Pid>("pid").kp.set_text("2").
+  // Constructs a child of type M in place and returns it: Pid& pid = g.add<Pid>("pid");
   template <class M, class... Args>
   M& add(const std::string& name, Args&&... args) {
     auto p = std::make_unique<M>(std::forward<Args>(args)...);
