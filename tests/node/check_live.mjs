@@ -184,10 +184,13 @@ try {
   for (const t of ["/hand/controller/so", "/blackboards/left_image", "/blackboards/plan", "/blackboards/plan/scene", "/blackboards/frames", "/mcakit/stats"])
     check([...validators.values()].some((v) => v.topic === t && v.seen > 0), "messages of " + t + " validated against its schema");
   check(ctlMsgs.length >= 10, "controller messages: " + ctlMsgs.length);
-  if (ctlMsgs.length >= 2) {  // at most rate_hz (30) per second, by their own timestamps
+  if (ctlMsgs.length >= 2) {
+    // By their own timestamps: at most one per period of rate_hz (30) and its 2 % tolerance in
+    // the long run, plus what the gate's half period of slack lets through at the window's two
+    // edges (one message each).
     const span = Number(ctlMsgs[ctlMsgs.length - 1][0] - ctlMsgs[0][0]) / 1e9;
     const rate = (ctlMsgs.length - 1) / span;
-    check(rate > 10 && rate <= 31, "controller messages per second: " + rate.toFixed(1));
+    check(rate > 10 && rate <= 30 * 1.02 + 2 / span, "controller messages per second: " + rate.toFixed(1) + " over " + span.toFixed(2) + " s");
   }
   for (let i = 1; i < ctlMsgs.length; ++i) check(ctlMsgs[i][0] > ctlMsgs[i - 1][0], "controller timestamps increase at " + i);
   for (const [, v] of ctlMsgs)
