@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "mca/thread.h"
 #include "mca/time.h"
 
 namespace mca::bench {
@@ -41,7 +42,7 @@ class FrameStream {
     port_ = ntohs(a.sin_port);
     fcntl(fd_, F_SETFL, fcntl(fd_, F_GETFL) | O_NONBLOCK);
     for (size_t i = 16; i < frame_.size(); ++i) frame_[i] = uint8_t(i * 7);  // some texture
-    thread_ = std::thread([this] { run(); });
+    thread_ = mca::start_named_thread("bench:frames", [this] { run(); });
   }
   ~FrameStream() {
     stop_ = true;

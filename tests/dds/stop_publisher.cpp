@@ -38,10 +38,14 @@ int main(int argc, char** argv) {
   if (w < 0) return 1;
   const long stop_at = std::atol(argv[3]);
   const timespec pace{0, 2000000};
-  for (;;) {  // until matched
+  // until matched: woken by the writer's publication-matched status, not polled
+  dds_set_status_mask(w, DDS_PUBLICATION_MATCHED_STATUS);
+  const dds_entity_t ws = dds_create_waitset(pp);
+  dds_waitset_attach(ws, w, 0);
+  for (;;) {
     dds_publication_matched_status_t st;
     if (dds_get_publication_matched_status(w, &st) == DDS_RETCODE_OK && st.current_count > 0) break;
-    nanosleep(&pace, nullptr);
+    dds_waitset_wait(ws, nullptr, 0, DDS_SECS(1));
   }
   std::fprintf(stderr, "matched\n");
   for (long i = 0; i < 30000; ++i) {
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
     m.data._buffer = values;
     m.data._length = m.data._maximum = 8;
     dds_write_ts(w, &m, captured);
-    nanosleep(&pace, nullptr);
+    nanosleep(&pace, nullptr);  // the publishing rate (500 Hz), not a wait for anything
   }
   dds_delete(pp);
   return 0;
