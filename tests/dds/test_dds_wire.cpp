@@ -150,6 +150,12 @@ class Peer {
     dds_waitset_detach(ws, e);
     return ok;
   }
+  // The part's readers are best effort (ROS's sensor-data match): until a reader has discovered a
+  // writer of ours, which may come after our writer saw it, what we write is dropped. Writes with
+  // `write` (a sample that echoes as `echo` on `r`) until one comes back; returns how many were
+  // written, 0 if none came back in 20 s. Counts the part keeps after this are then exact.
+  template <class Write>
+  int prime(dds_entity_t r, const std::vector<double>& echo, Write write);
   // Takes the waiting samples of `r` as CDR bytes (payload header included).
   std::vector<std::vector<unsigned char>> take_cdr(dds_entity_t r, dds_duration_t timeout) {
     std::vector<std::vector<unsigned char>> out;
@@ -176,6 +182,21 @@ class Peer {
   dds_entity_t pp = 0, ws = 0;
 };
 
+template <class Write>
+int Peer::prime(dds_entity_t r, const std::vector<double>& echo, Write write) {
+  int written = 0;
+  for (auto until = Clock::now() + 20s; Clock::now() < until;) {
+    write();
+    ++written;
+    for (auto t = Clock::now() + 200ms; Clock::now() < t;)
+      for (auto& b : take_cdr(r, DDS_MSECS(50))) {
+        Decoded d;
+        if (decode(b, d) && d.data == echo) return written;
+      }
+  }
+  return 0;
+}
+
 std::vector<std::string> mca_run(const std::string& config) {
   return {MCA_TOOL, "run", config, "--duration", "60s"};
 }
@@ -195,7 +216,7 @@ TEST(DdsWire, PartTopicsAreRos2Topics) {
   // discovery data of the part's writer: type name, QoS, USER_DATA
   dds_entity_t bp = dds_create_reader(peer.pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
   bool found = false;
-  for (int tries = 0; tries < 100 && !found; ++tries) {
+  for (const auto until = Clock::now() + 20s; (!found) && Clock::now() < until;) {
     peer.wait_status(bp, DDS_DATA_AVAILABLE_STATUS, DDS_MSECS(200));
     void* s[32] = {nullptr};
     dds_sample_info_t si[32];
@@ -234,7 +255,7 @@ TEST(DdsWire, PartTopicsAreRos2Topics) {
   const std::vector<double> sent{1.5, -2.0, 3.25, 1e-300, -0.0, 42.0, 6.02214076e23, 7.0};
   Decoded got;
   std::vector<unsigned char> bytes;
-  for (int tries = 0; tries < 200 && got.data != sent; ++tries) {
+  for (const auto until = Clock::now() + 20s; (got.data != sent) && Clock::now() < until;) {
     peer.write_values(w, sent);
     for (auto& b : peer.take_cdr(r, DDS_MSECS(50))) {
       Decoded d;
@@ -261,7 +282,7 @@ TEST(DdsWire, PartTopicsAreRos2Topics) {
   dds_entity_t jr = peer.reader("rt/mcakit_test/echo_joints", &sensor_msgs_msg_dds__JointState__desc);
   ASSERT_TRUE(peer.wait_status(jr, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
   bool joints = false;
-  for (int tries = 0; tries < 100 && !joints; ++tries) {
+  for (const auto until = Clock::now() + 20s; (!joints) && Clock::now() < until;) {
     if (!peer.wait_status(jr, DDS_DATA_AVAILABLE_STATUS, DDS_MSECS(100))) continue;
     void* s[8] = {nullptr};
     dds_sample_info_t si[8];
@@ -300,6 +321,9 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
   dds_entity_t r = peer.reader("rt/mcakit_test/bad_out", &std_msgs_msg_dds__Float64MultiArray__desc);
   ASSERT_TRUE(peer.wait_status(r, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
   ASSERT_TRUE(peer.wait_status(w, DDS_PUBLICATION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
+  const std::vector<double> prime(8, 7.0);
+  const int primes = peer.prime(r, prime, [&] { peer.write_values(w, prime); });
+  ASSERT_GT(primes, 0) << "no primed sample came back in 20 s\n" << part.err();
   // same topic name, another type, from a participant of its own
   dds_entity_t other = dds_create_participant(62, nullptr, nullptr);
   dds_entity_t jw = peer.writer("rt/mcakit_test/bad_in", &sensor_msgs_msg_dds__JointState__desc, other);
@@ -319,7 +343,7 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
   const std::vector<double> good{8, 7, 6, 5, 4, 3, 2, 1};
   peer.write_values(w, good);  // one writer, reliable: after the bad ones
   bool seen_good = false;
-  for (int tries = 0; tries < 200 && !seen_good; ++tries)
+  for (const auto until = Clock::now() + 20s; (!seen_good) && Clock::now() < until;)
     for (auto& b : peer.take_cdr(r, DDS_MSECS(100))) {
       Decoded d;
       ASSERT_TRUE(decode(b, d));
@@ -328,13 +352,14 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
         seen_good = true;
         continue;
       }
+      if (d.data == prime) continue;
       for (double v : d.data) ASSERT_EQ(v, 0.0) << "a bad sample reached the module";
     }
   ASSERT_TRUE(seen_good) << part.err();
   // the status elements bad_in_rejected, bad_in_foreign
   dds_entity_t st = peer.reader("rt/mcakit_test/bad_status", &std_msgs_msg_dds__Float64MultiArray__desc);
   std::vector<double> status;
-  for (int tries = 0; tries < 200 && status != std::vector<double>{4, 1}; ++tries)
+  for (const auto until = Clock::now() + 20s; (status != std::vector<double>{4, 1}) && Clock::now() < until;)
     for (auto& b : peer.take_cdr(st, DDS_MSECS(100))) {
       Decoded d;
       ASSERT_TRUE(decode(b, d));
@@ -343,7 +368,16 @@ TEST(DdsWire, BadSamplesAreCountedNeverDelivered) {
   EXPECT_EQ(status, (std::vector<double>{4, 1})) << part.err();
   part.kill_group(SIGINT);
   EXPECT_EQ(part.wait(), 0) << part.err();
-  EXPECT_NE(part.out().find("received 5, rejected 2 of a wrong size and 2 with NaN/inf, 1 publisher(s) of another type"),
+  // received: the 5 above (the rejected ones count) and the primes that arrived (at least the one echoed)
+  const std::string head = "subscribe rt/mcakit_test/bad_in (std_msgs/msg/Float64MultiArray, 8 values into ";
+  const auto at = part.out().find(head);
+  ASSERT_NE(at, std::string::npos) << part.out();
+  const auto counts = part.out().find("): received ", at);
+  ASSERT_NE(counts, std::string::npos) << part.out();
+  const int received = std::atoi(part.out().c_str() + counts + std::strlen("): received "));
+  EXPECT_GE(received, 5 + 1) << part.out();
+  EXPECT_LE(received, 5 + primes) << part.out();
+  EXPECT_NE(part.out().find(", rejected 2 of a wrong size and 2 with NaN/inf, 1 publisher(s) of another type", counts),
             std::string::npos) << part.out();
   EXPECT_NE(part.out().find("1 subscriber(s), 1 subscriber(s) of another type"), std::string::npos) << part.out();
   dds_delete(other);
@@ -370,6 +404,9 @@ TEST(DdsWire, JointStatePositionsIntoAVector) {
     m.position._buffer = pos.data();
     ASSERT_EQ(dds_write(w, &m), DDS_RETCODE_OK);
   };
+  const std::vector<double> prime{9.0, 9.0, 9.0};
+  const int primes = peer.prime(r, prime, [&] { send(prime, {"a", "b", "c"}); });
+  ASSERT_GT(primes, 0) << "no primed sample came back in 20 s\n" << part.err();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   send({1, 2}, {"a", "b"});              // 2 positions into 3
   send({1, 2, 3}, {"a", "b"});           // 2 names for 3 positions
@@ -378,21 +415,27 @@ TEST(DdsWire, JointStatePositionsIntoAVector) {
   send(good, {"a", "b", "c"});
   send({0.25, 0.5, 0.75}, {});  // no names: fine
   bool seen_unnamed = false;
-  for (int tries = 0; tries < 200 && !seen_unnamed; ++tries)
+  for (auto until = Clock::now() + 20s; !seen_unnamed && Clock::now() < until;)
     for (auto& b : peer.take_cdr(r, DDS_MSECS(100))) {
       Decoded d;
       ASSERT_TRUE(decode(b, d));
       ASSERT_EQ(d.data.size(), 3u);
-      if (d.data == good) continue;
+      if (d.data == good || d.data == prime) continue;
       if (d.data == std::vector<double>{0.25, 0.5, 0.75}) seen_unnamed = true;
       else for (double v : d.data) ASSERT_EQ(v, 0.0) << "a bad sample reached the module";
     }
   EXPECT_TRUE(seen_unnamed) << part.err();  // (the good one before it may be overtaken in the latest-value mailbox)
   part.kill_group(SIGINT);
   EXPECT_EQ(part.wait(), 0) << part.err();
-  EXPECT_NE(part.out().find("subscribe rt/mcakit_test/joints_in (sensor_msgs/msg/JointState, 3 values into echo.features.si[0:3]): "
-                            "received 5, rejected 2 of a wrong size and 1 with NaN/inf"),
-            std::string::npos) << part.out();
+  // received: the 5 above (the rejected ones count) and the primes that arrived (at least the one echoed)
+  const std::string head =
+      "subscribe rt/mcakit_test/joints_in (sensor_msgs/msg/JointState, 3 values into echo.features.si[0:3]): received ";
+  const auto at = part.out().find(head);
+  ASSERT_NE(at, std::string::npos) << part.out();
+  const int received = std::atoi(part.out().c_str() + at + head.size());
+  EXPECT_GE(received, 5 + 1) << part.out();
+  EXPECT_LE(received, 5 + primes) << part.out();
+  EXPECT_NE(part.out().find(", rejected 2 of a wrong size and 1 with NaN/inf", at), std::string::npos) << part.out();
 }
 
 // Liveliness: a publisher with a 500 ms lease (manual by topic: only its writes assert it) that
@@ -422,7 +465,7 @@ TEST(DdsWire, APublisherThatStopsAssertingIsNotAliveWithinTheLease) {
   };
   const std::vector<double> v{1, 2, 3, 4, 5, 6, 7, 8};
   // writing every 50 ms: alive, and stays alive for a second (twice the lease)
-  for (int tries = 0; tries < 100 && alive != 1; ++tries) peer.write_values(w, v), status(DDS_MSECS(50));
+  for (const auto until = Clock::now() + 20s; (alive != 1) && Clock::now() < until;) peer.write_values(w, v), status(DDS_MSECS(50));
   ASSERT_EQ(alive, 1) << part.err();
   bool dipped = false;
   for (auto end = Clock::now() + 1000ms; Clock::now() < end;) {
@@ -441,7 +484,7 @@ TEST(DdsWire, APublisherThatStopsAssertingIsNotAliveWithinTheLease) {
   std::cout << "live_in_alive fell " << dropped_ms << " ms after the publisher's last write (lease 500 ms)\n";
   ASSERT_TRUE(part.wait_for("rt/mcakit_test/live_in: publisher lost", 5000ms, false, true)) << part.err();
   // writing again: alive again
-  for (int tries = 0; tries < 100 && alive != 1; ++tries) peer.write_values(w, v), status(DDS_MSECS(50));
+  for (const auto until = Clock::now() + 20s; (alive != 1) && Clock::now() < until;) peer.write_values(w, v), status(DDS_MSECS(50));
   EXPECT_EQ(alive, 1) << part.err();
   part.kill_group(SIGINT);
   EXPECT_EQ(part.wait(), 0) << part.err();
@@ -456,7 +499,7 @@ TEST(DdsWire, ImageBoardIsASensorMsgsImage) {
   dds_entity_t r = peer.reader("rt/mcakit_test/left", &sensor_msgs_msg_dds__Image__desc);
   ASSERT_TRUE(peer.wait_status(r, DDS_SUBSCRIPTION_MATCHED_STATUS, DDS_SECS(20))) << part.err();
   std::vector<double> arrivals;  // the samples' header stamps, in seconds
-  for (int tries = 0; tries < 200 && arrivals.size() < 6; ++tries) {
+  for (const auto until = Clock::now() + 20s; (arrivals.size() < 6) && Clock::now() < until;) {
     if (!peer.wait_status(r, DDS_DATA_AVAILABLE_STATUS, DDS_MSECS(200))) continue;
     void* s[4] = {nullptr};
     dds_sample_info_t si[4];
