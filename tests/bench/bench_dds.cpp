@@ -221,7 +221,7 @@ int receiver(size_t samples, int ready_fd) {
   while ((lat.size() < samples || floor.n.load() < samples) && monotonic_now() < end) {
     const int seen = word.load();
     while (const double* v = in->mailbox().take())
-      if (lat.size() < samples) lat.push_back(v[kN] - v[0]);
+      if (lat.size() < samples) lat.push_back(v[kN + 1] - v[0]);  // arrival less the sender's stamp
     futex_wait(&word, seen, std::chrono::milliseconds(100));
     const size_t now_had = lat.size() + floor.n.load();
     if (now_had != had) had = now_had, last = monotonic_now();

@@ -69,12 +69,13 @@ bool accept_values(DdsBridge::Impl::Sub& s, const double* values, uint32_t lengt
 }
 
 // The newest accepted values into the input's mailbox, stamped with the moment they were
-// sent (monotonic ns): their arrival less their age on arrival.
-void deliver(DdsBridge::Impl::Sub& s, const double* values, int64_t sent_at, dds_instance_handle_t writer) {
+// sent (monotonic ns: their arrival less their age on arrival) and with their arrival.
+void deliver(DdsBridge::Impl::Sub& s, const double* values, int64_t arrival, int64_t age, dds_instance_handle_t writer) {
   RemoteInput& in = *s.input;
   double* out = in.mailbox().write_buffer();
   std::memcpy(out, values, in.size() * sizeof(double));
-  out[in.size()] = double(sent_at);
+  out[in.size()] = double(arrival - age);
+  out[in.size() + 1] = double(arrival);
   in.mailbox().publish();
   s.last_writer.store(writer, std::memory_order_relaxed);
   in.writer_alive.store(true, std::memory_order_relaxed);
@@ -127,7 +128,7 @@ void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
       newest_age = age;
       newest_writer = infos[i].publication_handle;
     }
-    if (newest) deliver(s, newest, arrival - newest_age, newest_writer);
+    if (newest) deliver(s, newest, arrival, newest_age, newest_writer);
     dds_return_loan(reader, samples, n);
     if (n < kMax) break;
   }

@@ -128,7 +128,7 @@ void RemoteInput::configure() {
   spec.push_back(ElementSpec{name() + "_incompatible", "", 0.0, "publishers refused for incompatible QoS (events)"});
   spec.push_back(ElementSpec{name() + "_stale", "", 0.0, "samples older than max_age on arrival (never used)"});
   declare(VectorKind::kSO, std::move(spec));
-  mailbox_ = std::make_unique<Mailbox>(n_ + 1);
+  mailbox_ = std::make_unique<Mailbox>(n_ + 2);
   if (!target.empty()) {
     // The edge into the target, resolved with the part's other edges after configure().
     EdgeSpec e;

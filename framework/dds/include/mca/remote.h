@@ -83,7 +83,9 @@ class RemoteInput : public Module, public RemoteInputStatus {
   size_t size() const { return n_; }  // values per sample
   const std::vector<std::string>& element_names() const { return names_; }
   // Middleware thread: the newest accepted sample goes into mailbox().write_buffer()
-  // [0, size()), its arrival time (monotonic ns) into [size()], then mailbox().publish().
+  // [0, size()), the time it was sent (monotonic ns; its arrival less its age on arrival,
+  // which ages it) into [size()], its arrival (monotonic ns) into [size() + 1], then
+  // mailbox().publish().
   Mailbox& mailbox() { return *mailbox_; }
   std::atomic<uint64_t> rejected_size{0}, rejected_nan{0};
 
