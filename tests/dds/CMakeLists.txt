@@ -7,7 +7,8 @@ find_package(CycloneDDS REQUIRED)
 # a ROS 2 install): independent of framework/dds.
 idlc_generate(TARGET dds_test_ros_types
   FILES idl/MultiArrayDimension.idl idl/MultiArrayLayout.idl idl/Float64MultiArray.idl idl/Time.idl idl/Header.idl
-        idl/JointState.idl idl/Image.idl idl/ParticipantEntitiesInfo.idl
+        idl/JointState.idl idl/Image.idl idl/ParticipantEntitiesInfo.idl idl/Point.idl idl/Clock.idl
+        idl/ImagePoint.idl idl/GraspFinger.idl idl/GraspPlan.idl idl/StereoMatch.idl idl/StereoMatches.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl DEFAULT_EXTENSIBILITY final)
 # Their type descriptors under names of their own: a test that links them beside mcakit::dds
 # (which exports descriptors of the same ROS 2 types) then has one definition of each symbol,
@@ -16,7 +17,9 @@ foreach(desc std_msgs_msg_dds__Float64MultiArray__desc std_msgs_msg_dds__Header_
              sensor_msgs_msg_dds__JointState__desc std_msgs_msg_dds__MultiArrayDimension__desc
              std_msgs_msg_dds__MultiArrayLayout__desc builtin_interfaces_msg_dds__Time__desc
              rmw_dds_common_msg_dds__Gid__desc rmw_dds_common_msg_dds__NodeEntitiesInfo__desc
-             rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc)
+             rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc geometry_msgs_msg_dds__Point__desc
+             rosgraph_msgs_msg_dds__Clock__desc mcakit_msgs_msg_dds__ImagePoint__desc mcakit_msgs_msg_dds__GraspFinger__desc
+             mcakit_msgs_msg_dds__GraspPlan__desc mcakit_msgs_msg_dds__StereoMatch__desc mcakit_msgs_msg_dds__StereoMatches__desc)
   target_compile_definitions(dds_test_ros_types INTERFACE ${desc}=wire_${desc})
 endforeach()
 add_executable(dds_wire_tests test_dds_wire.cpp)
@@ -26,7 +29,7 @@ add_dependencies(dds_wire_tests mca)
 gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
 
 # The core side (no DDS): config diagnostics, the subscription module under the simulated clock.
-add_executable(remote_tests test_remote.cpp)
+add_executable(remote_tests test_remote.cpp test_remote_records.cpp)
 target_link_libraries(remote_tests PRIVATE mcakit::framework mcakit::dds GTest::gtest_main)
 mca_link_modules(remote_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
@@ -89,3 +92,23 @@ add_executable(dds_node_tests test_dds_node.cpp)
 target_link_libraries(dds_node_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_node_tests mcakit_tactile)
 gtest_discover_tests(dds_node_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+
+# The mcakit_msgs records as a ROS 2 node sees them: an independent client (this test's own IDL
+# of framework/dds/ros/mcakit_msgs, over libddsc) reads /grasp/plan and /vision/matches from a
+# vision part, and /clock with stamps in virtual time from a part on the simulated clock.
+# (The type hashes' sources compiled in, to compare the endpoints' hashes with them.)
+add_executable(dds_records_tests test_dds_records.cpp test_dds_clock.cpp ${PROJECT_SOURCE_DIR}/framework/dds/src/sha256.cpp
+  ${PROJECT_SOURCE_DIR}/framework/dds/src/type_hash.cpp)
+target_include_directories(dds_records_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/dds/src)
+target_link_libraries(dds_records_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
+target_compile_definitions(dds_records_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
+add_dependencies(dds_records_tests mca)
+gtest_discover_tests(dds_records_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180})
+
+# The records' flat layout through their messages, both ways (record_samples.cpp compiled in
+# with framework/dds's own IDL types: nothing else of mcakit::dds, so one definition of each).
+add_executable(record_samples_tests test_record_samples.cpp ${PROJECT_SOURCE_DIR}/framework/dds/src/record_samples.cpp
+  ${PROJECT_SOURCE_DIR}/framework/dds/src/ros_samples.cpp)
+target_include_directories(record_samples_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/dds/src ${PROJECT_SOURCE_DIR}/framework/dds/include)
+target_link_libraries(record_samples_tests PRIVATE mcakit::framework GTest::gtest_main CycloneDDS::ddsc mcakit_ros_types)
+gtest_discover_tests(record_samples_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})

@@ -10,7 +10,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "mca/config.h"
@@ -50,8 +54,102 @@ TEST(TypeHash, PublishedRos2Hashes) {
   EXPECT_EQ(dds_detail::rihs01("sensor_msgs/msg/JointState"),
             "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e");
   EXPECT_EQ(dds_detail::rihs01("sensor_msgs/msg/Image"), "RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47");
-  EXPECT_EQ(dds_detail::rihs01("std_msgs/msg/Float64MultiArray").size(), 7u + 64u);
+  EXPECT_EQ(dds_detail::rihs01("std_msgs/msg/Float64MultiArray"),
+            "RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f");
+  EXPECT_EQ(dds_detail::rihs01("rosgraph_msgs/msg/Clock"), "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564");
+  // fixed arrays (float64[9]), a boolean, a nested type of another package: what mcakit_msgs uses
+  EXPECT_EQ(dds_detail::rihs01("sensor_msgs/msg/CameraInfo"),
+            "RIHS01_b3dfd68ff46c9d56c80fd3bd4ed22c7a4ddce8c8348f2f59c299e73118e7e275");
   EXPECT_EQ(dds_detail::rihs01("std_msgs/msg/String"), "");
+}
+
+namespace {
+
+// An independent reading of .msg files (the interface package's, and the few ROS ones they use)
+// into the REP 2011 type description JSON: each field's type id (rosidl's: primitives, nested
+// 1; + 48 for T[N], capacity N; + 144 for T[]), constants and comments left out.
+struct MsgField {
+  std::string name, nested;
+  int id = 0, capacity = 0;
+};
+
+std::vector<MsgField> parse_msg(const std::string& text, const std::string& package) {
+  static const std::map<std::string, int> kPrimitive = {{"int8", 2},   {"uint8", 3},   {"int16", 4},  {"uint16", 5},
+                                                        {"int32", 6},  {"uint32", 7},  {"int64", 8},  {"uint64", 9},
+                                                        {"float32", 10}, {"float64", 11}, {"char", 13}, {"bool", 15},
+                                                        {"byte", 16},  {"string", 17}};
+  std::vector<MsgField> fields;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream words(line);
+    std::string type, name;
+    if (!(words >> type >> name) || line.find('=') != std::string::npos) continue;  // blank, or a constant
+    MsgField f;
+    f.name = name;
+    const size_t bracket = type.find('[');
+    if (bracket != std::string::npos) {
+      const std::string inside = type.substr(bracket + 1, type.size() - bracket - 2);
+      f.id = inside.empty() ? 144 : 48;
+      f.capacity = inside.empty() ? 0 : std::stoi(inside);
+      type = type.substr(0, bracket);
+    }
+    if (kPrimitive.count(type)) {
+      f.id += kPrimitive.at(type);
+    } else {
+      f.id += 1;
+      const size_t slash = type.find('/');
+      f.nested = slash == std::string::npos ? package + "/msg/" + type : type.substr(0, slash) + "/msg/" + type.substr(slash + 1);
+    }
+    fields.push_back(f);
+  }
+  return fields;
+}
+
+std::string description_json(const std::string& name, const std::vector<MsgField>& fields) {
+  std::string j = "{\"type_name\": \"" + name + "\", \"fields\": [";
+  for (size_t i = 0; i < fields.size(); ++i)
+    j += (i ? ", " : "") + std::string("{\"name\": \"") + fields[i].name + "\", \"type\": {\"type_id\": " +
+         std::to_string(fields[i].id) + ", \"capacity\": " + std::to_string(fields[i].capacity) +
+         ", \"string_capacity\": 0, \"nested_type_name\": \"" + fields[i].nested + "\"}}";
+  return j + "]}";
+}
+
+}  // namespace
+
+// The hashes of the mcakit_msgs records are those of the interface package's .msg files.
+TEST(TypeHash, McakitMsgsHashesAreThoseOfTheirMsgFiles) {
+  std::map<std::string, std::vector<MsgField>> types = {
+      {"builtin_interfaces/msg/Time", parse_msg("int32 sec\nuint32 nanosec\n", "builtin_interfaces")},
+      {"std_msgs/msg/Header", parse_msg("builtin_interfaces/Time stamp\nstring frame_id\n", "std_msgs")},
+      {"geometry_msgs/msg/Point", parse_msg("float64 x\nfloat64 y\nfloat64 z\n", "geometry_msgs")},
+  };
+  const std::string dir = std::string(MCA_SOURCE_DIR) + "/framework/dds/ros/mcakit_msgs/msg/";
+  for (const char* n : {"ImagePoint", "GraspFinger", "GraspPlan", "StereoMatch", "StereoMatches"}) {
+    std::ifstream f(dir + n + ".msg");
+    ASSERT_TRUE(f) << dir << n << ".msg";
+    std::stringstream text;
+    text << f.rdbuf();
+    types["mcakit_msgs/msg/" + std::string(n)] = parse_msg(text.str(), "mcakit_msgs");
+  }
+  ASSERT_EQ(types["mcakit_msgs/msg/GraspPlan"].size(), 5u);
+  ASSERT_EQ(types["mcakit_msgs/msg/StereoMatch"].size(), 9u);  // its constants are no fields
+  for (const char* name : {"mcakit_msgs/msg/GraspPlan", "mcakit_msgs/msg/StereoMatches"}) {
+    std::set<std::string> refs;
+    std::vector<std::string> todo{name};
+    while (!todo.empty()) {
+      const std::string t = todo.back();
+      todo.pop_back();
+      for (const MsgField& f : types.at(t))
+        if (!f.nested.empty() && refs.insert(f.nested).second) todo.push_back(f.nested);
+    }
+    std::string json = "{\"type_description\": " + description_json(name, types.at(name)) + ", \"referenced_type_descriptions\": [";
+    bool first = true;
+    for (const std::string& r : refs) json += (first ? "" : ", ") + description_json(r, types.at(r)), first = false;
+    json += "]}";
+    EXPECT_EQ(dds_detail::type_description_json(name), json) << name;
+    EXPECT_EQ(dds_detail::rihs01(name), "RIHS01_" + dds_detail::sha256_hex(json)) << name;
+  }
 }
 
 TEST(TypeHash, EndpointsCarryTheHashInUserData) {

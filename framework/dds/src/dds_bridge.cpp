@@ -55,7 +55,7 @@ dds_entity_t DdsBridge::Impl::create_topic(const std::string& name, RemoteType t
 
 void DdsBridge::Impl::create_writer(Pub& pub) {
   pub.topic = create_topic(pub.config.topic, pub.config.type);
-  dds_qos_t* q = make_qos(pub.config.qos, pub.config.type);
+  dds_qos_t* q = make_qos(pub.config.qos, ros_type_name(pub.config.type), virtual_time);
   dds_listener_t* l = dds_create_listener(&pub);
   dds_lset_publication_matched(l, on_pub_matched);
   dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
@@ -74,7 +74,7 @@ void DdsBridge::Impl::add_publication(const RemotePublish& p) {
   pub->impl = this;
   if (!p.from_blackboard.empty()) {
     RemoteBoardSource src = resolve_remote_board(part, p);
-    pub->frame_id = p.from_blackboard;
+    pub->frame_id = p.frame_id.empty() ? p.from_blackboard : p.frame_id;
     create_writer(*pub);
     auto tap = std::make_unique<RemoteBoardOutlet>(src.board, src.codec, every_cycles(p.rate_hz, src.loop_period), &wake);
     pub->board_outlet = tap.get();
@@ -83,6 +83,8 @@ void DdsBridge::Impl::add_publication(const RemotePublish& p) {
     return;
   }
   pub->source = resolve_remote_source(part, p);
+  if (record_size(p.type)) pub->record = std::make_unique<dds_detail::RecordScratch>();
+  pub->frame_id = !p.frame_id.empty() ? p.frame_id : record_size(p.type) ? "hcs" : "";
   // The layout's one dimension is labelled with the element names, "a,b,c"; a long vector
   // (a flat record) with its first and last, "p0..p1582", to keep every sample small.
   for (size_t i = 0; i < pub->source.names.size(); ++i) pub->label += (i ? "," : "") + pub->source.names[i];
@@ -111,7 +113,7 @@ void DdsBridge::Impl::prepare_image_sample(Sub& sub) {
 
 void DdsBridge::Impl::create_reader(Sub& sub) {
   sub.topic = create_topic(sub.config.topic, sub.config.type);
-  dds_qos_t* q = make_qos(sub.config.qos, sub.config.type);
+  dds_qos_t* q = make_qos(sub.config.qos, ros_type_name(sub.config.type));
   dds_listener_t* l = dds_create_listener(&sub);
   dds_lset_data_available(l, sub.board_input ? on_image : on_data);
   dds_lset_liveliness_changed(l, on_liveliness);
@@ -141,6 +143,7 @@ void DdsBridge::Impl::add_subscription(const RemoteSubscribe& s) {
   }
   if (!sub->status) throw std::logic_error("remote: subscription module " + s.group + "." + s.name + " is missing");
   if (sub->board_input) prepare_image_sample(*sub);
+  if (record_size(s.type)) sub->record_in.assign(record_size(s.type), 0.0), sub->record_newest = sub->record_in;
   sub->status->writer_alive.store(false);
   create_reader(*sub);
   subs.push_back(std::move(sub));
@@ -162,12 +165,37 @@ void DdsBridge::Impl::watch_foreign_types() {
   }
 }
 
+// /clock as ROS 2 publishes it (rosbag2, simulators): rosgraph_msgs/msg/Clock, reliable,
+// volatile, keep last 1 (a best-effort reader, rclcpp's ClockQoS, matches it too), written by
+// the publishing thread with the newest cycle time of the part's fastest loop.
+void DdsBridge::Impl::add_clock() {
+  const Loop* fastest = nullptr;
+  for (const auto& l : part.loops())
+    if (!fastest || l->config().period < fastest->config().period) fastest = l.get();
+  if (!fastest) return;
+  const dds_entity_t tp = dds_create_topic(participant, &rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", nullptr, nullptr);
+  if (tp < 0) throw std::runtime_error(dds_error("remote: cannot create topic rt/clock", tp));
+  RemoteQos q;
+  q.depth = 1;
+  dds_qos_t* qos = make_qos(q, "rosgraph_msgs/msg/Clock", virtual_time);
+  clock_writer = dds_create_writer(participant, tp, qos, nullptr);
+  dds_delete_qos(qos);
+  if (clock_writer < 0) throw std::runtime_error(dds_error("remote: cannot create the writer of rt/clock", clock_writer));
+  auto tap = std::make_unique<ClockOutlet>(&wake);
+  clock_outlet = tap.get();
+  part.add_tap(fastest->name(), std::move(tap));
+  say(std::string("publishing the part's ROS time on /clock (") + (virtual_time ? "virtual time" : "the wall clock") +
+      ", every cycle of loop '" + fastest->name() + "')");
+}
+
 DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   check_remote(part);
   resolve_domain(remote_config(part));
   const RemoteConfig& rc = remote_config(static_cast<const Part&>(part));
   impl_->say("DDS domain " + std::to_string(rc.domain) + " (from " + rc.domain_from + ")");
+  impl_->virtual_time = part.sim_clock();
   impl_->create_participant(rc.domain);
+  if (rc.publish_clock) impl_->add_clock();
   for (const RemotePublish& p : rc.publish) impl_->add_publication(p);
   for (const RemoteSubscribe& s : rc.subscribe) impl_->add_subscription(s);
   impl_->watch_foreign_types();
@@ -178,7 +206,7 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
 DdsBridge::~DdsBridge() = default;
 
 void DdsBridge::start() {
-  if (impl_->thread.joinable() || impl_->pubs.empty()) return;
+  if (impl_->thread.joinable() || (impl_->pubs.empty() && !impl_->clock_outlet)) return;
   impl_->stop.store(false);
   impl_->thread = start_named_thread("mca:dds", [this] { impl_->publish_loop(); });
 }
@@ -214,6 +242,9 @@ void DdsBridge::print_summary(std::ostream& out) const {
     out << "): " << p->written.load() << " written, " << p->failed.load() << " failed, " << p->matched.load() << " subscriber(s), "
         << p->foreign_type.load() << " subscriber(s) of another type, " << p->incompatible.load() << " with incompatible QoS\n";
   }
+  if (b.clock_outlet)
+    out << "  publish   rt/clock (rosgraph_msgs/msg/Clock, " << (b.virtual_time ? "virtual time" : "the wall clock")
+        << "): " << b.clock_written.load() << " written\n";
   if (!b.pubs.empty())
     out << "  publishing thread: " << b.caught.load() << " hand-over(s) found while polling, " << b.woken.load()
         << " after a sleep\n";

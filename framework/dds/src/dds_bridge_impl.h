@@ -18,6 +18,7 @@
 #include "mca/remote.h"
 #include "mca/remote_config.h"
 #include "mca/thread.h"
+#include "record_samples.h"
 #include "ros_types.h"
 
 namespace mca {
@@ -26,13 +27,36 @@ namespace mca {
 // that a node name cannot have made '_' (dds_node.cpp).
 std::string ros_node_name(const RemoteConfig& c, const std::string& part_name);
 
+// /clock: a tap on the part's fastest loop that hands each cycle's time (virtual under the
+// simulated clock, else the loop's monotonic schedule) to the publishing thread.
+class ClockOutlet : public Tap {
+ public:
+  explicit ClockOutlet(WakeWord* wake) : wake_(wake) {}
+  void capture(const CycleContext& ctx) override {  // real-time safe
+    now_.store(ctx.now.count(), std::memory_order_release);
+    wake_->wake();
+  }
+  // Publishing thread: the newest cycle time (ns), or -1 when none is new.
+  int64_t take() {
+    const int64_t t = now_.load(std::memory_order_acquire);
+    if (t == taken_) return -1;
+    return taken_ = t;
+  }
+
+ private:
+  std::atomic<int64_t> now_{-1};
+  int64_t taken_ = -1;
+  WakeWord* wake_;
+};
+
 struct DdsBridge::Impl {
   struct Pub {
     RemotePublish config;
     RemoteSource source;
     RemoteOutlet* outlet = nullptr;  // owned by the part (vectors)
     RemoteBoardOutlet* board_outlet = nullptr;  // (images)
-    std::string frame_id;            // images: the board's name
+    std::string frame_id;            // the header's (images: the board's name by default)
+    std::unique_ptr<dds_detail::RecordScratch> record;  // the mcakit_msgs records' sequences
     dds_entity_t topic = 0, writer = 0;
     std::string label;                 // "a,b,c": the element names, the layout's dimension label
     std::vector<char*> names;          // JointState names
@@ -58,6 +82,9 @@ struct DdsBridge::Impl {
     dds_entity_t topic = 0, reader = 0;
     std::atomic<int> matched{0};
     Impl* impl = nullptr;
+    // Records: the flat vector a message is read into, and the newest accepted one.
+    std::vector<double> record_in, record_newest;
+    std::atomic<uint64_t> record_refused{0};
     // Images: the sample Cyclone deserialises into, preallocated for the board (its pixel
     // buffer reused for every image that fits), and the encoding the board accepts.
     sensor_msgs_msg_dds__Image_* image = nullptr;
@@ -68,6 +95,7 @@ struct DdsBridge::Impl {
     struct WriterClock {
       dds_instance_handle_t writer;
       bool same;
+      bool virtual_stamps;  // its header stamps are virtual time (USER_DATA clock=sim;)
     };
     std::array<WriterClock, 16> clocks{};
     size_t clocks_known = 0;
@@ -95,6 +123,10 @@ struct DdsBridge::Impl {
   dds_entity_t builtin_pubs = 0, builtin_subs = 0;
   std::vector<std::unique_ptr<Pub>> pubs;
   std::vector<std::unique_ptr<Sub>> subs;
+  bool virtual_time = false;  // the part runs on the simulated clock: its ROS time is virtual
+  ClockOutlet* clock_outlet = nullptr;  // /clock, when remote.publish_clock (owned by the part)
+  dds_entity_t clock_writer = 0;
+  std::atomic<uint64_t> clock_written{0};
   WakeWord wake;
   std::atomic<uint64_t> caught{0}, woken{0};  // samples found while polling / after a sleep
   bool poll = true;                            // the cycle-synchronous hand-over (else futex only)
@@ -121,6 +153,7 @@ struct DdsBridge::Impl {
   void prepare_image_sample(Sub& sub);
   void create_reader(Sub& sub);
   void watch_foreign_types();
+  void add_clock();  // /clock (rosgraph_msgs/msg/Clock) from a tap on the fastest loop
 
   // ---- subscriptions (Cyclone's listener thread; dds_listeners.cpp) ---------------------------
   static void on_data(dds_entity_t reader, void* arg);
@@ -143,7 +176,8 @@ struct DdsBridge::Impl {
   // shares this clock; 0 (the arrival) otherwise.
   int64_t age_on_arrival(Sub& s, const dds_sample_info_t& info, const builtin_interfaces_msg_dds__Time_* stamp,
                          int64_t wall_now);
-  bool same_clock(Sub& s, dds_instance_handle_t writer);
+  // Whether a writer shares this host's clock, and whether its header stamps are virtual time.
+  Sub::WriterClock writer_clock(Sub& s, dds_instance_handle_t writer);
   // True (counted, the first said) when a sample of that age is older than max_age.
   bool stale(Sub& s, int64_t age);
 
@@ -157,6 +191,7 @@ struct DdsBridge::Impl {
   // ---- publications (the bridge's thread; dds_publishing.cpp) ---------------------------------
   bool publish_image(Pub& p);  // true when there was a new snapshot
   void publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim, int64_t captured_at);
+  void publish_clock();
   void note_capture(Pub& p, int64_t at);
   int64_t next_due(int64_t now) const;
   void wait_for_samples(int seen);

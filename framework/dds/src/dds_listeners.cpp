@@ -87,10 +87,32 @@ int64_t wall_now_ns() {
   return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
-// A JointState's header stamp (the other vector type has none).
+// A JointState's or a record's header stamp (a Float64MultiArray has none).
 const builtin_interfaces_msg_dds__Time_* stamp_of(RemoteType t, const void* sample) {
+  if (record_size(t)) return dds_detail::record_stamp(t, sample);
   if (t != RemoteType::kJointState) return nullptr;
   return &static_cast<const sensor_msgs_msg_dds__JointState_*>(sample)->header.stamp;
+}
+
+// The values of a received sample: a Float64MultiArray's data, a JointState's positions, a
+// record read into its flat vector (s.record_in). False, counted, when a record does not fit it.
+bool sample_values(DdsBridge::Impl::Sub& s, const void* sample, const double*& values, uint32_t& length, bool& named) {
+  if (!record_size(s.config.type)) {
+    named = vector_values(s.config.type, sample, values, length);
+    return true;
+  }
+  named = true;
+  const char* why = "";
+  if (!dds_detail::record_values(s.config.type, sample, s.impl->virtual_time, s.record_in.data(), why)) {
+    s.input->rejected_size.fetch_add(1);
+    if (s.record_refused.fetch_add(1) == 0)
+      s.impl->say("rt/" + s.config.topic + ": a " + ros_type_name(s.config.type) + " with " + why +
+                  ", more than the flat record holds: rejected (counted in the summary)");
+    return false;
+  }
+  values = s.record_in.data();
+  length = uint32_t(s.record_in.size());
+  return true;
 }
 
 }  // namespace
@@ -118,11 +140,16 @@ void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
       if (!infos[i].valid_data) continue;
       const double* values = nullptr;
       uint32_t length = 0;
-      const bool named = vector_values(s.config.type, samples[i], values, length);
+      bool named = true;
       in.received.fetch_add(1, std::memory_order_relaxed);
+      if (!sample_values(s, samples[i], values, length, named)) continue;
       if (!accept_values(s, values, length, named)) continue;
       const int64_t age = s.impl->age_on_arrival(s, infos[i], stamp_of(s.config.type, samples[i]), wall);
       if (s.impl->stale(s, age)) continue;
+      if (values == s.record_in.data()) {  // the next record is read into the same buffer
+        s.record_newest.swap(s.record_in);
+        values = s.record_newest.data();
+      }
       newest = values;
       newest_age = age;
       newest_writer = infos[i].publication_handle;

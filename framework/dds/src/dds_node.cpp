@@ -54,6 +54,7 @@ void DdsBridge::Impl::announce_node() {
   std::vector<rmw_dds_common_msg_dds__Gid_> readers(subs.size()), writers(pubs.size());
   for (size_t i = 0; i < subs.size(); ++i) gid_of(subs[i]->reader, readers[i]);
   for (size_t i = 0; i < pubs.size(); ++i) gid_of(pubs[i]->writer, writers[i]);
+  if (clock_writer > 0) writers.emplace_back(), gid_of(clock_writer, writers.back());
   rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};
   std::strncpy(node.node_namespace, node_namespace.c_str(), sizeof node.node_namespace - 1);  // string<256>
   std::strncpy(node.node_name, node_name.c_str(), sizeof node.node_name - 1);

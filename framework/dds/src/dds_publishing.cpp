@@ -47,7 +47,7 @@ bool DdsBridge::Impl::publish_image(Pub& p) {
     return true;
   }
   const dds_time_t source = dds_detail::wall_of_monotonic(p.board_outlet->captured_at());
-  dds_detail::stamp_of_wall(source, m.header.stamp);
+  dds_detail::ros_stamp(virtual_time ? stamp : p.board_outlet->captured_at(), virtual_time, m.header.stamp);
   const dds_return_t rc = dds_write_ts(p.writer, &m, source);
   if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
   else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
@@ -57,10 +57,28 @@ bool DdsBridge::Impl::publish_image(Pub& p) {
 void DdsBridge::Impl::publish_vector(Pub& p, const double* v, std_msgs_msg_dds__MultiArrayDimension_& dim,
                                      int64_t captured_at) {
   const uint32_t n = uint32_t(p.outlet->size());
-  const dds_return_t rc = dds_detail::write_vector(p.writer, p.config.type, v, n, p.names.data(), p.label.c_str(), dim,
-                                                   dds_detail::wall_of_monotonic(captured_at));
+  const dds_time_t source = dds_detail::wall_of_monotonic(captured_at);
+  dds_return_t rc;
+  if (p.record) {
+    rc = dds_detail::write_record(p.writer, p.config.type, v, p.frame_id.c_str(), virtual_time, source, *p.record);
+  } else {
+    dds_detail::VectorStamp stamp;
+    stamp.source = source;
+    // the capture's time on the part's clock (after the values): virtual, or captured_at itself
+    dds_detail::ros_stamp(virtual_time ? int64_t(v[n]) : captured_at, virtual_time, stamp.ros);
+    stamp.frame_id = p.frame_id.c_str();
+    rc = dds_detail::write_vector(p.writer, p.config.type, v, n, p.names.data(), p.label.c_str(), dim, stamp);
+  }
   if (rc == DDS_RETCODE_OK) p.written.fetch_add(1, std::memory_order_relaxed);
   else if (p.failed.fetch_add(1) == 0) say(dds_error(("rt/" + p.config.topic + ": write failed").c_str(), rc));
+}
+
+void DdsBridge::Impl::publish_clock() {
+  const int64_t t = clock_outlet->take();
+  if (t < 0) return;
+  rosgraph_msgs_msg_dds__Clock_ m{};
+  dds_detail::ros_stamp(t, virtual_time, m.clock);
+  if (dds_write(clock_writer, &m) == DDS_RETCODE_OK) clock_written.fetch_add(1, std::memory_order_relaxed);
 }
 
 void DdsBridge::Impl::note_capture(Pub& p, int64_t at) {
@@ -119,6 +137,7 @@ void DdsBridge::Impl::publish_loop() {
   std::vector<std_msgs_msg_dds__MultiArrayDimension_> dims(pubs.size());
   while (!stop.load()) {
     const int seen = wake.snapshot();
+    if (clock_outlet) publish_clock();
     for (size_t i = 0; i < pubs.size(); ++i) {
       Pub& p = *pubs[i];
       if (p.board_outlet) {

@@ -23,14 +23,15 @@ std::string dds_error(const char* what, dds_return_t rc) {
   return std::string(what) + ": " + dds_strretcode(rc < 0 ? rc : -rc);
 }
 
-dds_qos_t* make_qos(const RemoteQos& q, RemoteType type) {
+dds_qos_t* make_qos(const RemoteQos& q, const char* ros_type, bool virtual_time) {
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
   dds_qset_history(qos, q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
   dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_deadline(qos, to_dds(q.deadline));
   dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, to_dds(q.lease));
-  const std::string user = "typehash=" + rihs01(ros_type_name(type)) + ";" + kEndpointUserData;
+  const std::string user =
+      "typehash=" + rihs01(ros_type) + ";" + kEndpointUserData + (virtual_time ? kVirtualClockMark : "");
   dds_qset_userdata(qos, user.data(), user.size());
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos, 1, &xcdr1);

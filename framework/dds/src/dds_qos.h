@@ -13,9 +13,12 @@ namespace dds_detail {
 
 // "what: the return code's name".
 std::string dds_error(const char* what, dds_return_t rc);
-// The QoS of one endpoint of `type` (its USER_DATA carries the type's RIHS01 hash); the
-// caller deletes it (dds_delete_qos).
-dds_qos_t* make_qos(const RemoteQos& q, RemoteType type);
+// The QoS of one endpoint of the ROS 2 type `ros_type` (its USER_DATA carries the type's
+// RIHS01 hash, and "clock=sim;" when the part's header stamps are virtual time, so that an
+// mcakit subscriber does not age its samples by them); the caller deletes it (dds_delete_qos).
+dds_qos_t* make_qos(const RemoteQos& q, const char* ros_type, bool virtual_time = false);
+// The USER_DATA mark of an endpoint whose header stamps are virtual time.
+constexpr char kVirtualClockMark[] = "clock=sim;";
 // "reliable, volatile, keep last 10, no deadline, no lease": what matching compares.
 std::string qos_text(const RemoteQos& q);
 std::string qos_text(const dds_qos_t* q);

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "dds_bridge_impl.h"
+#include "dds_qos.h"
 
 namespace mca {
 
@@ -53,26 +54,36 @@ void DdsBridge::Impl::watch_participants() {
   if (!subs.empty()) builtin_participants = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
 }
 
-bool DdsBridge::Impl::same_clock(Sub& s, dds_instance_handle_t writer) {
+DdsBridge::Impl::Sub::WriterClock DdsBridge::Impl::writer_clock(Sub& s, dds_instance_handle_t writer) {
   for (size_t i = 0; i < s.clocks_known; ++i)
-    if (s.clocks[i].writer == writer) return s.clocks[i].same;
-  if (builtin_participants <= 0 || hostname.empty()) return false;
+    if (s.clocks[i].writer == writer) return s.clocks[i];
+  Sub::WriterClock c{writer, false, false};
   dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(s.reader, writer);
-  if (!e) return false;
-  const std::string host = participant_host(builtin_participants, e->participant_key);
+  if (!e) return c;
+  void* ud = nullptr;
+  size_t n = 0;
+  if (dds_qget_userdata(e->qos, &ud, &n) && ud) {
+    c.virtual_stamps = std::string(static_cast<const char*>(ud), n).find(dds_detail::kVirtualClockMark) != std::string::npos;
+    dds_free(ud);
+  }
+  const std::string host = builtin_participants > 0 ? participant_host(builtin_participants, e->participant_key) : "";
   dds_builtintopic_free_endpoint(e);
-  if (host.empty()) return false;  // not yet known: asked again with its next sample
-  const bool same = host == hostname;
-  s.clocks[s.clocks_known < s.clocks.size() ? s.clocks_known++ : writer % s.clocks.size()] = {writer, same};
-  return same;
+  if (host.empty() || hostname.empty()) return c;  // not yet known: asked again with its next sample
+  c.same = host == hostname;
+  s.clocks[s.clocks_known < s.clocks.size() ? s.clocks_known++ : writer % s.clocks.size()] = c;
+  return c;
 }
 
+// A writer whose header stamps are virtual time (a part on the simulated clock) is aged by its
+// DDS source timestamp, the wall clock of its capture, as ROS 2 writes it also under sim time.
 int64_t DdsBridge::Impl::age_on_arrival(Sub& s, const dds_sample_info_t& info, const builtin_interfaces_msg_dds__Time_* stamp,
                                         int64_t wall_now) {
   const int64_t tolerance = s.config.clock_tolerance.count();
-  if (tolerance <= 0 && !same_clock(s, info.publication_handle)) return 0;
+  const Sub::WriterClock c = writer_clock(s, info.publication_handle);
+  if (tolerance <= 0 && !c.same) return 0;
   int64_t source = info.source_timestamp;
-  if (stamp && (stamp->sec != 0 || stamp->nanosec != 0)) source = int64_t(stamp->sec) * 1000000000 + stamp->nanosec;
+  if (stamp && !c.virtual_stamps && (stamp->sec != 0 || stamp->nanosec != 0))
+    source = int64_t(stamp->sec) * 1000000000 + stamp->nanosec;
   const int64_t age = wall_now - source;
   if (age < -tolerance) return 0;  // from the future: not this clock after all
   return age > 0 ? age : 0;

@@ -29,6 +29,8 @@ const TypeName kTypes[] = {
     {RemoteType::kFloat64MultiArray, "std_msgs/msg/Float64MultiArray", "std_msgs::msg::dds_::Float64MultiArray_"},
     {RemoteType::kJointState, "sensor_msgs/msg/JointState", "sensor_msgs::msg::dds_::JointState_"},
     {RemoteType::kImage, "sensor_msgs/msg/Image", "sensor_msgs::msg::dds_::Image_"},
+    {RemoteType::kGraspPlan, "mcakit_msgs/msg/GraspPlan", "mcakit_msgs::msg::dds_::GraspPlan_"},
+    {RemoteType::kStereoMatches, "mcakit_msgs/msg/StereoMatches", "mcakit_msgs::msg::dds_::StereoMatches_"},
 };
 }  // namespace
 
@@ -369,12 +371,13 @@ void check_remote(const Part& part) {
       RemoteSource s = resolve_remote_source(part, p);
       if (p.type == RemoteType::kImage)
         throw ConfigError(p.where_of.count("type") ? p.where_of.at("type") : p.where,
-                          "publication rt/" + p.topic + ": a vector is published as std_msgs/msg/Float64MultiArray or "
-                          "sensor_msgs/msg/JointState, not sensor_msgs/msg/Image (images come from_blackboard)");
+                          "publication rt/" + p.topic + ": a vector is published as std_msgs/msg/Float64MultiArray, "
+                          "sensor_msgs/msg/JointState or an mcakit_msgs record, not sensor_msgs/msg/Image (images come from_blackboard)");
       if (p.rate_hz > 0 && p.rate_hz > 1.0 / to_seconds(s.loop_period) * 1.000001)
         throw ConfigError(p.where_of.count("rate") ? p.where_of.at("rate") : p.where,
                           "publication rt/" + p.topic + ": rate " + number_text(p.rate_hz) + " Hz is above the rate of loop '" +
                               s.loop + "' (" + format_duration(s.loop_period) + " period)");
+      check_record_size(p.type, s.indices.size(), "publication rt/" + p.topic + " from " + p.from, p.where_of.count("type") ? p.where_of.at("type") : p.where);
       note(p.topic, p.type, s.indices.size(), p.where);
     } else {
       const SourceLocation w = p.where_of.count("from_blackboard") ? p.where_of.at("from_blackboard") : p.where;
@@ -413,6 +416,7 @@ void check_remote(const Part& part) {
                         "; an image goes into an image blackboard ('to_blackboard: BOARD' instead of 'to')");
     const RemoteInput* in = nullptr;
     if (Module* m = part.find(s.group + "." + s.name)) in = dynamic_cast<const RemoteInput*>(m);
+    if (in) check_record_size(s.type, in->size(), "subscription rt/" + s.topic + " into " + (s.to.empty() ? in->path() : s.to), tw);
     note(s.topic, s.type, in ? in->size() : 0, s.where);
   }
 }

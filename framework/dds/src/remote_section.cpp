@@ -115,7 +115,7 @@ double rate_of(const ConfigNode& v, const std::string& what) {
 RemotePublish publish_of(const ConfigNode& e, const RemoteConfig& c) {
   RemotePublish p;
   e.expect_map(kPublish);
-  e.check_keys({"topic", "type", "from", "from_blackboard", "rate", "qos"}, kPublish);
+  e.check_keys({"topic", "type", "from", "from_blackboard", "rate", "qos", "frame_id"}, kPublish);
   p.where = e.where();
   for (const auto& kv : e.entries()) p.where_of[kv.key] = kv.value.where();
   if (bool(e["from"]) == bool(e["from_blackboard"]))
@@ -133,6 +133,12 @@ RemotePublish publish_of(const ConfigNode& e, const RemoteConfig& c) {
   p.type = type_of(e, kPublish);
   if (ConfigNode v = e["rate"]) p.rate_hz = rate_of(v, kPublish);
   if (ConfigNode q = e["qos"]) p.qos = qos_of(q, kPublish + " qos", RemoteQos());
+  if (ConfigNode v = e["frame_id"]) {
+    p.frame_id = v.scalar(kPublish + ".frame_id");
+    if (p.type == RemoteType::kFloat64MultiArray)
+      throw ConfigError(v.where(), kPublish + " rt/" + p.topic + ": std_msgs/msg/Float64MultiArray has no header; 'frame_id' is "
+                                              "for sensor_msgs/msg/JointState, sensor_msgs/msg/Image and the mcakit_msgs records");
+  }
   for (const auto& o : c.publish)
     if (o.topic == p.topic) throw ConfigError(p.where, "rt/" + p.topic + " is published twice (first at " + o.where.str() + ")");
   return p;
@@ -303,7 +309,8 @@ void parse_remote(Part& part, const ConfigNode& r) {
   c.enabled = true;
   c.where = r.where();
   r.expect_map("'remote'");
-  r.check_keys({"domain", "node_name", "node_namespace", "publish", "subscribe"}, "'remote'");
+  r.check_keys({"domain", "node_name", "node_namespace", "publish_clock", "publish", "subscribe"}, "'remote'");
+  if (ConfigNode v = r["publish_clock"]) c.publish_clock = v.boolean("remote.publish_clock");
   if (ConfigNode v = r["node_name"]) c.node_name = ros_name_of(v, "remote.node_name", false);
   if (ConfigNode v = r["node_namespace"]) c.node_namespace = ros_name_of(v, "remote.node_namespace", true);
   if (ConfigNode v = r["domain"]) {

@@ -13,6 +13,8 @@ const dds_topic_descriptor_t* descriptor(RemoteType t) {
     case RemoteType::kFloat64MultiArray: return &std_msgs_msg_dds__Float64MultiArray__desc;
     case RemoteType::kJointState: return &sensor_msgs_msg_dds__JointState__desc;
     case RemoteType::kImage: return &sensor_msgs_msg_dds__Image__desc;
+    case RemoteType::kGraspPlan: return &mcakit_msgs_msg_dds__GraspPlan__desc;
+    case RemoteType::kStereoMatches: return &mcakit_msgs_msg_dds__StereoMatches__desc;
   }
   return nullptr;
 }
@@ -49,11 +51,12 @@ void stamp_of_wall(dds_time_t wall, builtin_interfaces_msg_dds__Time_& t) {
 }
 
 dds_return_t write_vector(dds_entity_t writer, RemoteType type, const double* v, uint32_t n, char** names, const char* label,
-                          std_msgs_msg_dds__MultiArrayDimension_& dim, dds_time_t source) {
+                          std_msgs_msg_dds__MultiArrayDimension_& dim, const VectorStamp& stamp) {
+  const dds_time_t source = stamp.source;
   if (type == RemoteType::kJointState) {
     sensor_msgs_msg_dds__JointState_ m{};
-    stamp_of_wall(source, m.header.stamp);
-    m.header.frame_id = const_cast<char*>("");
+    m.header.stamp = stamp.ros;
+    m.header.frame_id = const_cast<char*>(stamp.frame_id);
     m.name._length = m.name._maximum = n;
     m.name._buffer = names;
     m.position._length = m.position._maximum = n;

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "mca/remote_config.h"
+#include "mcakit_msgs.h"
 #include "ros_types.h"
 
 namespace mca {
@@ -29,12 +30,20 @@ void stamp_now(builtin_interfaces_msg_dds__Time_& t);
 dds_time_t wall_of_monotonic(int64_t mono_ns);
 void stamp_of_wall(dds_time_t wall, builtin_interfaces_msg_dds__Time_& t);
 
+// The times of a written sample: the DDS source timestamp `source`, the wall-clock time of the
+// capture (so that a subscriber ages the values from when they were taken, as ROS 2 writes
+// it), and the header stamp `ros`, the capture's ROS time (the same wall clock, or the virtual
+// time under the simulated clock), with the header's frame_id.
+struct VectorStamp {
+  dds_time_t source = 0;
+  builtin_interfaces_msg_dds__Time_ ros{};
+  const char* frame_id = "";
+};
+
 // Writes `n` values as a Float64MultiArray (its one dimension labelled `label`, described in
-// `dim`, which must outlive the call) or a JointState (positions named by `names`), with the
-// DDS source timestamp (and a JointState's header stamp) `source`: the wall-clock time of the
-// capture, so that a subscriber ages the values from when they were taken.
+// `dim`, which must outlive the call) or a JointState (positions named by `names`).
 dds_return_t write_vector(dds_entity_t writer, RemoteType type, const double* v, uint32_t n, char** names, const char* label,
-                          std_msgs_msg_dds__MultiArrayDimension_& dim, dds_time_t source);
+                          std_msgs_msg_dds__MultiArrayDimension_& dim, const VectorStamp& stamp);
 
 // The values of a received vector sample: a Float64MultiArray's data, a JointState's
 // positions. False when a JointState has names but not one per position.

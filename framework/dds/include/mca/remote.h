@@ -244,9 +244,10 @@ struct RemoteBoardSource {
 RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p);
 
 // Checks a built part's `remote:` block: sources resolve, the type fits the source and the
-// target (vectors: Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
-// the source loop's rate, a topic published and subscribed in one part has one type and one
-// size. Throws ConfigError with the entry's file:line.
+// target (vectors: Float64MultiArray, JointState or an mcakit_msgs record of the record's size;
+// blackboards: Image of an image board), rates are not above the source loop's rate, a topic
+// published and subscribed in one part has one type and one size. Throws ConfigError with the
+// entry's file:line.
 void check_remote(const Part& part);
 
 // Wakes a thread waiting on `word` (futex); real-time safe (one system call, no lock).

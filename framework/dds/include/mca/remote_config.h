@@ -1,6 +1,7 @@
 // What a part publishes to and subscribes from other parts (`remote:` in a config, checked at
 // load); the real-time ends of the edges are in mca/remote.h, the middleware in mcakit::dds.
 #pragma once
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -39,13 +40,23 @@ struct RemoteQos {
   }
 };
 
-// The ROS 2 types a remote edge may carry.
-enum class RemoteType { kFloat64MultiArray, kJointState, kImage };
+// The ROS 2 types a remote edge may carry. The mcakit_msgs records (framework/dds/ros/
+// mcakit_msgs) travel as a flat vector inside a part, in the layout of the module that makes it
+// (GraspPlan: vision.PlanOut, record_size() values; StereoMatches: vision.MatchesOut), and as
+// their named fields on the wire.
+enum class RemoteType { kFloat64MultiArray, kJointState, kImage, kGraspPlan, kStereoMatches };
 const char* ros_type_name(RemoteType t);  // "std_msgs/msg/Float64MultiArray"
 const char* dds_type_name(RemoteType t);  // "std_msgs::msg::dds_::Float64MultiArray_"
 // nullptr when unknown; `known` lists the accepted names.
 const RemoteType* parse_ros_type(const std::string& name);
 const std::string& known_ros_types();
+// The values of a record type's flat vector (0 for the other types).
+size_t record_size(RemoteType t);
+// The module whose SO is a record type's flat vector ("vision.PlanOut"; "" for the others).
+const char* record_module(RemoteType t);
+// Throws ConfigError at `where` when a record type's vector (`what`, n values) does not have
+// the record's size; nothing for the other types.
+void check_record_size(RemoteType t, size_t n, const std::string& what, const SourceLocation& where);
 
 struct RemotePublish {
   std::string topic;  // ROS name without the leading slash: "grasp/plan" (DDS: "rt/grasp/plan")
@@ -53,6 +64,9 @@ struct RemotePublish {
   std::string from;             // "vision.matcher.so[a, b]" (a vector, from the part root) ...
   std::string from_blackboard;  // ... or a blackboard (images)
   double rate_hz = 0;           // 0 = every cycle of the source's loop
+  // The header's frame_id (JointState, Image, the records): "" = the type's default (an image:
+  // the board's name; a record: "hcs", the stereo head's frame; JointState: none).
+  std::string frame_id;
   RemoteQos qos;
   SourceLocation where;
   std::map<std::string, SourceLocation> where_of;  // per key
@@ -88,6 +102,9 @@ struct RemoteConfig : PartExtension {
   // made a valid node name) and namespace ("/" default).
   std::string node_name;
   std::string node_namespace = "/";
+  // Publish the part's ROS time on /clock (rosgraph_msgs/msg/Clock) every cycle of its fastest
+  // loop: the wall clock, or the virtual time under the simulated clock (`remote.publish_clock`).
+  bool publish_clock = false;
   std::vector<RemotePublish> publish;
   std::vector<RemoteSubscribe> subscribe;
   SourceLocation where;
