@@ -1,7 +1,7 @@
 # The hand part of the distributed grasp system (issue #14): the hand loop of
 # config/grasp_part.yaml (simulated gripper + tactile pads -> tactile features -> Hausdorff
 # matching -> grasp controller), with the plan record from the vision part
-# (config/vision_part.yaml) over DDS: subscription `plan` (rt/grasp/plan) -> vision.PlanIn ->
+# (config/vision_part.yaml) over DDS: subscription `plan` (rt/grasp/plan, mcakit_msgs/msg/GraspPlan) -> vision.PlanIn ->
 # blackboard `plan`, as the one-process part has it. hand.plan.so.plan_alive gates both: a
 # stale plan (older than 200 ms, or its publisher lost) is not passed on, and the controller
 # starts no grasp on it. The simulated world comes from the same scene file as the vision
@@ -45,10 +45,12 @@ groups:
 
 # The DDS domain: --domain, else ROS_DOMAIN_ID, else 0. The plan's subscription has the default
 # QoS (a best-effort reader without deadline: any ROS 2 publisher matches); a plan older than
-# max_age is stale.
+# max_age (by its header stamp, the left image's capture time) is stale. It takes the plan as
+# mcakit_msgs/msg/GraspPlan, read back into vision.PlanOut's flat layout; for the flat form
+# (/grasp/plan_flat) drop the type and change the topic.
 remote:
   subscribe:
-    - {topic: grasp/plan, to: "hand.plan_in.si[0:1583]", name: plan, max_age: 200ms}
+    - {topic: grasp/plan, type: mcakit_msgs/msg/GraspPlan, to: "hand.plan_in.si[0:1583]", name: plan, max_age: 200ms}
   publish:
     - {topic: grasp/controller, from: hand.controller.so}
     - {topic: grasp/plan_status, from: "hand.plan.so[plan_age_s, plan_alive, plan_received]"}

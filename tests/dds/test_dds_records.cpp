@@ -169,6 +169,13 @@ TEST(DdsRecords, GraspPlanAndStereoMatchesFromTheVisionPartHaveNamedFields) {
     seq = m.image_seq;
     if (m.fingers._length < 2) return false;
     check_plan(m, wall_now_s());
+    const auto& f = m.fingers._buffer[0];
+    std::cout << "GraspPlan image_seq " << m.image_seq << ", stamp " << m.header.stamp.sec << "." << m.header.stamp.nanosec
+              << ", k " << m.k[0] << " " << m.k[2] << " " << m.k[5] << ", width " << m.width << ", " << m.fingers._length
+              << " fingers; the first: accepted " << f.accepted << ", left " << f.left.u << " " << f.left.v << ", right "
+              << f.right.u << " " << f.right.v << ", position " << f.position.x << " " << f.position.y << " " << f.position.z
+              << ", normal " << f.normal.u << " " << f.normal.v << ", " << f.region._length << " region points, the first "
+              << f.region._buffer[0].u << " " << f.region._buffer[0].v << "\n";
     return checked = true;
   })) << vision.err();
   EXPECT_TRUE(checked);
