@@ -109,3 +109,46 @@ TEST(DdsClock, ClockAndStampsFollowVirtualTimeUnderSimClock) {
 }
 
 }  // namespace
+
+namespace {
+
+// On the real clock /clock is the wall clock (ROS time without sim time), every cycle.
+TEST(DdsClock, ClockIsTheWallClockOnTheRealClock) {
+  const std::string uri = "file://" + std::string(MCA_SOURCE_DIR) + "/config/dds/loopback.xml";
+  Child part({MCA_TOOL, "run", "config/tests/dds_clock.yaml", "--domain", "77", "--duration", "60s"}, {"CYCLONEDDS_URI=" + uri});
+  ASSERT_TRUE(part.wait_for("mca: running", 30000ms)) << part.err();
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  const dds_entity_t pp = dds_create_participant(77, nullptr, nullptr);
+  const dds_entity_t clock =
+      dds_create_reader(pp, dds_create_topic(pp, &rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", nullptr, nullptr), nullptr, nullptr);
+  const dds_entity_t ws = dds_create_waitset(pp);
+  dds_waitset_attach(ws, dds_create_readcondition(clock, DDS_ANY_STATE), 0);
+  std::vector<double> clocks, walls;
+  for (const auto end = Steady::now() + 30s; clocks.size() < 5 && Steady::now() < end;) {
+    dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
+    void* s[8] = {nullptr};
+    dds_sample_info_t si[8];
+    const int n = dds_take(clock, s, si, 8, 8);
+    for (int i = 0; i < n; ++i)
+      if (si[i].valid_data) {
+        clocks.push_back(seconds(static_cast<rosgraph_msgs_msg_dds__Clock_*>(s[i])->clock));
+        walls.push_back(wall_now_s());
+      }
+    if (n > 0) dds_return_loan(clock, s, n);
+  }
+  ASSERT_GE(clocks.size(), 5u) << part.err();
+  for (size_t i = 0; i < clocks.size(); ++i) {
+    EXPECT_LE(clocks[i], walls[i] + 0.01) << "/clock ahead of the wall clock";
+    EXPECT_GT(clocks[i], walls[i] - 5.0) << "/clock is not the wall clock";
+    if (i > 0) EXPECT_GT(clocks[i], clocks[i - 1]);
+  }
+  const std::string user = mca::test::writer_user_data(pp, "rt/clock", 20000ms);
+  EXPECT_NE(user.find("typehash=RIHS01_"), std::string::npos) << user;
+  EXPECT_EQ(user.find("clock=sim;"), std::string::npos) << user;  // its stamps are the wall clock's
+  dds_delete(pp);
+  part.kill_group(SIGINT);
+  EXPECT_EQ(part.wait(30000ms), 0) << part.err();
+  EXPECT_NE(part.out().find("publish   rt/clock (rosgraph_msgs/msg/Clock, the wall clock): "), std::string::npos) << part.out();
+}
+
+}  // namespace
