@@ -87,12 +87,16 @@ TEST(DdsClock, ClockAndStampsFollowVirtualTimeUnderSimClock) {
   for (size_t i = 0; i < clocks.size(); ++i) {
     EXPECT_GE(clocks[i], 0.0);
     EXPECT_LT(clocks[i], 100000.0) << "/clock is not virtual time (the wall clock is " << wall << " s)";
-    if (i > 0) EXPECT_GT(clocks[i], clocks[i - 1]) << "/clock went backwards or stood still";
+    if (i > 0) {
+      EXPECT_GT(clocks[i], clocks[i - 1]) << "/clock went backwards or stood still";
+    }
   }
   for (size_t i = 0; i < stamps.size(); ++i) {
     EXPECT_GT(stamps[i], 0.0);
     EXPECT_LE(stamps[i], clocks.back() + 0.001) << "a stamp ahead of the part's /clock";
-    if (i > 0) EXPECT_GE(stamps[i], stamps[i - 1]);
+    if (i > 0) {
+      EXPECT_GE(stamps[i], stamps[i - 1]);
+    }
     // the DDS source timestamp: the wall clock of the write, as ROS 2 writes it
     EXPECT_LT(std::abs(sources[i] - stamps_until), 60.0) << "source timestamp " << sources[i] << " s";
   }
@@ -140,7 +144,9 @@ TEST(DdsClock, ClockIsTheWallClockOnTheRealClock) {
   for (size_t i = 0; i < clocks.size(); ++i) {
     EXPECT_LE(clocks[i], walls[i] + 0.01) << "/clock ahead of the wall clock";
     EXPECT_GT(clocks[i], walls[i] - 5.0) << "/clock is not the wall clock";
-    if (i > 0) EXPECT_GT(clocks[i], clocks[i - 1]);
+    if (i > 0) {
+      EXPECT_GT(clocks[i], clocks[i - 1]);
+    }
   }
   const std::string user = mca::test::writer_user_data(pp, "rt/clock", 20000ms);
   EXPECT_NE(user.find("typehash=RIHS01_"), std::string::npos) << user;
