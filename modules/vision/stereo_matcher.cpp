@@ -168,74 +168,6 @@ bool StereoMatcher::depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool 
   return hi >= lo;
 }
 
-double StereoMatcher::ncc(const cv::Mat& img, bool right_camera, cv::Point2d q, const std::vector<double>& tmpl,
-                          int w) const {
-  const int h = w / 2;
-  const cv::Point2d qd = right_camera ? rig_.distort_right(q) : rig_.distort_left(q);
-  if (!(qd.x - h >= 0 && qd.y - h >= 0 && qd.x + h < img.cols - 1 && qd.y + h < img.rows - 1)) return -2;
-  // one pass: the template is zero-mean and unit-norm, so NCC = sum(t c) / sqrt(var(c) * n)
-  const int x0 = int(std::floor(qd.x)) - h, y0 = int(std::floor(qd.y)) - h;
-  const double fx = qd.x - std::floor(qd.x), fy = qd.y - std::floor(qd.y);
-  const double w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-  double stc = 0, sc = 0, scc = 0;
-  size_t i = 0;
-  for (int j = 0; j < w; ++j) {
-    const uchar* r0 = img.ptr<uchar>(y0 + j) + x0;
-    const uchar* r1 = r0 + img.step[0];
-    for (int u = 0; u < w; ++u, ++i) {
-      const double c = w00 * r0[u] + w01 * r0[u + 1] + w10 * r1[u] + w11 * r1[u + 1];
-      stc += tmpl[i] * c;
-      sc += c;
-      scc += c * c;
-    }
-  }
-  const double var = scc - sc * sc / (double(w) * double(w));
-  return var < 1e-9 ? -2 : stc / std::sqrt(var);
-}
-
-namespace {
-// The vertex offset of the parabola through (-1, a), (0, b), (1, c), within half a step; 0
-// when b is not a maximum of the three or a neighbour is missing (-2).
-double vertex(double a, double b, double c) {
-  if (a <= -2 || c <= -2) return 0;
-  const double den = a - 2 * b + c;
-  return den < 0 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0;
-}
-}  // namespace
-
-StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir,
-                                         double lo, double hi, const std::vector<double>& tmpl, int w) {
-  Hit hit;
-  // the clipped line is at most the diagonal of the image's box long: never more samples
-  const double diagonal = image_box(right_camera, img.size()).diagonal();
-  const int n = int(std::floor(std::min(hi - lo, diagonal + 1))) + 1;
-  scores_.assign(size_t(n), -2.0);  // within the capacity match_window reserved
-  int best = -1;
-  for (int k = 0; k < n; ++k) {
-    const double s = ncc(img, right_camera, base + (lo + k) * dir, tmpl, w);
-    scores_[size_t(k)] = s;
-    if (s > -2 && (best < 0 || s > scores_[size_t(best)])) best = k;
-  }
-  if (best < 0) return hit;
-  // the peak of the best: down both flanks while the score keeps falling, at least 1 px;
-  // the runner-up is the best score outside it
-  int a = best, b = best;
-  while (a > 0 && scores_[size_t(a - 1)] > -2 && scores_[size_t(a - 1)] <= scores_[size_t(a)]) --a;
-  while (b + 1 < n && scores_[size_t(b + 1)] > -2 && scores_[size_t(b + 1)] <= scores_[size_t(b)]) ++b;
-  a = std::min(a, best - 1);
-  b = std::max(b, best + 1);
-  for (int k = 0; k < a; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
-  for (int k = b + 1; k < n; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
-  hit.score = scores_[size_t(best)];
-  hit.edge_lo = best == 0;
-  hit.edge_hi = best + 1 == n;
-  hit.edge = hit.edge_lo || hit.edge_hi || scores_[size_t(best - 1)] <= -2 || scores_[size_t(best + 1)] <= -2;
-  // the parabola through the best and its neighbours: the sub-pixel peak
-  const double delta = hit.edge ? 0 : vertex(scores_[size_t(best - 1)], hit.score, scores_[size_t(best + 1)]);
-  hit.s = std::clamp(lo + best + delta, lo, hi);
-  return hit;
-}
-
 MatchStatus StereoMatcher::edge_status(const Hit& hit, double lo, double hi, double clo, double chi) {
   if ((hit.edge_lo && lo > clo + 1e-9) || (hit.edge_hi && hi < chi - 1e-9)) return MatchStatus::kOutsideRange;
   return MatchStatus::kOutsideImage;
@@ -289,18 +221,20 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   double lo, hi, flo, fhi;
   m.status = segment(ul, rbox, p, base, dir, lo, hi, flo, fhi);
   if (m.status != MatchStatus::kOk) return m;
-  const Hit hit = search(R, true, base, dir, lo, hi, tmpl_, w);
+  Hit hit = search(R, true, base, dir, lo, hi, tmpl_, w);
   if (std::isnan(hit.s)) {
     m.status = MatchStatus::kOutsideImage;
     return m;
   }
-  const cv::Point2d ur = base + hit.s * dir;
-  m.right = rig_.distort_right(ur);
-  m.score = hit.score;
   m.second = hit.second;
   if (hit.score < p.min_score) m.status = MatchStatus::kLowScore;
   else if (hit.second > -2 && hit.score - hit.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
   else if (hit.edge) m.status = edge_status(hit, lo, hi, flo, fhi);
+  else refine(R, true, base, dir, tmpl_, w, band(p), p.uniqueness, hit);
+  if (hit.beyond) m.status = MatchStatus::kDeviation;
+  const cv::Point2d ur = hit.q;
+  m.right = rig_.distort_right(ur);
+  m.score = hit.peak;
   if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, m);
   finish(m, p);
   check_point(m, p);
@@ -319,12 +253,14 @@ void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d u
     const cv::Vec3d o2 = -(rig_.R.t() * rig_.T), v2 = rig_.R.t() * (rray * (1.0 / rray[2]));
     Hit back;
     if (clip(rig_.line_in_left(ur), lbox, b2, d2, lo2, hi2) &&
-        depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2))
+        depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2)) {
       back = search(L, false, b2, d2, lo2, hi2, rt, w);
-    if (std::isnan(back.s)) {
+      if (!back.edge) refine(L, false, b2, d2, rt, w, band(p), p.uniqueness, back);
+    }
+    if (std::isnan(back.s) || back.beyond) {
       m.status = MatchStatus::kLeftRightMismatch;
     } else {
-      cv::Point2d bp = rig_.distort_left(b2 + back.s * d2);
+      cv::Point2d bp = rig_.distort_left(back.q);
       m.lr_error = std::hypot(bp.x - m.left.x, bp.y - m.left.y);
       if (m.lr_error > p.lr_tolerance) m.status = MatchStatus::kLeftRightMismatch;
       else if (back.second > -2 && back.score - back.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;

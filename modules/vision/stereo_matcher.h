@@ -14,15 +14,19 @@
 //     depth interval) does not bring back, unambiguously, to within lr_tolerance of G_l
 //     are rejected, each with its reason, and so is a best score at an end of the searched
 //     part of L_r (its peak may lie beyond: outside range at a depth limit, else outside
-//     image).
+//     image). No calibration is exact, so the peak is then sought in a band either side of
+//     L_r (band_px): G_r leaves L_r for the 2-D peak there when that scores clearly
+//     better, and a peak beyond the band is rejected as a deviation above t.
 // Then the deviations d_l, d_r of each point from the other's epipolar line (eq. 12), the
 // cost C = d_l^2 + d_r^2 (eq. 13), acceptance when d_l <= t and d_r <= t, and the 3-D
-// point in the head frame by triangulation. Window mode puts G_r on L_r, so there d_l and
-// d_r only measure the sub-pixel step; contour mode measures how well the independently
-// extracted right contour agrees with the calibration, which is what Table 1 reports.
+// point in the head frame by triangulation. In both modes d_l and d_r measure how well the
+// images agree with the calibration, which is what Table 1 reports: window mode by the
+// peak's distance from L_r, contour mode by where the right contour meets it.
 // Contour mode takes only a region that L_r meets in front of both cameras and in the depth
 // range, and checks the triangulated point as window mode does.
 #pragma once
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -32,6 +36,8 @@
 #include "vision/stereo_rig.h"
 
 namespace mca::vision {
+
+constexpr int kMaxBandPx = 5;  // the widest epipolar band (px either side of L_r)
 
 enum class MatchMode { kContour = 0, kWindow = 1 };
 
@@ -68,6 +74,13 @@ struct MatchParams {
   // from G_r must be unambiguous in the same sense.
   double uniqueness = 0.02;
   double min_texture = 2.0;       // grey levels: lowest standard deviation of the left window
+  // Epipolar band (window mode): a calibration is never exact, so G_r is sought up to
+  // band_px either side of L_r: it leaves L_r for the 2-D NCC peak there when that beats
+  // the best on L_r by more than the uniqueness margin, and d_r (eq. 12) then measures the
+  // calibration's error instead of being 0. A peak farther than band_px from L_r is
+  // rejected as a deviation. The search back does the same about L_l. 0: G_r on L_r;
+  // at most kMaxBandPx.
+  double band_px = 2.0;
   double max_region_angle = 0.6;  // rad: contour mode, normals of matching regions
 };
 
@@ -97,13 +110,22 @@ class StereoMatcher {
   // the best score outside its peak.
   // edge: the best sample has no scored neighbour on one side (at an end of [lo, hi], or
   // where windows stop fitting); edge_lo / edge_hi: that end is the end of [lo, hi].
+  // s0: the best sample's arc position; q: the peak (undistorted), base + s dir unless
+  // refine() moved it off the line, by `off` (signed, px across the line) to the score
+  // `peak`; beyond: the 2-D peak lies farther than the band from the line.
   struct Hit {
-    double s = std::numeric_limits<double>::quiet_NaN();
-    double score = -2, second = -2;
-    bool edge = false, edge_lo = false, edge_hi = false;
+    double s = std::numeric_limits<double>::quiet_NaN(), s0 = 0;
+    double score = -2, second = -2, peak = -2, off = 0;
+    cv::Point2d q;
+    bool edge = false, edge_lo = false, edge_hi = false, moved = false, beyond = false;
   };
   Hit search(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir, double lo, double hi,
              const std::vector<double>& tmpl, int w);
+  // The epipolar band: the NCC on a 1 px grid along and across the line around hit's best
+  // sample, out to one step beyond `band` px from the line; where its best beats the line's
+  // by more than `margin`, the hit moves to that 2-D peak (sub-pixel by a quadratic fit).
+  void refine(const cv::Mat& img, bool right_camera, cv::Point2d base, cv::Point2d dir, const std::vector<double>& tmpl,
+              int w, double band, double margin, Hit& hit);
   // NCC of the zero-mean, unit-norm `tmpl` with the window of `img` around the undistorted
   // point q; -2 when the window does not fit or is flat.
   double ncc(const cv::Mat& img, bool right_camera, cv::Point2d q, const std::vector<double>& tmpl, int w) const;
@@ -137,10 +159,12 @@ class StereoMatcher {
   void check_point(PointMatch& m, const MatchParams& p) const;
   // The edge status of a hit on [lo, hi] that the depth range narrowed from [clo, chi].
   static MatchStatus edge_status(const Hit& hit, double lo, double hi, double clo, double chi);
+  static double band(const MatchParams& p) { return std::min(p.band_px, double(kMaxBandPx)); }
 
   StereoRig rig_;
   cv::Matx33d M1inv_ = cv::Matx33d::eye(), M2inv_ = cv::Matx33d::eye();
   std::vector<double> tmpl_, back_tmpl_, scores_;
+  std::array<double, size_t(2 * kMaxBandPx + 3) * size_t(2 * kMaxBandPx + 3)> grid_{};
   Box box_[2];
   cv::Size box_size_[2];
 };

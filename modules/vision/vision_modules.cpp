@@ -193,6 +193,7 @@ class StereoMatcherModule : public Module {
   Parameter<double> min_score{this, "min_score", 0.5, ParamInfo().range(-1, 1).describe("lowest accepted NCC").runtime()};
   Parameter<double> uniqueness{this, "uniqueness", 0.02, ParamInfo().range(0, 2).describe("window mode: ambiguous when the best NCC beats the best outside its peak by at most this").runtime()};
   Parameter<double> min_texture{this, "min_texture", 2.0, ParamInfo().range(0, 255).unit("grey levels").describe("window mode: lowest standard deviation of the left window").runtime()};
+  Parameter<double> band_px{this, "band_px", 2.0, ParamInfo().range(0, kMaxBandPx).unit("px").describe("window mode: G_r is sought up to this far from L_r (the calibration's error; 0: on L_r)").runtime()};
 
   SoElement accepted{this, "accepted", "", 0, "accepted grasp points"};
   SoElement total_cost{this, "total_cost", "px^2", 0, "sum of C over the points (eq. 13)"};
@@ -227,6 +228,7 @@ class StereoMatcherModule : public Module {
     p.min_score = min_score();
     p.uniqueness = uniqueness();
     p.min_texture = min_texture();
+    p.band_px = band_px();
     StereoMatches& out = matches.begin_write();
     out.points.clear();
     out.frame = g->frame;

@@ -119,7 +119,7 @@ int stereo_match(int argc, char** argv) {
   po::options_description opts("Options");
   std::string calib, left, right, points, csv, depth = "0.2:10";
   int detect = 0, window = 7;
-  double threshold = 2.0, min_score = 0.5, uniqueness = 0.02, min_texture = 2.0, lr_tolerance = 1.0;
+  double threshold = 2.0, min_score = 0.5, uniqueness = 0.02, min_texture = 2.0, lr_tolerance = 1.0, band = 2.0;
   opts.add_options()("help,h", "show this help")("calib", po::value(&calib), "stereo calibration file (M1 D1 M2 D2 R T), or intrinsics.yml,extrinsics.yml")(
       "left", po::value(&left), "left image")("right", po::value(&right), "right image")(
       "points", po::value(&points), "file with one 'u v' per line (left image pixels)")(
@@ -133,6 +133,8 @@ int stereo_match(int argc, char** argv) {
       "min-texture", po::value(&min_texture), "reject left windows whose standard deviation is below this, grey levels (default 2)")(
       "lr-tolerance", po::value(&lr_tolerance), "left-right check: largest distance of the search back from G_l, px (default 1)")(
       "no-lr-check", "skip the left-right check")(
+      "band", po::value(&band),
+      "epipolar band: seek G_r up to this far from L_r, px (default 2; 0: on L_r); a peak farther off is a deviation")(
       "csv", po::value(&csv), "output CSV: ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z,reason, a row per point in input order");
   po::variables_map vm;
   if (!parse_args(argc, argv, opts, nullptr, nullptr, vm, cmd)) return 2;
@@ -161,7 +163,7 @@ int stereo_match(int argc, char** argv) {
   }
   if (!check_option(cmd, "threshold", threshold, 0, 1e4) || !check_option(cmd, "min-score", min_score, -1, 1) ||
       !check_option(cmd, "uniqueness", uniqueness, 0, 2) || !check_option(cmd, "min-texture", min_texture, 0, 255) ||
-      !check_option(cmd, "lr-tolerance", lr_tolerance, 0, 1e4))
+      !check_option(cmd, "lr-tolerance", lr_tolerance, 0, 1e4) || !check_option(cmd, "band", band, 0, vision::kMaxBandPx))
     return 2;
   vision::MatchParams p;
   p.mode = vision::MatchMode::kWindow;
@@ -171,6 +173,7 @@ int stereo_match(int argc, char** argv) {
   p.uniqueness = uniqueness;
   p.min_texture = min_texture;
   p.lr_tolerance = lr_tolerance;
+  p.band_px = band;
   p.lr_check = !vm.count("no-lr-check");
   if (!parse_depth_range(depth, p)) {
     std::cerr << cmd << ": --depth-range must be ZMIN:ZMAX with 0 < ZMIN < ZMAX (metres), got '" << depth << "'\n";
