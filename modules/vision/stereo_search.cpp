@@ -112,14 +112,20 @@ void StereoMatcher::refine(const cv::Mat& img, bool right_camera, cv::Point2d ba
   // the line, out to one step beyond the band, so that a peak inside it has neighbours
   const int J = std::min(int(std::ceil(band)), kMaxBandPx) + 1, n = 2 * J + 1;
   const cv::Point2d across(-dir.y, dir.x), c0 = base + hit.s0 * dir;
-  double best = -2;
-  int bi = 0, bj = 0;
+  auto at = [&](int i, int j) -> double& { return grid_[size_t((j + J) * n + i + J)]; };
   for (int j = -J; j <= J; ++j)
-    for (int i = -J; i <= J; ++i) {
-      const double g = ncc(img, right_camera, c0 + double(i) * dir + double(j) * across, tmpl, w);
-      grid_[size_t((j + J) * n + i + J)] = g;
-      if (g > best) best = g, bi = i, bj = j;
-    }
+    for (int i = -J; i <= J; ++i) at(i, j) = ncc(img, right_camera, c0 + double(i) * dir + double(j) * across, tmpl, w);
+  // up the peak of the line's best sample: to the best of the eight neighbours while that is
+  // higher, so that another peak within the grid is never taken for this one
+  int bi = 0, bj = 0;
+  double best = at(0, 0);
+  for (bool up = true; up && std::abs(bi) < J && std::abs(bj) < J;) {
+    up = false;
+    const int ci = bi, cj = bj;
+    for (int j = cj - 1; j <= cj + 1; ++j)
+      for (int i = ci - 1; i <= ci + 1; ++i)
+        if (at(i, j) > best) best = at(i, j), bi = i, bj = j, up = true;
+  }
   // leave the line only when the images say so: an off-line peak that beats the line's best
   // by no more than the margin of a significant NCC difference (the uniqueness margin) is
   // no evidence against the calibration, and along an edge across L_r every point of the
@@ -127,7 +133,7 @@ void StereoMatcher::refine(const cv::Mat& img, bool right_camera, cv::Point2d ba
   if (best - hit.score <= margin) return;
   hit.moved = true;
   hit.peak = best;
-  if (std::abs(bi) == J || std::abs(bj) == J) {  // still rising at the grid's border
+  if (std::abs(bi) == J || std::abs(bj) == J) {  // still rising at the grid's border: beyond the band
     hit.beyond = true;
     hit.off = double(bj);
     hit.q = c0 + double(bi) * dir + double(bj) * across;
@@ -135,7 +141,7 @@ void StereoMatcher::refine(const cv::Mat& img, bool right_camera, cv::Point2d ba
   }
   double f3[3][3], dx, dy;
   for (int j = 0; j < 3; ++j)
-    for (int i = 0; i < 3; ++i) f3[j][i] = grid_[size_t((bj + j - 1 + J) * n + bi + i - 1 + J)];
+    for (int i = 0; i < 3; ++i) f3[j][i] = at(bi + i - 1, bj + j - 1);
   peak2d(f3, dx, dy);
   hit.off = bj + dy;
   hit.q = c0 + (bi + dx) * dir + hit.off * across;
