@@ -235,14 +235,14 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   const cv::Point2d ur = hit.q;
   m.right = rig_.distort_right(ur);
   m.score = hit.peak;
-  if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, m);
+  if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, hit.moved, m);
   finish(m, p);
   check_point(m, p);
   return m;
 }
 
 void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w,
-                               const MatchParams& p, PointMatch& m) {
+                               const MatchParams& p, bool off_line, PointMatch& m) {
   // back along L_l = F^T G_r (eq. 11) over the same depth interval, now on the right ray
   // through G_r: X = -R^T T + lambda R^T C_r^-1 G_r
   std::vector<double>& rt = back_tmpl_;
@@ -255,7 +255,8 @@ void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d u
     if (clip(rig_.line_in_left(ur), lbox, b2, d2, lo2, hi2) &&
         depth_interval(o2, v2, false, p.zmin, p.zmax, b2, d2, lo2, hi2)) {
       back = search(L, false, b2, d2, lo2, hi2, rt, w);
-      if (!back.edge) refine(L, false, b2, d2, rt, w, band(p), p.uniqueness, back);
+      // G_r off L_r: L_l misses G_l by about d_l, so the peak back is followed off L_l too
+      if (off_line && !back.edge) refine(L, false, b2, d2, rt, w, band(p), p.uniqueness, back);
     }
     if (std::isnan(back.s) || back.beyond) {
       m.status = MatchStatus::kLeftRightMismatch;

@@ -78,7 +78,8 @@ struct MatchParams {
   // band_px either side of L_r: it leaves L_r for the 2-D NCC peak there when that beats
   // the best on L_r by more than the uniqueness margin, and d_r (eq. 12) then measures the
   // calibration's error instead of being 0. A peak farther than band_px from L_r is
-  // rejected as a deviation. The search back does the same about L_l. 0: G_r on L_r;
+  // rejected as a deviation. The search back does the same about L_l when G_r left L_r
+  // (then L_l misses G_l). 0: G_r on L_r;
   // at most kMaxBandPx.
   double band_px = 2.0;
   double max_region_angle = 0.6;  // rad: contour mode, normals of matching regions
@@ -146,9 +147,10 @@ class StereoMatcher {
   bool depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool right_camera, double zmin, double zmax,
                       cv::Point2d base, cv::Point2d dir, double& lo, double& hi) const;
   // The left-right check of m (matched at undistorted right point ur): the search back along
-  // the left epipolar line must land within lr_tolerance of m.left, and be unique.
+  // the left epipolar line must land within lr_tolerance of m.left, and be unique. off_line:
+  // ur left L_r in the band, so the search back is refined in the band about L_l as well.
   void check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w, const MatchParams& p,
-                  PointMatch& m);
+                  bool off_line, PointMatch& m);
   // The searched part of L_r for the undistorted left point ul: base + s dir for s in
   // [lo, hi] (image, front of both cameras, depth range) and [flo, fhi] (image and front
   // only); kOk, or why nothing is left.
