@@ -136,7 +136,7 @@ TEST(StereoMatchCli, CsvRowPerPointInInputOrder) {
   EXPECT_NE(e.out.find((t.dir / "bad.txt").string() + ":2: expected 'u v'"), std::string::npos) << e.out;
   EXPECT_EQ(run(base + " --points x --detect 3 --csv y").code, 2);
   EXPECT_EQ(run(base + " --detect 3 --depth-range 2:1 --csv y").code, 2);
-  for (const char* bad : {"--uniqueness -0.1", "--uniqueness nan", "--min-texture 300", "--lr-tolerance inf"}) {
+  for (const char* bad : {"--uniqueness -0.1", "--uniqueness nan", "--min-texture 300", "--lr-tolerance inf", "--band 6", "--band -1"}) {
     auto b = run(base + " --detect 3 --csv y " + bad);
     EXPECT_EQ(b.code, 2) << bad;
     EXPECT_NE(b.out.find(std::string("mca stereo-match: --") + (bad + 2)), std::string::npos) << bad << ": " << b.out;
