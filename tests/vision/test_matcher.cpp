@@ -11,27 +11,13 @@
 #include "vision/features.h"
 #include "vision/grasp_planner.h"
 #include "vision/stereo_matcher.h"
+#include "matcher_scenes.h"
 
 using namespace mca;
 using namespace mca::vision;
+using namespace mca::test;
 
 namespace {
-
-sim::SceneSpec scene_spec(double yaw_deg, bool l_shape) {
-  sim::SceneSpec s;
-  s.table_texture = 0.3;
-  s.noise_sigma = 0;
-  sim::SceneObject o;
-  if (l_shape)
-    o.polygon = {{-0.045, -0.035}, {0.045, -0.035}, {0.045, 0.0}, {0.0, 0.0}, {0.0, 0.035}, {-0.045, 0.035}};
-  else
-    o.polygon = {{-0.04, -0.03}, {0.04, -0.03}, {0.04, 0.03}, {-0.04, 0.03}};
-  o.height = 0.02;
-  o.yaw = yaw_deg * CV_PI / 180.0;
-  o.texture = 0.2;
-  s.objects.push_back(o);
-  return s;
-}
 
 struct Stats {
   double sum2 = 0, max = 0;
@@ -183,55 +169,6 @@ TEST(ContourMatching, MiscalibrationShowsInTheDeviations) {
 }
 
 namespace {
-
-// Window matching of a grid of table points (away from the object) on a scene, against the
-// renderer's truth: accepted, within 1 px of the true right point, and the reasons of the
-// rejections.
-struct TableFigures {
-  int points = 0, accepted = 0, within = 0;
-  double d_r = 0, d_r_within = 0;  // the mean d_r of the accepted matches, of those within 1 px
-  std::map<std::string, int> reasons;
-  double precision() const { return accepted ? double(within) / accepted : 0; }
-  double coverage() const { return double(accepted) / points; }
-  std::string text() const {
-    std::ostringstream s;
-    s << points << " points, " << accepted << " accepted (" << 100 * coverage() << " %), " << 100 * precision()
-      << " % of them within 1 px, mean d_r " << d_r << " px; by reason:";
-    for (const auto& [r, n] : reasons) s << " " << r << " " << n << ";";
-    return s.str();
-  }
-};
-
-// `rig`: the calibration the matcher believes (the scene's own by default); the truth is
-// always the scene's.
-TableFigures match_table(const sim::StereoScene& scene, const cv::Mat& L, const cv::Mat& R, const MatchParams& mp,
-                         const StereoRig* rig = nullptr) {
-  StereoMatcher m;
-  m.set_rig(rig ? *rig : scene.rig());
-  TableFigures f;
-  std::vector<cv::Point2d> poly;
-  for (auto& p : scene.top_outline(0)) poly.push_back(scene.rig().project_left(p));
-  for (int v = 40; v < 440; v += 12)
-    for (int u = 40; u < 600; u += 12) {
-      const cv::Point2d q(u, v);
-      bool near_object = false;
-      for (const auto& p : poly) near_object |= cv::norm(p - q) < 120;
-      if (near_object || point_in_polygon(poly, q)) continue;
-      const cv::Point2d truth = scene.rig().project_right(scene.on_table(scene.rig().undistort_left(q)));
-      PointMatch pm = m.match_window(L, R, q, mp);
-      ++f.points;
-      ++f.reasons[reason(pm.status)];
-      if (!pm.accepted) continue;
-      ++f.accepted;
-      const bool within = cv::norm(pm.right - truth) <= 1.0;
-      f.within += within;
-      f.d_r += pm.d_r;
-      f.d_r_within += within ? pm.d_r : 0;
-    }
-  if (f.accepted) f.d_r /= f.accepted;
-  if (f.within) f.d_r_within /= f.within;
-  return f;
-}
 
 sim::SceneSpec striped_table(double noise) {
   sim::SceneSpec s = scene_spec(20, false);
@@ -440,40 +377,4 @@ TEST(ContourMatching, OnlyPointsInFrontOfBothCamerasAndInTheDepthRangeAreAccepte
   std::cout << "[ figures  ] contour mode: " << in[MatchStatus::kOk] << " grasp points accepted in 0.5 .. 0.9 m (Z " << z0
             << " .. " << z1 << " m), none in 0.2 .. 0.5 m or 1.5 .. 3 m, none with the right camera turned round ("
             << behind[MatchStatus::kBehind] << " behind, no depth limits)\n";
-}
-
-TEST(WindowMatching, TheEpipolarBandFollowsACalibrationErrorAcrossTheLine) {
-  // the right camera's principal point believed `off` px lower than it is: every true right
-  // point lies about that far from its line L_r. On L_r only (band 0) no match can come
-  // within 1 px of the truth. With the band (2 px by default) a match whose peak lies within
-  // it leaves L_r for the true point, and d_r measures the calibration's error; a peak
-  // beyond the band is a deviation. (The band refines the peak of the line search; it does
-  // not search the band, so the line search's gross mismatches on so fine a texture remain.)
-  sim::SceneSpec s = scene_spec(20, false);
-  s.table_texture = 1.0;
-  s.supersampling = 2;
-  sim::StereoScene scene(s);
-  const cv::Mat& L = scene.clean_left();
-  const cv::Mat& R = scene.clean_right();
-  for (double off : {1.5, 3.5}) {
-    StereoRig bad = scene.rig();
-    bad.M2(1, 2) += off;
-    bad.derive();
-    MatchParams band, line;
-    line.band_px = 0;
-    TableFigures fb = match_table(scene, L, R, band, &bad), fl = match_table(scene, L, R, line, &bad);
-    std::cout << "[ figures  ] calibration " << off << " px off across L_r, band " << band.band_px << " px: " << fb.text()
-              << " mean d_r within 1 px " << fb.d_r_within << " px\n[ figures  ] the same, on L_r only: " << fl.text() << "\n";
-    EXPECT_GE(fb.points, 300);
-    EXPECT_EQ(fl.within, 0) << fl.text();
-    EXPECT_EQ(fl.reasons["deviation above t"], 0) << fl.text();
-    if (off < band.band_px) {
-      EXPECT_GE(fb.within, 30) << fb.text();
-      EXPECT_GE(fb.within, fb.accepted / 4) << fb.text();
-      EXPECT_NEAR(fb.d_r_within, off, 0.35) << "d_r measures the calibration's error: " << fb.text();
-    } else {
-      EXPECT_EQ(fb.within, 0) << fb.text();
-      EXPECT_GE(fb.reasons["deviation above t"], 50) << "peaks beyond the band: " << fb.text();
-    }
-  }
 }
