@@ -9,6 +9,7 @@
 namespace mca::mcap {
 
 using detail::Cursor;
+using detail::parse_record;
 
 std::optional<FileId> file_id(const std::string& path) {
   struct stat st;
@@ -17,44 +18,21 @@ std::optional<FileId> file_id(const std::string& path) {
 }
 
 Schema parse_schema(std::string_view content) {
-  Cursor c(content, "Schema record");
-  Schema s;
-  s.id = c.u16();
-  s.name = c.str();
-  s.encoding = c.str();
-  s.data = std::string(c.bytes(c.u32()));
+  Schema s = parse_record<Schema>(content, "Schema record", detail::kSchemaFields);
   if (s.id == 0) throw Error("Schema record: id 0 is reserved");
   return s;
 }
 
 Channel parse_channel(std::string_view content) {
-  Cursor c(content, "Channel record");
-  Channel ch;
-  ch.id = c.u16();
-  ch.schema_id = c.u16();
-  ch.topic = c.str();
-  ch.message_encoding = c.str();
-  ch.metadata = c.map();
-  return ch;
+  return parse_record<Channel>(content, "Channel record", detail::kChannelFields);
 }
 
 Message parse_message(std::string_view content) {
-  Cursor c(content, "Message record");
-  Message m;
-  m.channel_id = c.u16();
-  m.sequence = c.u32();
-  m.log_time = c.u64();
-  m.publish_time = c.u64();
-  m.data = c.rest();
-  return m;
+  return parse_record<Message>(content, "Message record", detail::kMessageFields);
 }
 
 Metadata parse_metadata(std::string_view content) {
-  Cursor c(content, "Metadata record");
-  Metadata m;
-  m.name = c.str();
-  m.values = c.map();
-  return m;
+  return parse_record<Metadata>(content, "Metadata record", detail::kMetadataFields);
 }
 
 void Reader::define_schema(Schema s, uint64_t offset) {
@@ -85,41 +63,11 @@ void Reader::define_channel(Channel c, uint64_t offset) {
 
 namespace {
 ChunkIndex parse_chunk_index(std::string_view content) {
-  Cursor c(content, "ChunkIndex record");
-  ChunkIndex ci;
-  ci.start_time = c.u64();
-  ci.end_time = c.u64();
-  ci.offset = c.u64();
-  ci.length = c.u64();
-  Cursor m(c.bytes(c.u32()), "ChunkIndex record");
-  while (m.left()) {
-    uint16_t ch = m.u16();
-    ci.message_index_offsets[ch] = m.u64();
-  }
-  ci.message_index_length = c.u64();
-  ci.compression = c.str();
-  ci.compressed_size = c.u64();
-  ci.uncompressed_size = c.u64();
-  return ci;
+  return parse_record<ChunkIndex>(content, "ChunkIndex record", detail::kChunkIndexFields);
 }
 
 Statistics parse_statistics(std::string_view content) {
-  Cursor c(content, "Statistics record");
-  Statistics st;
-  st.message_count = c.u64();
-  st.schema_count = c.u16();
-  st.channel_count = c.u32();
-  st.attachment_count = c.u32();
-  st.metadata_count = c.u32();
-  st.chunk_count = c.u32();
-  st.start_time = c.u64();
-  st.end_time = c.u64();
-  Cursor m(c.bytes(c.u32()), "Statistics record");
-  while (m.left()) {
-    uint16_t ch = m.u16();
-    st.channel_message_counts[ch] = m.u64();
-  }
-  return st;
+  return parse_record<Statistics>(content, "Statistics record", detail::kStatisticsFields);
 }
 }  // namespace
 

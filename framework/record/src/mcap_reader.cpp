@@ -53,9 +53,7 @@ Reader::Reader(const std::string& path, bool allow_incomplete, bool use_summary)
   if (hlen > size_ - 17) fail(8, "Header length " + std::to_string(hlen) + " runs past the end of the file");
   std::string h = read_at(17, hlen, "Header");
   try {
-    Cursor c(h, "Header record");
-    profile = c.str();
-    library = c.str();
+    Cursor(h, "Header record").read(profile, library);
   } catch (const Error& e) {
     fail(17, e.what());
   }
@@ -168,11 +166,8 @@ void Reader::chunk_records(std::string_view content, uint64_t offset, std::strin
   std::string comp;
   try {
     Cursor c(content, "Chunk record");
-    c.u64();
-    c.u64();
-    usize = c.u64();
-    crc = c.u32();
-    comp = c.str();
+    uint64_t start_time = 0, end_time = 0;  // the chunk index has them
+    c.read(start_time, end_time, usize, crc, comp);
     records = c.bytes(c.u64());
   } catch (const Error& e) {
     fail(offset, e.what());

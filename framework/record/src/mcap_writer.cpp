@@ -176,32 +176,17 @@ void Writer::emit3(std::string_view a, std::string_view b, std::string_view c) {
 
 uint16_t Writer::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
   Schema s{uint16_t(schemas_.size() + 1), name, encoding, data};
-  std::string c, out;
-  put_u16(c, s.id);
-  put_str(c, name);
-  put_str(c, encoding);
-  put_u32(c, uint32_t(data.size()));
-  c += data;
-  put_record(out, kSchema, c);
+  std::string out;
+  put_record(out, kSchema, record_content(s, kSchemaFields));
   emit(out);
   schemas_.push_back(std::move(s));
   return schemas_.back().id;
 }
 
-static std::string channel_content(const Channel& ch) {
-  std::string c;
-  put_u16(c, ch.id);
-  put_u16(c, ch.schema_id);
-  put_str(c, ch.topic);
-  put_str(c, ch.message_encoding);
-  put_map(c, ch.metadata);
-  return c;
-}
-
 uint16_t Writer::add_channel(uint16_t schema_id, const std::string& topic, const std::string& enc, const StringMap& md) {
   Channel ch{uint16_t(channels_.size() + 1), schema_id, topic, enc, md};
   std::string out;
-  put_record(out, kChannel, channel_content(ch));
+  put_record(out, kChannel, record_content(ch, kChannelFields));
   emit(out);
   channels_.push_back(std::move(ch));
   stats_.channel_message_counts[channels_.back().id] = 0;
@@ -287,64 +272,14 @@ void Writer::flush_chunk() {
 
 void Writer::add_metadata(const std::string& name, const StringMap& values) {
   flush_chunk();
-  std::string c, out;
-  put_str(c, name);
-  put_map(c, values);
-  put_record(out, kMetadata, c);
+  Metadata md{name, values};
+  std::string out;
+  put_record(out, kMetadata, record_content(md, kMetadataFields));
   metadata_pos_.emplace_back(offset_, out.size());
-  metadata_.push_back({name, values});
+  metadata_.push_back(std::move(md));
   emit(out);
   ++stats_.metadata_count;
 }
-
-namespace {
-
-// The summary's records: a Schema, the Statistics, a ChunkIndex, appended to s.
-void put_schema(std::string& s, const Schema& sc) {
-  std::string c;
-  put_u16(c, sc.id);
-  put_str(c, sc.name);
-  put_str(c, sc.encoding);
-  put_u32(c, uint32_t(sc.data.size()));
-  c += sc.data;
-  put_record(s, kSchema, c);
-}
-void put_statistics(std::string& s, const Statistics& st) {
-  std::string c;
-  put_u64(c, st.message_count);
-  put_u16(c, st.schema_count);
-  put_u32(c, st.channel_count);
-  put_u32(c, st.attachment_count);
-  put_u32(c, st.metadata_count);
-  put_u32(c, st.chunk_count);
-  put_u64(c, st.start_time);
-  put_u64(c, st.end_time);
-  put_u32(c, uint32_t(st.channel_message_counts.size() * 10));
-  for (const auto& kv : st.channel_message_counts) {
-    put_u16(c, kv.first);
-    put_u64(c, kv.second);
-  }
-  put_record(s, kStatistics, c);
-}
-void put_chunk_index(std::string& s, const ChunkIndex& ci) {
-  std::string c;
-  put_u64(c, ci.start_time);
-  put_u64(c, ci.end_time);
-  put_u64(c, ci.offset);
-  put_u64(c, ci.length);
-  put_u32(c, uint32_t(ci.message_index_offsets.size() * 10));
-  for (const auto& kv : ci.message_index_offsets) {
-    put_u16(c, kv.first);
-    put_u64(c, kv.second);
-  }
-  put_u64(c, ci.message_index_length);
-  put_str(c, ci.compression);
-  put_u64(c, ci.compressed_size);
-  put_u64(c, ci.uncompressed_size);
-  put_record(s, kChunkIndex, c);
-}
-
-}  // namespace
 
 void Writer::finish() {
   if (finished_) return;
@@ -369,16 +304,16 @@ void Writer::finish() {
     if (len) groups.push_back({op, start, len});
   };
   group(kSchema, [&] {
-    for (const auto& sc : schemas_) put_schema(s, sc);
+    for (const auto& sc : schemas_) put_record(s, kSchema, record_content(sc, kSchemaFields));
   });
   group(kChannel, [&] {
-    for (const auto& ch : channels_) put_record(s, kChannel, channel_content(ch));
+    for (const auto& ch : channels_) put_record(s, kChannel, record_content(ch, kChannelFields));
   });
   stats_.schema_count = uint16_t(schemas_.size());
   stats_.channel_count = uint32_t(channels_.size());
-  group(kStatistics, [&] { put_statistics(s, stats_); });
+  group(kStatistics, [&] { put_record(s, kStatistics, record_content(stats_, kStatisticsFields)); });
   group(kChunkIndex, [&] {
-    for (const auto& ci : chunk_indexes_) put_chunk_index(s, ci);
+    for (const auto& ci : chunk_indexes_) put_record(s, kChunkIndex, record_content(ci, kChunkIndexFields));
   });
   group(kMetadataIndex, [&] {
     for (size_t i = 0; i < metadata_.size(); ++i) {
