@@ -61,10 +61,10 @@ TEST(LiveProtocol, MalformedTextFramesSayWhatIsWrong) {
 }
 
 TEST(LiveProtocol, NestingIsRefusedBeyondTheLimitBeforeParsing) {
-  EXPECT_TRUE(too_deep(nested(kMaxJsonDepth + 1), kMaxJsonDepth));
-  EXPECT_FALSE(too_deep(nested(kMaxJsonDepth), kMaxJsonDepth));
-  EXPECT_FALSE(too_deep("\"" + std::string(100, '[') + "\"", kMaxJsonDepth));  // brackets in a string
-  EXPECT_FALSE(too_deep("\"\\\"" + std::string(100, '{') + "\"", kMaxJsonDepth));  // after an escaped quote
+  EXPECT_TRUE(json_too_deep(nested(kMaxJsonDepth + 1)));
+  EXPECT_FALSE(json_too_deep(nested(kMaxJsonDepth)));
+  EXPECT_FALSE(json_too_deep("\"" + std::string(100, '[') + "\""));  // brackets in a string
+  EXPECT_FALSE(json_too_deep("\"\\\"" + std::string(100, '{') + "\""));  // after an escaped quote
   // the op object itself is one level
   Request ok = parse_request("{\"op\":\"subscribe\",\"x\":" + nested(kMaxJsonDepth - 1) + "}");
   EXPECT_TRUE(ok.ok()) << ok.error;

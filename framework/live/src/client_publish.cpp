@@ -89,7 +89,7 @@ void client_message_data(const std::string& b, const ProtocolContext& ctx, const
     return out.error("message data: unknown client channel " + std::to_string(id) + " (advertise it first)");
   const Channel& c = (*ctx.channels)[it->second];
   const std::string text = b.substr(kClientMessageDataHeaderBytes);
-  if (too_deep(text, kMaxJsonDepth)) return out.error("message data on '" + c.topic + "': JSON nested too deeply");
+  if (json_too_deep(text)) return out.error("message data on '" + c.topic + "': JSON nested too deeply");
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object())
     return out.error("message data on '" + c.topic + "': expected a JSON object {\"element\": number, ...}");

@@ -6,12 +6,13 @@
 #include <chrono>
 #include <cstddef>
 
+#include "mca/json_limits.h"
 #include "mca/live_protocol.h"
 
 namespace mca::live {
 
 // ---- client input ----
-inline constexpr int kMaxJsonDepth = 32;              // deeper JSON is refused before parsing
+// (JSON nested deeper than mca::kMaxJsonDepth, mca/json_limits.h, is refused before parsing)
 inline constexpr size_t kMaxSubscriptions = 1024;     // per client
 inline constexpr size_t kMaxClientChannels = 1024;    // advertised by one client
 inline constexpr size_t kMaxSetParameters = 256;      // in one setParameters (a loop's command queue holds 1024)

@@ -26,7 +26,7 @@ const std::map<std::string, Op>& ops() {
 
 Request parse_request(const std::string& text) {
   Request r;
-  if (too_deep(text, kMaxJsonDepth)) {
+  if (json_too_deep(text)) {
     r.error = "invalid request: JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
     return r;
   }
@@ -102,27 +102,6 @@ json advertise_message(const std::vector<Channel>& channels) {
                      {"schema", c.schema},
                      {"schemaEncoding", c.schema_encoding}});
   return json{{"op", "advertise"}, {"channels", chans}};
-}
-
-// Deeper JSON than this is refused before parsing (the parser and the value's destructor
-// need not be trusted with 10^6 nested brackets).
-bool too_deep(const std::string& text, int limit) {
-  int depth = 0;
-  bool in_string = false, escape = false;
-  for (char c : text) {
-    if (in_string) {
-      if (escape) escape = false;
-      else if (c == '\\') escape = true;
-      else if (c == '"') in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > limit) return true;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return false;
 }
 
 bool as_u32(const json& v, uint32_t& out) {

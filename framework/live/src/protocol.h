@@ -85,7 +85,6 @@ json server_info_message(const std::string& part_name, bool sim_clock, const Liv
 json advertise_message(const std::vector<Channel>& channels);
 
 // Helpers of the request handlers.
-bool too_deep(const std::string& text, int limit);   // JSON nested deeper than `limit`
 bool as_u32(const json& v, uint32_t& out);           // a whole number 0 .. 2^32-1
 const char* json_type(const json& v);                // "a number", "a string", ...
 inline std::string clip(const std::string& s, size_t n) { return s.substr(0, n); }
