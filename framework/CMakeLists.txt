@@ -43,6 +43,13 @@ target_link_libraries(mcakit_framework
   PUBLIC Threads::Threads
   PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 
+# Headers the project's own libraries and tools share with the core but do not install
+# (internal/mca/internal/): they name yaml-cpp, which no installed header does.
+add_library(mcakit_internal INTERFACE)
+target_include_directories(mcakit_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_link_libraries(mcakit_internal INTERFACE yaml-cpp)
+target_link_libraries(mcakit_framework PRIVATE mcakit_internal)
+
 # yaml-cpp 0.7 headers trip GCC 12
 set_source_files_properties(src/config.cpp src/config_graph.cpp src/config_node.cpp src/config_text.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-dangling-pointer")

@@ -1,7 +1,7 @@
 add_subdirectory(part_main)
 add_executable(mca mca/main.cpp mca/graph.cpp mca/modules_list.cpp mca/render_scene.cpp mca/stereo_match_cmd.cpp mca/calibrate_cmd.cpp mca/calibrate_capture.cpp mca/stereo_options.cpp mca/stereo_files.cpp mca/cli.cpp mca/mcap_cmd.cpp mca/live_cmd.cpp mca/launch_cmd.cpp mca/launch_file.cpp mca/launch_supervisor.cpp mca/process_tree.cpp mca/launch_guard.cpp)
 target_include_directories(mca PRIVATE mca)
-target_link_libraries(mca PRIVATE mcakit::framework mcakit::channels mcakit::record mcakit::live mcakit::dds mcakit::part_main Boost::program_options yaml-cpp)
+target_link_libraries(mca PRIVATE mcakit::framework mcakit::channels mcakit::record mcakit::live mcakit::dds mcakit::part_main Boost::program_options yaml-cpp mcakit_internal)
 mca_link_modules(mca mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim mcakit_replay mcakit_gripper)
 # The simulators' shared command line and run (common/sim_tool.h).
 add_library(mca_sim_tool STATIC common/sim_tool.cpp)

@@ -4,10 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
 #include "config_loader.h"
+#include "mca/internal/yaml_events.h"
 #include "mca/yaml_document.h"
 
 namespace fs = std::filesystem;
@@ -169,24 +171,8 @@ YAML::Node parse_config_text(const std::string& file, const std::string& text, c
     YAML::Parser parser(in);
     Checker checker(file);
     if (!parser.HandleNextDocument(checker)) return YAML::Node();
-    struct Second : YAML::EventHandler {
-      bool seen = false;
-      YAML::Mark mark;
-      void OnDocumentStart(const YAML::Mark& m) override {
-        if (!seen) mark = m;
-        seen = true;
-      }
-      void OnDocumentEnd() override {}
-      void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-      void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-      void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-      void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-      void OnSequenceEnd() override {}
-      void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-      void OnMapEnd() override {}
-    } second;
-    if (parser.HandleNextDocument(second))
-      throw ConfigError(loc(second.mark), "a second YAML document ('---'); " + what + " holds one");
+    if (std::optional<YAML::Mark> second = internal::next_document(parser))
+      throw ConfigError(loc(*second), "a second YAML document ('---'); " + what + " holds one");
     return YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw ConfigError(loc(e.mark), "lists and mappings are nested deeper than the YAML parser allows (" +

@@ -1,15 +1,16 @@
 #include "vision/file_storage.h"
 
 #include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "mca/error.h"
+#include "mca/internal/yaml_events.h"
 #include "vision/input_limits.h"
 
 namespace mca::vision {
@@ -116,27 +117,12 @@ StorageNode parse_yaml(std::string text, const std::string& file) {
   try {
     // One document: yaml-cpp's LoadAll never ends on some malformed text (a ',' after a
     // top-level flow mapping: fuzzing), so look for a second document event by event.
-    struct Events : YAML::EventHandler {
-      YAML::Mark mark;
-      bool seen = false;
-      void OnDocumentStart(const YAML::Mark& m) override {
-        if (!seen) mark = m;
-        seen = true;
-      }
-      void OnDocumentEnd() override {}
-      void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-      void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-      void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-      void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-      void OnSequenceEnd() override {}
-      void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-      void OnMapEnd() override {}
-    } first, second;
     std::istringstream in(text);
     YAML::Parser parser(in);
+    internal::DocumentStart first;
     if (!parser.HandleNextDocument(first)) parse_fail(file, 1, "the file holds no YAML document");
-    if (parser.HandleNextDocument(second))
-      parse_fail(file, second.mark.line + 1, "text after the document (a second YAML document, or a stray character after it)");
+    if (std::optional<YAML::Mark> second = internal::next_document(parser))
+      parse_fail(file, second->line + 1, "text after the document (a second YAML document, or a stray character after it)");
     doc = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     parse_fail(file, e.mark.line + 1, "nested too deeply");

@@ -2,17 +2,18 @@
 #include "launch_file.h"
 
 #include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <sstream>
 
 #include "mca/error.h"
+#include "mca/internal/yaml_events.h"
 #include "mca/paths.h"
 #include "mca/yaml_document.h"
 
@@ -23,36 +24,21 @@ namespace {
 
 constexpr size_t kMaxParts = 64;
 
-// Listens to nothing: a pass over the parser's events only, to find a syntax error.
-struct NoEvents : YAML::EventHandler {
-  void OnDocumentStart(const YAML::Mark&) override {}
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
-};
-
 // The YAML syntax error of `text`, if it has one (the parser's own depth guard included).
-bool syntax_error(const std::string& text, YAML::Mark& mark, std::string& msg) {
+std::optional<YAML::Exception> syntax_error(const std::string& text) {
   try {
     std::istringstream in(text);
     YAML::Parser parser(in);
-    NoEvents none;
-    if (parser.HandleNextDocument(none)) parser.HandleNextDocument(none);  // the document and what follows (bounded:
-                                                                           // some broken input never ends the stream)
+    internal::DocumentStart first;  // the document and what follows (bounded: some broken input never ends the stream)
+    if (parser.HandleNextDocument(first)) (void)internal::next_document(parser);
   } catch (const YAML::DeepRecursion&) {
-    return false;  // nesting, not syntax: the checker's message says it better
+    return std::nullopt;  // nesting, not syntax: the checker's message says it better
   } catch (const YAML::Exception& e) {
-    mark = e.mark;
-    msg = e.msg;
-    return true;
+    return e;
   }
-  return false;
+  return std::nullopt;
 }
+
 constexpr std::uintmax_t kMaxLaunchFileBytes = 1u << 20;
 
 // Reads and checks a launch file; every error a ConfigError at file:line:column.
@@ -122,9 +108,9 @@ class LaunchLoader {
     try {
       return parse_yaml_document(file_, text, "a launch file");
     } catch (const ConfigError&) {
-      YAML::Mark m;
-      std::string msg;  // a broken file is said as such first, whatever its events showed before the break
-      if (syntax_error(text, m, msg)) throw ConfigError(SourceLocation{file_, m.line + 1, m.column + 1}, "YAML syntax error: " + msg);
+      // a broken file is said as such first, whatever its events showed before the break
+      if (std::optional<YAML::Exception> e = syntax_error(text))
+        throw ConfigError(SourceLocation{file_, e->mark.line + 1, e->mark.column + 1}, "YAML syntax error: " + e->msg);
       throw;
     } catch (const YAML::Exception& e) {
       throw ConfigError(SourceLocation{file_, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
