@@ -143,7 +143,7 @@ TEST(ChannelTaps, WhatTheRingsCannotTakeIsDroppedAndCounted) {
   t.part.run_for(milliseconds(100));  // 100 cycles of the fast loop
   EXPECT_EQ(taps.dropped(0), 100u - 16u);
   std::vector<std::string> got;
-  taps.drain([&](const TapMessage& m) { got.push_back(*m.data); });
+  EXPECT_EQ(taps.drain([&](const TapMessage& m) { got.push_back(*m.data); }).messages, 16u);
   ASSERT_EQ(got.size(), 16u);
   EXPECT_EQ(json::parse(got[15])["b"], 15.0 / 3.0);
   t.part.run_for(milliseconds(5));

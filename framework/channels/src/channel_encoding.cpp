@@ -71,13 +71,11 @@ ChannelTaps::ChannelTaps(Part& part, std::vector<Channel> channels, size_t budge
 
 ChannelTaps::~ChannelTaps() = default;
 
-size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std::string* error) {
-  return drain(fn, error, nullptr);
-}
+TapDrain ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn) { return drain(fn, nullptr); }
 
-size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std::string* error,
-                          const std::function<bool(size_t, TimePoint)>& want) {
-  size_t n = 0;
+TapDrain ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn,
+                            const std::function<bool(size_t, TimePoint)>& want) {
+  TapDrain out;
   rings_.drain(
       [&](const RawTapMessage& m) {
         const Channel& c = rings_.channels()[m.channel];
@@ -88,16 +86,16 @@ size_t ChannelTaps::drain(const std::function<void(const TapMessage&)>& fn, std:
           try {
             c.codec->encode(m.bytes, m.size, c.board->name(), uint64_t(m.time.count() + stamp_offset_ns_), scratch_);
           } catch (const std::exception& e) {
-            if (error && error->empty()) *error = c.topic + ": " + e.what();
+            if (out.status) out.status = Status::error(c.topic + ": " + e.what());
             encode_failures_[m.channel].fetch_add(1, std::memory_order_relaxed);
             return;
           }
         }
         fn(TapMessage{m.channel, m.time, m.sequence, &scratch_});
-        ++n;
+        ++out.messages;
       },
       want);
-  return n;
+  return out;
 }
 
 uint64_t ChannelTaps::dropped(size_t i) const {

@@ -62,15 +62,16 @@ void LiveServer::Impl::pump() {
   wake.awake();  // pushes from now on find the flag down: no eventfd writes while awake
   const auto now = SteadyClock::now();
   latest_ns = std::max(latest_ns, stats.latest_cycle_ns());
-  taps->drain([this](const TapMessage& m) { fan_out(m); }, &encode_error, [this, now](size_t ch, TimePoint t) {
+  auto want = [this, now](size_t ch, TimePoint t) {
     latest_ns = std::max<int64_t>(latest_ns, t.count());
     if (subscribers[ch] > 0 && SteadyClock::now() - now > live::kDrainBudget) return false;  // over budget
     return due(ch, t.count(), now);
-  });
+  };
+  const TapDrain drained = taps->drain([this](const TapMessage& m) { fan_out(m); }, want);
   pump_stats(now);
-  if (!encode_error.empty() && encode_error != "-") {
-    std::cerr << "mca: live: cannot encode " << encode_error << " (counted as dropped)\n";
-    encode_error = "-";
+  if (!drained.status && !encode_error_said) {
+    std::cerr << "mca: live: cannot encode " << drained.status.message() << " (counted as dropped)\n";
+    encode_error_said = true;
   }
   sleep_or_pump();
   if (sessions.empty()) return;

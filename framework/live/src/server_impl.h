@@ -61,7 +61,7 @@ struct LiveServer::Impl {
   std::atomic<bool> started{false}, stopped{false};
   std::atomic<size_t> n_clients{0};
   std::atomic<uint64_t> served{0}, sent{0}, dropped{0};
-  std::string encode_error;
+  bool encode_error_said = false;  // an encoder error is said once
   live::StatsChannel stats;  // /mcakit/stats, the last of `channels`
   size_t stats_channel = 0;
 

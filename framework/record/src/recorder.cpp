@@ -89,18 +89,16 @@ void Recorder::pump() {
   }
   try {
     const int64_t interval = config_.chunk_interval.count();
-    taps_->drain(
-        [&](const TapMessage& m) {
-          const uint64_t t = uint64_t(m.time.count() + offset_ns_);
-          // by log time: deterministic under the simulated clock
-          if (writer_->chunk_open() && int64_t(t - writer_->chunk_start_time()) >= interval) writer_->flush_chunk();
-          writer_->write(ids_[m.channel], uint32_t(m.sequence), t, t, m.data->data(), m.data->size());
-          messages_.fetch_add(1, std::memory_order_relaxed);
-        },
-        &encode_error_);
-    if (!encode_error_.empty()) {
-      std::cerr << "mca: recording: cannot encode " << encode_error_ << " (counted as dropped)\n";
-      encode_error_ = "-";  // said once
+    const TapDrain drained = taps_->drain([&](const TapMessage& m) {
+      const uint64_t t = uint64_t(m.time.count() + offset_ns_);
+      // by log time: deterministic under the simulated clock
+      if (writer_->chunk_open() && int64_t(t - writer_->chunk_start_time()) >= interval) writer_->flush_chunk();
+      writer_->write(ids_[m.channel], uint32_t(m.sequence), t, t, m.data->data(), m.data->size());
+      messages_.fetch_add(1, std::memory_order_relaxed);
+    });
+    if (!drained.status && !encode_error_said_) {
+      std::cerr << "mca: recording: cannot encode " << drained.status.message() << " (counted as dropped)\n";
+      encode_error_said_ = true;
     }
   } catch (const mcap::Error& e) {
     fail(e.what());

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "mca/channel.h"
+#include "mca/status.h"
 #include "mca/tap_rings.h"
 
 namespace mca {
@@ -54,6 +55,14 @@ struct TapMessage {
   const std::string* data = nullptr;
 };
 
+// What one ChannelTaps::drain did: the messages it handed over, and the first encoder error
+// ("<topic>: <why>"; that message, like every other that failed, counted as a drop of its
+// channel), ok when every message encoded.
+struct TapDrain {
+  size_t messages = 0;
+  Status status;
+};
+
 class ChannelTaps {
  public:
   // Attaches taps for `channels` (part_channels, or a selection of them) to `part` (built, not
@@ -65,14 +74,13 @@ class ChannelTaps {
   ChannelTaps& operator=(const ChannelTaps&) = delete;
 
   const std::vector<Channel>& channels() const { return rings_.channels(); }
-  // Consumer thread: encodes and hands over every waiting message, oldest first per ring;
-  // returns how many. An encoder error is counted as a drop of that channel, once said in
-  // `error` (when given).
-  size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error = nullptr);
+  // Consumer thread: encodes and hands over every waiting message, oldest first per ring. A
+  // message that fails to encode is counted as a drop of its channel (see TapDrain).
+  TapDrain drain(const std::function<void(const TapMessage&)>& fn);
   // The same, but a message is encoded and handed over only when `want(channel, time)` says
   // so (a live server: subscribed and due); the others are taken from the rings unencoded.
-  size_t drain(const std::function<void(const TapMessage&)>& fn, std::string* error,
-               const std::function<bool(size_t channel, TimePoint time)>& want);
+  TapDrain drain(const std::function<void(const TapMessage&)>& fn,
+                 const std::function<bool(size_t channel, TimePoint time)>& want);
   void set_wake(TapWake* wake) { rings_.set_wake(wake); }  // see TapWake
   // Consumer (before the first drain): added to the stamp a board message carries inside
   // (its codec's `timestamp`), so that it is on the consumer's log time line: the wall clock

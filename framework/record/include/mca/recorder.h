@@ -88,7 +88,7 @@ class Recorder {
   std::atomic<uint64_t> messages_{0}, lost_{0};
   mutable std::mutex error_mutex_;  // error_ only; never touched by a loop
   std::string error_;
-  std::string encode_error_;
+  bool encode_error_said_ = false;  // an encoder error is said once
   uint64_t chunks_ = 0, bytes_ = 0;
   std::chrono::steady_clock::time_point chunk_opened_{};
 };
