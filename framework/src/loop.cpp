@@ -102,10 +102,9 @@ Status Loop::start_thread(bool realtime) {
   o.priority = realtime ? config_.priority : 0;
   o.cpu = config_.cpu;
   o.what = "loop '" + name_ + "'";
-  std::string problem;
-  thread_ = start_named_thread(o, [this] { thread_main(); }, &problem);
-  if (!problem.empty()) return Status::error(problem);
-  return {};
+  StartedThread started = start_named_thread(o, [this] { thread_main(); });
+  thread_ = std::move(started.thread);
+  return started.status;
 }
 
 // The wait for the next period: FUTEX_WAIT_BITSET with an absolute CLOCK_MONOTONIC timeout

@@ -84,7 +84,7 @@ void Part::start() {
   if (realtime_ && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     rt_warning_ += std::string("mlockall not permitted (") + std::strerror(errno) + "); memory may be paged. ";
   for (auto& l : loops_)
-    if (Status started = l->start_thread(realtime_); !started) rt_warning_ += started.message();
+    if (Status started = l->start_thread(realtime_); !started) rt_warning_ += started.message() + " ";
 }
 
 std::string Part::keep_thread_off_loop_cpus() const {

@@ -3,6 +3,7 @@
 // SCHED_FIFO without the rights: test_realtime.cpp, PartExecutable); and fault reports
 // are counted per part: a fault in one part is not a report of another in the same process.
 #include <dirent.h>
+#include <sched.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -54,6 +55,28 @@ TEST(NamedThread, ANameTheKernelWouldCutIsRefused) {
   t.join();
   EXPECT_EQ(thread_name("mca:loop:", "vision_and_more"), "mca:loop:vision");
   EXPECT_EQ(thread_name("mca:loop:", "hand"), "mca:loop:hand");
+}
+
+// What the system refuses comes back as a Status naming it, and the thread runs anyway.
+TEST(NamedThread, WhatIsNotPermittedIsReturnedAndTheThreadRunsAnyway) {
+  ThreadOptions o;
+  o.name = "mca:test-cpu";
+  o.cpu = CPU_SETSIZE - 1;  // no machine this runs on has 1024 CPUs
+  o.what = "the test thread";
+  std::string seen;
+  StartedThread refused = start_named_thread(o, [&] { seen = current_thread_name(); });
+  refused.thread.join();
+  EXPECT_EQ(seen, "mca:test-cpu");
+  ASSERT_FALSE(refused.status.ok());
+  EXPECT_EQ(refused.status.message().find("cannot pin the test thread to CPU " + std::to_string(CPU_SETSIZE - 1) + ": "),
+            0u)
+      << refused.status.message();
+
+  ThreadOptions plain;
+  plain.name = "mca:test-ok";
+  StartedThread ok = start_named_thread(plain, [] {});
+  ok.thread.join();
+  EXPECT_TRUE(ok.status.ok()) << ok.status.message();
 }
 
 TEST(NamedThread, LoopThreadsAreNamedAfterTheirLoop) {

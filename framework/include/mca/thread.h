@@ -1,12 +1,14 @@
 // Named threads: every thread mcakit starts carries a name that says what it is, so that
 // `ps -L`, `top -H`, gdb and /proc/<pid>/task/*/comm show "mca:loop:hand", "mca:rec", ...
 // instead of the program's name. A thread may also ask for SCHED_FIFO and a CPU; what the
-// system does not permit is returned as one line for the caller to report once, and the
+// system does not permit is returned as a Status for the caller to report once, and the
 // thread runs anyway (normal scheduling, any CPU).
 #pragma once
 #include <functional>
 #include <string>
 #include <thread>
+
+#include "mca/status.h"
 
 namespace mca {
 
@@ -23,15 +25,20 @@ struct ThreadOptions {
 // prefix + name, cut to kThreadNameMax characters: thread_name("mca:loop:", "vision").
 std::string thread_name(const std::string& prefix, const std::string& name);
 
+// A started thread, and what of its options the system did not permit (the thread runs anyway).
+struct [[nodiscard]] StartedThread {
+  std::thread thread;
+  // ok when name, CPU and priority were all applied; otherwise e.g. "SCHED_FIFO priority 80
+  // for loop 'hand' not permitted (Operation not permitted); running with normal scheduling."
+  Status status;
+};
+
 // Starts fn on a new thread that is named, pinned and given its priority before fn runs;
 // returns once that is done. Throws std::invalid_argument for an empty or too long name.
-// problem (if given) receives what was not permitted, e.g. "SCHED_FIFO priority 80 for
-// loop 'hand' not permitted (Operation not permitted); running with normal scheduling. ",
-// or "" when everything was applied.
-std::thread start_named_thread(const ThreadOptions& options, std::function<void()> fn,
-                               std::string* problem = nullptr);
+StartedThread start_named_thread(const ThreadOptions& options, std::function<void()> fn);
 
-// The same with a name only (normal scheduling, any CPU).
+// The same with a name only (normal scheduling, any CPU: nothing to refuse once the name is
+// checked).
 std::thread start_named_thread(const std::string& name, std::function<void()> fn);
 
 // Names the calling thread (checked like start_named_thread()).
