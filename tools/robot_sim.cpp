@@ -25,6 +25,7 @@
 #include "common/sim_tool.h"
 #include "gripper/wsg50_sim.h"
 #include "mca/config.h"
+#include "mca/thread.h"
 #include "sim/robot_grasp.h"
 #include "sim/stereo_scene.h"
 #include "tactile/dsacon_sim.h"
@@ -239,7 +240,7 @@ int main(int argc, char** argv) {
             << "robot_sim: dsacon32: " << dsacon.address() << "\n"
             << "robot_sim: ready" << std::endl;
   std::atomic<bool> stop{false};
-  std::thread cams([&] { camera_loop(*scene, *cam_l, *cam_r, o.fps, stop); });
+  std::thread cams = mca::start_named_thread("mca:robot-cams", [&] { camera_loop(*scene, *cam_l, *cam_r, o.fps, stop); });
   const Truth truth = run_world(grasp, wsg, dsacon, set, o.seconds);
   stop = true;
   cams.join();
