@@ -81,7 +81,7 @@ bool is_op(const json& j, const std::string& op) { return j.is_object() && j.val
 
 LiveValue LiveValue::from_json(const std::string& text) {
   json j = json::parse(text, nullptr, false);
-  if (j.is_discarded()) throw std::invalid_argument("not JSON: " + text.substr(0, 64));
+  if (j.is_discarded()) throw std::invalid_argument("not JSON: " + text.substr(0, live::kClientEcho));
   if (!j.is_array() && !j.is_object()) return from_json_value(j);
   LiveValue v;
   v.kind_ = Kind::kOther;
@@ -232,7 +232,7 @@ LiveClient::LiveClient(const std::string& url, ms timeout, std::vector<std::stri
     err = ec;
     done = true;
   });
-  if (!s.run_until(done, deadline + ms(100))) throw LiveError("cannot connect to " + url + ": timed out");
+  if (!s.run_until(done, deadline + live::kClientDeadlineSlack)) throw LiveError("cannot connect to " + url + ": timed out");
   if (err) throw LiveError("cannot connect to " + url + ": " + err.message() + " (is a part running with --live?)");
   std::string offer;
   for (const auto& p : subprotocols) offer += (offer.empty() ? "" : ", ") + p;
@@ -246,7 +246,7 @@ LiveClient::LiveClient(const std::string& url, ms timeout, std::vector<std::stri
     err = ec;
     done = true;
   });
-  if (!s.run_until(done, deadline + ms(100))) throw LiveError("cannot connect to " + url + ": the handshake timed out");
+  if (!s.run_until(done, deadline + live::kClientDeadlineSlack)) throw LiveError("cannot connect to " + url + ": the handshake timed out");
   if (err) {
     std::string body = res.body();
     while (!body.empty() && (body.back() == '\n' || body.back() == '\r')) body.pop_back();
@@ -262,11 +262,11 @@ LiveClient::LiveClient(const std::string& url, ms timeout, std::vector<std::stri
   s.ws.read_message_max(live::kClientMaxMessageBytes);
   subprotocol_ = std::string(res[http::field::sec_websocket_protocol]);
   s.arm_read();
-  auto info = wait_op("serverInfo", std::chrono::duration_cast<ms>(deadline - Clock::now()) + ms(100));
+  auto info = wait_op("serverInfo", std::chrono::duration_cast<ms>(deadline - Clock::now()) + live::kClientDeadlineSlack);
   if (!info) throw LiveError(url + ": no serverInfo from the server");
   server_info_ = server_info_of(json::parse(*info));
   if (!wait_for_advertise) return;
-  auto adv = wait_op("advertise", std::chrono::duration_cast<ms>(deadline - Clock::now()) + ms(100));
+  auto adv = wait_op("advertise", std::chrono::duration_cast<ms>(deadline - Clock::now()) + live::kClientDeadlineSlack);
   if (!adv) throw LiveError(url + ": no advertise from the server");
   const json a = json::parse(*adv);
   for (const json& c : a.value("channels", json::array())) {

@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 
+#include "live_limits.h"
 #include "mca/config_section.h"
 #include "mca/live_config.h"
 #include "mca/parameter.h"
@@ -31,7 +32,7 @@ void parse_live(Part& part, const ConfigNode& r) {
   if (ConfigNode v = r["enabled"]) c.enabled = v.boolean("live.enabled");
   if (ConfigNode v = r["allow_writes"]) c.allow_writes = v.boolean("live.allow_writes");
   if (ConfigNode v = r["port"]) c.port = int(v.integer("live.port", 0, 65535));
-  if (ConfigNode v = r["max_clients"]) c.max_clients = int(v.integer("live.max_clients", 1, 16));
+  if (ConfigNode v = r["max_clients"]) c.max_clients = int(v.integer("live.max_clients", 1, live::kMaxClientsLimit));
   if (ConfigNode v = r["bind"]) {
     c.bind = v.scalar("live.bind");
     unsigned char addr[sizeof(in6_addr)];
@@ -41,8 +42,9 @@ void parse_live(Part& part, const ConfigNode& r) {
                                        (with_port ? " (without a port: give the port as live.port)" : ""));
     }
   }
-  if (ConfigNode v = r["rate_hz"]) c.rate_hz = v.number("live.rate_hz", 0.1, 1000);
-  if (ConfigNode v = r["queue_mib"]) c.queue_mib = v.number("live.queue_mib", 0.0625, 1024);
+  if (ConfigNode v = r["rate_hz"]) c.rate_hz = v.number("live.rate_hz", live::kMinRateHz, live::kMaxRateHz);
+  constexpr double kMinQueueMib = double(live::kMinSendQueueBytes) / live::kBytesPerMib;
+  if (ConfigNode v = r["queue_mib"]) c.queue_mib = v.number("live.queue_mib", kMinQueueMib, live::kMaxQueueMib);
 }
 
 ConfigSection live_section() {

@@ -135,7 +135,7 @@ LiveServer::LiveServer(Part& part, const LiveConfig& config) : impl_(std::make_u
   const double rate = config.rate_hz * (1 + live::kRateTolerance);  // a loop at the rate is not thinned
   s.period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
   s.period_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(s.period).count();
-  s.queue_limit = std::max<size_t>(live::kMinSendQueueBytes, size_t(config.queue_mib * 1048576.0));
+  s.queue_limit = std::max<size_t>(live::kMinSendQueueBytes, size_t(config.queue_mib * live::kBytesPerMib));
   // The rings only bridge the 2 ms between two drains (and a busy moment of the server's
   // thread): kTapRingBytes for all of them (an image board gets at least 2 slots).
   attach_channels(s);

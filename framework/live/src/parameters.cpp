@@ -32,7 +32,8 @@ Result<std::string> param_text(const ParamEntry& e, const json& v) {
       if (v.is_number_integer()) return std::to_string(v.get<long long>());
       if (v.is_number_float()) {
         double d = v.get<double>();
-        if (d == std::floor(d) && std::abs(d) < 9e15) return std::to_string((long long)d);
+        constexpr double kExact = 9e15;  // below 2^53, every whole number is a double exactly
+        if (d == std::floor(d) && std::abs(d) < kExact) return std::to_string((long long)d);
       }
       return wrong("a whole number");
     case ParamKind::kBool:

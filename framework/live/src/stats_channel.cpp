@@ -32,7 +32,7 @@ std::string stats_schema(const std::string& loops, const std::string& modules) {
          "sent\":{\"type\":\"number\"},\"dropped\":{\"type\":\"number\"},\"tap_dropped\":{\"type\":\"number\"}}}}}";
 }
 
-// "name":{"f1":v1,...}
+// "name":{"f1":v1,...}, the first StatsTap::kModuleTickValues times `ticks_to_us`.
 void append_fields(std::string& o, const std::string& name, const char* const* fields, const double* v, size_t n,
                    double ticks_to_us) {
   append_json_string(o, name);
@@ -40,7 +40,7 @@ void append_fields(std::string& o, const std::string& name, const char* const* f
   for (size_t k = 0; k < n; ++k) {
     if (k) o += ',';
     o += std::string("\"") + fields[k] + "\":";
-    append_json_number(o, k < 4 ? v[k] * ticks_to_us : v[k]);
+    append_json_number(o, k < StatsTap::kModuleTickValues ? v[k] * ticks_to_us : v[k]);
   }
   o += '}';
 }

@@ -20,6 +20,7 @@ namespace mca::live {
 struct StatsTap : Tap {
   static constexpr size_t kSlots = kStatsSlots;
   static constexpr size_t kLoopValues = 7, kModuleValues = 5;
+  static constexpr size_t kModuleTickValues = 4;  // the first module values: hook clock ticks
   const Loop* loop = nullptr;
   std::vector<const Module*> modules;
   size_t stride = 0;
