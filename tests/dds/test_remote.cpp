@@ -14,6 +14,7 @@
 
 #include "mca/config.h"
 #include "mca/part.h"
+#include "mca/registry.h"
 #include "mca/remote.h"
 
 namespace fs = std::filesystem;
@@ -165,6 +166,34 @@ TEST(RemoteConfig, AnImageSubscriptionWritesItsBoard) {
   EXPECT_EQ(in.so().element(2).name, "left_received");
   EXPECT_EQ(in.so().element(3).name, "left_rejected");
   EXPECT_EQ(in.so().element(4).name, "left_foreign");
+}
+
+// The subscription takes its board's codec from the registry it is given (the part's,
+// LoadOptions::registry), not from the process-wide one.
+TEST(RemoteConfig, AnImageSubscriptionFindsItsBoardTypeInThePartsRegistry) {
+  auto build = [](const Registry& registry) {
+    Part part("r");
+    part.add_loop("fast", LoopConfig{5ms});
+    BlackboardOptions bo;
+    bo.values = {{"type", "image"}, {"width", "8"}, {"height", "4"}, {"format", "rgb8"}};
+    part.add_blackboard(Registry::instance().find_blackboard("image")->make("cam", bo));
+    auto in = std::make_unique<RemoteBoardInput>(std::type_index(typeid(cv::Mat)), registry);
+    RemoteBoardInput& held = *in;
+    in->board = "cam";
+    in->topic = "camera/left";
+    part.add_group("hand", "fast").add("left", std::move(in), "remote.ImageSubscription");
+    part.bind_blackboard("hand.left", "image", "cam");
+    part.build();
+    return held.pixel_bytes();
+  };
+  EXPECT_EQ(build(Registry::instance()), 8u * 4u * 3u);
+  Registry empty;  // knows no image boards
+  try {
+    build(empty);
+    ADD_FAILURE() << "the subscription found the image codec in the process-wide registry";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be written from received messages"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RemoteConfig, ImageSubscriptionErrors) {

@@ -179,13 +179,13 @@ void RemoteInput::health(std::ostream& out) const {
 
 // ---- RemoteBoardInput -------------------------------------------------------------------
 
-RemoteBoardInput::RemoteBoardInput(std::type_index board_type)
-    : port_(this, "image", board_type, "the image board the subscription writes (its one writer)") {}
+RemoteBoardInput::RemoteBoardInput(std::type_index board_type, const Registry& registry)
+    : port_(this, "image", board_type, "the image board the subscription writes (its one writer)"), registry_(registry) {}
 
 void RemoteBoardInput::configure() {
   BlackboardBase* b = port_.board();
   if (!b) throw ConfigError(board_where, "subscription '" + name() + "': blackboard '" + board + "' is not bound");
-  const BlackboardType* t = Registry::instance().find_blackboard(b->type_name());
+  const BlackboardType* t = registry_.find_blackboard(b->type_name());
   codec_ = t && t->codec && t->codec->layout && t->codec->restore ? t->codec.get() : nullptr;
   if (!codec_)
     throw ConfigError(board_where, "subscription rt/" + topic + ": blackboard '" + board + "' of type '" + b->type_name() +

@@ -203,7 +203,7 @@ void subscribe_image(Part& part, const ConfigNode& e, RemoteSubscribe& s) {
     s.group = groups[0];
   }
   Group& g = group_for(part, s, sub, where_of(s, "group", s.where));
-  auto in = std::make_unique<RemoteBoardInput>(b->type());
+  auto in = std::make_unique<RemoteBoardInput>(b->type(), part.registry());
   in->board = s.to_blackboard;
   in->max_age = s.max_age;
   in->topic = s.topic;

@@ -50,6 +50,7 @@
 namespace mca {
 
 class Part;
+class Registry;
 struct BoardCodec;
 
 // What the middleware's threads tell a subscription module besides its samples (counters of
@@ -108,8 +109,9 @@ class BoardWriterPort : public BlackboardPortBase {
 // The receiving end of an image subscription (see above): the writer of blackboard `board`.
 class RemoteBoardInput : public Module, public RemoteInputStatus {
  public:
-  // `board_type`: the C++ type of the target board (its writer port's type).
-  explicit RemoteBoardInput(std::type_index board_type);
+  // `board_type`: the C++ type of the target board (its writer port's type); `registry`: the
+  // part's (Part::registry()), where the board's codec is found.
+  RemoteBoardInput(std::type_index board_type, const Registry& registry);
   // Set by the loader before build().
   std::string board;  // the target blackboard's name
   Duration max_age{0};
@@ -145,6 +147,7 @@ class RemoteBoardInput : public Module, public RemoteInputStatus {
  private:
   static constexpr size_t kHeader = 16;
   BoardWriterPort port_;
+  const Registry& registry_;
   const BoardCodec* codec_ = nullptr;
   int32_t layout_[4] = {0, 0, 0, 0};
   size_t pixel_bytes_ = 0;
