@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "mca/json_limits.h"
 #include "mca/mcap.h"
+#include "mca/status.h"
 
 namespace mca::tool {
 
@@ -115,22 +116,20 @@ void print_number(std::ostream& out, const ojson& v) {
   }
 }
 
-// The JSON of a message or schema, nesting bounded (mca/json_limits.h): discarded when it is
-// not JSON or too deep, with the reason in `why`.
-ojson parse_bounded(std::string_view text, std::string& why) {
-  if (json_too_deep(text)) {
-    why = "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
-    return ojson(ojson::value_t::discarded);
-  }
+// The JSON of a message or schema, nesting bounded (mca/json_limits.h); an error when it is
+// not JSON or too deep.
+Result<ojson> parse_bounded(std::string_view text) {
+  if (json_too_deep(text))
+    return Result<ojson>(Status::error("JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels"));
   ojson v = ojson::parse(text.begin(), text.end(), nullptr, false);
-  if (v.is_discarded()) why = "not JSON";
-  return v;
+  if (v.is_discarded()) return Result<ojson>(Status::error("not JSON"));
+  return Result<ojson>(std::move(v));
 }
 
 int echo(const std::string& path, const std::string& topic, bool csv) {
   mcap::Reader r(path);
   if (!r.has_summary())  // the channels are in the data section only: a first pass finds them
-    r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {
+    (void)r.scan([&](uint8_t op, std::string_view content, uint64_t offset) {  // a torn end: those before it
       if (op == mcap::kSchema) r.define_schema(mcap::parse_schema(content), offset);
       if (op == mcap::kChannel) r.define_channel(mcap::parse_channel(content), offset);
     });
@@ -147,17 +146,15 @@ int echo(const std::string& path, const std::string& topic, bool csv) {
   std::vector<std::string> columns;
   if (csv) {
     auto s = r.schemas.find(ch->schema_id);
-    ojson schema;
-    std::string why;
-    if (s != r.schemas.end()) schema = parse_bounded(s->second.data, why);
-    if (ch->message_encoding != "json" || schema.is_discarded() || !schema.is_object() || !schema.contains("properties") ||
-        !schema["properties"].is_object() || (s != r.schemas.end() && s->second.name.rfind("mca.", 0) != 0)) {
+    Result<ojson> schema = s == r.schemas.end() ? Result<ojson>(Status::error("no schema")) : parse_bounded(s->second.data);
+    if (ch->message_encoding != "json" || !schema || !schema->is_object() || !schema->contains("properties") ||
+        !(*schema)["properties"].is_object() || (s != r.schemas.end() && s->second.name.rfind("mca.", 0) != 0)) {
       std::cerr << "mca mcap echo: --csv needs a vector channel (JSON with element properties); " << topic << " is "
                 << (s == r.schemas.end() ? "schemaless" : s->second.name) << "\n";
       return 1;
     }
     std::cout << "time_s,seq";
-    for (const auto& kv : schema["properties"].items()) {
+    for (const auto& kv : (*schema)["properties"].items()) {
       columns.push_back(kv.key());
       std::cout << "," << csv_field(kv.key());
     }
@@ -172,15 +169,14 @@ int echo(const std::string& path, const std::string& topic, bool csv) {
       std::cout << "\n";
       return true;
     }
-    std::string why;
-    ojson v = parse_bounded(m.data, why);
-    if (v.is_discarded() || !v.is_object())
+    Result<ojson> v = parse_bounded(m.data);
+    if (!v || !v->is_object())
       throw mcap::Error(path + ": message " + std::to_string(m.sequence) + " of " + topic + " is not a JSON object" +
-                        (why.empty() ? "" : " (" + why + ")"));
+                        (v ? "" : " (" + v.message() + ")"));
     for (const auto& c : columns) {
       std::cout << ",";
-      auto it = v.find(c);
-      if (it == v.end()) std::cout << "nan";
+      auto it = v->find(c);
+      if (it == v->end()) std::cout << "nan";
       else print_number(std::cout, *it);
     }
     std::cout << "\n";
