@@ -36,6 +36,11 @@ add_subdirectory(live)
 if(NOT MCA_FUZZ)  # with MCA_FUZZ=ON the top level adds the fuzzers themselves
   add_subdirectory(fuzz)
 endif()
+# How the benchmarks judge a line (tests/bench/judgement.h), on synthetic samples: built with
+# the suite even when the benchmarks are not.
+add_executable(bench_judgement_tests bench/test_judgement.cpp)
+target_link_libraries(bench_judgement_tests PRIVATE GTest::gtest_main)
+gtest_discover_tests(bench_judgement_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_60})
 if(MCA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

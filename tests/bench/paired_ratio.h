@@ -3,8 +3,9 @@
 // measures the subject and then its floor (or the other way round) close together, so both
 // see the same noise of the machine. A line is the median of the per-round ratios (or
 // differences) with their min-max spread, in the same table form as ratio_report.h, and a
-// target is judged on that median. At least 7 rounds make a line; fewer are printed as
-// "too few rounds" and count as a missed target, so a shortened run cannot pass silently.
+// target is judged as judgement.h says: on the median when its confidence interval is narrow
+// enough, else "spread too wide to judge". At least 7 rounds make a line; fewer are printed
+// as "too few rounds" and count as a missed target, so a shortened run cannot pass silently.
 #pragma once
 
 #include <algorithm>
@@ -14,9 +15,9 @@
 #include <utility>
 #include <vector>
 
-namespace mca::bench {
+#include "judgement.h"
 
-inline constexpr size_t kMinRounds = 7;
+namespace mca::bench {
 
 class PairedLine {
  public:
@@ -44,8 +45,9 @@ class PairedLine {
   double median_floor() const { return median(column(false)); }
   double median_compared() const { return median(per_round()); }
   bool judged() const { return target_.has_value(); }
-  // A line with a target holds when it has enough rounds and its median is within the target.
-  bool holds() const { return !judged() || (rounds() >= kMinRounds && median_compared() <= *target_); }
+  Judgement judgement() const { return judge(per_round(), target_, compare_ == Compare::kRatio); }
+  // A line with a target holds when it has enough rounds and its target is met (judgement.h).
+  bool holds() const { return judgement().passed(); }
 
   void print() const {
     const std::vector<double> v = per_round();
@@ -57,9 +59,9 @@ class PairedLine {
       std::snprintf(compared, sizeof compared, diff ? "%+.2f" : "%.3fx", median_compared());
     }
     if (judged()) std::snprintf(target, sizeof target, diff ? "%+.2f" : "%.2fx", *target_);
-    const char* verdict = !judged() ? "" : rounds() < kMinRounds ? "MISSED (too few rounds)" : holds() ? "ok" : "MISSED";
+    const std::string verdict = verdict_column(judgement(), !diff);
     std::printf("%-46s %10.2f %10.2f %-4s %9s %22s %8s  %s\n", label_.c_str(), median_value(), median_floor(),
-                unit_.c_str(), compared, spread, target, verdict);
+                unit_.c_str(), compared, spread, target, verdict.c_str());
   }
 
   static void print_header(const char* compared_title = "ratio") {
@@ -87,16 +89,19 @@ class PairedLine {
   std::vector<std::pair<double, double>> pairs_;
 };
 
-// Prints every line under one header and the count of missed targets; returns that count.
+// Prints every line under one header, then the count of missed targets and of lines too
+// wide to judge; returns how many targeted lines did not pass (either).
 inline int print_paired(const std::vector<PairedLine>& lines, const char* compared_title = "ratio") {
   PairedLine::print_header(compared_title);
-  int missed = 0;
+  int missed = 0, too_wide = 0;
   for (const auto& l : lines) {
     l.print();
-    if (!l.holds()) ++missed;
+    const Verdict v = l.judgement().verdict;
+    if (v == Verdict::kSpreadTooWide) ++too_wide;
+    else if (!l.holds()) ++missed;
   }
-  std::printf("%d of the targeted lines missed\n", missed);
-  return missed;
+  std::printf("%d of the targeted lines missed, %d too wide to judge\n", missed, too_wide);
+  return missed + too_wide;
 }
 
 }  // namespace mca::bench

@@ -1,6 +1,7 @@
 // Runs the registered Google Benchmarks, then prints each measurement as a ratio to the
 // floor measured in the same run (the median of per-repetition pairs and its spread), with
-// the target it is held to; the run exits 1 when a target is missed.
+// the target it is held to, judged as judgement.h says; the run exits 1 when a target is
+// missed or a targeted line's spread is too wide to judge.
 #pragma once
 #include <benchmark/benchmark.h>
 
@@ -9,6 +10,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include "judgement.h"
 
 namespace mca::bench {
 
@@ -47,12 +50,6 @@ class CollectingReporter : public benchmark::ConsoleReporter {
   }
 };
 
-inline double median_of(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // Defaults to 7 repetitions in random interleaving, so that the k-th repetition of a
 // measurement and the k-th of its floor ran close together and saw the same noise of the
 // machine; each ratio line is the median of the 7 per-pair ratios, with their min-max spread.
@@ -76,7 +73,7 @@ inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& rati
   benchmark::RunSpecifiedBenchmarks(&rep);
   std::printf("\n(ratio: median of the per-repetition pairs, with their min-max; values: medians)\n%-44s %12s %12s %8s %17s %8s  %s\n",
               "measurement", "value (ns)", "floor (ns)", "ratio", "min-max", "target", "");
-  int missed = 0;
+  int missed = 0, too_wide = 0;
   for (const auto& r : ratios) {
     auto s = rep.ns.find(r.subject), f = rep.ns.find(r.floor);
     if (s == rep.ns.end() || (r.floor_constant_ns <= 0 && f == rep.ns.end())) continue;  // filtered out
@@ -93,16 +90,19 @@ inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& rati
     if (pair_ratios.size() >= 2)
       std::snprintf(spread, sizeof spread, "%.3f-%.3fx (%zu)", *std::min_element(pair_ratios.begin(), pair_ratios.end()),
                     *std::max_element(pair_ratios.begin(), pair_ratios.end()), pair_ratios.size());
-    bool ok = r.target <= 0 || ratio <= r.target;
-    if (!ok) ++missed;
+    // a single repetition (--benchmark_repetitions=1) is judged as too few rounds
+    const Judgement j = judge(pair_ratios.size() >= 2 ? pair_ratios : std::vector<double>{ratio},
+                              r.target > 0 ? std::optional<double>(r.target) : std::nullopt);
+    if (j.verdict == Verdict::kSpreadTooWide) ++too_wide;
+    else if (!j.passed()) ++missed;
     char target[32] = "-";
     if (r.target > 0) std::snprintf(target, sizeof target, "%.2fx", r.target);
     std::printf("%-44s %12.2f %12.2f %7.3fx %17s %8s  %s\n", r.label.c_str(), sv, fv, ratio, spread, target,
-                r.target <= 0 ? "" : (ok ? "ok" : "MISSED"));
+                verdict_column(j, true).c_str());
   }
-  std::printf("%d of the targeted ratios missed\n", missed);
+  std::printf("%d of the targeted ratios missed, %d too wide to judge\n", missed, too_wide);
   benchmark::Shutdown();
-  return missed == 0 ? 0 : 1;
+  return missed + too_wide == 0 ? 0 : 1;
 }
 
 }  // namespace mca::bench
