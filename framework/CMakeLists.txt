@@ -18,6 +18,7 @@ mca_framework_library(framework OUTPUT_NAME mcakit SOURCES
   src/module.cpp
   src/module_state.cpp
   src/observer.cpp
+  src/on_demand.cpp
   src/output_files.cpp
   src/parameter.cpp
   src/part.cpp

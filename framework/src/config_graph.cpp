@@ -4,10 +4,28 @@
 #include <unordered_map>
 
 #include "config_loader.h"
+#include "mca/on_demand.h"
 #include "mca/paths.h"
 #include "part_internal.h"
 
 namespace mca::config_detail {
+
+namespace {
+// Whether type `type` is registered, after loading the on-demand library that lists it
+// (mca/on_demand.h) when the part uses the global registry, where libraries register.
+bool find_loading(const Part& part, const std::string& type, bool blackboard, const SourceLocation& where) {
+  const Registry& r = part.registry();
+  auto known = [&] { return blackboard ? r.find_blackboard(type) != nullptr : r.find_module(type) != nullptr; };
+  if (known()) return true;
+  if (&r != &Registry::instance()) return false;
+  try {
+    load_on_demand(type, blackboard);
+  } catch (const std::exception& e) {
+    throw ConfigError(where, std::string("loading the library of type '") + type + "' failed: " + e.what());
+  }
+  return known();
+}
+}  // namespace
 
 LoopConfig GraphReader::loop_config(const std::string& file, const YAML::Node& n, const std::string& name) {
   LoopConfig c;
@@ -151,7 +169,7 @@ void GraphReader::group_body(Part& part, const std::string& file, const YAML::No
       check_keys(file, m, {"type", "params", "blackboards"}, "module '" + name + "'");
       if (!m["type"]) throw ConfigError(w, "module '" + name + "' needs a 'type' (or 'modules:' for a nested group)");
       std::string type = scalar(file, m["type"], "type");
-      const ModuleType* t = part.registry().find_module(type);
+      const ModuleType* t = find_loading(part, type, false, at(file, m["type"])) ? part.registry().find_module(type) : nullptr;
       if (!t)
         throw ConfigError(at(file, m["type"]), unknown_message("module type", type, " for module '" + name + "'",
                                                                part.registry().module_names()) +
@@ -195,7 +213,7 @@ void GraphReader::blackboard(Part& part, const std::string& file, const std::str
   expect_map(file, b, "blackboard '" + n + "'");
   if (!b["type"]) throw ConfigError(w, "blackboard '" + n + "' needs a 'type'; known: " + part.registry().blackboard_names());
   std::string type = scalar(file, b["type"], "type");
-  const BlackboardType* t = part.registry().find_blackboard(type);
+  const BlackboardType* t = find_loading(part, type, true, at(file, b["type"])) ? part.registry().find_blackboard(type) : nullptr;
   if (!t)
     throw ConfigError(at(file, b["type"]), unknown_message("blackboard type", type, " for blackboard '" + n + "'",
                                                            part.registry().blackboard_names()));

@@ -157,7 +157,10 @@ ModuleRegistrar::ModuleRegistrar(const char* name, const char* description,
                                  std::function<std::unique_ptr<Module>()> make) {
   Registry::instance().add_module(ModuleType{name, description, std::move(make), library_of(this)});
 }
-BlackboardRegistrar::BlackboardRegistrar(BlackboardType t) { Registry::instance().add_blackboard(std::move(t)); }
+BlackboardRegistrar::BlackboardRegistrar(BlackboardType t) {
+  t.library = library_of(this);
+  Registry::instance().add_blackboard(std::move(t));
+}
 }  // namespace detail
 
 }  // namespace mca

@@ -39,3 +39,9 @@ mca_link_modules(bench_camera mcakit_vision)
 add_executable(bench_hand_wakeup bench_hand_wakeup.cpp)
 target_link_libraries(bench_hand_wakeup PRIVATE mcakit::framework)
 mca_link_modules(bench_hand_wakeup mcakit_vision mcakit_tactile mcakit_gripper)
+# Start-up of `mca --help` and `mca check` against /bin/true and a bare C++ main.
+add_executable(startup_floor_main startup_floor_main.cpp)
+add_executable(bench_startup bench_startup.cpp)
+target_compile_definitions(bench_startup PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_BARE_MAIN="$<TARGET_FILE:startup_floor_main>"
+                                                 MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_startup mca startup_floor_main)

@@ -16,6 +16,14 @@ add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plug
                  mca_test_plugin_throwing)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
+# The libraries `mca` loads on demand, as tools/CMakeLists.txt lists them, against what they register.
+add_executable(on_demand_table_tests test_on_demand_table.cpp)
+target_link_libraries(on_demand_table_tests PRIVATE GTest::gtest_main mcakit::framework)
+target_include_directories(on_demand_table_tests PRIVATE ${PROJECT_BINARY_DIR}/tools/generated)
+mca_link_modules(on_demand_table_tests mcakit_control mcakit_gripper mcakit_sim_axis mcakit_vision mcakit_tactile mcakit_sim
+                 mcakit_grasp mcakit_replay)
+gtest_discover_tests(on_demand_table_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
+
 # tools/robot_sim against the robot part config/grasp_robot.yaml (two real-time runs of 10-15 s).
 add_executable(robot_sim_tests test_robot_sim.cpp)
 target_link_libraries(robot_sim_tests PRIVATE GTest::gtest_main)

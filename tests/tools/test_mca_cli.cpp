@@ -44,6 +44,25 @@ TEST(Cli, HelpEverywhere) {
   EXPECT_TRUE(has(p.out, "config/axis_part.yaml).")) << p.out;
 }
 
+// --help and check of a part without vision modules load no OpenCV (the dynamic loader's own
+// list of the files it opens, LD_DEBUG=files); a part with vision modules loads it on demand.
+TEST(Cli, HelpAndCheckStartWithoutTheVisionStack) {
+  auto help = run("LD_DEBUG=files " + kMca + " --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_TRUE(has(help.out, "Usage: mca COMMAND")) << help.out;
+  EXPECT_TRUE(has(help.out, "file=libmcakit.so.0")) << "LD_DEBUG=files lists no loaded file:\n" << help.out;
+  EXPECT_FALSE(has(help.out, "libopencv_core")) << help.out;
+  auto axis = run("LD_DEBUG=files " + kMca + " check config/axis_part.yaml");
+  EXPECT_EQ(axis.code, 0) << axis.out;
+  EXPECT_TRUE(has(axis.out, "OK: part 'axis'")) << axis.out;
+  EXPECT_TRUE(has(axis.out, "libmcakit_sim_axis.so.0")) << axis.out;
+  EXPECT_FALSE(has(axis.out, "libopencv_core")) << axis.out;
+  auto grasp = run("LD_DEBUG=files " + kMca + " check config/grasp_part.yaml");
+  EXPECT_EQ(grasp.code, 0) << grasp.out;
+  EXPECT_TRUE(has(grasp.out, "OK: part ")) << grasp.out;
+  EXPECT_TRUE(has(grasp.out, "libopencv_core")) << grasp.out;
+}
+
 TEST(Cli, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run(kMca).code, 2);
   EXPECT_EQ(run(kMca + " frobnicate").code, 2);

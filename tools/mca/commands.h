@@ -20,9 +20,15 @@ void write_dot(const Part& part, std::ostream& out);
 // Lists module types (all, or `only`) as text or Markdown; returns 1 when a type failed to
 // instantiate or two libraries registered one name (reported on `err`), else 0.
 int list_modules(std::ostream& out, std::ostream& err, const std::string& only, bool markdown);
+// The vision commands, in their own library (vision_commands.cpp): render-scene, stereo-match
+// and calibrate need OpenCV, the other commands must start without it.
 int render_scene(int argc, char** argv);
 int stereo_match(int argc, char** argv);
 int calibrate(int argc, char** argv);
+// Lists the module libraries with the type names they register (mca/on_demand.h); called
+// before any config is loaded. Then runs a vision command `name` from its library.
+void add_on_demand_libraries();
+int run_vision_command(const std::string& name, int argc, char** argv);
 int mcap_command(int argc, char** argv);  // mca mcap info|echo|recover
 int live_command(int argc, char** argv);  // mca live list|echo|get|set
 int launch_command(int argc, char** argv);  // mca launch FILE [-- ARGS]: several parts, supervised

@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "mca/channels.h"
 #include "mca/config.h"
+#include "mca/on_demand.h"
 #include "mca/part_main.h"
 #include "mca/registry.h"
 
@@ -124,18 +125,27 @@ int main(int argc, char** argv) {
     std::cout << kUsage;
     return 0;
   }
+  mca::tool::add_on_demand_libraries();
   if (cmd == "run") return mca::part_main(argc - 1, argv + 1, "mca run", "");
   if (cmd == "check") return check_or_graph(argc - 1, argv + 1, false);
   if (cmd == "graph") return check_or_graph(argc - 1, argv + 1, true);
-  if (cmd == "render-scene") return mca::tool::render_scene(argc - 1, argv + 1);
-  if (cmd == "stereo-match") return mca::tool::stereo_match(argc - 1, argv + 1);
-  if (cmd == "calibrate") return mca::tool::calibrate(argc - 1, argv + 1);
+  if (cmd == "render-scene" || cmd == "stereo-match" || cmd == "calibrate")
+    return mca::tool::run_vision_command(cmd, argc - 1, argv + 1);
   if (cmd == "mcap") return mca::tool::mcap_command(argc - 1, argv + 1);
   if (cmd == "live") return mca::tool::live_command(argc - 1, argv + 1);
   if (cmd == "launch") return mca::tool::launch_command(argc - 1, argv + 1);
   if (cmd == "modules") {
     std::string only;
     bool markdown = false;
+    // every module library first (not for --help), so that a plugin's type clashing with one is reported
+    bool help = false;
+    for (int i = 2; i < argc; ++i) help = help || std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h";
+    try {
+      if (!help) mca::load_all_on_demand();
+    } catch (const std::exception& e) {
+      std::cerr << "mca modules: " << e.what() << "\n";
+      return 1;
+    }
     for (int i = 2; i < argc; ++i) {
       std::string a = argv[i];
       if (a == "--help" || a == "-h") {

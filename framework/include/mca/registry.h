@@ -34,6 +34,7 @@ struct BlackboardType {
   // More channels of the same boards (another message of the same snapshot, e.g. the plan's
   // 3-D scene beside its image annotations): topic /blackboards/<board>/<view's topic_suffix>.
   std::vector<std::shared_ptr<const BoardCodec>> views = {};
+  std::string library = {};  // the executable or shared library that registered it (set on registration)
 };
 
 class Registry {
