@@ -320,12 +320,16 @@ TEST(LiveHostile, FiftyClientsAtOnceGetA503OrAWorkingSession) {
   EXPECT_EQ(s.server->clients(), size_t(served));
 }
 
-// The same with raw connections, all connected first and then all sending their upgrade
-// requests at once, so that the server reads many requests before any upgrade is done: each
-// is answered 101 with the serverInfo next, or 503; none is upgraded and then closed (1013),
-// none goes without an answer (also those beyond the 32 connections in their handshake).
+// The same with raw connections, made so that the server reads many upgrade requests before
+// any upgrade is done: every request but its last byte first, then frames that keep the
+// server's one thread parsing (a session of its own sends them), and the last bytes while it
+// parses, so that the requests complete together. Each is answered 101 with the serverInfo
+// next, or 503; none is upgraded and then closed (1013), none goes without an answer (also
+// those beyond the 32 connections in their handshake); the upgraded ones and the busy session
+// stay within max_clients (16).
 TEST(LiveHostile, FiftyRawUpgradesAtOnceGetA503OrAWorkingSession) {
   Server s;
+  LiveClient busy(s.server->url());
   constexpr int kClients = 50;
   std::vector<int> fds;
   for (int i = 0; i < kClients; ++i) {
@@ -336,7 +340,13 @@ TEST(LiveHostile, FiftyRawUpgradesAtOnceGetA503OrAWorkingSession) {
       "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
       "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
-  for (int fd : fds) ASSERT_EQ(write(fd, req.data(), req.size()), ssize_t(req.size()));
+  for (int fd : fds) ASSERT_EQ(write(fd, req.data(), req.size() - 1), ssize_t(req.size() - 1));
+  std::string heavy = R"({"op":"unsubscribe","subscriptionIds":[)";  // about 0.9 MB to parse
+  for (int i = 0; heavy.size() < 900000; ++i) heavy += std::to_string(1000000 + i) + ",";
+  heavy.back() = ']';
+  heavy += "}";
+  for (int k = 0; k < 4; ++k) busy.send_text(heavy);
+  for (int fd : fds) ASSERT_EQ(write(fd, "\n", 1), 1);
   int served = 0, refused = 0;
   for (int i = 0; i < kClients; ++i) {
     std::string got;
@@ -363,9 +373,12 @@ TEST(LiveHostile, FiftyRawUpgradesAtOnceGetA503OrAWorkingSession) {
   }
   EXPECT_EQ(served + refused, kClients);
   EXPECT_GE(served, 1);
-  EXPECT_LE(served, 16);
+  EXPECT_LE(served, 15) << "beside the busy session";
+  EXPECT_LE(s.server->clients(), 16u);
+  EXPECT_TRUE(busy.open());
   for (int fd : fds) close(fd);
   const auto end = Clock::now() + std::chrono::seconds(10);  // the server notices the closed ones
-  while (s.server->clients() > 0 && Clock::now() < end) std::this_thread::yield();
+  while (s.server->clients() > 1 && Clock::now() < end) std::this_thread::yield();
+  EXPECT_EQ(s.server->clients(), 1u) << "only the busy session is left";
   s.still_serves();
 }
