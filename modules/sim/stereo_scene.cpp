@@ -5,7 +5,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <thread>
 
+#include "mca/thread.h"
 
 namespace mca::sim {
 
@@ -75,6 +77,7 @@ StereoScene::StereoScene(SceneSpec spec) : spec_(std::move(spec)) {
   for (auto& o : spec_.objects)
     if (signed_area(o.polygon) < 0) std::reverse(o.polygon.begin(), o.polygon.end());  // counter-clockwise
   spec_.light = cv::normalize(spec_.light);
+  prepare();
   render(0);
   render(1);
   if (spec_.blur_px > 0)  // defocus: a Gaussian point spread of blur_px (sigma)
@@ -95,8 +98,10 @@ double StereoScene::shade(const cv::Vec3d& o, const cv::Vec3d& d) const {
     value = spec_.table_albedo * lambert * texture(p[0], p[1], spec_.table_texture);
     if (spec_.table_stripes > 0) value *= 1.0 + spec_.table_stripes * std::sin(2 * kPi * p[0] / spec_.stripe_period_m);
   }
-  for (const SceneObject& ob : spec_.objects) {
-    const double cs = std::cos(ob.yaw), sn = std::sin(ob.yaw);
+  for (size_t oi = 0; oi < spec_.objects.size(); ++oi) {
+    const SceneObject& ob = spec_.objects[oi];
+    const Prepared& pr = prepared_[oi];
+    const double cs = pr.cs, sn = pr.sn;
     auto to_obj = [&](const cv::Vec3d& p) { double x = p[0] - ob.x, y = p[1] - ob.y; return cv::Point2d(cs * x + sn * y, -sn * x + cs * y); };
     // top face
     if (std::abs(d[2]) > 1e-12) {
@@ -112,17 +117,11 @@ double StereoScene::shade(const cv::Vec3d& o, const cv::Vec3d& d) const {
       }
     }
     // side faces: vertical quads over each outline edge
-    const auto& P = ob.polygon;
-    for (size_t i = 0; i < P.size(); ++i) {
-      const cv::Point2d a = P[i], b = P[(i + 1) % P.size()];
-      // edge in table coordinates
-      cv::Vec3d A(ob.x + cs * a.x - sn * a.y, ob.y + sn * a.x + cs * a.y, 0);
-      cv::Vec3d B(ob.x + cs * b.x - sn * b.y, ob.y + sn * b.x + cs * b.y, 0);
-      cv::Vec3d e = B - A;
-      cv::Vec3d n(e[1], -e[0], 0);  // outward for a counter-clockwise outline
-      double len = cv::norm(e);
-      if (len <= 0) continue;
-      n /= len;
+    for (const Face& f : pr.faces) {
+      const cv::Vec3d& A = f.a;
+      const cv::Vec3d& e = f.e;
+      const cv::Vec3d& n = f.n;
+      const double len = f.len;
       double denom = n.dot(d);
       if (denom >= 0) continue;  // back face
       double t = n.dot(A - o) / denom;
@@ -138,9 +137,52 @@ double StereoScene::shade(const cv::Vec3d& o, const cv::Vec3d& d) const {
   return value;
 }
 
+void StereoScene::prepare() {
+  prepared_.clear();
+  for (const SceneObject& ob : spec_.objects) {
+    Prepared pr;
+    pr.cs = std::cos(ob.yaw);
+    pr.sn = std::sin(ob.yaw);
+    const double cs = pr.cs, sn = pr.sn;
+    const auto& P = ob.polygon;
+    for (size_t i = 0; i < P.size(); ++i) {
+      const cv::Point2d a = P[i], b = P[(i + 1) % P.size()];
+      // edge in table coordinates
+      cv::Vec3d A(ob.x + cs * a.x - sn * a.y, ob.y + sn * a.x + cs * a.y, 0);
+      cv::Vec3d B(ob.x + cs * b.x - sn * b.y, ob.y + sn * b.x + cs * b.y, 0);
+      cv::Vec3d e = B - A;
+      cv::Vec3d n(e[1], -e[0], 0);  // outward for a counter-clockwise outline
+      double len = cv::norm(e);
+      if (len <= 0) continue;
+      n /= len;
+      pr.faces.push_back(Face{A, e, n, len});
+    }
+    prepared_.push_back(std::move(pr));
+  }
+}
+
 void StereoScene::render(int cam) {
+  const int H = spec_.head.size.height;
+  cv::Mat img(H, spec_.head.size.width, CV_8UC1);
+  const int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+  const int block = (H + threads - 1) / threads;
+  std::vector<std::thread> workers;
+  for (int v0 = block; v0 < H; v0 += block) {  // the first block on this thread
+    const int v1 = std::min(H, v0 + block);
+    try {
+      workers.push_back(start_named_thread("mca:render", [this, cam, v0, v1, &img] { render_rows(cam, v0, v1, img); }));
+    } catch (const std::exception&) {  // no thread to be had: this one renders the block
+      render_rows(cam, v0, v1, img);
+    }
+  }
+  render_rows(cam, 0, std::min(H, block), img);
+  for (auto& w : workers) w.join();
+  clean_[cam] = img;
+}
+
+void StereoScene::render_rows(int cam, int v0, int v1, cv::Mat& img) const {
   const HeadSpec& h = spec_.head;
-  const int W = h.size.width, H = h.size.height, s = std::max(1, spec_.supersampling);
+  const int W = h.size.width, s = std::max(1, spec_.supersampling);
   const cv::Matx33d& K = cam == 0 ? rig_.M1 : rig_.M2;
   const cv::Mat& D = cam == 0 ? rig_.D1 : rig_.D2;
   // camera -> table rotation and the camera centre in the table frame
@@ -148,10 +190,9 @@ void StereoScene::render(int cam) {
   cv::Vec3d t_wc = cam == 0 ? t_wl_ : rig_.R * t_wl_ + rig_.T;
   cv::Matx33d R_cw = R_wc.t();
   cv::Vec3d C = -(R_cw * t_wc);
-  cv::Mat img(H, W, CV_8UC1);
   std::vector<cv::Point2d> samples, ideal;
   const bool distorted = !D.empty() && cv::countNonZero(D != 0) > 0;
-  for (int v = 0; v < H; ++v) {
+  for (int v = v0; v < v1; ++v) {
     samples.clear();
     for (int u = 0; u < W; ++u)
       for (int j = 0; j < s; ++j)
@@ -176,7 +217,6 @@ void StereoScene::render(int cam) {
       row[u] = cv::saturate_cast<uchar>(255.0 * acc / (s * s));
     }
   }
-  clean_[cam] = img;
 }
 
 void StereoScene::frame(cv::Mat& left, cv::Mat& right, uint64_t frame_index) const {

@@ -96,7 +96,22 @@ class StereoScene {
   cv::Vec3d table_to_head_translation() const { return t_wl_; }
 
  private:
+  // What shade() needs of each object that is the same for every ray: the yaw's cosine and
+  // sine, and each side face's edge start, edge, outward normal and length (faces of length 0
+  // left out), in the order of the outline.
+  struct Face {
+    cv::Vec3d a, e, n;
+    double len;
+  };
+  struct Prepared {
+    double cs, sn;
+    std::vector<Face> faces;
+  };
+  void prepare();
+  // Renders camera `cam`'s clean image; its rows in blocks on up to hardware_concurrency()
+  // threads (every pixel is computed alone, so the image is the same on any number).
   void render(int cam);
+  void render_rows(int cam, int v0, int v1, cv::Mat& img) const;
   double shade(const cv::Vec3d& origin, const cv::Vec3d& dir) const;
 
   SceneSpec spec_;
@@ -105,6 +120,7 @@ class StereoScene {
   cv::Vec3d t_wl_;
   cv::Mat clean_[2];
   std::vector<float> noise_;
+  std::vector<Prepared> prepared_;  // per object of spec_.objects
 };
 
 }  // namespace mca::sim
