@@ -32,8 +32,8 @@ target_compile_definitions(robot_sim_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>"
 add_dependencies(robot_sim_tests mca robot_sim)
 gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
-# The hostile-input campaign: a few hundred `mca` children (each mostly dynamic linking,
-# about 0.35 s of CPU), about 45 s on two idle cores; its own binary for its own timeout.
+# The hostile-input campaign: a few hundred `mca` children (those whose config names a vision
+# module load OpenCV on demand, the others do not); its own binary for its own timeout.
 add_executable(hostile_config_tests test_hostile_config.cpp)
 target_link_libraries(hostile_config_tests PRIVATE GTest::gtest_main Threads::Threads)
 target_compile_definitions(hostile_config_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
