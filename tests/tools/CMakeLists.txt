@@ -16,6 +16,14 @@ add_dependencies(tools_tests mca axis_part grasp_part dsacon32_sim mca_test_plug
                  mca_test_plugin_throwing)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
+# The libraries `mca` loads on demand, as tools/CMakeLists.txt lists them, against what they register.
+add_executable(on_demand_table_tests test_on_demand_table.cpp)
+target_link_libraries(on_demand_table_tests PRIVATE GTest::gtest_main mcakit::framework)
+target_include_directories(on_demand_table_tests PRIVATE ${PROJECT_BINARY_DIR}/tools/generated)
+mca_link_modules(on_demand_table_tests mcakit_control mcakit_gripper mcakit_sim_axis mcakit_vision mcakit_tactile mcakit_sim
+                 mcakit_grasp mcakit_replay)
+gtest_discover_tests(on_demand_table_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
+
 # tools/robot_sim against the robot part config/grasp_robot.yaml (two real-time runs of 10-15 s).
 add_executable(robot_sim_tests test_robot_sim.cpp)
 target_link_libraries(robot_sim_tests PRIVATE GTest::gtest_main)
@@ -24,8 +32,8 @@ target_compile_definitions(robot_sim_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>"
 add_dependencies(robot_sim_tests mca robot_sim)
 gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
 
-# The hostile-input campaign: a few hundred `mca` children (each mostly dynamic linking,
-# about 0.35 s of CPU), about 45 s on two idle cores; its own binary for its own timeout.
+# The hostile-input campaign: a few hundred `mca` children (those whose config names a vision
+# module load OpenCV on demand, the others do not); its own binary for its own timeout.
 add_executable(hostile_config_tests test_hostile_config.cpp)
 target_link_libraries(hostile_config_tests PRIVATE GTest::gtest_main Threads::Threads)
 target_compile_definitions(hostile_config_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
