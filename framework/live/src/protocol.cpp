@@ -34,7 +34,7 @@ Request parse_request(const std::string& text) {
   if (r.body.is_discarded()) {
     r.error = "invalid request: not JSON";
     try {  // valid syntax the parser cannot hold (1e999) is said as such
-      (void)json::parse(text);
+      [[maybe_unused]] const json reparsed = json::parse(text);
     } catch (const json::out_of_range&) {
       r.error = "invalid request: number out of range (beyond a 64-bit floating-point number)";
     } catch (const std::exception&) {
