@@ -108,16 +108,28 @@ bool image_restore(BlackboardBase& b, const unsigned char* raw, size_t n, TimePo
   return true;
 }
 
+// Runs on the consumer's thread (the live server's, the recorder's), on a ring slot the loop
+// filled: the slot is only read. An rgb8 image is converted into this thread's own buffer,
+// which keeps its pixels between calls (no allocation once it has the image's size); two
+// consumers encoding the same snapshot at once share nothing.
 void image_encode(const unsigned char* raw, size_t n, const std::string& frame_id, uint64_t stamp, std::string& out) {
   int32_t hdr[4];
   if (n < kRawHeader) throw std::runtime_error("image snapshot too short");
   std::memcpy(hdr, raw, kRawHeader);
-  cv::Mat m(hdr[0], hdr[1], hdr[2], const_cast<unsigned char*>(raw + kRawHeader));
+  if (hdr[0] < 1 || hdr[1] < 1 || (hdr[2] & ~CV_MAT_TYPE_MASK) != 0 ||
+      n < kRawHeader + size_t(hdr[0]) * size_t(hdr[1]) * size_t(CV_ELEM_SIZE(hdr[2])))
+    throw std::runtime_error("image snapshot of " + std::to_string(n) + " bytes is shorter than its header says");
+  // a header on the slot's pixels; cv::Mat has no read-only form, nothing below writes to it
+  const cv::Mat m(hdr[0], hdr[1], hdr[2], const_cast<unsigned char*>(raw + kRawHeader));
   if (m.type() == CV_32FC1) throw std::runtime_error("float32 images have no PNG form");
-  cv::Mat bgr = m;  // PNG encoding takes OpenCV's BGR order
-  if (hdr[3] == 1 && m.channels() == 3) cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+  thread_local cv::Mat converted;
+  const cv::Mat* bgr = &m;  // PNG encoding takes OpenCV's BGR order
+  if (hdr[3] == 1 && m.channels() == 3) {
+    cv::cvtColor(m, converted, cv::COLOR_RGB2BGR);
+    bgr = &converted;
+  }
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", bgr, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+  if (!cv::imencode(".png", *bgr, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
     throw std::runtime_error("PNG encoding failed");
   out += "{\"timestamp\":{\"sec\":";
   out += std::to_string(stamp / 1000000000ULL);
