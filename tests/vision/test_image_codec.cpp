@@ -1,8 +1,8 @@
 // The image board's channel codec (vision/image_board.cpp): a raw snapshot of an rgb8 board
 // becomes a PNG in OpenCV's BGR order without the snapshot being written to. The snapshot is a
-// ring slot the loop filled; encoding it in place would corrupt what another reader of the
-// same slot sees (a second encode, a second consumer) and, with two threads, is a data race
-// ThreadSanitizer reports.
+// ring slot the loop filled; converting it in place would corrupt what another reader of the
+// same slot sees (a second encode, a second consumer thread: a race that ThreadSanitizer
+// cannot see inside OpenCV, but that garbles the colours of every other encode).
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -76,7 +76,7 @@ TEST(ImageCodec, AnRgbSnapshotIsEncodedInBgrOrderAndLeftAsItWas) {
 }
 
 // Two consumers (a live server and a recorder) encoding one snapshot at the same time: each
-// gets the right image, and under ThreadSanitizer no write to the shared bytes is reported.
+// gets the right image every time (an in-place conversion swaps the channels under the other).
 TEST(ImageCodec, TwoThreadsEncodingOneSnapshotShareNothing) {
   Snapshot s = rgb_snapshot();
   std::string expected;
