@@ -17,6 +17,9 @@ add_compile_definitions(MCA_SANITIZER_SLOWDOWN=${MCA_SANITIZER_SLOWDOWN})
 foreach(seconds 60 120 180 240 300 600 900)
   math(EXPR MCA_TIMEOUT_${seconds} "${seconds} * ${MCA_SANITIZER_SLOWDOWN}")
 endforeach()
+# Label `threads`: the test binaries that start threads or threaded children (real-clock loops,
+# the live server, the recorder, DDS, launch, device drivers and their simulators, the grasp
+# parts); CI runs them under ThreadSanitizer (tools/run-tests-tsan.sh -L threads).
 add_subdirectory(support)
 add_subdirectory(framework)
 if(MCAKIT_FRAMEWORK_ONLY)

@@ -23,20 +23,20 @@ add_executable(dds_wire_tests test_dds_wire.cpp)
 target_link_libraries(dds_wire_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(dds_wire_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(dds_wire_tests mca)
-gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # The core side (no DDS): config diagnostics, the subscription module under the simulated clock.
 add_executable(remote_tests test_remote.cpp)
 target_link_libraries(remote_tests PRIVATE mcakit::framework mcakit::dds GTest::gtest_main)
 mca_link_modules(remote_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # mcakit::dds in one process, with the allocation counter (its own binary: it replaces operator new).
 add_executable(dds_bridge_tests test_dds_bridge.cpp)
 # Its bare Cyclone writer uses the wire tests' own types (the same ROS 2 messages as the bridge's).
 target_link_libraries(dds_bridge_tests PRIVATE mcakit::dds GTest::gtest_main mca_alloc_counter CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_bridge_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(dds_bridge_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # The grasp system as a vision part and a hand part (config/vision_part.yaml, hand_part.yaml),
 # against the one-process grasp part; about 25 s, most of it the vision part's start-up.
@@ -44,7 +44,7 @@ add_executable(grasp_distributed_tests test_grasp_distributed.cpp)
 target_link_libraries(grasp_distributed_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(grasp_distributed_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_GRASP_PART="$<TARGET_FILE:grasp_part>")
 add_dependencies(grasp_distributed_tests mca grasp_part)
-gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180})
+gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180} LABELS threads)
 
 # mca launch: launch-file diagnostics, the supervisor with small parts and shell commands, and
 # config/grasp_distributed.yaml for real on DDS domain 71 (about a minute: the vision part's start).
@@ -52,13 +52,13 @@ add_executable(launch_tests test_launch.cpp test_launch_hostile.cpp)
 target_link_libraries(launch_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(launch_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(launch_tests mca)
-gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_240})
+gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_240} LABELS threads)
 
 # QoS and domain as a ROS 2 user meets them (bare Cyclone writers and readers with ROS 2's profiles).
 add_executable(dds_qos_tests test_dds_qos.cpp)
 target_link_libraries(dds_qos_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_qos_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(dds_qos_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(dds_qos_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # Staleness and liveness by the sample's source time; a publishing part stopped with SIGSTOP.
 add_executable(dds_staleness_tests test_dds_staleness.cpp)
@@ -68,13 +68,13 @@ add_executable(dds_stop_publisher stop_publisher.cpp)
 target_link_libraries(dds_stop_publisher PRIVATE CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(dds_staleness_tests PRIVATE STOP_PUBLISHER="$<TARGET_FILE:dds_stop_publisher>")
 add_dependencies(dds_staleness_tests dds_stop_publisher)
-gtest_discover_tests(dds_staleness_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(dds_staleness_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # Images with padded rows and big-endian data from a bare Cyclone writer.
 add_executable(dds_image_tests test_dds_image.cpp)
 target_link_libraries(dds_image_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_image_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(dds_image_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(dds_image_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # SHA-256 (FIPS vectors) and ROS 2 type hashes (its sources compiled in: they are private to mcakit::dds).
 add_executable(type_hash_tests test_type_hash.cpp ${PROJECT_SOURCE_DIR}/framework/dds/src/sha256.cpp
@@ -88,4 +88,4 @@ gtest_discover_tests(type_hash_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERT
 add_executable(dds_node_tests test_dds_node.cpp)
 target_link_libraries(dds_node_tests PRIVATE mcakit::dds GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 mca_link_modules(dds_node_tests mcakit_tactile)
-gtest_discover_tests(dds_node_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(dds_node_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)

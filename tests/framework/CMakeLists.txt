@@ -2,7 +2,7 @@
 add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp test_tap_rings.cpp test_status.cpp
   test_runner.cpp)
 target_link_libraries(framework_core_tests PRIVATE mcakit::framework GTest::gtest_main)
-gtest_discover_tests(framework_core_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(framework_core_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 # Bounds checks as Debug and sanitizer builds have them, in a Release build too.
 add_executable(framework_bounds_tests test_bounds.cpp)
@@ -24,7 +24,7 @@ add_executable(framework_tests test_scheduler.cpp test_config.cpp test_config_li
 target_link_libraries(framework_tests PRIVATE mcakit::framework GTest::gtest_main opencv_core)
 target_include_directories(framework_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/src)  # internal headers
 mca_link_modules(framework_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 
 add_library(mca_test_plugin_faulting SHARED plugins/faulting.cpp)
 target_link_libraries(mca_test_plugin_faulting PRIVATE mcakit::framework)
@@ -35,11 +35,11 @@ target_compile_definitions(framework_realtime_tests PRIVATE MCA_AXIS_PART="$<TAR
                                                          MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                          MCA_FAULTING_PLUGIN="$<TARGET_FILE:mca_test_plugin_faulting>")
 add_dependencies(framework_realtime_tests axis_part mca_test_plugin_faulting)
-gtest_discover_tests(framework_realtime_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} RUN_SERIAL TRUE)
+gtest_discover_tests(framework_realtime_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads RUN_SERIAL TRUE)
 
 # Its own binary: it replaces the global operator new to count allocations.
 add_executable(framework_alloc_tests test_alloc.cpp)
 target_link_libraries(framework_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter opencv_core)
 mca_link_modules(framework_alloc_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-gtest_discover_tests(framework_alloc_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120})
+gtest_discover_tests(framework_alloc_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 

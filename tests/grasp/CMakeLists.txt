@@ -2,9 +2,9 @@ set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mca
 add_executable(grasp_tests test_hausdorff_similarity.cpp test_grasp_part.cpp test_grasp_world.cpp)
 target_link_libraries(grasp_tests PRIVATE mcakit::framework GTest::gtest_main)
 mca_link_modules(grasp_tests ${MCA_ALL_MODULES})
-gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})
+gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300} LABELS threads)
 
 add_executable(hand_alloc_tests test_hand_alloc.cpp)
 target_link_libraries(hand_alloc_tests PRIVATE mcakit::framework GTest::gtest_main mca_alloc_counter)
 mca_link_modules(hand_alloc_tests ${MCA_ALL_MODULES})
-gtest_discover_tests(hand_alloc_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300})
+gtest_discover_tests(hand_alloc_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300} LABELS threads)

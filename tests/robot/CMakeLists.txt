@@ -5,4 +5,4 @@ target_link_libraries(robot_alloc_tests PRIVATE mcakit::framework GTest::gtest_m
 mca_link_modules(robot_alloc_tests mcakit_vision mcakit_tactile mcakit_gripper mcakit_grasp)
 target_compile_definitions(robot_alloc_tests PRIVATE MCA_ROBOT_SIM="$<TARGET_FILE:robot_sim>")
 add_dependencies(robot_alloc_tests robot_sim)
-gtest_discover_tests(robot_alloc_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300} RUN_SERIAL TRUE)
+gtest_discover_tests(robot_alloc_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_300} LABELS threads RUN_SERIAL TRUE)

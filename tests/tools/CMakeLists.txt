@@ -22,7 +22,7 @@ target_link_libraries(robot_sim_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(robot_sim_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_ROBOT_SIM="$<TARGET_FILE:robot_sim>"
                                                    MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(robot_sim_tests mca robot_sim)
-gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600})
+gtest_discover_tests(robot_sim_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_600} LABELS threads)
 
 # The hostile-input campaign: a few hundred `mca` children (each mostly dynamic linking,
 # about 0.35 s of CPU), about 45 s on two idle cores; its own binary for its own timeout.
@@ -59,7 +59,7 @@ target_link_libraries(thread_names_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(thread_names_tests PRIVATE MCA_GRASP_PART="$<TARGET_FILE:grasp_part>"
                                                       MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(thread_names_tests grasp_part)
-gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180} RUN_SERIAL TRUE)
+gtest_discover_tests(thread_names_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_180} LABELS threads RUN_SERIAL TRUE)
 
 # `mca calibrate --capture` on GStreamer pipelines that play opencv-doc's chessboard pairs.
 add_executable(calibrate_capture_tests test_calibrate_capture.cpp)
