@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Builds the suite with ThreadSanitizer in build-tsan/ and runs it through ctest: every test,
-# so also every one that starts a thread (loops on the real clock, the live server, the
-# recorder, DDS, launch, device drivers, the grasp parts). Any report fails the test that
-# printed it (TSan's exit code 66); tests/tsan.supp silences only third-party libraries that
-# are not built with TSan (GDAL and TBB inside OpenCV, Cyclone DDS). Time bounds and
-# children's memory limits scale by the build's slowdown factor (tests/support/slowdown.h).
-# CI runs it after tools/run-tests-asan.sh; tools/run-sanitizers.sh runs both halves.
+# or those ctest arguments select (CI: `-L threads`, the binaries that start threads: loops on
+# the real clock, the live server, the recorder, DDS, launch, device drivers, the cameras, the
+# grasp parts). Any report fails the test that printed it (TSan's exit code 66);
+# tests/tsan.supp silences only third-party libraries that are not built with TSan (GDAL and
+# TBB inside OpenCV, GStreamer and GLib, Cyclone DDS). Time bounds and children's memory
+# limits scale by the build's slowdown factor (tests/support/slowdown.h).
+# CI runs it with -L threads after tools/run-tests-asan.sh; tools/run-sanitizers.sh runs the
+# whole suite under both.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
