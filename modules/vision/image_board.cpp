@@ -30,6 +30,7 @@ class ImageBoard : public Blackboard<cv::Mat> {
 };
 
 constexpr size_t kMaxImageBytes = size_t(64) << 20;  // one image (each slot holds one)
+constexpr int kMaxSide = 16384;                      // pixels, width and height
 
 int image_format(const std::string& f, const BlackboardOptions& o) {
   if (f == "gray8") return CV_8UC1;
@@ -45,7 +46,7 @@ std::unique_ptr<BlackboardBase> make_image(const std::string& name, BlackboardOp
   const std::string f = o.take("format", "bgr8");
   o.reject_unknown(name, {"type", "width", "height", "format"});
   // Compared as doubles before any conversion: NaN or 1e30 never becomes an int.
-  if (!(w >= 1) || !(h >= 1) || w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h))
+  if (!(w >= 1) || !(h >= 1) || w > kMaxSide || h > kMaxSide || w != std::floor(w) || h != std::floor(h))
     throw ConfigError(o.board_where, "image blackboard '" + name + "' needs integer width and height in 1..16384");
   const int type = image_format(f, o);
   const double bytes = w * h * double(CV_ELEM_SIZE(type));
@@ -116,7 +117,7 @@ void image_encode(const unsigned char* raw, size_t n, const std::string& frame_i
   int32_t hdr[4];
   if (n < kRawHeader) throw std::runtime_error("image snapshot too short");
   std::memcpy(hdr, raw, kRawHeader);
-  if (hdr[0] < 1 || hdr[1] < 1 || (hdr[2] & ~CV_MAT_TYPE_MASK) != 0 ||
+  if (hdr[0] < 1 || hdr[1] < 1 || hdr[0] > kMaxSide || hdr[1] > kMaxSide || (hdr[2] & ~CV_MAT_TYPE_MASK) != 0 ||
       n < kRawHeader + size_t(hdr[0]) * size_t(hdr[1]) * size_t(CV_ELEM_SIZE(hdr[2])))
     throw std::runtime_error("image snapshot of " + std::to_string(n) + " bytes is shorter than its header says");
   // a header on the slot's pixels; cv::Mat has no read-only form, nothing below writes to it
