@@ -56,6 +56,7 @@ dds_entity_t DdsBridge::Impl::create_topic(const std::string& name, RemoteType t
 void DdsBridge::Impl::create_writer(Pub& pub) {
   pub.topic = create_topic(pub.config.topic, pub.config.type);
   dds_qos_t* q = make_qos(pub.config.qos, pub.config.type);
+  pub.handed_over.store(true, std::memory_order_release);
   dds_listener_t* l = dds_create_listener(&pub);
   dds_lset_publication_matched(l, on_pub_matched);
   dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
@@ -112,6 +113,7 @@ void DdsBridge::Impl::prepare_image_sample(Sub& sub) {
 void DdsBridge::Impl::create_reader(Sub& sub) {
   sub.topic = create_topic(sub.config.topic, sub.config.type);
   dds_qos_t* q = make_qos(sub.config.qos, sub.config.type);
+  sub.handed_over.store(true, std::memory_order_release);
   dds_listener_t* l = dds_create_listener(&sub);
   dds_lset_data_available(l, sub.board_input ? on_image : on_data);
   dds_lset_liveliness_changed(l, on_liveliness);
@@ -148,6 +150,7 @@ void DdsBridge::Impl::add_subscription(const RemoteSubscribe& s) {
 
 // Readers of the built-in topics, for endpoints of a bridged topic name with another type.
 void DdsBridge::Impl::watch_foreign_types() {
+  handed_over.store(true, std::memory_order_release);
   if (!subs.empty()) {
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, on_builtin_pub);

@@ -41,6 +41,7 @@ struct DdsBridge::Impl {
     std::atomic<int> matched{0};
     std::atomic<uint64_t> foreign_type{0};  // readers of the topic name with another type
     std::atomic<uint64_t> incompatible{0};  // offered-incompatible-QoS events
+    std::atomic<bool> handed_over{false};   // see listener_arg()
     Impl* impl = nullptr;
     // publishing thread: the recent capture times (ns), their number, the cadence (the median
     // distance of consecutive ones) and the phase (the median of them carried forward by
@@ -72,10 +73,22 @@ struct DdsBridge::Impl {
     std::array<WriterClock, 16> clocks{};
     size_t clocks_known = 0;
     std::atomic<uint64_t> last_writer{0};
+    std::atomic<bool> handed_over{false};  // see listener_arg()
     ~Sub() {
       if (image) dds_sample_free(image, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_ALL);
     }
   };
+
+  // A listener's Pub or Sub: set up on the part's thread, then handed to Cyclone's listener
+  // thread inside libddsc, whose synchronisation ThreadSanitizer cannot see (it is not built
+  // with TSan). handed_over, stored with release before the listener is made and loaded with
+  // acquire here, makes that hand-over visible; it changes nothing else.
+  template <class T>
+  static T& listener_arg(void* arg) {
+    T& t = *static_cast<T*>(arg);
+    (void)t.handed_over.load(std::memory_order_acquire);
+    return t;
+  }
 
   // An endpoint of a bridged topic name seen on the built-in topics (any type): whose it is.
   struct SeenEndpoint {
@@ -91,6 +104,7 @@ struct DdsBridge::Impl {
   std::string node_name, node_namespace;
   std::string hostname;
   std::mutex seen_mutex;  // the listener threads'
+  std::atomic<bool> handed_over{false};  // the built-in topics' listeners (listener_arg())
   std::vector<SeenEndpoint> seen_writers, seen_readers;
   dds_entity_t builtin_pubs = 0, builtin_subs = 0;
   std::vector<std::unique_ptr<Pub>> pubs;

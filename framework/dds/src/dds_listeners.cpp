@@ -101,7 +101,7 @@ void DdsBridge::Impl::say(const std::string& line) {
 }
 
 void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
-  Sub& s = *static_cast<Sub*>(arg);
+  Sub& s = listener_arg<Sub>(arg);
   RemoteInput& in = *s.input;
   constexpr int kMax = 16;
   void* samples[kMax] = {nullptr};
@@ -138,7 +138,7 @@ void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
 // allocation of the sample's), checked against the board and, when it fits, its pixels
 // copied into the module's preallocated mailbox. A rejected one is counted, never copied.
 void DdsBridge::Impl::on_image(dds_entity_t reader, void* arg) {
-  Sub& s = *static_cast<Sub*>(arg);
+  Sub& s = listener_arg<Sub>(arg);
   RemoteBoardInput& in = *s.board_input;
   sensor_msgs_msg_dds__Image_& m = *s.image;
   void* samples[1] = {&m};
@@ -171,7 +171,7 @@ void DdsBridge::Impl::on_image(dds_entity_t reader, void* arg) {
 // alive, or when the one whose sample is shown is lost. A new writer is not alive to the
 // subscription before it sends a sample that is used.
 void DdsBridge::Impl::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
-  Sub& s = *static_cast<Sub*>(arg);
+  Sub& s = listener_arg<Sub>(arg);
   if (status.alive_count == 0) s.status->writer_alive.store(false, std::memory_order_relaxed);
   if (status.alive_count_change < 0 || status.not_alive_count_change > 0) {
     if (status.last_publication_handle == s.last_writer.load(std::memory_order_relaxed))
@@ -182,30 +182,30 @@ void DdsBridge::Impl::on_liveliness(dds_entity_t, const dds_liveliness_changed_s
 }
 
 void DdsBridge::Impl::on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status, void* arg) {
-  Sub& s = *static_cast<Sub*>(arg);
+  Sub& s = listener_arg<Sub>(arg);
   s.status->deadline_missed.fetch_add(status.total_count_change);
 }
 
 void DdsBridge::Impl::on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
-  Sub& s = *static_cast<Sub*>(arg);
+  Sub& s = listener_arg<Sub>(arg);
   s.matched.store(int(status.current_count));
   if (status.current_count == 0) s.status->writer_alive.store(false);
   s.impl->say("rt/" + s.config.topic + ": " + std::to_string(status.current_count) + " publisher(s) matched");
 }
 
 void DdsBridge::Impl::on_pub_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
-  Pub& p = *static_cast<Pub*>(arg);
+  Pub& p = listener_arg<Pub>(arg);
   p.matched.store(int(status.current_count));
   p.impl->say("rt/" + p.config.topic + ": " + std::to_string(status.current_count) + " subscriber(s) matched");
 }
 
 void DdsBridge::Impl::on_builtin_pub(dds_entity_t reader, void* arg) {
-  Impl& b = *static_cast<Impl*>(arg);
+  Impl& b = listener_arg<Impl>(arg);
   foreign_endpoints(b, reader, b.subs, [](Sub& s) -> std::atomic<uint64_t>& { return s.status->foreign_type; }, "publisher");
 }
 
 void DdsBridge::Impl::on_builtin_sub(dds_entity_t reader, void* arg) {
-  Impl& b = *static_cast<Impl*>(arg);
+  Impl& b = listener_arg<Impl>(arg);
   foreign_endpoints(b, reader, b.pubs, [](Pub& p) -> std::atomic<uint64_t>& { return p.foreign_type; }, "subscriber");
 }
 

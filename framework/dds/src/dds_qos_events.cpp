@@ -67,7 +67,7 @@ std::string DdsBridge::Impl::unmatched_peers(dds_entity_t end, bool end_is_reade
 
 void DdsBridge::Impl::on_requested_incompatible(dds_entity_t reader, const dds_requested_incompatible_qos_status_t st,
                                                 void* arg) {
-  Sub& s = *static_cast<Sub*>(arg);
+  Sub& s = listener_arg<Sub>(arg);
   if (st.total_count_change <= 0) return;
   s.status->incompatible.fetch_add(uint64_t(st.total_count_change));
   const std::string peers = s.impl->unmatched_peers(reader, true, s.config.topic, dds_type_name(s.config.type));
@@ -77,7 +77,7 @@ void DdsBridge::Impl::on_requested_incompatible(dds_entity_t reader, const dds_r
 }
 
 void DdsBridge::Impl::on_offered_incompatible(dds_entity_t writer, const dds_offered_incompatible_qos_status_t st, void* arg) {
-  Pub& p = *static_cast<Pub*>(arg);
+  Pub& p = listener_arg<Pub>(arg);
   if (st.total_count_change <= 0) return;
   p.incompatible.fetch_add(uint64_t(st.total_count_change));
   const std::string peers = p.impl->unmatched_peers(writer, false, p.config.topic, dds_type_name(p.config.type));
