@@ -171,10 +171,10 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   const RemoteConfig& rc = remote_config(static_cast<const Part&>(part));
   impl_->say("DDS domain " + std::to_string(rc.domain) + " (from " + rc.domain_from + ")");
   impl_->create_participant(rc.domain);
+  impl_->watch_participants(!rc.subscribe.empty());
   for (const RemotePublish& p : rc.publish) impl_->add_publication(p);
   for (const RemoteSubscribe& s : rc.subscribe) impl_->add_subscription(s);
   impl_->watch_foreign_types();
-  impl_->watch_participants();
   impl_->announce_node();
 }
 

@@ -151,13 +151,16 @@ struct DdsBridge::Impl {
   void announce_node();
 
   // ---- source time (Cyclone's listener thread; dds_source_time.cpp) -------------------------
-  void watch_participants();
+  // Before the first reader: its listener may run before dds_create_reader returns, and reads
+  // the host name and the participants' reader made here.
+  void watch_participants(bool any_subscription);
   // The age (ns, >= 0) a sample had when it arrived at `wall_now` (CLOCK_REALTIME ns), from
   // `stamp` (a header's, nullptr or zero: none) else the DDS source timestamp, when its writer
-  // shares this clock; 0 (the arrival) otherwise.
-  int64_t age_on_arrival(Sub& s, const dds_sample_info_t& info, const builtin_interfaces_msg_dds__Time_* stamp,
-                         int64_t wall_now);
-  bool same_clock(Sub& s, dds_instance_handle_t writer);
+  // shares this clock; 0 (the arrival) otherwise. `reader`: the listener's (s.reader may not be
+  // set yet when the first sample comes).
+  int64_t age_on_arrival(Sub& s, dds_entity_t reader, const dds_sample_info_t& info,
+                         const builtin_interfaces_msg_dds__Time_* stamp, int64_t wall_now);
+  bool same_clock(Sub& s, dds_entity_t reader, dds_instance_handle_t writer);
   // True (counted, the first said) when a sample of that age is older than max_age.
   bool stale(Sub& s, int64_t age);
 

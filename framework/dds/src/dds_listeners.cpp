@@ -121,7 +121,7 @@ void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {
       const bool named = vector_values(s.config.type, samples[i], values, length);
       in.received.fetch_add(1, std::memory_order_relaxed);
       if (!accept_values(s, values, length, named)) continue;
-      const int64_t age = s.impl->age_on_arrival(s, infos[i], stamp_of(s.config.type, samples[i]), wall);
+      const int64_t age = s.impl->age_on_arrival(s, reader, infos[i], stamp_of(s.config.type, samples[i]), wall);
       if (s.impl->stale(s, age)) continue;
       newest = values;
       newest_age = age;
@@ -156,7 +156,7 @@ void DdsBridge::Impl::on_image(dds_entity_t reader, void* arg) {
                     in.board + "): rejected (counted in the summary)");
       continue;
     }
-    const int64_t age = s.impl->age_on_arrival(s, info, &m.header.stamp, wall_now_ns());
+    const int64_t age = s.impl->age_on_arrival(s, reader, info, &m.header.stamp, wall_now_ns());
     if (s.impl->stale(s, age)) continue;
     dds_detail::copy_image(m, in.pixels(), s.pixel_size);
     in.set_arrival(monotonic_now().count() - age);

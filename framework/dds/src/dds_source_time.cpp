@@ -47,17 +47,17 @@ std::string ms_text(int64_t ns) {
 
 }  // namespace
 
-void DdsBridge::Impl::watch_participants() {
+void DdsBridge::Impl::watch_participants(bool any_subscription) {
   char host[256] = {0};
   if (gethostname(host, sizeof host - 1) == 0) hostname = host;
-  if (!subs.empty()) builtin_participants = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  if (any_subscription) builtin_participants = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
 }
 
-bool DdsBridge::Impl::same_clock(Sub& s, dds_instance_handle_t writer) {
+bool DdsBridge::Impl::same_clock(Sub& s, dds_entity_t reader, dds_instance_handle_t writer) {
   for (size_t i = 0; i < s.clocks_known; ++i)
     if (s.clocks[i].writer == writer) return s.clocks[i].same;
   if (builtin_participants <= 0 || hostname.empty()) return false;
-  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(s.reader, writer);
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer);
   if (!e) return false;
   const std::string host = participant_host(builtin_participants, e->participant_key);
   dds_builtintopic_free_endpoint(e);
@@ -67,10 +67,10 @@ bool DdsBridge::Impl::same_clock(Sub& s, dds_instance_handle_t writer) {
   return same;
 }
 
-int64_t DdsBridge::Impl::age_on_arrival(Sub& s, const dds_sample_info_t& info, const builtin_interfaces_msg_dds__Time_* stamp,
-                                        int64_t wall_now) {
+int64_t DdsBridge::Impl::age_on_arrival(Sub& s, dds_entity_t reader, const dds_sample_info_t& info,
+                                        const builtin_interfaces_msg_dds__Time_* stamp, int64_t wall_now) {
   const int64_t tolerance = s.config.clock_tolerance.count();
-  if (tolerance <= 0 && !same_clock(s, info.publication_handle)) return 0;
+  if (tolerance <= 0 && !same_clock(s, reader, info.publication_handle)) return 0;
   int64_t source = info.source_timestamp;
   if (stamp && (stamp->sec != 0 || stamp->nanosec != 0)) source = int64_t(stamp->sec) * 1000000000 + stamp->nanosec;
   const int64_t age = wall_now - source;
