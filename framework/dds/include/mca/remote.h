@@ -50,6 +50,7 @@
 namespace mca {
 
 class Part;
+class Registry;
 struct BoardCodec;
 
 // What the middleware's threads tell a subscription module besides its samples (counters of
@@ -83,7 +84,9 @@ class RemoteInput : public Module, public RemoteInputStatus {
   size_t size() const { return n_; }  // values per sample
   const std::vector<std::string>& element_names() const { return names_; }
   // Middleware thread: the newest accepted sample goes into mailbox().write_buffer()
-  // [0, size()), its arrival time (monotonic ns) into [size()], then mailbox().publish().
+  // [0, size()), the time it was sent (monotonic ns; its arrival less its age on arrival,
+  // which ages it) into [size()], its arrival (monotonic ns) into [size() + 1], then
+  // mailbox().publish().
   Mailbox& mailbox() { return *mailbox_; }
   std::atomic<uint64_t> rejected_size{0}, rejected_nan{0};
 
@@ -108,8 +111,9 @@ class BoardWriterPort : public BlackboardPortBase {
 // The receiving end of an image subscription (see above): the writer of blackboard `board`.
 class RemoteBoardInput : public Module, public RemoteInputStatus {
  public:
-  // `board_type`: the C++ type of the target board (its writer port's type).
-  explicit RemoteBoardInput(std::type_index board_type);
+  // `board_type`: the C++ type of the target board (its writer port's type); `registry`: the
+  // part's (Part::registry()), where the board's codec is found.
+  RemoteBoardInput(std::type_index board_type, const Registry& registry);
   // Set by the loader before build().
   std::string board;  // the target blackboard's name
   Duration max_age{0};
@@ -145,6 +149,7 @@ class RemoteBoardInput : public Module, public RemoteInputStatus {
  private:
   static constexpr size_t kHeader = 16;
   BoardWriterPort port_;
+  const Registry& registry_;
   const BoardCodec* codec_ = nullptr;
   int32_t layout_[4] = {0, 0, 0, 0};
   size_t pixel_bytes_ = 0;
@@ -244,9 +249,10 @@ struct RemoteBoardSource {
 RemoteBoardSource resolve_remote_board(const Part& part, const RemotePublish& p);
 
 // Checks a built part's `remote:` block: sources resolve, the type fits the source and the
-// target (vectors: Float64MultiArray or JointState; blackboards: Image of an image board), rates are not above
-// the source loop's rate, a topic published and subscribed in one part has one type and one
-// size. Throws ConfigError with the entry's file:line.
+// target (vectors: Float64MultiArray, JointState or an mcakit_msgs record of the record's size;
+// blackboards: Image of an image board), rates are not above the source loop's rate, a topic
+// published and subscribed in one part has one type and one size. Throws ConfigError with the
+// entry's file:line.
 void check_remote(const Part& part);
 
 // Wakes a thread waiting on `word` (futex); real-time safe (one system call, no lock).
