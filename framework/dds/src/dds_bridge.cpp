@@ -56,6 +56,7 @@ dds_entity_t DdsBridge::Impl::create_topic(const std::string& name, RemoteType t
 void DdsBridge::Impl::create_writer(Pub& pub) {
   pub.topic = create_topic(pub.config.topic, pub.config.type);
   dds_qos_t* q = make_qos(pub.config.qos, ros_type_name(pub.config.type), virtual_time);
+  pub.handed_over.store(true, std::memory_order_release);
   dds_listener_t* l = dds_create_listener(&pub);
   dds_lset_publication_matched(l, on_pub_matched);
   dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
@@ -114,6 +115,7 @@ void DdsBridge::Impl::prepare_image_sample(Sub& sub) {
 void DdsBridge::Impl::create_reader(Sub& sub) {
   sub.topic = create_topic(sub.config.topic, sub.config.type);
   dds_qos_t* q = make_qos(sub.config.qos, ros_type_name(sub.config.type));
+  sub.handed_over.store(true, std::memory_order_release);
   dds_listener_t* l = dds_create_listener(&sub);
   dds_lset_data_available(l, sub.board_input ? on_image : on_data);
   dds_lset_liveliness_changed(l, on_liveliness);
@@ -151,6 +153,7 @@ void DdsBridge::Impl::add_subscription(const RemoteSubscribe& s) {
 
 // Readers of the built-in topics, for endpoints of a bridged topic name with another type.
 void DdsBridge::Impl::watch_foreign_types() {
+  handed_over.store(true, std::memory_order_release);
   if (!subs.empty()) {
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, on_builtin_pub);
@@ -195,11 +198,11 @@ DdsBridge::DdsBridge(Part& part) : impl_(std::make_unique<Impl>(part)) {
   impl_->say("DDS domain " + std::to_string(rc.domain) + " (from " + rc.domain_from + ")");
   impl_->virtual_time = part.sim_clock();
   impl_->create_participant(rc.domain);
+  impl_->watch_participants(!rc.subscribe.empty());
   if (rc.publish_clock) impl_->add_clock();
   for (const RemotePublish& p : rc.publish) impl_->add_publication(p);
   for (const RemoteSubscribe& s : rc.subscribe) impl_->add_subscription(s);
   impl_->watch_foreign_types();
-  impl_->watch_participants();
   impl_->announce_node();
 }
 

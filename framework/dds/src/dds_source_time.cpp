@@ -48,17 +48,17 @@ std::string ms_text(int64_t ns) {
 
 }  // namespace
 
-void DdsBridge::Impl::watch_participants() {
+void DdsBridge::Impl::watch_participants(bool any_subscription) {
   char host[256] = {0};
   if (gethostname(host, sizeof host - 1) == 0) hostname = host;
-  if (!subs.empty()) builtin_participants = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  if (any_subscription) builtin_participants = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
 }
 
-DdsBridge::Impl::Sub::WriterClock DdsBridge::Impl::writer_clock(Sub& s, dds_instance_handle_t writer) {
+DdsBridge::Impl::Sub::WriterClock DdsBridge::Impl::writer_clock(Sub& s, dds_entity_t reader, dds_instance_handle_t writer) {
   for (size_t i = 0; i < s.clocks_known; ++i)
     if (s.clocks[i].writer == writer) return s.clocks[i];
   Sub::WriterClock c{writer, false, false};
-  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(s.reader, writer);
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer);
   if (!e) return c;
   void* ud = nullptr;
   size_t n = 0;
@@ -76,10 +76,10 @@ DdsBridge::Impl::Sub::WriterClock DdsBridge::Impl::writer_clock(Sub& s, dds_inst
 
 // A writer whose header stamps are virtual time (a part on the simulated clock) is aged by its
 // DDS source timestamp, the wall clock of its capture, as ROS 2 writes it also under sim time.
-int64_t DdsBridge::Impl::age_on_arrival(Sub& s, const dds_sample_info_t& info, const builtin_interfaces_msg_dds__Time_* stamp,
-                                        int64_t wall_now) {
+int64_t DdsBridge::Impl::age_on_arrival(Sub& s, dds_entity_t reader, const dds_sample_info_t& info,
+                                        const builtin_interfaces_msg_dds__Time_* stamp, int64_t wall_now) {
   const int64_t tolerance = s.config.clock_tolerance.count();
-  const Sub::WriterClock c = writer_clock(s, info.publication_handle);
+  const Sub::WriterClock c = writer_clock(s, reader, info.publication_handle);
   if (tolerance <= 0 && !c.same) return 0;
   int64_t source = info.source_timestamp;
   if (stamp && !c.virtual_stamps && (stamp->sec != 0 || stamp->nanosec != 0))
