@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mca/time.h"
 #include "ros_samples.h"
 
 namespace mca {
@@ -24,14 +25,7 @@ constexpr size_t kMatchesHead = 22, kMatch = 13;
 // A count element of a flat record, clamped to 0..hi.
 uint32_t count_of(double v, int hi) { return std::isfinite(v) ? uint32_t(std::clamp(v, 0.0, double(hi))) : 0; }
 
-int64_t monotonic_of_wall(int64_t wall_ns) {
-  timespec wall, mono;
-  clock_gettime(CLOCK_REALTIME, &wall);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  const int64_t wall_now = int64_t(wall.tv_sec) * 1000000000 + wall.tv_nsec;
-  const int64_t mono_now = int64_t(mono.tv_sec) * 1000000000 + mono.tv_nsec;
-  return std::max<int64_t>(0, mono_now - (wall_now - wall_ns));
-}
+int64_t monotonic_of_wall(int64_t wall_ns) { return std::max<int64_t>(0, wall_ns - realtime_minus_monotonic_ns()); }
 
 double time_of(const builtin_interfaces_msg_dds__Time_& t, bool virtual_time) {
   const int64_t ns = int64_t(t.sec) * 1000000000 + t.nanosec;

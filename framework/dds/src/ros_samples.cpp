@@ -5,6 +5,8 @@
 
 #include <cstring>
 
+#include "mca/time.h"
+
 namespace mca {
 namespace dds_detail {
 
@@ -37,12 +39,8 @@ void stamp_now(builtin_interfaces_msg_dds__Time_& t) {
 }
 
 dds_time_t wall_of_monotonic(int64_t mono_ns) {
-  timespec wall, mono;
-  clock_gettime(CLOCK_REALTIME, &wall);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  const int64_t mono_now = int64_t(mono.tv_sec) * 1000000000 + mono.tv_nsec;
-  const int64_t wall_now = int64_t(wall.tv_sec) * 1000000000 + wall.tv_nsec;
-  return mono_ns > 0 && mono_ns <= mono_now ? wall_now - (mono_now - mono_ns) : wall_now;
+  const int64_t offset = realtime_minus_monotonic_ns(), mono_now = monotonic_now().count();
+  return (mono_ns > 0 && mono_ns <= mono_now ? mono_ns : mono_now) + offset;
 }
 
 void stamp_of_wall(dds_time_t wall, builtin_interfaces_msg_dds__Time_& t) {
