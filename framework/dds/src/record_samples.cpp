@@ -84,12 +84,18 @@ dds_return_t write_matches(dds_entity_t writer, const double* v, RecordScratch& 
   return dds_write_ts(writer, &m, source);
 }
 
+// The head both flat records share: all zero, then the image sequence, the stamp, the count.
+void record_head(uint64_t seq, const builtin_interfaces_msg_dds__Time_& stamp, uint32_t count, bool virtual_time, double* out,
+                 size_t size) {
+  std::fill(out, out + size, 0.0);
+  out[0] = double(seq);
+  out[1] = time_of(stamp, virtual_time);
+  out[2] = double(count);
+}
+
 bool plan_values(const mcakit_msgs_msg_dds__GraspPlan_& m, bool virtual_time, double* out, const char*& why) {
   if (m.fingers._length > uint32_t(RecordScratch::kFingers)) return why = "more than 3 fingers", false;
-  std::fill(out, out + kPlanHead + RecordScratch::kFingers * kFinger, 0.0);
-  out[0] = double(m.image_seq);
-  out[1] = time_of(m.header.stamp, virtual_time);
-  out[2] = double(m.fingers._length);
+  record_head(m.image_seq, m.header.stamp, m.fingers._length, virtual_time, out, kPlanHead + RecordScratch::kFingers * kFinger);
   out[4] = m.width;
   std::copy(m.k, m.k + 9, out + 5);
   for (uint32_t i = 0; i < m.fingers._length; ++i) {
@@ -110,10 +116,7 @@ bool plan_values(const mcakit_msgs_msg_dds__GraspPlan_& m, bool virtual_time, do
 
 bool matches_values(const mcakit_msgs_msg_dds__StereoMatches_& m, bool virtual_time, double* out, const char*& why) {
   if (m.matches._length > uint32_t(RecordScratch::kFingers)) return why = "more than 3 matches", false;
-  std::fill(out, out + kMatchesHead + RecordScratch::kFingers * kMatch, 0.0);
-  out[0] = double(m.image_seq);
-  out[1] = time_of(m.header.stamp, virtual_time);
-  out[2] = double(m.matches._length);
+  record_head(m.image_seq, m.header.stamp, m.matches._length, virtual_time, out, kMatchesHead + RecordScratch::kFingers * kMatch);
   out[3] = m.max_deviation;
   std::copy(m.k, m.k + 9, out + 4);
   std::copy(m.f, m.f + 9, out + 13);
