@@ -136,12 +136,12 @@ TEST(TypeHash, McakitMsgsHashesAreThoseOfTheirMsgFiles) {
   ASSERT_EQ(types["mcakit_msgs/msg/StereoMatch"].size(), 9u);  // its constants are no fields
   for (const char* name : {"mcakit_msgs/msg/GraspPlan", "mcakit_msgs/msg/StereoMatches"}) {
     std::set<std::string> refs;
-    std::vector<std::string> todo{name};
-    while (!todo.empty()) {
-      const std::string t = todo.back();
-      todo.pop_back();
+    std::vector<std::string> pending{name};
+    while (!pending.empty()) {
+      const std::string t = pending.back();
+      pending.pop_back();
       for (const MsgField& f : types.at(t))
-        if (!f.nested.empty() && refs.insert(f.nested).second) todo.push_back(f.nested);
+        if (!f.nested.empty() && refs.insert(f.nested).second) pending.push_back(f.nested);
     }
     std::string json = "{\"type_description\": " + description_json(name, types.at(name)) + ", \"referenced_type_descriptions\": [";
     bool first = true;
