@@ -30,6 +30,7 @@ mca_framework_library(framework OUTPUT_NAME mcakit SOURCES
   src/paths.cpp
   src/registry.cpp
   src/resolve.cpp
+  src/say.cpp
   src/schedule.cpp
   src/stats.cpp
   src/tap_rings.cpp

@@ -18,6 +18,7 @@
 #include <stdexcept>
 
 #include "mca/thread.h"
+#include "mca/say.h"
 
 namespace mca::gripper {
 
@@ -89,7 +90,7 @@ bool Wsg50Link::take_state(LinkState& out) {
   return true;
 }
 
-void Wsg50Link::say(const std::string& what) { std::cerr << cfg_.name << ": " << what << "\n"; }
+void Wsg50Link::say(const std::string& what) { say_line(cfg_.name + ": " + what); }
 
 void Wsg50Link::publish_state() {
   std::memcpy(state_box_.write_buffer(), &st_, sizeof st_);

@@ -20,6 +20,7 @@
 #include "mca/output_files.h"
 #include "mca/registry.h"
 #include "tactile/patch.h"
+#include "mca/say.h"
 
 namespace fs = std::filesystem;
 
@@ -118,7 +119,7 @@ class HeatMap : public Module {
   }
   void stop() override {
     write("tactile_last.png");
-    if (files_) std::cerr << "mca: " << path() << ": " << files_->summary() << "\n";
+    if (files_) say_line("mca: " + path() + ": " + files_->summary());
   }
   void health(std::ostream& os) const override {
     os << "png writes " << writes_ << ", failed " << failures_;
@@ -159,8 +160,7 @@ class HeatMap : public Module {
     }
     if (++failures_ == 1) {
       first_failure_ = "cannot write '" + fs::absolute(file).string() + "': " + why;
-      std::cerr << "mca: " << path() << " (tactile.HeatMap): " << first_failure_
-                << " (further failures are counted in the summary)\n";
+      say_line("mca: " + path() + " (tactile.HeatMap): " + first_failure_ + " (further failures are counted in the summary)");
     }
   }
   std::unique_ptr<OutputFiles> files_;  // the newest keep_files heat maps

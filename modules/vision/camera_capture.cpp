@@ -8,6 +8,7 @@
 
 #include "mca/thread.h"
 #include "mca/time.h"
+#include "mca/say.h"
 
 namespace mca::vision {
 namespace {
@@ -227,7 +228,7 @@ void CaptureState::say(int state, const std::string& text) {
   std::lock_guard<std::mutex> lk(m);
   if (state == said) return;
   said = state;
-  std::fprintf(stderr, "%s\n", text.c_str());
+  say_line(text);
 }
 
 std::thread start_capture(const std::shared_ptr<CaptureState>& s) {

@@ -1,6 +1,6 @@
 # The core's own tests: nothing but the framework (they build with MCAKIT_FRAMEWORK_ONLY too).
 add_executable(framework_core_tests test_basics.cpp test_elements.cpp test_sections.cpp test_tap_rings.cpp test_status.cpp
-  test_runner.cpp)
+  test_runner.cpp test_say.cpp)
 target_link_libraries(framework_core_tests PRIVATE mcakit::framework GTest::gtest_main)
 gtest_discover_tests(framework_core_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
 

@@ -23,6 +23,7 @@
 #include "mca/recorder.h"
 #include "mca/registry.h"
 #include "mca/thread.h"
+#include "mca/say.h"
 
 namespace po = boost::program_options;
 
@@ -293,7 +294,7 @@ int take_pending_signal() {
 }
 
 void say_stopping(const std::string& program, int sig) {
-  if (sig) std::cerr << program << ": " << signal_name(sig) << ": stopping\n";
+  if (sig) say_line(program + ": " + signal_name(sig) + ": stopping");
 }
 
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
@@ -306,9 +307,9 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridg
   if (live) {
     live->start();
     // The readiness line of the live view: clients may connect from here on.
-    std::cerr << "mca: live: " << live->url() << std::endl;
+    say_line("mca: live: " + live->url());
   }
-  if (!part.rt_warning().empty()) std::cerr << program << ": warning: " << part.rt_warning() << "\n";
+  if (!part.rt_warning().empty()) say_line(program + ": warning: " + part.rt_warning());
   // Simulated clock: in chunks of about 100 ms of virtual time, so that the trace drains and a
   // Ctrl-C is seen between them. chunk_done(): false when a stop signal came.
   auto chunk_done = [&] {
@@ -348,7 +349,7 @@ int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridg
       }
     });
     // The readiness line: every loop runs and the stop signals are handled from here on.
-    std::cerr << "mca: running" << std::endl;
+    say_line("mca: running");
     int sig = 0;
     bool ok = part.run_until_signal(o.duration, &sig);
     say_stopping(program, sig);  // a second signal from here on stays pending: it cannot cut the summary

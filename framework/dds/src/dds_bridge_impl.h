@@ -146,7 +146,6 @@ struct DdsBridge::Impl {
   bool poll = true;                            // the cycle-synchronous hand-over (else futex only)
   std::atomic<bool> stop{false};
   std::thread thread;
-  std::mutex say_mutex;  // stderr lines of the listener threads
   int64_t timer_late_ns = 45000;  // the publishing thread's running estimate of its timer lateness
 
   explicit Impl(Part& p) : part(p) {}

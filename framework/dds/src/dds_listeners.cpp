@@ -11,6 +11,7 @@
 
 #include "dds_bridge_impl.h"
 #include "ros_samples.h"
+#include "mca/say.h"
 
 namespace mca {
 
@@ -119,8 +120,7 @@ bool sample_values(DdsBridge::Impl::Sub& s, const void* sample, const double*& v
 }  // namespace
 
 void DdsBridge::Impl::say(const std::string& line) {
-  std::lock_guard<std::mutex> lock(say_mutex);
-  std::cerr << "mca: remote: " << line << std::endl;
+  say_line("mca: remote: " + line);
 }
 
 void DdsBridge::Impl::on_data(dds_entity_t reader, void* arg) {

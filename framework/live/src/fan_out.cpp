@@ -8,6 +8,7 @@
 
 #include "live_limits.h"
 #include "session.h"
+#include "mca/say.h"
 
 namespace mca {
 
@@ -70,7 +71,7 @@ void LiveServer::Impl::pump() {
   const TapDrain drained = taps->drain([this](const TapMessage& m) { fan_out(m); }, want);
   pump_stats(now);
   if (!drained.status && !encode_error_said) {
-    std::cerr << "mca: live: cannot encode " << drained.status.message() << " (counted as dropped)\n";
+    say_line("mca: live: cannot encode " + drained.status.message() + " (counted as dropped)");
     encode_error_said = true;
   }
   sleep_or_pump();

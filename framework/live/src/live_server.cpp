@@ -21,6 +21,7 @@
 #include "live_limits.h"
 #include "server_impl.h"
 #include "session.h"
+#include "mca/say.h"
 
 namespace mca {
 
@@ -162,7 +163,7 @@ void LiveServer::start() {
         s.ioc.run();
         break;
       } catch (const std::exception& e) {
-        std::cerr << "mca: live: " << e.what() << " (the server goes on)\n";
+        say_line(std::string("mca: live: ") + e.what() + " (the server goes on)");
       }
     }
   });

@@ -1,6 +1,7 @@
 #include "mca/recorder.h"
 #include "mca/thread.h"
 #include "mca/time.h"
+#include "mca/say.h"
 
 #include <signal.h>
 #include <sys/resource.h>
@@ -97,7 +98,7 @@ void Recorder::pump() {
       messages_.fetch_add(1, std::memory_order_relaxed);
     });
     if (!drained.status && !encode_error_said_) {
-      std::cerr << "mca: recording: cannot encode " << drained.status.message() << " (counted as dropped)\n";
+      say_line("mca: recording: cannot encode " + drained.status.message() + " (counted as dropped)");
       encode_error_said_ = true;
     }
   } catch (const mcap::Error& e) {
@@ -139,9 +140,8 @@ void Recorder::fail(const std::string& why) {
     error_ = why;
   }
   failed_.store(true);
-  std::cerr << "mca: recording to '" << config_.file << "' failed: " << why
-            << (config_.required ? "; record.required is set: stopping the part" : "; the part goes on without recording")
-            << std::endl;
+  say_line("mca: recording to '" + config_.file + "' failed: " + why +
+           (config_.required ? "; record.required is set: stopping the part" : "; the part goes on without recording"));
   if (config_.required) kill(getpid(), SIGTERM);
 }
 
