@@ -43,6 +43,15 @@ endif()
 if(MCA_BOUNDS_CHECK OR MCA_FUZZ OR NOT MCA_SANITIZE STREQUAL "")
   add_compile_definitions(MCA_BOUNDS_CHECK=1)
 endif()
+# Sanitizer builds compile at -O1 with line tables (after the build type's -O3, so it wins):
+# what the sanitizers' own documentation advises, readable stacks, and half the compile time
+# of -O3 (Boost.Beast's session.cpp under ASan+UBSan: 216 s against 419 s), which is what
+# lets CI run both sanitizer suites.
+set(MCA_SANITIZE_OPT "-O1 -g1" CACHE STRING "Optimisation and debug flags of a sanitizer build")
+if(NOT MCA_SANITIZE STREQUAL "")
+  separate_arguments(mca_sanitize_opt UNIX_COMMAND "${MCA_SANITIZE_OPT}")
+  add_compile_options(${mca_sanitize_opt})
+endif()
 if(MCA_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

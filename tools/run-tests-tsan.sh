@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 echo "building with ThreadSanitizer (log in build-tsan.log) ..."
-BUILD_DIR=build-tsan BUILD_TYPE=RelWithDebInfo tools/build.sh -DMCA_SANITIZE=thread -DMCA_BUILD_BENCHMARKS=OFF > build-tsan.log 2>&1 || {
+BUILD_DIR=build-tsan tools/build.sh -DMCA_SANITIZE=thread -DMCA_BUILD_BENCHMARKS=OFF > build-tsan.log 2>&1 || {
   tail -80 build-tsan.log; exit 1; }
 cd build-tsan
 TSAN_OPTIONS="suppressions=$PWD/../tests/tsan.supp:halt_on_error=0:exitcode=66" UBSAN_OPTIONS="print_stacktrace=1" \
