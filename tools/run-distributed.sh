@@ -8,6 +8,7 @@
 # parts (default --duration 6s), e.g.
 #   tools/run-distributed.sh --duration 10s
 #   SKIP_BUILD=1 tools/run-distributed.sh            (use build/ as it is)
+#   SKIP_BUILD=1 MCA=build-asan/tools/mca tools/run-distributed.sh   (another build's mca)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${SKIP_BUILD:-}" ]; then
@@ -16,7 +17,7 @@ if [ -z "${SKIP_BUILD:-}" ]; then
 fi
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/config/dds/loopback.xml}"
 if [ $# -eq 0 ]; then set -- --duration 6s; fi
-mca=build/tools/mca
+mca="${MCA:-build/tools/mca}"
 # Ctrl-C in a terminal reaches both children (one process group); a SIGINT/SIGTERM sent to
 # this script alone is forwarded.
 stop_both() { kill -INT "$hand" "$vision" 2>/dev/null || true; }

@@ -1,8 +1,11 @@
 // Recording, in one run against floors measured in the same run:
 //  1. throughput: the messages of every channel of the grasp part (images included) written
 //     by the MCAP writer (none, zstd, lz4) against a plain write(2) of the same bytes;
-//  2. wake-up latency p99 of a 1 kHz loop with recording on vs off (1 s rounds, the order
+//  2. wake-up latency p99 of a 1 kHz loop with recording on vs off (4 s rounds, the order
 //     alternating). Each ratio line is the median of its per-round ratios (paired_ratio.h).
+//     The p99 of a 1 s round is its 10th-worst wake-up, which the machine's own blips decide:
+//     per-round ratios then spread over 0.02-12x and the line cannot be judged; 4000 wake-ups
+//     a round give a p99 that a blip moves little.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -150,19 +153,20 @@ std::vector<bench::PairedLine> measure_writes(const Captured& c, const std::vect
 }  // namespace
 
 int main(int argc, char** argv) {
-  double sim_seconds = 3, latency_seconds = 10;
+  double sim_seconds = 3, latency_seconds = 40, round_seconds = 4;
   int write_rounds = int(bench::kMinRounds);
   std::string dir = "/tmp";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--sim-seconds") == 0 && i + 1 < argc) sim_seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) latency_seconds = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--round-seconds") == 0 && i + 1 < argc) round_seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc) dir = argv[++i];
     else if (std::strcmp(argv[i], "--write-rounds") == 0 && i + 1 < argc) write_rounds = std::atoi(argv[++i]);
     else {
-      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--write-rounds N] [--dir DIR]\n"
+      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--round-seconds S] [--write-rounds N] [--dir DIR]\n"
                   "Recording throughput (grasp part, every channel and image, N s of simulated time) vs plain\n"
                   "write(2) of the same bytes into DIR (N rounds, default 7); 1 kHz loop wake-up p99 with\n"
-                  "recording on vs off in 1 s rounds (--seconds N rounds, default 10).\n");
+                  "recording on vs off, N s each (default 40) in alternating rounds of S s (default 4).\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
@@ -176,12 +180,14 @@ int main(int argc, char** argv) {
   std::vector<bench::PairedLine> write_lines = measure_writes(c, channels, dir, file, write_rounds);
 
   // 2. wake-up latency with recording on vs off
+  if (!(round_seconds >= 1)) round_seconds = 1;
+  const int rounds = std::max(1, int(latency_seconds / round_seconds + 0.5));
   std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with and without recording (zstd, every\n"
-              "channel), in 1 s rounds whose order alternates; latency = wake-up time - scheduled time\n", latency_seconds);
+              "channel), in %d rounds of %.0f s whose order alternates; latency = wake-up time - scheduled time\n",
+              rounds * round_seconds, rounds, round_seconds);
   LatencyHistogram off, on;
   bench::PairedLine p99("wake-up p99, recording on / off", "us", 1.10);
   uint64_t off_over = 0, on_over = 0, messages = 0, dropped = 0;
-  const int rounds = std::max(1, int(latency_seconds + 0.5));
   for (int r = 0; r < rounds; ++r) {
     std::fprintf(stderr, "latency round %d/%d\n", r + 1, rounds);
     LatencyHistogram round[2];
@@ -200,7 +206,7 @@ int main(int argc, char** argv) {
       }
       part.start();
       if (rec) rec->start();
-      part.run_for(std::chrono::seconds(1));
+      part.run_for(std::chrono::duration_cast<Duration>(std::chrono::duration<double>(round_seconds)));
       part.stop();
       if (rec) {
         rec->stop();

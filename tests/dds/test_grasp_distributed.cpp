@@ -190,7 +190,7 @@ namespace {
 // its summary.
 TEST(GraspDistributed, RunDistributedScriptStartsBothAndForwardsSigint) {
   Child script({"/bin/bash", "tools/run-distributed.sh", "--domain", "67", "--duration", "60s"},
-               {"SKIP_BUILD=1", "CYCLONEDDS_URI=" + kUriPath});
+               {"SKIP_BUILD=1", "MCA=" + std::string(MCA_TOOL), "CYCLONEDDS_URI=" + kUriPath});
   ASSERT_TRUE(script.wait_for("[hand] mca: remote: rt/grasp/plan: 1 publisher(s) matched", 60000ms, true)) << script.out();
   ASSERT_TRUE(script.wait_for("[vision] mca: running", 60000ms, true, true)) << script.out();
   ::kill(script.pid(), SIGINT);

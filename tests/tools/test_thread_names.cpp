@@ -115,8 +115,15 @@ TEST(ThreadNames, EveryThreadOfARunningGraspPartSaysWhatItIs) {
     if (!kOurs.count(name) && !main_thread) unknown += " " + name + " (tid " + std::to_string(tid) + ")";
   }
   EXPECT_EQ(unknown, "") << "threads whose name is not one of the part's";
-  EXPECT_EQ(count["grasp_part"], 1) << "only the main thread may carry the program's name: another thread "
-                                       "was not named (it inherited its creator's)";
+#if defined(__SANITIZE_THREAD__)
+  // ThreadSanitizer's runtime starts a background thread of its own before main; it carries
+  // the program's name like the main thread.
+  constexpr int kProgramNamed = 2;
+#else
+  constexpr int kProgramNamed = 1;
+#endif
+  EXPECT_EQ(count["grasp_part"], kProgramNamed) << "only the main thread may carry the program's name: another thread "
+                                                   "was not named (it inherited its creator's)";
   for (const std::string& n : kOurs) EXPECT_EQ(count[n], 1) << "threads named " << n;
   std::remove((dir + "/run.mcap").c_str());
   std::system(("rm -rf '" + dir + "'").c_str());
