@@ -358,6 +358,7 @@ bool FeatureExtractor::make_polygon(double epsilon_px, ObjectFeatures& out) {
     marks_.reserve(room);
     keep_.reserve(room);
     dp_stack_.reserve(2 * room);
+    lines_.reserve(room);  // refine_edges: one line per vertex, and a polygon has at most `room`
   }
   simplify(out.contour, epsilon_px, keep_);
   for (int i : keep_) out.polygon.emplace_back(out.contour[size_t(i)].x, out.contour[size_t(i)].y);

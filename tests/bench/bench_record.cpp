@@ -1,11 +1,12 @@
 // Recording, in one run against floors measured in the same run:
 //  1. throughput: the messages of every channel of the grasp part (images included) written
 //     by the MCAP writer (none, zstd, lz4) against a plain write(2) of the same bytes;
-//  2. wake-up latency p99 of a 1 kHz loop with recording on vs off (4 s rounds, the order
-//     alternating). Each ratio line is the median of its per-round ratios (paired_ratio.h).
-//     The p99 of a 1 s round is its 10th-worst wake-up, which the machine's own blips decide:
-//     per-round ratios then spread over 0.02-12x and the line cannot be judged; 4000 wake-ups
-//     a round give a p99 that a blip moves little.
+//  2. wake-up latency p99 of a 1 kHz loop (SCHED_FIFO 80 where permitted) with recording on
+//     vs off (1 s rounds, the order alternating, 40 of each). Each ratio line is the median of
+//     its per-round ratios (paired_ratio.h). The p99 of a round is its 10th-worst wake-up,
+//     which the machine's own blips decide; on a 2-vCPU VM 10 rounds spread over 0.02-12x and
+//     could not be judged, 40 rounds at FIFO priority narrowed the median's interval to
+//     1.00-1.19x (4 s rounds, 10 of them, gave 0.48-1.58x).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -153,20 +154,24 @@ std::vector<bench::PairedLine> measure_writes(const Captured& c, const std::vect
 }  // namespace
 
 int main(int argc, char** argv) {
-  double sim_seconds = 3, latency_seconds = 40, round_seconds = 4;
+  double sim_seconds = 3, latency_seconds = 40, round_seconds = 1;
+  int priority = 80;
   int write_rounds = int(bench::kMinRounds);
   std::string dir = "/tmp";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--sim-seconds") == 0 && i + 1 < argc) sim_seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) latency_seconds = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--priority") == 0 && i + 1 < argc) priority = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--round-seconds") == 0 && i + 1 < argc) round_seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc) dir = argv[++i];
     else if (std::strcmp(argv[i], "--write-rounds") == 0 && i + 1 < argc) write_rounds = std::atoi(argv[++i]);
     else {
-      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--round-seconds S] [--write-rounds N] [--dir DIR]\n"
+      std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--round-seconds S] [--priority P] [--write-rounds N] [--dir DIR]\n"
                   "Recording throughput (grasp part, every channel and image, N s of simulated time) vs plain\n"
                   "write(2) of the same bytes into DIR (N rounds, default 7); 1 kHz loop wake-up p99 with\n"
-                  "recording on vs off, N s each (default 40) in alternating rounds of S s (default 4).\n");
+                  "recording on vs off, N s each (default 40) in alternating rounds of S s (default 1), the loop\n"
+                  "at SCHED_FIFO priority P (default 80, as a 1 kHz loop runs; 0 = normal scheduling; where it\n"
+                  "is not permitted the loop runs normally and the part says so).\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
@@ -194,7 +199,8 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 2; ++k) {
       const int recording = (r + k) % 2;
       Part part("latency");
-      part.add_loop("l", LoopConfig{std::chrono::milliseconds(1)});
+      part.request_realtime(priority > 0);
+      part.add_loop("l", LoopConfig{std::chrono::milliseconds(1), priority});
       Group& g = part.add_group("g", "l");
       for (int i = 0; i < 20; ++i) g.add<Tick>("t" + std::to_string(i));
       part.build();
@@ -206,6 +212,7 @@ int main(int argc, char** argv) {
       }
       part.start();
       if (rec) rec->start();
+      if (r == 0 && k == 0 && !part.rt_warning().empty()) std::fprintf(stderr, "bench_record: %s\n", part.rt_warning().c_str());
       part.run_for(std::chrono::duration_cast<Duration>(std::chrono::duration<double>(round_seconds)));
       part.stop();
       if (rec) {

@@ -16,6 +16,7 @@
 #include "mca/config.h"
 #include "mca/part.h"
 #include "support/alloc_counter.h"
+#include "support/slowdown.h"
 #include "support/source_path.h"
 
 using namespace mca;
@@ -100,6 +101,11 @@ TEST(RobotAllocation, LoopsWithTwoCamerasTheDsacon32AndTheWsg50AllocateNothing) 
   opt.sets = {"vision.cam_left.source=" + after(o, "left camera: "), "vision.cam_right.source=" + after(o, "right camera: "),
               "hand.gripper.address=" + after(o, "wsg50: "), "hand.tactile.address=" + after(o, "dsacon32: "),
               "vision.overlay.every_n=0", "hand.heatmap.every_n=0"};
+  // A sanitizer build runs the vision loop several times slower: its frames are older when
+  // taken. The frame age that still counts as valid scales with it (the counts asserted do not).
+  const std::string max_age = std::to_string(100 * test::kSlowdown);
+  opt.sets.push_back("vision.cam_left.max_age_ms=" + max_age);
+  opt.sets.push_back("vision.cam_right.max_age_ms=" + max_age);
   auto part = load_part(test::source_path("config/grasp_robot.yaml"), opt);
   Signal signal;
   // 3 s of each loop: about 90 frames per camera, 600 DSACON32 frames, 300 WSG 50 states
@@ -115,7 +121,7 @@ TEST(RobotAllocation, LoopsWithTwoCamerasTheDsacon32AndTheWsg50AllocateNothing) 
   part->start();
   {
     std::unique_lock<std::mutex> lk(signal.m);
-    signal.cv.wait_for(lk, 120s, [&] { return signal.done == 2; });
+    signal.cv.wait_for(lk, test::scaled(120s), [&] { return signal.done == 2; });
   }
   part->stop();  // joins the loop threads: their tap results are complete either way
   robot.kill_group(SIGINT);

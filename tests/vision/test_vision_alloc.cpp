@@ -14,7 +14,9 @@
 #include "mca/config.h"
 #include "support/alloc_counter.h"
 #include "sim/stereo_scene.h"
+#include "vision/features.h"
 #include "vision/stereo_matcher.h"
+#include <opencv2/imgproc.hpp>
 
 using namespace mca;
 
@@ -83,4 +85,35 @@ TEST(VisionAllocation, WindowMatchingAllocatesOnNoPath) {
   EXPECT_EQ(during, 0u) << "heap allocations in " << results.size() << " window matches";
   for (const char* reason : {"ok", "ambiguous", "left-right", "outside image", "outside range", "no texture"})
     EXPECT_GT(seen[reason], 0) << reason << " never happened: the path was not exercised";
+}
+
+// The feature extractor after one image: an object whose polygon has ten times the vertices
+// of the first one (a 40-gon after a quadrilateral) allocates nothing. The robot part's
+// vision loop once allocated there under load: the sub-pixel edge lines grew with the
+// polygon (found by MCA_ALLOC_TRACE=1 under ThreadSanitizer).
+TEST(VisionAllocation, FeaturesOfAnObjectWithMoreVerticesAllocateNothing) {
+  auto image_of = [](int sides) {
+    cv::Mat img(480, 640, CV_8UC1, cv::Scalar(40));
+    std::vector<cv::Point> poly;
+    for (int i = 0; i < sides; ++i) {
+      const double a = 2 * CV_PI * i / sides + 0.1;
+      const double r = sides > 4 ? 150 + 25 * (i % 2) : 120;  // a star-like 40-gon: every vertex kept
+      poly.emplace_back(int(320 + r * std::cos(a)), int(240 + r * std::sin(a)));
+    }
+    cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(220));
+    return img;
+  };
+  const cv::Mat first = image_of(4), many = image_of(40);
+  vision::FeatureExtractor fx;
+  vision::ObjectFeatures f;
+  f.reserve(16384, 512);  // as the vision part's feature board does
+  vision::FeatureParams p;
+  ASSERT_TRUE(fx.extract(first, p, f));
+  const size_t first_vertices = f.polygon.size();
+  test::start_counting_allocations();
+  const bool found = fx.extract(many, p, f);
+  const uint64_t during = test::stop_counting_allocations();
+  ASSERT_TRUE(found);
+  EXPECT_GE(f.polygon.size(), 4 * first_vertices) << "the second object must have many more vertices";
+  EXPECT_EQ(during, 0u) << "allocations extracting " << f.polygon.size() << " vertices after " << first_vertices;
 }
