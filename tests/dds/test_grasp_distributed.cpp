@@ -191,8 +191,12 @@ namespace {
 TEST(GraspDistributed, RunDistributedScriptStartsBothAndForwardsSigint) {
   Child script({"/bin/bash", "tools/run-distributed.sh", "--domain", "67", "--duration", "60s"},
                {"SKIP_BUILD=1", "MCA=" + std::string(MCA_TOOL), "CYCLONEDDS_URI=" + kUriPath});
-  ASSERT_TRUE(script.wait_for("[hand] mca: remote: rt/grasp/plan: 1 publisher(s) matched", 60000ms, true)) << script.out();
+  // Both parts running (a SIGINT before a part runs ends it with 130, "interrupted before
+  // starting"), and the plan's subscription matched (it may match before the hand runs).
+  ASSERT_TRUE(script.wait_for("[hand] mca: running", 60000ms, true, true)) << script.out();
   ASSERT_TRUE(script.wait_for("[vision] mca: running", 60000ms, true, true)) << script.out();
+  ASSERT_TRUE(script.wait_for("[hand] mca: remote: rt/grasp/plan: 1 publisher(s) matched", 60000ms, true, true))
+      << script.out();
   ::kill(script.pid(), SIGINT);
   EXPECT_EQ(script.wait(30000ms), 0) << script.out();
   EXPECT_NE(script.out().find("[hand] === part 'hand' summary"), std::string::npos) << script.out();

@@ -293,9 +293,7 @@ int take_pending_signal() {
   return sig > 0 ? sig : 0;
 }
 
-void say_stopping(const std::string& program, int sig) {
-  if (sig) say_line(program + ": " + signal_name(sig) + ": stopping");
-}
+void say_stopping(const std::string& program, int sig) { if (sig) say_line(program + ": " + signal_name(sig) + ": stopping"); }
 
 // Step 4: run until the duration, a signal or a faulted loop; returns the exit code (0 or 3).
 int run(Part& part, RunOptions& o, Trace& trace, Recorder* recorder, RemoteBridge* remote, LiveServer* live,

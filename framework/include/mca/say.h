@@ -1,6 +1,6 @@
 // Lines on stderr that stay whole. A part says things from several threads at once: the main
-// thread ("mca: running"), DDS listeners ("rt/grasp/plan: 1 publisher(s) matched"), capture
-// threads, the live server, the recorder. `std::cerr << a << b << std::endl` is one write(2)
+// thread ("mca: running"), the listener threads of a distributed part's subscriptions
+// ("... 1 publisher(s) matched"), capture threads, the live server, the recorder. `std::cerr << a << b << std::endl` is one write(2)
 // per piece, so two such lines from two threads can cut into each other
 // ("mca: remote: mca: running"), and whoever reads the output line by line (a launch
 // supervisor, a test, a log collector) sees neither line. say_line() writes the line and its
