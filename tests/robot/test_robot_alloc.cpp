@@ -101,9 +101,11 @@ TEST(RobotAllocation, LoopsWithTwoCamerasTheDsacon32AndTheWsg50AllocateNothing) 
   opt.sets = {"vision.cam_left.source=" + after(o, "left camera: "), "vision.cam_right.source=" + after(o, "right camera: "),
               "hand.gripper.address=" + after(o, "wsg50: "), "hand.tactile.address=" + after(o, "dsacon32: "),
               "vision.overlay.every_n=0", "hand.heatmap.every_n=0"};
-  // A sanitizer build runs the vision loop several times slower: its frames are older when
-  // taken. The frame age that still counts as valid scales with it (the counts asserted do not).
-  const std::string max_age = std::to_string(100 * test::kSlowdown);
+  // A sanitizer build runs robot_sim's rendering and the vision loop several times slower, and
+  // beside other tests its frames were older than 600 ms when taken for minutes on end: there
+  // the frame age that still counts as valid is 1 s per unit of slowdown (the counts asserted
+  // are the same).
+  const std::string max_age = std::to_string(test::kSlowdown > 1 ? 1000 * test::kSlowdown : 100);
   opt.sets.push_back("vision.cam_left.max_age_ms=" + max_age);
   opt.sets.push_back("vision.cam_right.max_age_ms=" + max_age);
   auto part = load_part(test::source_path("config/grasp_robot.yaml"), opt);
