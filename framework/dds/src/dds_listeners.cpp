@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
-#include <iostream>
 #include <type_traits>
 
 #include "dds_bridge_impl.h"

@@ -4,7 +4,6 @@
 // (the next due time of its subscribed channels; never when nobody subscribed), so that a
 // loop nobody watches costs neither copies nor wake-ups.
 #include <algorithm>
-#include <iostream>
 
 #include "live_limits.h"
 #include "session.h"
