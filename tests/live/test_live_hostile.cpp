@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <thread>
 
 #include "live_support.h"
@@ -117,6 +118,19 @@ int raw_connect(int port) {
   return fd;
 }
 
+// Sends all of `data`; false if the peer is gone (EPIPE or ECONNRESET, never a SIGPIPE: a
+// server that refused a connection and closed it must fail the write, not end the test).
+bool send_all(int fd, const std::string& data) {
+  size_t off = 0;
+  while (off < data.size()) {
+    const ssize_t n = ::send(fd, data.data() + off, data.size() - off, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    off += size_t(n);
+  }
+  return true;
+}
+
 // Reads until the peer closes (true) or `timeout` passes (false); the bytes go to `got`.
 bool wait_closed(int fd, milliseconds timeout, std::string* got = nullptr) {
   const auto end = Clock::now() + timeout;
@@ -200,14 +214,14 @@ TEST(LiveHostile, RawConnectionsNotSpeakingWebSocket) {
     int fd = raw_connect(port);
     ASSERT_GE(fd, 0);
     std::string junk(5000, '\x17');
-    ASSERT_GT(write(fd, junk.data(), junk.size()), 0);
+    ASSERT_TRUE(send_all(fd, junk));
     EXPECT_TRUE(wait_closed(fd, milliseconds(5000)));
     close(fd);
   }
   {  // plain HTTP GET: 400 with a sentence
     int fd = raw_connect(port);
     std::string req = "GET / HTTP/1.1\r\nHost: x\r\n\r\n";
-    ASSERT_GT(write(fd, req.data(), req.size()), 0);
+    ASSERT_TRUE(send_all(fd, req));
     std::string got;
     EXPECT_TRUE(wait_closed(fd, milliseconds(5000), &got));
     EXPECT_NE(got.find("400"), std::string::npos) << got;
@@ -217,14 +231,14 @@ TEST(LiveHostile, RawConnectionsNotSpeakingWebSocket) {
   {  // an HTTP header of 100 KB
     int fd = raw_connect(port);
     std::string req = "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(100000, 'b') + "\r\n\r\n";
-    (void)!write(fd, req.data(), req.size());
+    (void)send_all(fd, req);  // the server may close before all of it went
     EXPECT_TRUE(wait_closed(fd, milliseconds(5000)));
     close(fd);
   }
   {  // half a handshake, then gone
     int fd = raw_connect(port);
     std::string req = "GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\n";
-    ASSERT_GT(write(fd, req.data(), req.size()), 0);
+    ASSERT_TRUE(send_all(fd, req));
     close(fd);
   }
   {  // a WebSocket handshake, then half a frame header, then gone (vanishing mid-frame)
@@ -232,13 +246,13 @@ TEST(LiveHostile, RawConnectionsNotSpeakingWebSocket) {
     std::string req =
         "GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n"
         "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
-    ASSERT_GT(write(fd, req.data(), req.size()), 0);
+    ASSERT_TRUE(send_all(fd, req));
     std::string got;
     read_until_text(fd, "advertise", got);
     EXPECT_NE(got.find("101"), std::string::npos);
     EXPECT_NE(got.find("serverInfo"), std::string::npos);
     std::string half = bin({0x81, 0xfe, 0x10});  // masked text, 16-bit length, one byte of it
-    ASSERT_GT(write(fd, half.data(), half.size()), 0);
+    ASSERT_TRUE(send_all(fd, half));
     close(fd);
   }
   {  // an unmasked client frame (a protocol violation): closed
@@ -247,11 +261,11 @@ TEST(LiveHostile, RawConnectionsNotSpeakingWebSocket) {
     std::string req =
         "GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n"
         "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n";
-    ASSERT_GT(write(fd, req.data(), req.size()), 0);
+    ASSERT_TRUE(send_all(fd, req));
     std::string got;
     read_until_text(fd, "advertise", got);  // frames only after the handshake's answer
     std::string frame = bin({0x81, 0x02, '{', '}'});
-    ASSERT_GT(write(fd, frame.data(), frame.size()), 0);
+    ASSERT_TRUE(send_all(fd, frame));
     EXPECT_TRUE(wait_closed(fd, milliseconds(5000)));
     close(fd);
   }
@@ -340,13 +354,18 @@ TEST(LiveHostile, FiftyRawUpgradesAtOnceGetA503OrAWorkingSession) {
       "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
       "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
-  for (int fd : fds) ASSERT_EQ(write(fd, req.data(), req.size() - 1), ssize_t(req.size() - 1));
+  // Beyond the 32 in their handshake the oldest are answered 503 and closed at once, maybe
+  // before their request is sent: a write to those may fail; the 503 is still there to read.
+  std::vector<bool> write_failed(kClients, false);
+  for (int i = 0; i < kClients; ++i)
+    write_failed[size_t(i)] = !send_all(fds[size_t(i)], req.substr(0, req.size() - 1));
   std::string heavy = R"({"op":"unsubscribe","subscriptionIds":[)";  // about 0.9 MB to parse
   for (int i = 0; heavy.size() < 900000; ++i) heavy += std::to_string(1000000 + i) + ",";
   heavy.back() = ']';
   heavy += "}";
   for (int k = 0; k < 4; ++k) busy.send_text(heavy);
-  for (int fd : fds) ASSERT_EQ(write(fd, "\n", 1), 1);
+  for (int i = 0; i < kClients; ++i)
+    if (!write_failed[size_t(i)]) write_failed[size_t(i)] = !send_all(fds[size_t(i)], "\n");
   int served = 0, refused = 0;
   for (int i = 0; i < kClients; ++i) {
     std::string got;
@@ -354,6 +373,8 @@ TEST(LiveHostile, FiftyRawUpgradesAtOnceGetA503OrAWorkingSession) {
     const size_t head = got.find("\r\n\r\n");
     if (got.rfind("HTTP/1.1 503", 0) == 0) {
       ++refused;
+    } else if (write_failed[size_t(i)]) {
+      ADD_FAILURE() << "client " << i << ": its request could not be sent and no 503 came: '" << got.substr(0, 80) << "'";
     } else if (got.rfind("HTTP/1.1 101", 0) == 0 && head != std::string::npos) {
       const auto end = Clock::now() + std::chrono::seconds(10);  // the first frame after the headers
       char buf[4096];
