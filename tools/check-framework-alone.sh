@@ -23,4 +23,4 @@ if [ -n "$libs" ]; then echo "framework alone: libmcakit links a feature's libra
 n_dep=$(find "$dir/framework" -name '*.d' | wc -l)
 echo "framework alone: $n_dep compiled files checked, none includes a feature's dependency; libmcakit links none"
 cd "$dir"
-ctest --output-on-failure -j "$(nproc)" --timeout 300
+../tools/ctest-all-run.sh --output-on-failure -j "$(nproc)" --timeout 300

@@ -10,4 +10,4 @@ BUILD_DIR=build-asan tools/build.sh -DMCA_SANITIZE=address -DMCA_BUILD_BENCHMARK
   tail -80 build-asan.log; exit 1; }
 cd build-asan
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-  ctest --output-on-failure -j "$(nproc)" --timeout 900
+  ../tools/ctest-all-run.sh --output-on-failure -j "$(nproc)" --timeout 900

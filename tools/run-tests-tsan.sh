@@ -16,4 +16,4 @@ BUILD_DIR=build-tsan tools/build.sh -DMCA_SANITIZE=thread -DMCA_BUILD_BENCHMARKS
   tail -80 build-tsan.log; exit 1; }
 cd build-tsan
 TSAN_OPTIONS="suppressions=$PWD/../tests/tsan.supp:halt_on_error=0:exitcode=66" UBSAN_OPTIONS="print_stacktrace=1" \
-  ctest --output-on-failure -j "$(nproc)" --timeout 5400 "$@"
+  ../tools/ctest-all-run.sh --output-on-failure -j "$(nproc)" --timeout 5400 "$@"

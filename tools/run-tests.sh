@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 tools/setup.sh
 tools/build.sh  # a line every ten percent; the compiler's output in build.build.log
 cd build
-ctest --output-on-failure -j "$(nproc)" --timeout 600
+../tools/ctest-all-run.sh --output-on-failure -j "$(nproc)" --timeout 600

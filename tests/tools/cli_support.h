@@ -29,9 +29,11 @@ inline Result run(const std::string& cmd) {
 
 // A shell prefix that bounds a child's memory to `kb` KiB: `ulimit -v` normally; under
 // AddressSanitizer, which reserves terabytes of address space, ASan's own RSS limit. Under
-// ThreadSanitizer, which has no hard RSS limit and reserves its shadow memory (tens of TiB of
-// address space) at start: the address space this process, built the same way, holds, plus
-// `kb` times the slowdown (the shadow of what the child allocates).
+// ThreadSanitizer, which re-execs itself with an unlimited address space and fails when it
+// cannot (so `ulimit -v` would stop every child before main): `ulimit -d`, the data limit
+// (private writable mappings, TSan's shadow among them), set to what this process, built the
+// same way, holds plus twice `kb` (TSan's allocator keeps more per block; the shadow of the
+// heap lies in the reserve already counted).
 inline std::string memory_limit(size_t kb) {
 #if defined(__SANITIZE_ADDRESS__)
   return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=" + std::to_string(kb / 1024) + " ";
@@ -39,8 +41,8 @@ inline std::string memory_limit(size_t kb) {
   std::ifstream status("/proc/self/status");
   size_t reserved_kb = 0;
   for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmSize:", 0) == 0) reserved_kb = std::stoull(line.substr(7));
-  return "ulimit -v " + std::to_string(reserved_kb + kb * size_t(kSlowdown)) + "; ";
+    if (line.rfind("VmData:", 0) == 0) reserved_kb = std::stoull(line.substr(7));
+  return "ulimit -d " + std::to_string(reserved_kb + 2 * kb) + "; ";
 #else
   return "ulimit -v " + std::to_string(kb) + "; ";
 #endif
