@@ -132,6 +132,7 @@ void StereoMatcher::set_rig(const StereoRig& rig) {
   const size_t most = size_t(limits::kMaxWindowPx) * size_t(limits::kMaxWindowPx);
   tmpl_.reserve(most);
   back_tmpl_.reserve(most);
+  affine_.reserve(limits::kMaxWindowPx + 4);  // its window is 4 px wider
 }
 
 bool StereoMatcher::depth_interval(const cv::Vec3d& o, const cv::Vec3d& v, bool right_camera, double zmin, double zmax,
@@ -227,15 +228,52 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
     return m;
   }
   m.second = hit.second;
+  // Two peaks close in NCC (a repeating pattern, a surface seen under different angles): the
+  // affine alignment of each (affine_refiner.h) decides when it prefers one by more than the
+  // uniqueness margin; that one is then refined already. pick: 0 NCC alone, 1 the best, 2
+  // the runner-up.
+  const int n_aligned = w + 4;
+  const double reach = band(p) + 1;
+  int pick = 0;
+  cv::Point2d aligned[2];
+  if (p.affine && !hit.edge && hit.second_inner && hit.second >= p.min_score && hit.score - hit.second <= kAffineMargin) {
+    aligned[0] = rig_.distort_right(hit.q);
+    aligned[1] = rig_.distort_right(base + hit.s_second * dir);
+    double a0 = -2, a1 = -2;
+    const bool ok0 = affine_.refine(L, left_px, R, aligned[0], n_aligned, reach, a0);
+    const bool ok1 = affine_.refine(L, left_px, R, aligned[1], n_aligned, reach, a1);
+    if (ok1 && a1 > a0 + p.uniqueness) pick = 2;
+    else if (ok0 && a0 > a1 + p.uniqueness) pick = 1;
+  }
+  if (pick == 2) {
+    std::swap(hit.score, hit.second);
+    hit.s = hit.s0 = hit.s_second;
+    hit.peak = hit.score;
+  }
   if (hit.score < p.min_score) m.status = MatchStatus::kLowScore;
-  else if (hit.second > -2 && hit.score - hit.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
-  else if (hit.edge) m.status = edge_status(hit, lo, hi, flo, fhi);
-  else refine(R, true, base, dir, tmpl_, w, band(p), p.uniqueness, hit);
+  else if (pick == 0 && hit.second > -2 && hit.score - hit.second <= p.uniqueness) m.status = MatchStatus::kAmbiguous;
+  else if (pick == 0 && hit.edge) m.status = edge_status(hit, lo, hi, flo, fhi);
+  else if (pick == 0) refine(R, true, base, dir, tmpl_, w, band(p), p.uniqueness, hit);
   if (hit.beyond) m.status = MatchStatus::kDeviation;
-  const cv::Point2d ur = hit.q;
-  m.right = rig_.distort_right(ur);
   m.score = hit.peak;
-  if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, hit.moved, m);
+  m.right = pick ? aligned[pick - 1] : rig_.distort_right(hit.q);
+  double a = -2;
+  if (!pick && p.affine && m.status == MatchStatus::kOk && affine_.refine(L, left_px, R, m.right, n_aligned, reach, a)) pick = 1;
+  // Aligned, G_r may leave L_r by the calibration's error, and the search back then follows
+  // it off L_l. Less than kOnLinePx off is no evidence against the calibration (the
+  // alignment's own noise is a few hundredths of a pixel): G_r then goes to its foot on L_r.
+  cv::Point2d ur = pick ? rig_.undistort_right(m.right) : hit.q;
+  bool off_line = hit.moved || pick != 0;
+  if (pick) {
+    const cv::Vec3d l = rig_.line_in_right(ul);  // a x + b y + c = 0 with a^2 + b^2 = 1
+    const double d = l[0] * ur.x + l[1] * ur.y + l[2];
+    if (std::abs(d) < kOnLinePx) {
+      ur -= cv::Point2d(l[0] * d, l[1] * d);
+      m.right = rig_.distort_right(ur);
+      off_line = hit.moved;
+    }
+  }
+  if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, off_line, m);
   finish(m, p);
   check_point(m, p);
   return m;

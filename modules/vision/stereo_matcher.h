@@ -32,12 +32,17 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "vision/affine_refiner.h"
 #include "vision/features.h"
 #include "vision/stereo_rig.h"
 
 namespace mca::vision {
 
 constexpr int kMaxBandPx = 5;  // the widest epipolar band (px either side of L_r)
+// Two peaks along L_r within this NCC margin are told apart by their affine alignment.
+constexpr double kAffineMargin = 0.1;
+// An aligned G_r closer to L_r than this (px) is put on L_r (stereo_matcher.cpp).
+constexpr double kOnLinePx = 0.5;
 
 enum class MatchMode { kContour = 0, kWindow = 1 };
 
@@ -82,6 +87,10 @@ struct MatchParams {
   // (then L_l misses G_l). 0: G_r on L_r;
   // at most kMaxBandPx.
   double band_px = 2.0;
+  // Affine refinement (window mode, affine_refiner.h): the accepted peak is refined by
+  // aligning a window 4 px wider than window_px under an affine warp with gain and bias; it
+  // may move up to band_px + 1 px. false: the NCC peak as it is.
+  bool affine = true;
   double max_region_angle = 0.6;  // rad: contour mode, normals of matching regions
 };
 
@@ -114,8 +123,11 @@ class StereoMatcher {
   // s0: the best sample's arc position; q: the peak (undistorted), base + s dir unless
   // refine() moved it off the line, by `off` (signed, px across the line) to the score
   // `peak`; beyond: the 2-D peak lies farther than the band from the line.
+  // s_second: the runner-up's sub-pixel arc position, when it has scored neighbours on both
+  // sides (second_inner).
   struct Hit {
-    double s = std::numeric_limits<double>::quiet_NaN(), s0 = 0;
+    double s = std::numeric_limits<double>::quiet_NaN(), s0 = 0, s_second = 0;
+    bool second_inner = false;
     double score = -2, second = -2, peak = -2, off = 0;
     cv::Point2d q;
     bool edge = false, edge_lo = false, edge_hi = false, moved = false, beyond = false;
@@ -164,6 +176,7 @@ class StereoMatcher {
   static double band(const MatchParams& p) { return std::min(p.band_px, double(kMaxBandPx)); }
 
   StereoRig rig_;
+  AffineRefiner affine_;
   cv::Matx33d M1inv_ = cv::Matx33d::eye(), M2inv_ = cv::Matx33d::eye();
   std::vector<double> tmpl_, back_tmpl_, scores_;
   std::array<double, size_t(2 * kMaxBandPx + 3) * size_t(2 * kMaxBandPx + 3)> grid_{};

@@ -63,8 +63,13 @@ StereoMatcher::Hit StereoMatcher::search(const cv::Mat& img, bool right_camera, 
   while (b + 1 < n && scores_[size_t(b + 1)] > -2 && scores_[size_t(b + 1)] <= scores_[size_t(b)]) ++b;
   a = std::min(a, best - 1);
   b = std::max(b, best + 1);
-  for (int k = 0; k < a; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
-  for (int k = b + 1; k < n; ++k) hit.second = std::max(hit.second, scores_[size_t(k)]);
+  int runner = -1;
+  for (int k = 0; k < n; ++k)
+    if ((k < a || k > b) && scores_[size_t(k)] > hit.second) hit.second = scores_[size_t(k)], runner = k;
+  if (runner > 0 && runner + 1 < n && scores_[size_t(runner - 1)] > -2 && scores_[size_t(runner + 1)] > -2) {
+    hit.s_second = lo + runner + vertex(scores_[size_t(runner - 1)], hit.second, scores_[size_t(runner + 1)]);
+    hit.second_inner = true;
+  }
   hit.score = scores_[size_t(best)];
   hit.edge_lo = best == 0;
   hit.edge_hi = best + 1 == n;

@@ -194,6 +194,7 @@ class StereoMatcherModule : public Module {
   Parameter<double> uniqueness{this, "uniqueness", 0.02, ParamInfo().range(0, 2).describe("window mode: ambiguous when the best NCC beats the best outside its peak by at most this").runtime()};
   Parameter<double> min_texture{this, "min_texture", 2.0, ParamInfo().range(0, 255).unit("grey levels").describe("window mode: lowest standard deviation of the left window").runtime()};
   Parameter<double> band_px{this, "band_px", 2.0, ParamInfo().range(0, kMaxBandPx).unit("px").describe("window mode: G_r is sought up to this far from L_r (the calibration's error; 0: on L_r)").runtime()};
+  Parameter<bool> affine{this, "affine", true, ParamInfo().describe("window mode: refine G_r by an affine alignment of the window, which also decides between two close peaks").runtime()};
 
   SoElement accepted{this, "accepted", "", 0, "accepted grasp points"};
   SoElement total_cost{this, "total_cost", "px^2", 0, "sum of C over the points (eq. 13)"};
@@ -229,6 +230,7 @@ class StereoMatcherModule : public Module {
     p.uniqueness = uniqueness();
     p.min_texture = min_texture();
     p.band_px = band_px();
+    p.affine = affine();
     StereoMatches& out = matches.begin_write();
     out.points.clear();
     out.frame = g->frame;

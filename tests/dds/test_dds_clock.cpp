@@ -79,8 +79,10 @@ TEST(DdsClock, ClockAndStampsFollowVirtualTimeUnderSimClock) {
   const double stamps_until = wall_now_s();
   ASSERT_GE(clocks.size(), 5u) << part.err();
   ASSERT_GE(stamps.size(), 5u) << part.err();
-  // more /clock after the last stamp seen: every stamp lies at or before the part's newest time
-  const size_t seen = clocks.size();
+  // more /clock after the last stamp seen: every stamp taken so far lies at or before the
+  // part's newest time (the second /clock taken from here on was written after them; the
+  // stamps taken meanwhile may be newer than it, and are not judged)
+  const size_t seen = clocks.size(), judged = stamps.size();
   for (const auto end = Steady::now() + 20s; clocks.size() < seen + 2 && Steady::now() < end;) take();
   ASSERT_GE(clocks.size(), seen + 2) << part.err();
   const double wall = wall_now_s();
@@ -93,7 +95,7 @@ TEST(DdsClock, ClockAndStampsFollowVirtualTimeUnderSimClock) {
   }
   for (size_t i = 0; i < stamps.size(); ++i) {
     EXPECT_GT(stamps[i], 0.0);
-    EXPECT_LE(stamps[i], clocks.back() + 0.001) << "a stamp ahead of the part's /clock";
+    if (i < judged) EXPECT_LE(stamps[i], clocks.back() + 0.001) << "a stamp ahead of the part's /clock";
     if (i > 0) {
       EXPECT_GE(stamps[i], stamps[i - 1]);
     }

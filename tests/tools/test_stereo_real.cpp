@@ -5,7 +5,8 @@
 // in both images, never the matcher's output. Every left corner is matched (--points): the
 // target is 99 % of the accepted matches within 1 px of the right image's corner at 90 %
 // coverage; the matcher does not reach it here (the figures line says how far), so the
-// precision asserted is 98 %, the coverage 90 %. The 500 strongest corners of each whole left image (--detect) give no accepted
+// precision asserted is 98.5 % (98.8 % measured with the affine refinement, 98.6 % without
+// it), the coverage 90 %. The 500 strongest corners of each whole left image (--detect) give no accepted
 // match behind either camera or outside the depth range.
 #include <gtest/gtest.h>
 
@@ -178,11 +179,14 @@ TEST_F(RealPairs, ChessboardCornersMatchTheRightImagesCorners) {
   std::cout << "\n[ figures  ] accepted matches more than 1 px from the right corner:\n" << wrong.str();
   RecordProperty("precision", std::to_string(precision));
   RecordProperty("coverage", std::to_string(coverage));
-  constexpr double kTargetPrecision = 0.99, kPrecisionFloor = 0.98, kCoverage = 0.90;
+  constexpr double kTargetPrecision = 0.99, kPrecisionFloor = 0.985, kCoverage = 0.90;
   std::cout << "[ figures  ] target " << 100 * kTargetPrecision << " % within 1 px at " << 100 * kCoverage << " % coverage: "
             << (precision >= kTargetPrecision && coverage >= kCoverage ? "met" : "not met") << "\n";
   EXPECT_GE(precision, kPrecisionFloor) << "accepted matches more than 1 px from the right corner:\n" << wrong.str();
   EXPECT_GE(coverage, kCoverage);
+  // a match several pixels off is another corner (two squares away along L_r), not a corner
+  // placed differently: the affine alignment tells them apart (41 px off without it)
+  EXPECT_LT(worst, 5.0) << "an accepted match on another corner:\n" << wrong.str();
 }
 
 TEST_F(RealPairs, DetectedCornersAreNeverBehindTheCamerasOrOutsideTheRange) {

@@ -133,6 +133,7 @@ int stereo_match(int argc, char** argv) {
       "min-texture", po::value(&min_texture), "reject left windows whose standard deviation is below this, grey levels (default 2)")(
       "lr-tolerance", po::value(&lr_tolerance), "left-right check: largest distance of the search back from G_l, px (default 1)")(
       "no-lr-check", "skip the left-right check")(
+      "no-affine", "keep the NCC peak: no affine refinement of G_r (nor its choice between two close peaks)")(
       "band", po::value(&band),
       "epipolar band: seek G_r up to this far from L_r, px (default 2; 0: on L_r); a peak farther off is a deviation")(
       "csv", po::value(&csv), "output CSV: ul,vl,ur,vr,d_l,d_r,cost,score,accepted,X,Y,Z,reason, a row per point in input order");
@@ -175,6 +176,7 @@ int stereo_match(int argc, char** argv) {
   p.lr_tolerance = lr_tolerance;
   p.band_px = band;
   p.lr_check = !vm.count("no-lr-check");
+  p.affine = !vm.count("no-affine");
   if (!parse_depth_range(depth, p)) {
     std::cerr << cmd << ": --depth-range must be ZMIN:ZMAX with 0 < ZMIN < ZMAX (metres), got '" << depth << "'\n";
     return 2;
