@@ -7,8 +7,9 @@ namespace mca::vision {
 
 namespace {
 
-constexpr int kParams = 8;  // d11 d12 d21 d22 tx ty (the warp), a b (gain, bias)
-constexpr int kIterations = 30;
+constexpr int kParams = 6;  // the warp's step: d11 d12 d21 d22 (of I + D), tx ty
+constexpr int kIterations = 20;
+constexpr double kStepPx = 0.01;  // converged: the last step moved the centre less than this
 
 bool inside(const cv::Mat& img, double x, double y) { return x >= 1 && y >= 1 && x < img.cols - 2 && y < img.rows - 2; }
 
@@ -63,70 +64,92 @@ double zncc(const std::vector<double>& a, const std::vector<double>& b) {
 
 bool AffineRefiner::refine(const cv::Mat& left, cv::Point2d lp, const cv::Mat& right, cv::Point2d& rp, int n, double max_shift,
                            double& ncc) {
+  // Inverse compositional (Baker and Matthews): the template's gradients, its steepest
+  // descent images and their normal matrix are computed once; each iteration samples the
+  // right image once per pixel under the current warp W(x) = rp + t + A x, fits the gain and
+  // bias that map it onto the template (least squares), and composes W with the inverse of
+  // the step that aligns the template with it.
   ncc = -2;
   const int h = n / 2;
   const size_t count = size_t(n) * size_t(n);
-  if (tmpl_.capacity() < count) tmpl_.reserve(count), warped_.reserve(count);
-  tmpl_.clear();
+  if (tmpl_.capacity() < count) reserve(n);
+  tmpl_.clear(), gx_.clear(), gy_.clear();
   for (int j = -h; j <= h; ++j)
     for (int i = -h; i <= h; ++i) {
-      if (!inside(left, lp.x + i, lp.y + j)) return false;
-      tmpl_.push_back(at(left, lp.x + i, lp.y + j));
+      const double x = lp.x + i, y = lp.y + j;
+      if (!inside(left, x - 0.5, y - 0.5) || !inside(left, x + 0.5, y + 0.5)) return false;
+      tmpl_.push_back(at(left, x, y));
+      gx_.push_back(at(left, x + 0.5, y) - at(left, x - 0.5, y));
+      gy_.push_back(at(left, x, y + 0.5) - at(left, x, y - 0.5));
     }
-  // p: d11 d12 d21 d22 tx ty a b
-  std::array<double, kParams> p{0, 0, 0, 0, 0, 0, 1, 0};
-  auto sample = [&](const std::array<double, kParams>& q) {
+  // the normal matrix of the steepest descent images sd = (gx i, gx j, gy i, gy j, gx, gy)
+  std::array<double, kParams * kParams> H0{};
+  {
+    size_t k = 0;
+    for (int j = -h; j <= h; ++j)
+      for (int i = -h; i <= h; ++i, ++k) {
+        const std::array<double, kParams> sd{gx_[k] * i, gx_[k] * j, gy_[k] * i, gy_[k] * j, gx_[k], gy_[k]};
+        for (int a = 0; a < kParams; ++a)
+          for (int b = a; b < kParams; ++b) H0[size_t(a * kParams + b)] += sd[size_t(a)] * sd[size_t(b)];
+      }
+    for (int a = 0; a < kParams; ++a)
+      for (int b = 0; b < a; ++b) H0[size_t(a * kParams + b)] = H0[size_t(b * kParams + a)];
+  }
+  double a11 = 1, a12 = 0, a21 = 0, a22 = 1, tx = 0, ty = 0;
+  auto sample = [&] {
     warped_.clear();
     for (int j = -h; j <= h; ++j)
       for (int i = -h; i <= h; ++i) {
-        const double x = rp.x + q[4] + (1 + q[0]) * i + q[1] * j, y = rp.y + q[5] + q[2] * i + (1 + q[3]) * j;
-        if (!inside(right, x - 0.5, y - 0.5) || !inside(right, x + 0.5, y + 0.5)) return false;
+        const double x = rp.x + tx + a11 * i + a12 * j, y = rp.y + ty + a21 * i + a22 * j;
+        if (!inside(right, x, y)) return false;
         warped_.push_back(at(right, x, y));
       }
     return true;
   };
-  if (!sample(p)) return false;
+  if (!sample()) return false;
   const double before = ncc = zncc(tmpl_, warped_);
-  {  // the gain and bias that match the windows' means and spreads
-    double mt = 0, mw = 0, st = 0, sw = 0;
-    for (size_t k = 0; k < count; ++k) mt += tmpl_[k], mw += warped_[k];
-    mt /= double(count), mw /= double(count);
-    for (size_t k = 0; k < count; ++k) st += (tmpl_[k] - mt) * (tmpl_[k] - mt), sw += (warped_[k] - mw) * (warped_[k] - mw);
-    if (!(sw > 1e-9) || !(st > 1e-9)) return false;
-    p[6] = std::sqrt(st / sw), p[7] = mt - p[6] * mw;
-  }
+  double mt = 0;
+  for (double v : tmpl_) mt += v;
+  mt /= double(count);
   bool converged = false;
   for (int it = 0; it < kIterations && !converged; ++it) {
-    std::array<double, kParams * kParams> H{};
+    if (it > 0 && !sample()) return false;
+    // gain and bias: warped -> template, least squares
+    double mw = 0, sww = 0, swt = 0;
+    for (size_t k = 0; k < count; ++k) mw += warped_[k];
+    mw /= double(count);
+    for (size_t k = 0; k < count; ++k) {
+      const double dw = warped_[k] - mw;
+      sww += dw * dw, swt += dw * (tmpl_[k] - mt);
+    }
+    if (!(sww > 1e-9)) return false;
+    const double gain = swt / sww;
     std::array<double, kParams> g{};
     size_t k = 0;
     for (int j = -h; j <= h; ++j)
       for (int i = -h; i <= h; ++i, ++k) {
-        const double x = rp.x + p[4] + (1 + p[0]) * i + p[1] * j, y = rp.y + p[5] + p[2] * i + (1 + p[3]) * j;
-        if (!inside(right, x - 0.5, y - 0.5) || !inside(right, x + 0.5, y + 0.5)) return false;
-        const double v = at(right, x, y);
-        const double gx = p[6] * (at(right, x + 0.5, y) - at(right, x - 0.5, y));
-        const double gy = p[6] * (at(right, x, y + 0.5) - at(right, x, y - 0.5));
-        const std::array<double, kParams> J{gx * i, gx * j, gy * i, gy * j, gx, gy, v, 1.0};
-        const double e = tmpl_[k] - (p[6] * v + p[7]);
-        for (int a = 0; a < kParams; ++a) {
-          g[size_t(a)] += J[size_t(a)] * e;
-          for (int b = a; b < kParams; ++b) H[size_t(a * kParams + b)] += J[size_t(a)] * J[size_t(b)];
-        }
+        const double e = mt + gain * (warped_[k] - mw) - tmpl_[k];
+        const double ex = gx_[k] * e, ey = gy_[k] * e;
+        g[0] += ex * i, g[1] += ex * j, g[2] += ey * i, g[3] += ey * j, g[4] += ex, g[5] += ey;
       }
-    for (int a = 0; a < kParams; ++a)
-      for (int b = 0; b < a; ++b) H[size_t(a * kParams + b)] = H[size_t(b * kParams + a)];
+    std::array<double, kParams * kParams> H = H0;
     if (!solve(H, g)) return false;
-    for (int a = 0; a < kParams; ++a) p[size_t(a)] += g[size_t(a)];
-    if (!(std::hypot(p[4], p[5]) <= max_shift)) return false;
-    const double det = (1 + p[0]) * (1 + p[3]) - p[1] * p[2];
-    if (!(det > 0.25 && det < 4) || std::abs(p[0]) > 1 || std::abs(p[3]) > 1 || std::abs(p[1]) > 1 || std::abs(p[2]) > 1) return false;
-    converged = std::hypot(g[4], g[5]) < 1e-3 && std::abs(g[0]) + std::abs(g[1]) + std::abs(g[2]) + std::abs(g[3]) < 1e-4;
+    // W <- W o (x -> (I + dD) x + dt)^-1: A <- A M^-1, t <- t - A M^-1 dt
+    const double m11 = 1 + g[0], m12 = g[1], m21 = g[2], m22 = 1 + g[3], det_m = m11 * m22 - m12 * m21;
+    if (!(std::abs(det_m) > 1e-6)) return false;
+    const double i11 = m22 / det_m, i12 = -m12 / det_m, i21 = -m21 / det_m, i22 = m11 / det_m;
+    const double b11 = a11 * i11 + a12 * i21, b12 = a11 * i12 + a12 * i22, b21 = a21 * i11 + a22 * i21, b22 = a21 * i12 + a22 * i22;
+    tx -= b11 * g[4] + b12 * g[5], ty -= b21 * g[4] + b22 * g[5];
+    a11 = b11, a12 = b12, a21 = b21, a22 = b22;
+    if (!(std::hypot(tx, ty) <= max_shift)) return false;
+    const double det = a11 * a22 - a12 * a21;
+    if (!(det > 0.25 && det < 4) || std::abs(a11 - 1) > 1 || std::abs(a22 - 1) > 1 || std::abs(a12) > 1 || std::abs(a21) > 1) return false;
+    converged = std::hypot(g[4], g[5]) < kStepPx && std::abs(g[0]) + std::abs(g[1]) + std::abs(g[2]) + std::abs(g[3]) < kStepPx / 10;
   }
-  if (!converged || !sample(p)) return false;
+  if (!converged || !sample()) return false;
   const double after = zncc(tmpl_, warped_);
   if (!(after >= before)) return false;
-  rp = cv::Point2d(rp.x + p[4], rp.y + p[5]);
+  rp = cv::Point2d(rp.x + tx, rp.y + ty);
   ncc = after;
   return true;
 }

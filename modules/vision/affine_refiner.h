@@ -1,6 +1,6 @@
 // Sub-pixel refinement of a window match (window mode, after the NCC peak): the left window
-// around G_l is aligned onto the right image by Lucas-Kanade (Gauss-Newton, forward
-// additive) under an affine warp with a gain and a bias, x -> G_r + t + (I + D) x and
+// around G_l is aligned onto the right image by Lucas-Kanade (Gauss-Newton, inverse
+// compositional) under an affine warp with a gain and a bias, x -> G_r + t + (I + D) x and
 // I_r -> a I_r + b. The NCC peak is found for a window that is only shifted; the two cameras
 // see a surface under different angles, so its window is also sheared and scaled, and on a
 // pattern that is not symmetric about the point (a chessboard corner next to the board's
@@ -27,11 +27,10 @@ class AffineRefiner {
               double& ncc);
   // Makes room for windows up to n x n, so that no later refine() allocates.
   void reserve(int n) {
-    tmpl_.reserve(size_t(n) * size_t(n));
-    warped_.reserve(size_t(n) * size_t(n));
+    for (auto* v : {&tmpl_, &warped_, &gx_, &gy_}) v->reserve(size_t(n) * size_t(n));
   }
  private:
-  std::vector<double> tmpl_, warped_;
+  std::vector<double> tmpl_, warped_, gx_, gy_;  // the template, the warped window, the template's gradient
 };
 
 }  // namespace mca::vision

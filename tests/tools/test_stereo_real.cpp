@@ -5,8 +5,8 @@
 // in both images, never the matcher's output. Every left corner is matched (--points): the
 // target is 99 % of the accepted matches within 1 px of the right image's corner at 90 %
 // coverage; the matcher does not reach it here (the figures line says how far), so the
-// precision asserted is 98.5 % (98.8 % measured with the affine refinement, 98.6 % without
-// it), the coverage 90 %. The 500 strongest corners of each whole left image (--detect) give no accepted
+// precision asserted is 98.5 % (98.64 % measured with the affine refinement, 98.63 % without
+// it; the refinement removes a match two squares off), the coverage 90 %. The 500 strongest corners of each whole left image (--detect) give no accepted
 // match behind either camera or outside the depth range.
 #include <gtest/gtest.h>
 
