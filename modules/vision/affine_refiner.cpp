@@ -60,6 +60,39 @@ double zncc(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 1e-9 && sbb > 1e-9 ? sab / std::sqrt(saa * sbb) : -2;
 }
 
+// The window of `img` around p (the template) and its gradient by central differences; false
+// when it does not fit.
+bool sample_template(const cv::Mat& img, cv::Point2d p, int h, std::vector<double>& t, std::vector<double>& gx,
+                     std::vector<double>& gy) {
+  t.clear(), gx.clear(), gy.clear();
+  for (int j = -h; j <= h; ++j)
+    for (int i = -h; i <= h; ++i) {
+      const double x = p.x + i, y = p.y + j;
+      if (!inside(img, x - 0.5, y - 0.5) || !inside(img, x + 0.5, y + 0.5)) return false;
+      t.push_back(at(img, x, y));
+      gx.push_back(at(img, x + 0.5, y) - at(img, x - 0.5, y));
+      gy.push_back(at(img, x, y + 0.5) - at(img, x, y - 0.5));
+    }
+  return true;
+}
+
+using Normal = std::array<double, kParams * kParams>;
+
+// The normal matrix of the steepest descent images sd = (gx i, gx j, gy i, gy j, gx, gy).
+Normal normal_matrix(const std::vector<double>& gx, const std::vector<double>& gy, int h) {
+  Normal H{};
+  size_t k = 0;
+  for (int j = -h; j <= h; ++j)
+    for (int i = -h; i <= h; ++i, ++k) {
+      const std::array<double, kParams> sd{gx[k] * i, gx[k] * j, gy[k] * i, gy[k] * j, gx[k], gy[k]};
+      for (int a = 0; a < kParams; ++a)
+        for (int b = a; b < kParams; ++b) H[size_t(a * kParams + b)] += sd[size_t(a)] * sd[size_t(b)];
+    }
+  for (int a = 0; a < kParams; ++a)
+    for (int b = 0; b < a; ++b) H[size_t(a * kParams + b)] = H[size_t(b * kParams + a)];
+  return H;
+}
+
 }  // namespace
 
 bool AffineRefiner::refine(const cv::Mat& left, cv::Point2d lp, const cv::Mat& right, cv::Point2d& rp, int n, double max_shift,
@@ -73,28 +106,8 @@ bool AffineRefiner::refine(const cv::Mat& left, cv::Point2d lp, const cv::Mat& r
   const int h = n / 2;
   const size_t count = size_t(n) * size_t(n);
   if (tmpl_.capacity() < count) reserve(n);
-  tmpl_.clear(), gx_.clear(), gy_.clear();
-  for (int j = -h; j <= h; ++j)
-    for (int i = -h; i <= h; ++i) {
-      const double x = lp.x + i, y = lp.y + j;
-      if (!inside(left, x - 0.5, y - 0.5) || !inside(left, x + 0.5, y + 0.5)) return false;
-      tmpl_.push_back(at(left, x, y));
-      gx_.push_back(at(left, x + 0.5, y) - at(left, x - 0.5, y));
-      gy_.push_back(at(left, x, y + 0.5) - at(left, x, y - 0.5));
-    }
-  // the normal matrix of the steepest descent images sd = (gx i, gx j, gy i, gy j, gx, gy)
-  std::array<double, kParams * kParams> H0{};
-  {
-    size_t k = 0;
-    for (int j = -h; j <= h; ++j)
-      for (int i = -h; i <= h; ++i, ++k) {
-        const std::array<double, kParams> sd{gx_[k] * i, gx_[k] * j, gy_[k] * i, gy_[k] * j, gx_[k], gy_[k]};
-        for (int a = 0; a < kParams; ++a)
-          for (int b = a; b < kParams; ++b) H0[size_t(a * kParams + b)] += sd[size_t(a)] * sd[size_t(b)];
-      }
-    for (int a = 0; a < kParams; ++a)
-      for (int b = 0; b < a; ++b) H0[size_t(a * kParams + b)] = H0[size_t(b * kParams + a)];
-  }
+  if (!sample_template(left, lp, h, tmpl_, gx_, gy_)) return false;
+  const Normal H0 = normal_matrix(gx_, gy_, h);
   double a11 = 1, a12 = 0, a21 = 0, a22 = 1, tx = 0, ty = 0;
   auto sample = [&] {
     warped_.clear();
@@ -132,7 +145,7 @@ bool AffineRefiner::refine(const cv::Mat& left, cv::Point2d lp, const cv::Mat& r
         const double ex = gx_[k] * e, ey = gy_[k] * e;
         g[0] += ex * i, g[1] += ex * j, g[2] += ey * i, g[3] += ey * j, g[4] += ex, g[5] += ey;
       }
-    std::array<double, kParams * kParams> H = H0;
+    Normal H = H0;
     if (!solve(H, g)) return false;
     // W <- W o (x -> (I + dD) x + dt)^-1: A <- A M^-1, t <- t - A M^-1 dt
     const double m11 = 1 + g[0], m12 = g[1], m21 = g[2], m22 = 1 + g[3], det_m = m11 * m22 - m12 * m21;
