@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include "vision/bilinear.h"
+
 namespace mca::vision {
 
 namespace {
@@ -12,14 +14,6 @@ constexpr int kIterations = 20;
 constexpr double kStepPx = 0.01;  // converged: the last step moved the centre less than this
 
 bool inside(const cv::Mat& img, double x, double y) { return x >= 1 && y >= 1 && x < img.cols - 2 && y < img.rows - 2; }
-
-double at(const cv::Mat& img, double x, double y) {
-  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-  const double fx = x - x0, fy = y - y0;
-  const uchar* r0 = img.ptr<uchar>(y0);
-  const uchar* r1 = img.ptr<uchar>(y0 + 1);
-  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
-}
 
 // Solves the symmetric system h x = g in place by Gaussian elimination with partial
 // pivoting; false when it is singular.
@@ -69,9 +63,9 @@ bool sample_template(const cv::Mat& img, cv::Point2d p, int h, std::vector<doubl
     for (int i = -h; i <= h; ++i) {
       const double x = p.x + i, y = p.y + j;
       if (!inside(img, x - 0.5, y - 0.5) || !inside(img, x + 0.5, y + 0.5)) return false;
-      t.push_back(at(img, x, y));
-      gx.push_back(at(img, x + 0.5, y) - at(img, x - 0.5, y));
-      gy.push_back(at(img, x, y + 0.5) - at(img, x, y - 0.5));
+      t.push_back(bilinear(img, x, y));
+      gx.push_back(bilinear(img, x + 0.5, y) - bilinear(img, x - 0.5, y));
+      gy.push_back(bilinear(img, x, y + 0.5) - bilinear(img, x, y - 0.5));
     }
   return true;
 }
@@ -115,7 +109,7 @@ bool AffineRefiner::refine(const cv::Mat& left, cv::Point2d lp, const cv::Mat& r
       for (int i = -h; i <= h; ++i) {
         const double x = rp.x + tx + a11 * i + a12 * j, y = rp.y + ty + a21 * i + a22 * j;
         if (!inside(right, x, y)) return false;
-        warped_.push_back(at(right, x, y));
+        warped_.push_back(bilinear(right, x, y));
       }
     return true;
   };

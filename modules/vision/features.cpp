@@ -5,6 +5,8 @@
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
+#include "vision/bilinear.h"
+
 namespace mca::vision {
 
 void ObjectFeatures::reserve(size_t contour_points, size_t vertices) {
@@ -202,11 +204,7 @@ bool edge_crossing(const cv::Mat& gray, cv::Point2d q, cv::Point2d nrm, bool dar
   for (int o = 0; o < 25; ++o) {
     cv::Point2d r = q + (-3.0 + 0.25 * o) * nrm;
     if (r.x < 0 || r.y < 0 || r.x >= W - 1 || r.y >= H - 1) return false;
-    int x0 = int(r.x), y0 = int(r.y);
-    double fx = r.x - x0, fy = r.y - y0;
-    const uchar* r0 = gray.ptr<uchar>(y0);
-    const uchar* r1 = gray.ptr<uchar>(y0 + 1);
-    prof[o] = (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+    prof[o] = bilinear(gray, r.x, r.y);
   }
   const double mid_level = 0.5 * (0.5 * (prof[0] + prof[1]) + 0.5 * (prof[23] + prof[24]));
   const double sign = dark_object ? -1.0 : 1.0;

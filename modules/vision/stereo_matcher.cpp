@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "vision/bilinear.h"
 #include "vision/input_limits.h"
 
 namespace mca::vision {
@@ -41,14 +42,6 @@ const char* reason(MatchStatus s) {
 }
 
 namespace {
-double bilinear(const cv::Mat& img, double x, double y) {
-  int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-  double fx = x - x0, fy = y - y0;
-  const uchar* r0 = img.ptr<uchar>(y0);
-  const uchar* r1 = img.ptr<uchar>(y0 + 1);
-  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
-}
-
 // Zero-mean, unit-norm window so that NCC is a dot product. Returns the window's standard
 // deviation before (grey levels); 0 when flat (then `v` is only made zero-mean).
 double normalise(std::vector<double>& v) {
@@ -236,11 +229,13 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   const double reach = band(p) + 1;
   int pick = 0;
   cv::Point2d aligned[2];
+  bool paired = false, ok0 = false;  // both peaks aligned; the best's alignment succeeded
   if (p.affine && !hit.edge && hit.second_inner && hit.second >= p.min_score && hit.score - hit.second <= kAffineMargin) {
+    paired = true;
     aligned[0] = rig_.distort_right(hit.q);
     aligned[1] = rig_.distort_right(base + hit.s_second * dir);
     double a0 = -2, a1 = -2;
-    const bool ok0 = affine_.refine(L, left_px, R, aligned[0], n_aligned, reach, a0);
+    ok0 = affine_.refine(L, left_px, R, aligned[0], n_aligned, reach, a0);
     const bool ok1 = affine_.refine(L, left_px, R, aligned[1], n_aligned, reach, a1);
     if (ok1 && a1 > a0 + p.uniqueness) pick = 2;
     else if (ok0 && a0 > a1 + p.uniqueness) pick = 1;
@@ -257,26 +252,37 @@ PointMatch StereoMatcher::match_window(const cv::Mat& L, const cv::Mat& R, cv::P
   if (hit.beyond) m.status = MatchStatus::kDeviation;
   m.score = hit.peak;
   m.right = pick ? aligned[pick - 1] : rig_.distort_right(hit.q);
-  double a = -2;
-  if (!pick && p.affine && m.status == MatchStatus::kOk && affine_.refine(L, left_px, R, m.right, n_aligned, reach, a)) pick = 1;
-  // Aligned, G_r may leave L_r by the calibration's error, and the search back then follows
-  // it off L_l. Less than kOnLinePx off is no evidence against the calibration (the
-  // alignment's own noise is a few hundredths of a pixel): G_r then goes to its foot on L_r.
-  cv::Point2d ur = pick ? rig_.undistort_right(m.right) : hit.q;
-  bool off_line = hit.moved || pick != 0;
-  if (pick) {
-    const cv::Vec3d l = rig_.line_in_right(ul);  // a x + b y + c = 0 with a^2 + b^2 = 1
-    const double d = l[0] * ur.x + l[1] * ur.y + l[2];
-    if (std::abs(d) < kOnLinePx) {
-      ur -= cv::Point2d(l[0] * d, l[1] * d);
-      m.right = rig_.distort_right(ur);
-      off_line = hit.moved;
+  if (!pick && p.affine && m.status == MatchStatus::kOk) {
+    // the best's alignment from where the band left it (already done when it stayed put)
+    double a = -2;
+    if (paired && !hit.moved) {
+      if (ok0) m.right = aligned[0], pick = 1;
+    } else if (affine_.refine(L, left_px, R, m.right, n_aligned, reach, a)) {
+      pick = 1;
     }
   }
+  bool off_line = hit.moved;
+  const cv::Point2d ur = pick ? settle_aligned(ul, m, off_line) : hit.q;
   if (p.lr_check && m.status == MatchStatus::kOk) check_back(L, R, ur, lbox, w, p, off_line, m);
   finish(m, p);
   check_point(m, p);
   return m;
+}
+
+cv::Point2d StereoMatcher::settle_aligned(cv::Point2d ul, PointMatch& m, bool& off_line) const {
+  // Aligned, G_r may leave L_r by the calibration's error, and the search back then follows
+  // it off L_l. Less than kOnLinePx off is no evidence against the calibration (the
+  // alignment's own noise is a few hundredths of a pixel): G_r then goes to its foot on L_r.
+  cv::Point2d ur = rig_.undistort_right(m.right);
+  const cv::Vec3d l = rig_.line_in_right(ul);  // a x + b y + c = 0 with a^2 + b^2 = 1
+  const double d = l[0] * ur.x + l[1] * ur.y + l[2];
+  if (std::abs(d) < kOnLinePx) {
+    ur -= cv::Point2d(l[0] * d, l[1] * d);
+    m.right = rig_.distort_right(ur);
+  } else {
+    off_line = true;
+  }
+  return ur;
 }
 
 void StereoMatcher::check_back(const cv::Mat& L, const cv::Mat& R, cv::Point2d ur, const Box& lbox, int w,

@@ -168,6 +168,9 @@ class StereoMatcher {
   // only); kOk, or why nothing is left.
   MatchStatus segment(cv::Point2d ul, const Box& rbox, const MatchParams& p, cv::Point2d& base, cv::Point2d& dir, double& lo,
                       double& hi, double& flo, double& fhi) const;
+  // An aligned G_r (m.right): undistorted, and put on L_r of the undistorted left point ul
+  // when it lies within kOnLinePx of it, else off_line is set (the search back follows it).
+  cv::Point2d settle_aligned(cv::Point2d ul, PointMatch& m, bool& off_line) const;
   // An accepted m whose triangulated point is behind a camera or outside the depth range
   // is rejected with that reason.
   void check_point(PointMatch& m, const MatchParams& p) const;
