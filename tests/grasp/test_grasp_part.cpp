@@ -235,7 +235,7 @@ void sensor_loss_and_return(mca::tactile::Fault fault) {
   using namespace mca::tactile;
   SimulatorConfig c;
   c.force_n = 3.0;
-  c.silence_ms = 1000;
+  c.silence_ms = 2000;
   Dsacon32Simulator sim(c);
   sim.start();
   DsaconGrasp rig(sim.address());
@@ -247,18 +247,25 @@ void sensor_loss_and_return(mca::tactile::Fault fault) {
       << "verify expected; state " << rig.so(rig.controller, "state") << ", valid " << rig.so(rig.driver, "valid");
   sim.set_fault(fault, 1);
   ASSERT_TRUE(rig.run_until([&] { return rig.so(rig.controller, "state") == 7; })) << "sensor_lost expected";
-  sim.set_fault(Fault::kNone, 1);
   const double opening = rig.co("opening");
-  // while lost: the grip stays exactly where it was
   double moved = 0;
   int lost_cycles = 0;
-  ASSERT_TRUE(rig.run_until([&] {
+  auto watch = [&] {
     if (rig.so(rig.controller, "state") != 7) return true;
     moved = std::max(moved, std::abs(rig.co("opening") - opening));
     ++lost_cycles;
     return false;
-  })) << "resumes when data returns";
-  EXPECT_GT(lost_cycles, 0);
+  };
+  // while the fault lasts no data can come back (a disconnect drops every connection before its
+  // first frame, the silence lasts 2 s): watch the grip for 10 steps of the hand loop
+  for (int i = 0; i < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    rig.part.run_for(std::chrono::milliseconds(10));
+    if (watch()) break;
+  }
+  EXPECT_EQ(lost_cycles, 10) << "the sensor stays lost while the fault lasts";
+  sim.set_fault(Fault::kNone, 1);
+  ASSERT_TRUE(rig.run_until(watch)) << "resumes when data returns";
   EXPECT_EQ(moved, 0.0) << "the grip was neither released nor squeezed while the sensor was lost";
   EXPECT_EQ(rig.so(rig.driver, "valid"), 1.0);
   EXPECT_NE(rig.so(rig.controller, "state"), 6.0) << "not fail";
