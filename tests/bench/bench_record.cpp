@@ -2,19 +2,24 @@
 //  1. throughput: the messages of every channel of the grasp part (images included) written
 //     by the MCAP writer (none, zstd, lz4) against a plain write(2) of the same bytes;
 //  2. wake-up latency p99 of a 1 kHz loop (SCHED_FIFO 80 where permitted) with recording on
-//     vs off (1 s rounds, the order alternating, 40 of each). Each ratio line is the median of
-//     its per-round ratios (paired_ratio.h). The p99 of a round is its 10th-worst wake-up,
-//     which the machine's own blips decide; on a 2-vCPU VM 10 rounds spread over 0.02-12x and
-//     could not be judged, 40 rounds at FIFO priority narrowed the median's interval to
-//     1.00-1.19x (4 s rounds, 10 of them, gave 0.48-1.58x).
+//     vs off, in one running part whose recorder is paused and resumed (Recorder::pause): each
+//     round is four phases, on-off-off-on or off-on-on-off (alternating), so that what the
+//     machine does over seconds falls on both sides alike. The first 50 ms of every phase are
+//     not counted (the recorder drains and closes its chunk at a pause). A probe, the loop's
+//     first module, measures how late each cycle starts (its start - the scheduled time) into
+//     the histogram of the phase. The ratio line is the median of the per-round ratios of
+//     the p99s (paired_ratio.h). Separate parts per round (the earlier design: a part built,
+//     recorded and stopped per 1 s round) spread over 0.29-6.98x and were too wide to judge.
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 
 #include "mca/channels.h"
 #include "mca/config.h"
@@ -112,9 +117,32 @@ class Tick : public Module {
   }
 };
 
-void row(const char* name, const LatencyHistogram& h, uint64_t overruns) {
-  std::printf("  %-22s %10llu %10.1f %10.1f %10.1f %10llu\n", name, (unsigned long long)h.count(), h.quantile(0.5) / 1e3,
-              h.quantile(0.99) / 1e3, double(h.max()) / 1e3, (unsigned long long)overruns);
+// The latency loop's first module: how late each cycle starts, into the histogram of the
+// phase the main thread set (phase >= 0), or nowhere (a negative marker, unique per gap).
+// `seen` acknowledges the phase a cycle used: once it shows the next marker, no cycle writes
+// the previous phase's histogram any more (release/acquire), and the main thread reads it.
+class WakeProbe : public Module {
+ public:
+  explicit WakeProbe(std::vector<LatencyHistogram>& h) : hist_(h) {}
+  std::atomic<int> phase{-1}, seen{0};
+  void sense() override {
+    const int p = phase.load(std::memory_order_acquire);
+    if (p >= 0) hist_[size_t(p)].record((monotonic_now() - now()).count());
+    seen.store(p, std::memory_order_release);
+  }
+  // Main thread: switches to `p` and returns once a cycle has used it.
+  void set_phase(int p) {
+    phase.store(p, std::memory_order_release);
+    while (seen.load(std::memory_order_acquire) != p) std::this_thread::yield();
+  }
+
+ private:
+  std::vector<LatencyHistogram>& hist_;
+};
+
+void row(const char* name, const LatencyHistogram& h) {
+  std::printf("  %-22s %10llu %10.1f %10.1f %10.1f\n", name, (unsigned long long)h.count(), h.quantile(0.5) / 1e3,
+              h.quantile(0.99) / 1e3, double(h.max()) / 1e3);
 }
 
 // 1. The MCAP writer with each compression against a plain write(2) of the same bytes, in
@@ -154,7 +182,7 @@ std::vector<bench::PairedLine> measure_writes(const Captured& c, const std::vect
 }  // namespace
 
 int main(int argc, char** argv) {
-  double sim_seconds = 3, latency_seconds = 40, round_seconds = 1;
+  double sim_seconds = 3, latency_seconds = 80, round_seconds = 2;
   int priority = 80;
   int write_rounds = int(bench::kMinRounds);
   std::string dir = "/tmp";
@@ -169,7 +197,8 @@ int main(int argc, char** argv) {
       std::printf("Usage: bench_record [--sim-seconds N] [--seconds N] [--round-seconds S] [--priority P] [--write-rounds N] [--dir DIR]\n"
                   "Recording throughput (grasp part, every channel and image, N s of simulated time) vs plain\n"
                   "write(2) of the same bytes into DIR (N rounds, default 7); 1 kHz loop wake-up p99 with\n"
-                  "recording on vs off, N s each (default 40) in alternating rounds of S s (default 1), the loop\n"
+                  "recording on vs off, N s in all (default 80) in rounds of S s (default 2, at least 0.4) of four\n"
+                  "phases, the recording paused and resumed (on-off-off-on, off-on-on-off, alternating), the loop\n"
                   "at SCHED_FIFO priority P (default 80, as a 1 kHz loop runs; 0 = normal scheduling; where it\n"
                   "is not permitted the loop runs normally and the part says so).\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
@@ -184,54 +213,62 @@ int main(int argc, char** argv) {
   const std::string file = dir + "/bench_record.mcap";
   std::vector<bench::PairedLine> write_lines = measure_writes(c, channels, dir, file, write_rounds);
 
-  // 2. wake-up latency with recording on vs off
-  if (!(round_seconds >= 1)) round_seconds = 1;
+  // 2. wake-up latency with recording on vs off, in one part whose recorder pauses
+  if (!(round_seconds >= 0.4)) round_seconds = 0.4;
   const int rounds = std::max(1, int(latency_seconds / round_seconds + 0.5));
-  std::printf("1 kHz loop (20 modules x 8 elements), %.0f s each with and without recording (zstd, every\n"
-              "channel), in %d rounds of %.0f s whose order alternates; latency = wake-up time - scheduled time\n",
-              rounds * round_seconds, rounds, round_seconds);
-  LatencyHistogram off, on;
-  bench::PairedLine p99("wake-up p99, recording on / off", "us", 1.10);
-  uint64_t off_over = 0, on_over = 0, messages = 0, dropped = 0;
+  const auto settle = std::chrono::milliseconds(50);
+  const auto phase_time = std::chrono::duration<double>(round_seconds / 4) - settle;
+  std::printf("1 kHz loop (a probe and 20 modules x 8 elements), %d rounds of %.1f s, each four phases\n"
+              "on-off-off-on or off-on-on-off of a running recording (zstd, every channel) paused and resumed;\n"
+              "latency = the probe's start - the cycle's scheduled time, the first %lld ms of each phase not counted\n",
+              rounds, round_seconds, (long long)settle.count());
+  std::vector<LatencyHistogram> phases(size_t(rounds) * 4);
+  Part part("latency");
+  part.request_realtime(priority > 0);
+  part.add_loop("l", LoopConfig{std::chrono::milliseconds(1), priority});
+  Group& g = part.add_group("g", "l");
+  WakeProbe& probe = g.add<WakeProbe>("probe", phases);
+  for (int i = 0; i < 20; ++i) g.add<Tick>("t" + std::to_string(i));
+  part.build();
+  RecordConfig rc;
+  rc.file = file;
+  Recorder rec(part, rc);
+  part.start();
+  rec.start();
+  if (!part.rt_warning().empty()) std::fprintf(stderr, "bench_record: %s\n", part.rt_warning().c_str());
+  probe.set_phase(-2);  // the loop runs
+  auto recording_in = [](int r, int j) { return ((r % 2 == 0) == (j == 0 || j == 3)) ? 1 : 0; };
   for (int r = 0; r < rounds; ++r) {
     std::fprintf(stderr, "latency round %d/%d\n", r + 1, rounds);
-    LatencyHistogram round[2];
-    for (int k = 0; k < 2; ++k) {
-      const int recording = (r + k) % 2;
-      Part part("latency");
-      part.request_realtime(priority > 0);
-      part.add_loop("l", LoopConfig{std::chrono::milliseconds(1), priority});
-      Group& g = part.add_group("g", "l");
-      for (int i = 0; i < 20; ++i) g.add<Tick>("t" + std::to_string(i));
-      part.build();
-      std::unique_ptr<Recorder> rec;
-      if (recording) {
-        RecordConfig rc;
-        rc.file = file;
-        rec = std::make_unique<Recorder>(part, rc);
-      }
-      part.start();
-      if (rec) rec->start();
-      if (r == 0 && k == 0 && !part.rt_warning().empty()) std::fprintf(stderr, "bench_record: %s\n", part.rt_warning().c_str());
-      part.run_for(std::chrono::duration_cast<Duration>(std::chrono::duration<double>(round_seconds)));
-      part.stop();
-      if (rec) {
-        rec->stop();
-        messages += rec->messages();
-        dropped += rec->dropped();
-      }
-      round[recording].merge(part.loop("l")->stats().wakeup);
-      (recording ? on_over : off_over) += part.loop("l")->stats().overruns;
+    for (int j = 0; j < 4; ++j) {
+      const int index = r * 4 + j;
+      if (recording_in(r, j)) rec.resume();
+      else rec.pause();
+      probe.set_phase(-3 - index);
+      std::this_thread::sleep_for(settle);
+      probe.set_phase(index);
+      std::this_thread::sleep_for(phase_time);
     }
-    off.merge(round[0]);
-    on.merge(round[1]);
-    p99.add(round[1].quantile(0.99) / 1e3, round[0].quantile(0.99) / 1e3);
   }
+  probe.set_phase(-3 - rounds * 4);  // every phase's histogram is complete
+  part.stop();
+  rec.stop();
+  const uint64_t overruns = part.loop("l")->stats().overruns;
   std::remove(file.c_str());
-  std::printf("  %-22s %10s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "max us", "overruns");
-  row("recording off", off, off_over);
-  row("recording on", on, on_over);
-  std::printf("  recorded %llu messages, %llu dropped\n", (unsigned long long)messages, (unsigned long long)dropped);
+  LatencyHistogram off, on;
+  bench::PairedLine p99("wake-up p99, recording on / off", "us", 1.10);
+  for (int r = 0; r < rounds; ++r) {
+    LatencyHistogram side[2];
+    for (int j = 0; j < 4; ++j) side[recording_in(r, j)].merge(phases[size_t(r * 4 + j)]);
+    off.merge(side[0]);
+    on.merge(side[1]);
+    p99.add(side[1].quantile(0.99) / 1e3, side[0].quantile(0.99) / 1e3);
+  }
+  std::printf("  %-22s %10s %10s %10s %10s\n", "loop", "cycles", "p50 us", "p99 us", "max us");
+  row("recording off", off);
+  row("recording on", on);
+  std::printf("  (pooled over the rounds); recorded %llu messages, %llu dropped; %llu overruns in the whole run\n", (unsigned long long)rec.messages(),
+              (unsigned long long)rec.dropped(), (unsigned long long)overruns);
   std::vector<bench::PairedLine> lines = write_lines;
   lines.push_back(p99);
   return bench::print_paired(lines) == 0 ? 0 : 1;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <sstream>
 
 #include "mca/channels.h"
 #include "mca/config.h"
@@ -295,6 +296,62 @@ TEST(Recorder, DropsAreCountedPerChannelInTheFile) {
   auto all = read_all(rc.file);
   EXPECT_EQ(all["/f/w1/so"].size(), 16384u + 2u);
   EXPECT_EQ(all["/s/w2/so"].size(), 6667u + 1u);
+  std::remove(rc.file.c_str());
+}
+
+// A paused recording has a gap: the cycles run while it was paused are not in the file, the
+// others are, with their values; nothing is counted as dropped; the file's "mcakit.pauses"
+// record and the summary say how often it paused. What came before the pause is in a chunk
+// of its own, closed at the pause (the chunk interval, 1 s, is longer than the whole run).
+TEST(Recorder, APausedRecordingHasAGapAndDropsNothing) {
+  TwoLoops t;
+  RecordConfig rc;
+  rc.file = temp_path("paused.mcap");
+  rc.select = {"/f/w1/so"};
+  Recorder rec(t.part, rc);
+  t.part.start();
+  rec.start();
+  auto cycles = [&] { return t.part.loop("fast")->stats().cycles; };
+  t.part.run_for(milliseconds(100));
+  const uint64_t before = cycles();
+  const int64_t paused_at = t.part.sim_now().count();  // run_for(d) runs the cycles before now() + d
+  rec.pause();
+  rec.pause();  // idempotent: one pause
+  EXPECT_TRUE(rec.paused());
+  t.part.run_for(milliseconds(100));
+  const uint64_t resumed = cycles();
+  const int64_t resumed_at = t.part.sim_now().count();
+  rec.resume();
+  EXPECT_FALSE(rec.paused());
+  t.part.run_for(milliseconds(100));
+  const uint64_t after = cycles() - resumed;
+  t.part.stop();
+  rec.stop();
+  ASSERT_GT(before, 0u);
+  ASSERT_GT(resumed, before);
+  ASSERT_GT(after, 0u);
+  EXPECT_EQ(rec.dropped(), 0u);
+  const auto all = read_all(rc.file);
+  const auto& m = all.at("/f/w1/so");
+  ASSERT_EQ(m.size(), before + after);
+  for (size_t i = 0; i < m.size(); ++i) {
+    const int64_t at = int64_t(m[i].first.log_time);
+    EXPECT_TRUE(at < paused_at || at >= resumed_at) << "message " << i << " at " << at << " ns, paused "
+                                                    << paused_at << "-" << resumed_at;
+    const uint64_t cycle = i < before ? i : resumed + (i - before);  // the cycle it was taken in
+    EXPECT_EQ(json::parse(m[i].second)["b"].get<double>(), double(cycle) / 3.0) << i;
+  }
+  mcap::Reader r(rc.file);
+  std::map<std::string, std::string> pauses;
+  for (const auto& md : r.metadata())
+    if (md.name == "mcakit.pauses") pauses = md.values;
+  EXPECT_EQ(pauses["count"], "1");
+  ASSERT_EQ(r.chunks.size(), 2u);
+  EXPECT_LT(int64_t(r.chunks[0].end_time), paused_at);
+  EXPECT_GE(int64_t(r.chunks[1].start_time), resumed_at);
+  std::ostringstream summary;
+  rec.print_summary(summary);
+  EXPECT_NE(summary.str().find(", paused 1 time"), std::string::npos) << summary.str();
   std::remove(rc.file.c_str());
 }
 

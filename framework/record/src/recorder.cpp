@@ -83,6 +83,16 @@ void Recorder::start() {
   if (!part_.sim_clock()) thread_ = start_named_thread("mca:rec", [this] { thread_main(); });
 }
 
+void Recorder::set_paused(bool on) {
+  if (paused_.exchange(on) == on) return;
+  // a tap pushes only in cycles at or after its interest: never, or (0) every cycle
+  for (size_t t = 0; t < taps_->tap_count(); ++t) taps_->set_interest(t, on ? ChannelTaps::kNever : 0);
+  if (on) {
+    pauses_.fetch_add(1);
+    flush_requested_.store(true);  // what came before the pause reaches the file now
+  }
+}
+
 void Recorder::pump() {
   if (failed_.load()) {  // what can no longer be written is lost: counted as dropped
     taps_->drain([&](const TapMessage&) { lost_.fetch_add(1, std::memory_order_relaxed); });
@@ -101,6 +111,7 @@ void Recorder::pump() {
       say_line("mca: recording: cannot encode " + drained.status.message() + " (counted as dropped)");
       encode_error_said_ = true;
     }
+    if (flush_requested_.exchange(false) && writer_->chunk_open()) writer_->flush_chunk();
   } catch (const mcap::Error& e) {
     fail(e.what());
   }
@@ -161,6 +172,7 @@ void Recorder::stop() {
     for (size_t i = 0; i < taps_->channels().size(); ++i)
       if (uint64_t d = taps_->dropped(i)) drops[taps_->channels()[i].topic] = std::to_string(d);
     writer_->add_metadata("mcakit.drops", drops);
+    if (pauses_.load()) writer_->add_metadata("mcakit.pauses", {{"count", std::to_string(pauses_.load())}});
     writer_->finish();
     chunks_ = writer_->statistics().chunk_count;
     bytes_ = writer_->bytes_written();
@@ -175,6 +187,7 @@ void Recorder::print_summary(std::ostream& out) const {
     out << ", " << chunks_ << " chunks, " << std::fixed << std::setprecision(2) << double(bytes_) / 1e6 << " MB"
         << std::defaultfloat;
   out << ", " << dropped() << " dropped";
+  if (const uint64_t n = pauses_.load()) out << ", paused " << n << (n == 1 ? " time" : " times");
   if (failed()) out << " (failed: " << error() << ")";
   out << "\n";
 }

@@ -61,6 +61,14 @@ class Recorder {
   void start();
   // After part.stop(): drains, writes the drops and the index, closes the file. Idempotent.
   void stop();
+  // Any thread, while recording: pause() stops the loops handing values to the recorder (the
+  // recording has a gap; nothing is counted as dropped); what they handed over before is still
+  // written, and its chunk reaches the file at the recorder's next drain (it does not wait for
+  // chunk_interval). resume() takes the next cycles up again. Both are lock-free and idempotent;
+  // the summary and the file's "mcakit.pauses" Metadata record say how often it paused.
+  void pause() { set_paused(true); }
+  void resume() { set_paused(false); }
+  bool paused() const { return paused_.load(); }
 
   const std::vector<Channel>& channels() const { return taps_->channels(); }
   const std::string& file() const { return config_.file; }
@@ -76,6 +84,7 @@ class Recorder {
   void pump();  // drain the taps into the writer (the recording thread or the sim consumer)
   void fail(const std::string& why);
   void thread_main();
+  void set_paused(bool on);
 
   Part& part_;
   RecordConfig config_;
@@ -85,7 +94,8 @@ class Recorder {
   int64_t offset_ns_ = 0;      // added to cycle times: wall clock on the real clock
   std::thread thread_;
   std::atomic<bool> stop_{false}, started_{false}, stopped_{false}, failed_{false};
-  std::atomic<uint64_t> messages_{0}, lost_{0};
+  std::atomic<bool> paused_{false}, flush_requested_{false};
+  std::atomic<uint64_t> messages_{0}, lost_{0}, pauses_{0};
   mutable std::mutex error_mutex_;  // error_ only; never touched by a loop
   std::string error_;
   bool encode_error_said_ = false;  // an encoder error is said once
