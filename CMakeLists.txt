@@ -26,6 +26,17 @@ set(MCA_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (address+undefi
 # undefined behaviour sanitizers. The normal build compiles the same targets as replay tests.
 option(MCA_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only)" OFF)
 option(MCA_BOUNDS_CHECK "Check data vector and element block indices (always on without NDEBUG)" OFF)
+# Unity build: each target's sources compiled in batches of 8 per translation unit, so that the
+# headers they share (the framework's, GoogleTest, OpenCV, Eigen, Boost) are parsed once per
+# batch: a fresh build of everything takes about half the time (Release on 2 CPUs here: 10.7
+# min -> 5.6 min), which is what keeps CI's three builds within its time. A source that must
+# stay alone (names that collide in anonymous namespaces) sets SKIP_UNITY_BUILD_INCLUSION; a
+# developer's incremental builds may prefer -DMCA_UNITY_BUILD=OFF (one file, one compile).
+option(MCA_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" ON)
+if(MCA_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Source and build paths in __FILE__ (CV_Assert, assert) and debug info are written relative,
 # so that an installed library does not carry the checkout it was built in.

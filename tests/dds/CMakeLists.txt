@@ -30,6 +30,8 @@ gtest_discover_tests(dds_wire_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTI
 
 # The core side (no DDS): config diagnostics, the subscription module under the simulated clock.
 add_executable(remote_tests test_remote.cpp test_remote_records.cpp)
+# (unity build: its test files define the same helper names in anonymous namespaces)
+set_target_properties(remote_tests PROPERTIES UNITY_BUILD OFF)
 target_link_libraries(remote_tests PRIVATE mcakit::framework mcakit::dds GTest::gtest_main)
 mca_link_modules(remote_tests mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTIES TIMEOUT ${MCA_TIMEOUT_120} LABELS threads)
@@ -52,6 +54,8 @@ gtest_discover_tests(grasp_distributed_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60}
 # mca launch: launch-file diagnostics, the supervisor with small parts and shell commands, and
 # config/grasp_distributed.yaml for real on DDS domain 71 (about a minute: the vision part's start).
 add_executable(launch_tests test_launch.cpp test_launch_hostile.cpp)
+# (unity build: its test files define the same helper names in anonymous namespaces)
+set_target_properties(launch_tests PROPERTIES UNITY_BUILD OFF)
 target_link_libraries(launch_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(launch_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(launch_tests mca)
@@ -100,6 +104,8 @@ gtest_discover_tests(dds_node_tests DISCOVERY_TIMEOUT ${MCA_TIMEOUT_60} PROPERTI
 add_executable(dds_records_tests test_dds_records.cpp test_dds_clock.cpp ${PROJECT_SOURCE_DIR}/framework/dds/src/sha256.cpp
   ${PROJECT_SOURCE_DIR}/framework/dds/src/type_hash.cpp)
 target_include_directories(dds_records_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/dds/src)
+# (unity build: test_dds_clock.cpp defines the same helper names as test_dds_records.cpp)
+set_source_files_properties(test_dds_clock.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(dds_records_tests PRIVATE GTest::gtest_main CycloneDDS::ddsc dds_test_ros_types)
 target_compile_definitions(dds_records_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>")
 add_dependencies(dds_records_tests mca)

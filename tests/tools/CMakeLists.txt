@@ -5,6 +5,8 @@ foreach(p dup_a dup_b throwing)
 endforeach()
 
 add_executable(tools_tests test_mca_cli.cpp test_vision_cli.cpp test_boundary.cpp test_hostile_vision.cpp)
+# (unity build: its test files define the same helper names in anonymous namespaces)
+set_target_properties(tools_tests PROPERTIES UNITY_BUILD OFF)
 target_link_libraries(tools_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE MCA_TOOL="$<TARGET_FILE:mca>" MCA_AXIS_PART="$<TARGET_FILE:axis_part>"
                                                MCA_GRASP_PART="$<TARGET_FILE:grasp_part>" MCA_DSACON_SIM="$<TARGET_FILE:dsacon32_sim>"

@@ -1,5 +1,7 @@
 add_executable(vision_tests test_stereo_rig.cpp test_scene.cpp test_features_planner.cpp test_matcher.cpp test_matcher_band.cpp test_vision_part.cpp test_input_limits.cpp test_file_storage.cpp test_overlay_output.cpp
   test_image_codec.cpp test_affine_refiner.cpp)
+# (unity build: test_input_limits.cpp defines the same helper names as test_vision_part.cpp)
+set_source_files_properties(test_input_limits.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(vision_tests PRIVATE mcakit::framework GTest::gtest_main)
 mca_link_modules(vision_tests mcakit_vision mcakit_sim mcakit_control mcakit_tactile mcakit_grasp)
 target_compile_definitions(vision_tests PRIVATE MCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MCA_TOOL="$<TARGET_FILE:mca>")
