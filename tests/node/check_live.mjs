@@ -154,9 +154,18 @@ try {
     check(Array.isArray(ann.circles) && Array.isArray(ann.points) && Array.isArray(ann.texts), "annotations: circles, points, texts");
     check(ann.circles.length === 2 && ann.circles.every((c) => c.position.x > 0 && c.position.y > 0), "two grasp points on the image: " + JSON.stringify(ann.circles.map((c) => c.position)));
     check(ann.points.some((p) => p.type === 3 && p.points.length > 3), "a grasp region as a line strip");
-    const st = JSON.parse(decoder.decode((await next("message", (m) => m.subscriptionId === statsSub, 5000)).data));
-    check(st.loops.hand.cycles > 100 && st.loops.vision.cycles > 10, "statistics: cycles " + JSON.stringify(st.loops));
-    check(st.modules["hand.controller"] && st.modules["hand.controller"].faults === 0, "statistics: module hand.controller");
+    // once a second, the first taken at the loops' first cycle (then 0 cycles, which a client
+    // subscribing early receives): within 5 s one shows the loops running
+    const statsOf = (m) => JSON.parse(decoder.decode(m.data));
+    let lastStats = null;
+    const running = await next("message", (m) => {
+      if (m.subscriptionId !== statsSub) return false;
+      lastStats = statsOf(m);
+      return lastStats.loops.hand.cycles > 100 && lastStats.loops.vision.cycles > 10;
+    }, 5000).catch(() => null);
+    const st = running ? statsOf(running) : lastStats;
+    check(running !== null, "statistics: cycles " + JSON.stringify(lastStats && lastStats.loops));
+    check(st && st.modules["hand.controller"] && st.modules["hand.controller"].faults === 0, "statistics: module hand.controller");
     client.unsubscribe(planSub);
     client.unsubscribe(statsSub);
   }

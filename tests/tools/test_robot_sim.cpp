@@ -64,7 +64,8 @@ RobotRun run_against_robot_sim(const std::vector<std::string>& robot_args, const
 TEST(RobotSim, TheRobotPartReachesHoldWithTheTrueErrorWithinTolerance) {
   const RobotRun r = run_against_robot_sim({"--grasp", kPlan}, "15s");
   ASSERT_EQ(r.part_code, 0) << r.part_err << r.part_out;
-  EXPECT_NE(r.part_out.find("grasp controller ended in 'hold'"), std::string::npos) << r.part_out << r.part_err;
+  EXPECT_NE(r.part_out.find("grasp controller ended in 'hold'"), std::string::npos)
+      << r.part_out << r.part_err << "--- robot_sim (the ground truth):\n" << r.robot_out;
   // the cameras delivered stereo pairs, the drivers stayed connected
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.part_out, m, std::regex("vision.pair: pairs ([0-9]+)"))) << r.part_out;
