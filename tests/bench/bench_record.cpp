@@ -245,6 +245,9 @@ int main(int argc, char** argv) {
       if (recording_in(r, j)) rec.resume();
       else rec.pause();
       probe.set_phase(-3 - index);
+      // The phases are timed windows of the measurement (the loop runs in them on its own
+      // clock), not waits for another thread: one sleep each, the fewest wake-ups of the
+      // main thread beside the loop it measures.
       std::this_thread::sleep_for(settle);
       probe.set_phase(index);
       std::this_thread::sleep_for(phase_time);

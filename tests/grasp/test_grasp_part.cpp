@@ -257,9 +257,9 @@ void sensor_loss_and_return(mca::tactile::Fault fault) {
     return false;
   };
   // while the fault lasts no data can come back (a disconnect drops every connection before its
-  // first frame, the silence lasts 2 s): watch the grip for 10 steps of the hand loop
+  // first frame, the silence lasts 2 s): watch the grip for 10 steps of the hand loop, as
+  // fast as they run (no data can arrive whenever they do)
   for (int i = 0; i < 10; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
     rig.part.run_for(std::chrono::milliseconds(10));
     if (watch()) break;
   }

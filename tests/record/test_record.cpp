@@ -89,6 +89,13 @@ std::map<std::string, std::vector<std::pair<mcap::Message, std::string>>> read_a
   return out;
 }
 
+// The values of the file's Metadata record `name` (empty when it has none).
+std::map<std::string, std::string> metadata(mcap::Reader& r, const std::string& name) {
+  for (const auto& m : r.metadata())
+    if (m.name == name) return m.values;
+  return {};
+}
+
 }  // namespace
 
 TEST(Channels, OneTopicPerVectorWithElementNamesAndUnits) {
@@ -286,9 +293,7 @@ TEST(Recorder, DropsAreCountedPerChannelInTheFile) {
   rec.stop();
   EXPECT_EQ(rec.dropped(), 2u * (20001u - 16384u));  // /f/w1/so and /f/w1/co; the slow loop fits
   mcap::Reader r(rc.file);
-  std::map<std::string, std::string> drops;
-  for (const auto& m : r.metadata())
-    if (m.name == "mcakit.drops") drops = m.values;
+  std::map<std::string, std::string> drops = metadata(r, "mcakit.drops");
   EXPECT_EQ(drops["total"], std::to_string(2 * (20001 - 16384)));
   EXPECT_EQ(drops["/f/w1/so"], std::to_string(20001 - 16384));
   EXPECT_EQ(drops["/f/w1/co"], std::to_string(20001 - 16384));
@@ -342,9 +347,7 @@ TEST(Recorder, APausedRecordingHasAGapAndDropsNothing) {
     EXPECT_EQ(json::parse(m[i].second)["b"].get<double>(), double(cycle) / 3.0) << i;
   }
   mcap::Reader r(rc.file);
-  std::map<std::string, std::string> pauses;
-  for (const auto& md : r.metadata())
-    if (md.name == "mcakit.pauses") pauses = md.values;
+  std::map<std::string, std::string> pauses = metadata(r, "mcakit.pauses");
   EXPECT_EQ(pauses["count"], "1");
   ASSERT_EQ(r.chunks.size(), 2u);
   EXPECT_LT(int64_t(r.chunks[0].end_time), paused_at);
