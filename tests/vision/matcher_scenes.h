@@ -31,16 +31,21 @@ inline sim::SceneSpec scene_spec(double yaw_deg, bool l_shape) {
 
 // Window matching of a grid of table points (away from the object) on a scene, against the
 // renderer's truth: accepted, within 1 px of the true right point, and the reasons of the
-// rejections.
+// rejections. Precision is over every accepted match; coverage only over the points that
+// have a match to find: a left point whose true right point lies so near the right image's
+// border (or beyond it) that no window fits there is seen by the left camera alone, and
+// rejecting it is right.
 struct TableFigures {
   int points = 0, accepted = 0, within = 0;
+  int matchable = 0, accepted_matchable = 0;  // points whose true right window lies in the image
   double d_r = 0, d_r_within = 0;  // the mean d_r of the accepted matches, of those within 1 px
   std::map<std::string, int> reasons;
   double precision() const { return accepted ? double(within) / accepted : 0; }
-  double coverage() const { return double(accepted) / points; }
+  double coverage() const { return matchable ? double(accepted_matchable) / matchable : 0; }
   std::string text() const {
     std::ostringstream s;
-    s << points << " points, " << accepted << " accepted (" << 100 * coverage() << " %), " << 100 * precision()
+    s << points << " points, " << accepted << " accepted; " << matchable << " with their true match in the right image, "
+      << accepted_matchable << " of them accepted (" << 100 * coverage() << " %); " << 100 * precision()
       << " % of them within 1 px, mean d_r " << d_r << " px; by reason:";
     for (const auto& [r, n] : reasons) s << " " << r << " " << n << ";";
     return s.str();
@@ -66,8 +71,13 @@ inline TableFigures match_table(const sim::StereoScene& scene, const cv::Mat& L,
       PointMatch pm = m.match_window(L, R, q, mp);
       ++f.points;
       ++f.reasons[reason(pm.status)];
+      // as the matcher's own window test: the window and its bilinear neighbours in the image
+      const double h = (mp.window_px | 1) / 2;
+      const bool matchable = truth.x - h >= 0 && truth.y - h >= 0 && truth.x + h < R.cols - 1 && truth.y + h < R.rows - 1;
+      f.matchable += matchable;
       if (!pm.accepted) continue;
       ++f.accepted;
+      f.accepted_matchable += matchable;
       const bool within = cv::norm(pm.right - truth) <= 1.0;
       f.within += within;
       f.d_r += pm.d_r;

@@ -295,10 +295,9 @@ TEST(WindowMatching, UnderBarrelDistortionTheImageBorderIsSearchedToo) {
 TEST(WindowMatching, TexturedScenesReachTheAccuracyTarget) {
   // the target for textured scenes: at least 99 % of the accepted matches within 1 px of
   // the renderer's true right point (the table's known plane, projected), at a coverage of
-  // at least 90 % of the points; random textures of two strengths without camera noise.
-  // With noise (sigma 2) the precision holds but the coverage falls short of the target:
-  // asserted there is 80 %.
-  constexpr double kPrecision = 0.99, kCoverage = 0.90, kNoisyCoverage = 0.80;
+  // at least 90 % of the points that the right camera sees; random textures of two
+  // strengths, without camera noise and with noise of sigma 2 grey levels.
+  constexpr double kPrecision = 0.99, kCoverage = 0.90;
   for (double texture : {0.6, 1.0})
     for (double noise : {0.0, 2.0}) {
       sim::SceneSpec s = scene_spec(20, false);
@@ -312,7 +311,7 @@ TEST(WindowMatching, TexturedScenesReachTheAccuracyTarget) {
       std::cout << "[ figures  ] random texture " << texture << ", noise " << noise << ": " << f.text() << "\n";
       EXPECT_GE(f.points, 300);
       EXPECT_GE(f.precision(), kPrecision) << f.text();
-      EXPECT_GE(f.coverage(), noise > 0 ? kNoisyCoverage : kCoverage) << f.text();
+      EXPECT_GE(f.coverage(), kCoverage) << f.text();
     }
 }
 
