@@ -1,7 +1,9 @@
-// grasp.TactileVisualMatcher (section 4.2): on request, back-projects each pad's contact cells
-// S through TtoH (eqs. 9-10, from the frames) into the left image and matches them with the
+// grasp.TactileVisualMatcher (section 4.2): on request, back-projects each pad's contact area
+// S (its pressure above the threshold, sampled between the cells) through TtoH (eqs. 9-10,
+// from the frames) into the left image and matches it with the
 // visual grasp region V around the planned grasp point by the Hausdorff distance (eq. 14),
 // searching the offset over a 7 x 7 window; the offset is the grasp error.
+#include <algorithm>
 #include <array>
 
 #include "grasp/frame_board.h"
@@ -19,6 +21,10 @@ namespace mca::grasp {
 namespace {
 
 constexpr int kPadRows = 7, kPadCols = 8, kPadCells = kPadRows * kPadCols;
+// S samples the pad's pressure between the cell centres at a quarter of the pitch
+constexpr int kSub = 4;
+constexpr int kSampleRows = (kPadRows - 1) * kSub + 1, kSampleCols = (kPadCols - 1) * kSub + 1;
+constexpr int kMaxS = kSampleRows * kSampleCols;
 
 }  // namespace
 
@@ -57,7 +63,7 @@ class TactileVisualMatcher : public Module {
 
   Parameter<std::string> frames{this, "frames", "", ParamInfo().file().describe("frames file: GCS->TCS of the pads, and WCS->HCS unless a world gives it; required")};
   Parameter<int> window{this, "window", 7, ParamInfo().range(3, 31).unit("px").describe("search window (odd)").runtime()};
-  Parameter<double> threshold_counts{this, "threshold_counts", 50, ParamInfo().range(0, 4095).unit("counts").describe("contact threshold: a cell above it is in contact").runtime()};
+  Parameter<double> threshold_counts{this, "threshold_counts", 50, ParamInfo().range(0, 4095).unit("counts").describe("contact threshold: pressure above it (interpolated between the cells) is in contact").runtime()};
   Parameter<double> pitch_mm{this, "pitch_mm", 3.8, ParamInfo().min(0.01).unit("mm").runtime()};
   EnumParameter<HausdorffMetric> metric{this, "metric", HausdorffMetric::kMean, {{"mean", HausdorffMetric::kMean}, {"max", HausdorffMetric::kMax}},
                                         ParamInfo().describe("max: eq. 14 as written; mean: its max replaced by the mean (modified Hausdorff), "
@@ -150,16 +156,28 @@ class TactileVisualMatcher : public Module {
     out.at_border.set(m.at_border);
     return true;
   }
-  // S: finger f's contact cells back-projected into the left image; their mean in mean.
+  // S: finger f's contact area back-projected into the left image; its mean in mean. The
+  // pressure is interpolated bilinearly between the cell centres at a quarter of the pitch,
+  // and every sample above the threshold is a point of S. With the cell centres alone, S
+  // would change by a whole cell (3.8 mm) each time the force pushes one more cell over the
+  // threshold, and the best offset would jump with it (by up to 3 mm between two forces a
+  // tenth of a newton apart); the sampled area grows and moves with the force smoothly.
   size_t contact_points(int f, const Similarity2& tth, cv::Point2d& mean) {
+    auto cell = [&](int r, int c) { return double(cells[size_t(f * kPadCells + r * kPadCols + c)]); };
     size_t ns = 0;
-    for (int r = 0; r < kPadRows; ++r)
-      for (int c = 0; c < kPadCols; ++c) {
-        if (!(cells[size_t(f * kPadCells + r * kPadCols + c)] > threshold_counts())) continue;
-        cv::Point2d pad((c - (kPadCols - 1) / 2.0) * pitch_mm(), (r - (kPadRows - 1) / 2.0) * pitch_mm());
+    for (int i = 0; i < kSampleRows; ++i) {
+      const int r = std::min(i / kSub, kPadRows - 2);
+      const double b = double(i - r * kSub) / kSub;
+      for (int j = 0; j < kSampleCols; ++j) {
+        const int c = std::min(j / kSub, kPadCols - 2);
+        const double a = double(j - c * kSub) / kSub;
+        const double p = (1 - b) * ((1 - a) * cell(r, c) + a * cell(r, c + 1)) + b * ((1 - a) * cell(r + 1, c) + a * cell(r + 1, c + 1));
+        if (!(p > threshold_counts())) continue;
+        const cv::Point2d pad((double(j) / kSub - (kPadCols - 1) / 2.0) * pitch_mm(), (double(i) / kSub - (kPadRows - 1) / 2.0) * pitch_mm());
         S_[ns] = tth.apply(pad);
         mean += S_[ns++];
       }
+    }
     if (ns) mean *= 1.0 / double(ns);
     return ns;
   }
@@ -240,7 +258,7 @@ class TactileVisualMatcher : public Module {
   uint64_t frames_frame_ = ~uint64_t(0);  // the plan and head state the frame set was last written with
   bool frames_head_ = false;
   vision::GraspPlan latched_;
-  cv::Point2d S_[kPadCells];
+  cv::Point2d S_[kMaxS];
   cv::Point2d V_[kMaxV];
   double last_request_ = 0;
 };

@@ -1,5 +1,5 @@
 set(MCA_ALL_MODULES mcakit_control mcakit_vision mcakit_tactile mcakit_grasp mcakit_sim)
-add_executable(grasp_tests test_hausdorff_similarity.cpp test_grasp_part.cpp test_grasp_world.cpp)
+add_executable(grasp_tests test_hausdorff_similarity.cpp test_grasp_part.cpp test_grasp_world.cpp test_tactile_visual_matcher.cpp)
 # (unity build: test_grasp_world.cpp defines the same helper names as test_grasp_part.cpp in anonymous namespaces)
 set_source_files_properties(test_grasp_world.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(grasp_tests PRIVATE mcakit::framework GTest::gtest_main)
