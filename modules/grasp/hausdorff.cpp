@@ -11,6 +11,21 @@ double d2(cv::Point2d a, cv::Point2d b) {
   double x = a.x - b.x, y = a.y - b.y;
   return x * x + y * y;
 }
+// The smallest squared distance from s to V (infinity for none), in four independent minima:
+// one running minimum makes the loop wait on each comparison before the next.
+double nearest2(cv::Point2d s, const cv::Point2d* V, size_t nv) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double b0 = kInf, b1 = kInf, b2 = kInf, b3 = kInf;
+  size_t j = 0;
+  for (; j + 4 <= nv; j += 4) {
+    b0 = std::min(b0, d2(s, V[j]));
+    b1 = std::min(b1, d2(s, V[j + 1]));
+    b2 = std::min(b2, d2(s, V[j + 2]));
+    b3 = std::min(b3, d2(s, V[j + 3]));
+  }
+  for (; j < nv; ++j) b0 = std::min(b0, d2(s, V[j]));
+  return std::min(std::min(b0, b1), std::min(b2, b3));
+}
 }  // namespace
 
 double directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, cv::Point2d off) {
@@ -40,12 +55,7 @@ static double directed_mean(const cv::Point2d* S, size_t ns, const cv::Point2d* 
   if (ns == 0) return 0;
   if (nv == 0) return std::numeric_limits<double>::infinity();
   double sum = 0;
-  for (size_t i = 0; i < ns; ++i) {
-    const cv::Point2d s = S[i] + off;
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t j = 0; j < nv; ++j) best = std::min(best, d2(s, V[j]));
-    sum += std::sqrt(best);
-  }
+  for (size_t i = 0; i < ns; ++i) sum += std::sqrt(nearest2(S[i] + off, V, nv));
   return sum / double(ns);
 }
 
@@ -57,12 +67,7 @@ double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Poi
                                   double* scratch, cv::Point2d off) {
   if (ns == 0) return 0;
   if (nv == 0) return std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < ns; ++i) {
-    const cv::Point2d s = S[i] + off;
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t j = 0; j < nv; ++j) best = std::min(best, d2(s, V[j]));
-    scratch[i] = best;
-  }
+  for (size_t i = 0; i < ns; ++i) scratch[i] = nearest2(S[i] + off, V, nv);
   size_t k = size_t(std::ceil(std::clamp(fraction, 0.0, 1.0) * double(ns)));
   k = std::clamp<size_t>(k, 1, ns);
   std::nth_element(scratch, scratch + (k - 1), scratch + ns);
