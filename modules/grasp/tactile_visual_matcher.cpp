@@ -21,7 +21,9 @@ namespace mca::grasp {
 namespace {
 
 constexpr int kPadRows = 7, kPadCols = 8, kPadCells = kPadRows * kPadCols;
-// S samples the pad's pressure between the cell centres at a quarter of the pitch
+// S samples the pad's pressure between the cell centres at a quarter of the pitch (finer than
+// a pixel of the image at the head's working distance; at a third the match still moved
+// noticeably with the force)
 constexpr int kSub = 4;
 constexpr int kSampleRows = (kPadRows - 1) * kSub + 1, kSampleCols = (kPadCols - 1) * kSub + 1;
 constexpr int kMaxS = kSampleRows * kSampleCols;
@@ -160,8 +162,8 @@ class TactileVisualMatcher : public Module {
   // pressure is interpolated bilinearly between the cell centres at a quarter of the pitch,
   // and every sample above the threshold is a point of S. With the cell centres alone, S
   // would change by a whole cell (3.8 mm) each time the force pushes one more cell over the
-  // threshold, and the best offset would jump with it (by up to 3 mm between two forces a
-  // tenth of a newton apart); the sampled area grows and moves with the force smoothly.
+  // threshold, and the best offset would jump with it, by as much as a cell, between two
+  // nearly equal forces; the sampled area grows and moves with the force smoothly.
   size_t contact_points(int f, const Similarity2& tth, cv::Point2d& mean) {
     auto cell = [&](int r, int c) { return double(cells[size_t(f * kPadCells + r * kPadCols + c)]); };
     size_t ns = 0;
