@@ -1,10 +1,12 @@
 // The grasp part end to end on the simulated clock: from a 6 mm finger positioning error the
 // grasp error falls below 1 mm within 2 s and the controller holds; with the object removed it
-// fails without crashing; the output a person reads.
+// fails without crashing; errors either way are corrected in few steps; the output a person
+// reads.
 #include <gtest/gtest.h>
 
 #include "support/status_assert.h"
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -71,6 +73,26 @@ TEST(GraspPart, SixMillimetreErrorIsCorrectedBelowOneWithinTwoSeconds) {
   part->stop();
   EXPECT_TRUE(fs::exists(t.dir / "hm" / "tactile_last.png"));
   EXPECT_TRUE(fs::exists(t.dir / "ov" / "overlay_last.png"));
+}
+
+// Positioning errors either way along the object: each is measured and corrected in bounded
+// steps (max_step_mm 4) to hold within 2 s. A measurement that follows the contact needs one
+// step per 4 mm and at most one more; one that snaps to a few values the cells allow corrects
+// back and forth.
+TEST(GraspPart, ErrorsEitherWayAlongTheObjectHoldWithinTwoSecondsInFewSteps) {
+  for (double error : {-6.0, -4.0, -2.0, 1.0, 3.0, 5.0}) {
+    Tmp t;
+    auto part = grasp_part({"hand.gripper.error_u_mm=" + std::to_string(error)}, t.dir);
+    part->start();
+    part->run_for(std::chrono::seconds(2));
+    const double corrections = so(*part, "hand.controller", "corrections");
+    std::cout << "[ figures  ] error " << error << " mm: state " << so(*part, "hand.controller", "state") << " after " << corrections
+              << " correction(s), true error " << so(*part, "hand.gripper", "true_error") << " mm\n";
+    EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "hold, error " << error << " mm";
+    EXPECT_LT(so(*part, "hand.gripper", "true_error"), 1.0) << "error " << error << " mm";
+    EXPECT_LE(corrections, std::ceil(std::abs(error) / 4.0) + 1) << "error " << error << " mm";
+    part->stop();
+  }
 }
 
 TEST(GraspPart, WithoutTheObjectItFailsCleanly) {
