@@ -1,8 +1,8 @@
 // grasp.TactileVisualMatcher (section 4.2): on request, back-projects each pad's contact area
 // S (its pressure above the threshold, sampled between the cells) through TtoH (eqs. 9-10,
-// from the frames) into the left image and matches it with the
-// visual grasp region V around the planned grasp point by the Hausdorff distance (eq. 14),
-// searching the offset over a 7 x 7 window; the offset is the grasp error.
+// from the frames) into the left image and matches it with the visual grasp region V around
+// the planned grasp point by the Hausdorff distance (eq. 14), searching the offset over a
+// 7 x 7 window; the offset is the grasp error.
 #include <algorithm>
 #include <array>
 
