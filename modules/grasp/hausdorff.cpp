@@ -76,38 +76,53 @@ double partial_directed_hausdorff(const cv::Point2d* S, size_t ns, const cv::Poi
 
 OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half, double step,
                           HausdorffMetric metric) {
-  auto hausdorff = [metric](const cv::Point2d* a, size_t na, const cv::Point2d* b, size_t nb, cv::Point2d off) {
-    return metric == HausdorffMetric::kMean ? mean_hausdorff(a, na, b, nb, off) : grasp::hausdorff(a, na, b, nb, off);
-  };
-  OffsetMatch best;
-  best.distance = std::numeric_limits<double>::infinity();
-  int bi = 0, bj = 0;
-  for (int j = -half; j <= half; ++j)
-    for (int i = -half; i <= half; ++i) {
-      cv::Point2d off(i * step, j * step);
-      double h = hausdorff(S, ns, V, nv, off);
-      if (h < best.distance - 1e-12) {
-        best.distance = h;
-        best.offset = off;
-        bi = i, bj = j;
+  OffsetSearch search;
+  search.begin(S, ns, V, nv, half, step, metric);
+  search.advance(std::numeric_limits<double>::infinity());
+  return search.result();
+}
+
+void OffsetSearch::begin(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half, double step,
+                         HausdorffMetric metric) {
+  S_ = S, V_ = V, ns_ = ns, nv_ = nv, half_ = std::max(half, 0), step_ = step, metric_ = metric;
+  stage_ = k_ = bi_ = bj_ = 0;
+  best_ = OffsetMatch{};
+  best_.distance = std::numeric_limits<double>::infinity();
+}
+
+double OffsetSearch::evaluate(cv::Point2d off) const {
+  return metric_ == HausdorffMetric::kMean ? mean_hausdorff(S_, ns_, V_, nv_, off) : hausdorff(S_, ns_, V_, nv_, off);
+}
+
+double OffsetSearch::advance(double budget) {
+  double spent = 0;
+  const int n = 2 * half_ + 1;
+  const double cost = std::max(pairs_per_offset(), 1.0);
+  while (!done() && (spent == 0 || spent + cost <= budget)) {
+    if (stage_ == 0) {  // the grid: offsets k * step, row by row
+      const int i = k_ % n - half_, j = k_ / n - half_;
+      const cv::Point2d off(i * step_, j * step_);
+      const double h = evaluate(off);
+      spent += cost;
+      if (h < best_.distance - 1e-12) best_.distance = h, best_.offset = off, bi_ = i, bj_ = j;
+      if (++k_ == n * n) {
+        best_.at_border = std::abs(bi_) == half_ || std::abs(bj_) == half_;
+        stage_ = 1, k_ = 0, centre_ = best_.offset;
       }
+      continue;
     }
-  best.at_border = std::abs(bi) == half || std::abs(bj) == half;
-  // refine around the best grid offset: 5 x 5 at half steps, then 5 x 5 at eighth steps
-  for (double sub : {step / 2, step / 8}) {
-    const cv::Point2d c = best.offset;
-    for (int j = -2; j <= 2; ++j)
-      for (int i = -2; i <= 2; ++i) {
-        if (!i && !j) continue;
-        cv::Point2d off = c + cv::Point2d(i * sub, j * sub);
-        double h = hausdorff(S, ns, V, nv, off);
-        if (h < best.distance - 1e-12) {
-          best.distance = h;
-          best.offset = off;
-        }
-      }
+    // refine around the best so far: 5 x 5 at half steps, then 5 x 5 at eighth steps
+    const double sub = stage_ == 1 ? step_ / 2 : step_ / 8;
+    const int i = k_ % 5 - 2, j = k_ / 5 - 2;
+    if (i || j) {
+      const cv::Point2d off = centre_ + cv::Point2d(i * sub, j * sub);
+      const double h = evaluate(off);
+      spent += cost;
+      if (h < best_.distance - 1e-12) best_.distance = h, best_.offset = off;
+    }
+    if (++k_ == 25) ++stage_, k_ = 0, centre_ = best_.offset;
   }
-  return best;
+  return spent;
 }
 
 }  // namespace mca::grasp

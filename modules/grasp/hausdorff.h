@@ -37,4 +37,29 @@ struct OffsetMatch {
 OffsetMatch search_offset(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half = 3, double step = 1.0,
                           HausdorffMetric metric = HausdorffMetric::kMax);
 
+// search_offset in pieces, for a loop that must not spend a large search in one cycle:
+// begin(), then advance(budget) until done(). Each advance evaluates whole offsets, in
+// search_offset's order, until `budget` point pairs (one distance each) are compared, at
+// least one offset; the result is search_offset's. S and V must stay in place until done.
+class OffsetSearch {
+ public:
+  void begin(const cv::Point2d* S, size_t ns, const cv::Point2d* V, size_t nv, int half = 3, double step = 1.0,
+             HausdorffMetric metric = HausdorffMetric::kMax);
+  double advance(double budget_pairs);  // the pairs compared
+  bool done() const { return stage_ >= 3; }
+  const OffsetMatch& result() const { return best_; }
+  double pairs_per_offset() const { return 2.0 * double(ns_) * double(nv_); }  // both directions
+
+ private:
+  double evaluate(cv::Point2d offset) const;
+  const cv::Point2d *S_ = nullptr, *V_ = nullptr;
+  size_t ns_ = 0, nv_ = 0;
+  int half_ = 3;
+  double step_ = 1.0;
+  HausdorffMetric metric_ = HausdorffMetric::kMax;
+  int stage_ = 3, k_ = 0, bi_ = 0, bj_ = 0;  // stage 0: the grid, 1: half steps, 2: eighth steps
+  cv::Point2d centre_;                       // of the refinement stage
+  OffsetMatch best_;
+};
+
 }  // namespace mca::grasp

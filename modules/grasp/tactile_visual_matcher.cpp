@@ -70,6 +70,9 @@ class TactileVisualMatcher : public Module {
   EnumParameter<HausdorffMetric> metric{this, "metric", HausdorffMetric::kMean, {{"mean", HausdorffMetric::kMean}, {"max", HausdorffMetric::kMax}},
                                         ParamInfo().describe("max: eq. 14 as written; mean: its max replaced by the mean (modified Hausdorff), "
                                                              "which localises a contact area along a contour line").runtime()};
+  Parameter<double> budget_pairs{this, "budget_pairs", 1e6, ParamInfo().min(1e3).describe(
+      "point pairs compared per cycle at most (about 0.5 ms here at 1e6): a measurement that needs more, a large "
+      "contact area, is spread over cycles").runtime()};
 
   void configure() override {
     if (frames().empty()) throw ConfigError("parameter 'frames' is required (the frames file)");
@@ -83,6 +86,7 @@ class TactileVisualMatcher : public Module {
   void start() override {
     latched_ = vision::GraspPlan{};
     last_request_ = 0;
+    pending_ = false;
     head_known_ = frames_.has_head;
     frames_frame_ = ~uint64_t(0);
   }
@@ -96,10 +100,11 @@ class TactileVisualMatcher : public Module {
     publish_plan();
     publish_frames();
     const double request = measure();
-    if (request == last_request_) return;
-    last_request_ = request;
-    match_both();
-    seq.set(request);
+    if (request != last_request_) {
+      last_request_ = request;
+      start_measurement();
+    }
+    if (pending_) continue_measurement();
   }
 
  private:
@@ -116,47 +121,61 @@ class TactileVisualMatcher : public Module {
     frames_.wcs_hcs.translation() = -Rh * Eigen::Vector3d(t[0], t[1], t[2]);
     head_known_ = true;
   }
-  // One measurement: both fingers matched, their mean contact offset is the grasp error.
-  void match_both() {
+  // One measurement: both fingers matched, their mean contact offset is the grasp error. It
+  // starts here: the contact areas S and the regions V, and the offset searches, which
+  // continue_measurement() runs within the cycle's budget. A measurement that cannot be
+  // made (no plan, no contact, no region points) is answered at once, invalid.
+  void start_measurement() {
+    pending_ = false;
     bool ok = latched_.ok() && head_known_;
-    double su = 0, sv = 0;
     Eigen::Isometry3d gcs[2];
     if (!gripper_frames(gcs)) ok = false;
-    for (int f = 0; f < 2 && ok; ++f) {
-      cv::Point2d c;
-      ok = match_finger(f, gcs[f], c);
+    for (int f = 0; f < 2 && ok; ++f) ok = prepare_finger(f, gcs[f]);
+    if (!ok) {
+      valid.set(0);
+      seq.set(last_request_);
+      return;
+    }
+    for (int f = 0; f < 2; ++f) search_[f].begin(S_[f], ns_[f], V_[f], nv_[f], window() / 2, 1.0, metric());
+    pending_ = true;
+  }
+  void continue_measurement() {
+    double left = budget_pairs();
+    for (auto& s : search_)
+      if (!s.done() && left > 0) left -= s.advance(left);
+    if (!search_[0].done() || !search_[1].done()) return;
+    pending_ = false;
+    double su = 0, sv = 0;
+    for (int f = 0; f < 2; ++f) {
+      const OffsetMatch& m = search_[f].result();
+      // S + offset = V: the contact sits at -offset from the planned point, in pad mm
+      const cv::Point2d c = tth_[f].inverse().apply_vector(-m.offset);
+      FingerOut& out = fingers[size_t(f)];
+      out.cu.set(c.x);
+      out.cv.set(c.y);
+      out.error.set(std::hypot(c.x, c.y));
+      out.hausdorff.set(m.distance);
+      out.at_border.set(m.at_border);
       su += c.x;
       sv += c.y;
     }
-    valid.set(ok);
-    if (ok) {
-      cu.set(su / 2);
-      cv.set(sv / 2);
-      error.set(std::hypot(su / 2, sv / 2));
-    }
+    valid.set(1);
+    cu.set(su / 2);
+    cv.set(sv / 2);
+    error.set(std::hypot(su / 2, sv / 2));
+    seq.set(last_request_);
   }
-  // Matches finger f's contact cells with the plan's grasp region; its contact offset (pad mm)
-  // in c. False when the pad has no contact or the plan no region points.
-  bool match_finger(int f, const Eigen::Isometry3d& hcs_gcs, cv::Point2d& c) {
+  // Finger f's contact area S and the plan's grasp region V around it, in the left image.
+  // False when the pad has no contact or the plan no region points.
+  bool prepare_finger(int f, const Eigen::Isometry3d& hcs_gcs) {
     // TtoH, eq. 10, with the left camera matrix the plan's 3-D points were computed with
-    const Similarity2 tth = tactile_to_image(frames_.hcs_tcs(hcs_gcs, f), latched_.K);
+    tth_[f] = tactile_to_image(frames_.hcs_tcs(hcs_gcs, f), latched_.K);
     cv::Point2d mean;
-    const size_t ns = contact_points(f, tth, mean);
-    FingerOut& out = fingers[size_t(f)];
-    out.contact.set(ns > 0);
-    if (!ns) return false;
-    const size_t nv = region_points(latched_.finger[f], tth, ns, mean);
-    if (nv == 0) return false;  // a plan without region points: nothing to match against
-    OffsetMatch m = search_offset(S_, ns, V_, nv, window() / 2, 1.0, metric());
-    // S + offset = V: the contact sits at -offset from the planned point, in pad mm
-    const Similarity2 inv = tth.inverse();
-    c = inv.apply_vector(-m.offset);
-    out.cu.set(c.x);
-    out.cv.set(c.y);
-    out.error.set(std::hypot(c.x, c.y));
-    out.hausdorff.set(m.distance);
-    out.at_border.set(m.at_border);
-    return true;
+    ns_[f] = contact_points(f, tth_[f], mean);
+    fingers[size_t(f)].contact.set(ns_[f] > 0);
+    if (!ns_[f]) return false;
+    nv_[f] = region_points(f, latched_.finger[f], tth_[f], mean);
+    return nv_[f] > 0;  // a plan without region points: nothing to match against
   }
   // S: finger f's contact area back-projected into the left image; its mean in mean. The
   // pressure is interpolated bilinearly between the cell centres at a quarter of the pitch,
@@ -176,8 +195,8 @@ class TactileVisualMatcher : public Module {
         const double p = (1 - b) * ((1 - a) * cell(r, c) + a * cell(r, c + 1)) + b * ((1 - a) * cell(r + 1, c) + a * cell(r + 1, c + 1));
         if (!(p > threshold_counts())) continue;
         const cv::Point2d pad((double(j) / kSub - (kPadCols - 1) / 2.0) * pitch_mm(), (double(i) / kSub - (kPadRows - 1) / 2.0) * pitch_mm());
-        S_[ns] = tth.apply(pad);
-        mean += S_[ns++];
+        S_[f][ns] = tth.apply(pad);
+        mean += S_[f][ns++];
       }
     }
     if (ns) mean *= 1.0 / double(ns);
@@ -188,16 +207,16 @@ class TactileVisualMatcher : public Module {
   // real contour that the contact should cover when the finger sits on g. The contour
   // runs in its own direction in the image (perpendicular to the region's normal), not
   // along the pad's axes.
-  size_t region_points(const vision::GraspPlan::Finger& pf, const Similarity2& tth, size_t ns, cv::Point2d mean) {
+  size_t region_points(int f, const vision::GraspPlan::Finger& pf, const Similarity2& tth, cv::Point2d mean) {
     const cv::Point2d g = pf.left;
     const double nn = std::hypot(pf.normal.x, pf.normal.y);
     const cv::Point2d along = nn > 0 ? cv::Point2d(-pf.normal.y / nn, pf.normal.x / nn) : tth.apply_vector({1, 0}) * (1.0 / tth.s);
     double extent = 0;
-    for (size_t i = 0; i < ns; ++i) extent = std::max(extent, std::abs((S_[i] - mean).dot(along)));
+    for (size_t i = 0; i < ns_[f]; ++i) extent = std::max(extent, std::abs((S_[f][i] - mean).dot(along)));
     extent = std::max(extent, 0.5 * pitch_mm() * tth.s);
     size_t nv = 0;
     for (int i = 0; i < pf.region_points; ++i)
-      if (std::abs((pf.region[i] - g).dot(along)) <= extent) V_[nv++] = pf.region[i];
+      if (std::abs((pf.region[i] - g).dot(along)) <= extent) V_[f][nv++] = pf.region[i];
     return nv;
   }
   // The gripper frame of each finger from the latched plan: x the closing line (horizontal),
@@ -260,8 +279,12 @@ class TactileVisualMatcher : public Module {
   uint64_t frames_frame_ = ~uint64_t(0);  // the plan and head state the frame set was last written with
   bool frames_head_ = false;
   vision::GraspPlan latched_;
-  cv::Point2d S_[kMaxS];
-  cv::Point2d V_[kMaxV];
+  cv::Point2d S_[2][kMaxS];
+  cv::Point2d V_[2][kMaxV];
+  size_t ns_[2] = {0, 0}, nv_[2] = {0, 0};
+  Similarity2 tth_[2];
+  OffsetSearch search_[2];
+  bool pending_ = false;  // a measurement under way: its searches continue next cycle
   double last_request_ = 0;
 };
 

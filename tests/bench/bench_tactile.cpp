@@ -1,12 +1,14 @@
 // Hand-loop benchmarks, each against a floor from the same run: tactile features per
 // 112-cell frame (floor: a plain loop over the 112 cells), DSACON32 RLE frame decode (floor:
-// memcpy of the frame), one tactile-visual matcher step, and one whole hand-loop cycle of the
-// grasp part (target: well under 1 % of its 5 ms period).
+// memcpy of the frame), one tactile-visual matcher step at 3 N and 30 N (target: at most a
+// fifth of the 5 ms period), and one whole hand-loop cycle of the grasp part (target: well
+// under 1 % of its period).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include "support/source_path.h"
 #include "mca/config.h"
@@ -86,9 +88,9 @@ struct GraspRig {
   std::unique_ptr<Part> part;
   Loop* hand;
   Module* matcher;
-  GraspRig() {
+  explicit GraspRig(double force = 3.0) {
     LoadOptions o;
-    o.sets = {"vision.overlay.every_n=0", "hand.heatmap.every_n=0"};
+    o.sets = {"vision.overlay.every_n=0", "hand.heatmap.every_n=0", "hand.controller.target_force=" + std::to_string(force)};
     part = load_part(mca::test::source_path("config/grasp_part.yaml"), o);
     part->use_sim_clock(true);
     part->start();
@@ -97,9 +99,12 @@ struct GraspRig {
     matcher = &part->get("hand.matcher");
   }
 };
-GraspRig& rig() {
-  static GraspRig r;
-  return r;
+// 0: the grasp part at its 3 N target, 1: at 30 N. Stopped in main, before the exit handlers
+// (the part writes its heat maps when it stops, with OpenCV's own statics still alive).
+std::unique_ptr<GraspRig> rigs[2];
+GraspRig& rig(int which = 0) {
+  if (!rigs[which]) rigs[which] = std::make_unique<GraspRig>(which ? 30.0 : 3.0);
+  return *rigs[which];
 }
 
 void BM_HandLoopCycle(benchmark::State& s) {
@@ -108,8 +113,10 @@ void BM_HandLoopCycle(benchmark::State& s) {
   for (auto _ : s) r.hand->run_cycle(TimePoint(t += 5000000));
 }
 
-void BM_MatcherStep(benchmark::State& s) {
-  GraspRig& r = rig();
+// One hand cycle of the matcher with a new measurement request: at 3 N (the grasp part's
+// target) the whole measurement; at 30 N, where the contact area covers most of the pad, the
+// first cycle's share of it (the matcher's budget_pairs bounds each cycle's work).
+void matcher_step(benchmark::State& s, GraspRig& r) {
   double req = 1e6;
   const size_t measure = *r.matcher->si().find("measure");
   for (auto _ : s) {
@@ -117,6 +124,8 @@ void BM_MatcherStep(benchmark::State& s) {
     r.matcher->sense();
   }
 }
+void BM_MatcherStep(benchmark::State& s) { matcher_step(s, rig()); }
+void BM_MatcherStepAt30N(benchmark::State& s) { matcher_step(s, rig(1)); }
 
 }  // namespace
 
@@ -125,6 +134,7 @@ BENCHMARK(BM_PlainLoop112)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_RleDecode)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_FrameMemcpy)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_MatcherStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MatcherStepAt30N)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HandLoopCycle)->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
@@ -132,9 +142,14 @@ int main(int argc, char** argv) {
   std::vector<Ratio> r = {
       {"tactile features, 112-cell frame", "BM_TactileFeatures112", "BM_PlainLoop112", 0.0},
       {"DSACON32 RLE frame decode", "BM_RleDecode", "BM_FrameMemcpy", 0.0},
-      {"tactile-visual matcher step / 5 ms period", "BM_MatcherStep", "", 0.01, 1.0, 1.0, 5e6},
+      // a measurement samples the contact area at a quarter of the cell pitch, and a cycle's
+      // share of it is bounded by the matcher's budget (1e6 point pairs): at most a fifth of the period
+      {"tactile-visual matcher step, 3 N / 5 ms period", "BM_MatcherStep", "", 0.2, 1.0, 1.0, 5e6},
+      {"tactile-visual matcher step, 30 N / 5 ms period", "BM_MatcherStepAt30N", "", 0.2, 1.0, 1.0, 5e6},
       {"hand-loop cycle / 5 ms period", "BM_HandLoopCycle", "", 0.01, 1.0, 1.0, 5e6},
       {"hand-loop cycle vs plain 112-cell loop", "BM_HandLoopCycle", "BM_PlainLoop112", 0.0},
   };
-  return mca::bench::run_with_ratios(argc, argv, r);
+  const int rc = mca::bench::run_with_ratios(argc, argv, r);
+  for (auto& g : rigs) g.reset();
+  return rc;
 }

@@ -64,6 +64,31 @@ TEST(Hausdorff, ExactAgainstBruteForceOnRandomSets) {
   }
 }
 
+TEST(Hausdorff, TheSearchInPiecesGivesTheWholeSearchsResult) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    auto S = random_set(rng, 1 + rng() % 80, 6), V = random_set(rng, 1 + rng() % 40, 8);
+    const HausdorffMetric metric = trial % 2 ? HausdorffMetric::kMean : HausdorffMetric::kMax;
+    const OffsetMatch whole = search_offset(S.data(), S.size(), V.data(), V.size(), 3, 1.0, metric);
+    OffsetSearch search;
+    search.begin(S.data(), S.size(), V.data(), V.size(), 3, 1.0, metric);
+    const double per_offset = search.pairs_per_offset();
+    EXPECT_EQ(per_offset, 2.0 * double(S.size() * V.size()));
+    const double budget = trial % 3 == 0 ? 1.0 : per_offset * double(1 + rng() % 10);  // 1: one offset a piece
+    int pieces = 0;
+    while (!search.done()) {
+      const double spent = search.advance(budget);
+      EXPECT_GE(spent, per_offset) << "at least one offset a piece";
+      EXPECT_LE(spent, std::max(budget, per_offset)) << "within the budget";
+      ASSERT_LT(++pieces, 200);
+    }
+    EXPECT_GE(pieces, int(97 * per_offset / std::max(budget, per_offset)) - 1);  // 49 + 24 + 24 offsets
+    EXPECT_EQ(search.result().offset, whole.offset) << "trial " << trial;
+    EXPECT_EQ(search.result().distance, whole.distance) << "trial " << trial;
+    EXPECT_EQ(search.result().at_border, whole.at_border) << "trial " << trial;
+  }
+}
+
 TEST(Hausdorff, PropertiesAndOffsets) {
   std::vector<cv::Point2d> S = {{0, 0}, {1, 0}, {2, 0}}, V = {{0, 0}, {1, 0}, {2, 0}, {10, 0}};
   EXPECT_EQ(directed_hausdorff(S.data(), 3, V.data(), 4), 0.0) << "S inside V";

@@ -87,7 +87,8 @@ struct Measured {
 
 class MatcherBench {
  public:
-  MatcherBench() {
+  // budget_pairs: the matcher's per-cycle budget (0: its default)
+  explicit MatcherBench(double budget_pairs = 0) {
     part_.add_loop("hand", LoopConfig{std::chrono::milliseconds(5)});
     Group& g = part_.add_group("hand", "hand");
     feed_ = &g.add<MatcherFeed>("feed");
@@ -98,6 +99,7 @@ class MatcherBench {
     part_.add_blackboard(Registry::instance().find_blackboard("grasp_plan")->make("plan", bo));
     const std::string frames_file = mca::test::source_path("config/frames/robot_frames.yaml");
     part_.set_initial_parameter("hand.matcher.frames", frames_file);
+    if (budget_pairs > 0) part_.set_initial_parameter("hand.matcher.budget_pairs", std::to_string(budget_pairs));
     const vision::StereoRig rig = vision::StereoRig::load(mca::test::source_path("config/calib/sim_rig.yaml"));
     feed_->plan = edge_plan(grasp::Frames::load(frames_file), rig.M1);
     part_.use_sim_clock(true);
@@ -106,8 +108,9 @@ class MatcherBench {
   }
   ~MatcherBench() { part_.stop(); }
 
-  // One measurement of the patches that `force` presses into the pads at the true contacts.
-  bool measure(double force, const double cu[2], const double cv[2], Measured& m) {
+  // One measurement of the patches that `force` presses into the pads at the true contacts;
+  // cycles: the hand cycles until the answer, the request's own included.
+  bool measure(double force, const double cu[2], const double cv[2], Measured& m, int* cycles = nullptr) {
     const tactile::PatchModel model;
     for (int f = 0; f < 2; ++f) {
       double patch[kCells];
@@ -115,7 +118,9 @@ class MatcherBench {
       for (int i = 0; i < kCells; ++i) feed_->values[f * kCells + i] = std::round(patch[i]);
     }
     feed_->request += 1;
-    for (int k = 0; k < 20 && so("seq") != feed_->request; ++k) part_.run_cycles(1, "hand");
+    int k = 0;
+    for (; k < 400 && so("seq") != feed_->request; ++k) part_.run_cycles(1, "hand");
+    if (cycles) *cycles = k;
     if (so("seq") != feed_->request || so("valid") < 1) return false;
     for (int f = 0; f < 2; ++f) m.cu[f] = so(f ? "cu1" : "cu0"), m.cv[f] = so(f ? "cv1" : "cv0");
     m.u = so("cu"), m.v = so("cv");
@@ -154,5 +159,33 @@ TEST(TactileVisualMatcher, TheMeasuredOffsetFollowsTheContactAndNotTheGripForce)
     EXPECT_LT(hi_v - lo_v, 0.8) << "the measured offset downwards jumps with the force";
     EXPECT_LT(worst_pad, 1.2) << "a pad's measured contact is off its true contact";
     EXPECT_LT(worst_mean, 0.8) << "the grasp error is off the true one";
+  }
+}
+
+TEST(TactileVisualMatcher, ALargeContactIsMeasuredOverSeveralCyclesWithTheSameResult) {
+  // the per-cycle budget bounds what one hand cycle spends: the larger the contact area (30 N:
+  // the pad nearly all in contact), the more cycles a measurement takes, and it gives exactly
+  // what one unbounded search gives
+  MatcherBench bounded, unbounded(1e15), tight(1e5);
+  const double cu[2] = {0.45, 0.15}, cv[2] = {-0.68, -0.23};
+  for (double force : {3.0, 12.0, 30.0}) {
+    Measured a, b, c;
+    int na = 0, nb = 0, nc = 0;
+    ASSERT_TRUE(bounded.measure(force, cu, cv, a, &na)) << force;
+    ASSERT_TRUE(unbounded.measure(force, cu, cv, b, &nb)) << force;
+    ASSERT_TRUE(tight.measure(force, cu, cv, c, &nc)) << force;
+    std::cout << "[ figures  ] " << force << " N: answered after " << na << " cycle(s) with the default budget, " << nb
+              << " unbounded, " << nc << " with 1e5 pairs a cycle; measured (" << a.u << ", " << a.v << ") mm\n";
+    EXPECT_EQ(nb, 1) << force << " N: unbounded, in the request's cycle";
+    EXPECT_GE(na, nb) << force;
+    if (force >= 30) {
+      EXPECT_GT(na, nb) << "30 N: spread over cycles";
+    }
+    EXPECT_GT(nc, na) << force;
+    for (const Measured* m : {&a, &c}) {
+      EXPECT_EQ(m->u, b.u) << force;
+      EXPECT_EQ(m->v, b.v) << force;
+      for (int f = 0; f < 2; ++f) EXPECT_EQ(m->cu[f], b.cu[f]) << force;
+    }
   }
 }
