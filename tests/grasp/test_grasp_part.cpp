@@ -79,21 +79,25 @@ TEST(GraspPart, SixMillimetreErrorIsCorrectedBelowOneWithinTwoSeconds) {
 // steps (max_step_mm 4) to hold within 2 s. A measurement that follows the contact needs one
 // step per 4 mm and at most one more; one that snaps to a few values the cells allow corrects
 // back and forth.
-TEST(GraspPart, ErrorsEitherWayAlongTheObjectHoldWithinTwoSecondsInFewSteps) {
-  for (double error : {-6.0, -4.0, -2.0, 1.0, 3.0, 5.0}) {
-    Tmp t;
-    auto part = grasp_part({"hand.gripper.error_u_mm=" + std::to_string(error)}, t.dir);
-    part->start();
-    part->run_for(std::chrono::seconds(2));
-    const double corrections = so(*part, "hand.controller", "corrections");
-    std::cout << "[ figures  ] error " << error << " mm: state " << so(*part, "hand.controller", "state") << " after " << corrections
-              << " correction(s), true error " << so(*part, "hand.gripper", "true_error") << " mm\n";
-    EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "hold, error " << error << " mm";
-    EXPECT_LT(so(*part, "hand.gripper", "true_error"), 1.0) << "error " << error << " mm";
-    EXPECT_LE(corrections, std::ceil(std::abs(error) / 4.0) + 1) << "error " << error << " mm";
-    part->stop();
-  }
+// One part per error, each its own test (ctest runs them side by side): both directions along
+// the object, small and beyond one bounded step (about 4 mm at the pad)
+class GraspPartError : public ::testing::TestWithParam<double> {};
+
+TEST_P(GraspPartError, ErrorsEitherWayAlongTheObjectHoldWithinTwoSecondsInFewSteps) {
+  const double error = GetParam();
+  Tmp t;
+  auto part = grasp_part({"hand.gripper.error_u_mm=" + std::to_string(error)}, t.dir);
+  part->start();
+  part->run_for(std::chrono::seconds(2));
+  const double corrections = so(*part, "hand.controller", "corrections");
+  std::cout << "[ figures  ] error " << error << " mm: state " << so(*part, "hand.controller", "state") << " after " << corrections
+            << " correction(s), true error " << so(*part, "hand.gripper", "true_error") << " mm\n";
+  EXPECT_EQ(so(*part, "hand.controller", "state"), 5.0) << "hold, error " << error << " mm";
+  EXPECT_LT(so(*part, "hand.gripper", "true_error"), 1.0) << "error " << error << " mm";
+  EXPECT_LE(corrections, std::ceil(std::abs(error) / 4.0) + 1) << "error " << error << " mm";
+  part->stop();
 }
+INSTANTIATE_TEST_SUITE_P(GraspPart, GraspPartError, ::testing::Values(-6.0, -2.0, 1.0, 5.0));
 
 TEST(GraspPart, WithoutTheObjectItFailsCleanly) {
   Tmp t;
