@@ -71,7 +71,7 @@ class TactileVisualMatcher : public Module {
                                         ParamInfo().describe("max: eq. 14 as written; mean: its max replaced by the mean (modified Hausdorff), "
                                                              "which localises a contact area along a contour line").runtime()};
   Parameter<double> budget_pairs{this, "budget_pairs", 1e6, ParamInfo().min(1e3).describe(
-      "point pairs compared per cycle at most (about 0.5 ms here at 1e6): a measurement that needs more, a large "
+      "point pairs compared per cycle at most: a measurement that needs more, a large "
       "contact area, is spread over cycles").runtime()};
 
   void configure() override {
